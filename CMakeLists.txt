@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.18)
+project(geodesc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(GEODESC_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(GEODESC_TESTS "Build the unit tests" ON)
+option(GEODESC_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+
+if(GEODESC_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(GEODESC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Torch REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
+find_library(TCMALLOC_LIB NAMES tcmalloc_minimal tcmalloc REQUIRED)
+
+# --- geodesc_core: everything that does not need LibTorch (fast to compile) ---
+file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
+  src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc
+  src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
+add_library(geodesc_core STATIC ${GEODESC_CORE_SOURCES})
+target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(geodesc_core PUBLIC
+  ${OpenCV_LIBS} Eigen3::Eigen CGAL::CGAL SQLite::SQLite3
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads)
+target_compile_definitions(geodesc_core PUBLIC
+  GEODESC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  GEODESC_VERSION="${PROJECT_VERSION}")
+target_compile_options(geodesc_core PRIVATE -Wall -Wextra)
+
+# --- geodesc: the LibTorch parts (network, describe, training) ---
+file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
+  src/network/*.cc src/describe/*.cc src/training/*.cc)
+add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
+target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})
+target_compile_options(geodesc PRIVATE -Wall)
+
+# --- the command-line program ---
+file(GLOB GEODESC_APP_SOURCES CONFIGURE_DEPENDS apps/geodesc/*.cc)
+add_executable(geodesc_cli ${GEODESC_APP_SOURCES})
+set_target_properties(geodesc_cli PROPERTIES OUTPUT_NAME geodesc)
+# tcmalloc last: libtorch re-faults freed activations with glibc malloc (reference §5).
+target_link_libraries(geodesc_cli PRIVATE geodesc CLI11::CLI11 ${TCMALLOC_LIB})
+install(TARGETS geodesc_cli RUNTIME DESTINATION bin)
+install(DIRECTORY models/ DESTINATION share/geodesc/models)
+
+if(GEODESC_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,15 @@
+// Each subcommand registers itself on the CLI11 app; its callback maps flags
+// onto the library's options structs and calls the library, nothing more.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace geodesc::cli {
+
+void RegisterExtract(CLI::App& app);
+void RegisterMatch(CLI::App& app);
+void RegisterColmapExport(CLI::App& app);
+void RegisterInfo(CLI::App& app);
+void RegisterBench(CLI::App& app);
+
+}  // namespace geodesc::cli

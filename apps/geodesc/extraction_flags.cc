@@ -1,0 +1,42 @@
+#include "extraction_flags.h"
+
+#include "features/feature_file.h"
+#include "image/image_io.h"
+
+namespace geodesc::cli {
+
+void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
+  cmd->add_option("--descriptor", descriptor, "geodesc | sift | rootsift")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift"}))->capture_default_str();
+  cmd->add_option("--model", model, "GeoDesc model file (.gdm); default: the shipped model");
+  cmd->add_option("--max-keypoints", max_keypoints, "keypoint budget, largest first (0: none, -1: all)")
+      ->capture_default_str();
+  cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");
+  if (with_quantize) cmd->add_flag("--quantize", quantize, "store uint8 descriptors");
+  cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
+      ->capture_default_str();
+  cmd->add_option("--device", device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
+      ->capture_default_str();
+}
+
+ExtractionOptions ExtractionFlags::ToOptions() const {
+  ExtractionOptions o;
+  o.kind = ParseDescriptorKind(descriptor);
+  o.model_path = model;
+  o.detector.max_keypoints = max_keypoints;
+  o.detector.upright = upright;
+  o.quantize = quantize;
+  o.network.batch_size = batch_size;
+  o.network.device = ParseDevice(device);
+  return o;
+}
+
+FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
+                         std::unique_ptr<FeatureExtractor>* extractor) {
+  if (IsFeatureFile(path)) return ReadFeatureFile(path);
+  cv::Mat gray = LoadGrayImage(path);
+  if (!*extractor) *extractor = std::make_unique<FeatureExtractor>(flags.ToOptions());
+  return (*extractor)->Extract(gray);
+}
+
+}  // namespace geodesc::cli

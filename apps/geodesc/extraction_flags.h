@@ -1,0 +1,29 @@
+// Flags shared by every subcommand that extracts features.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "describe/feature_extractor.h"
+
+namespace geodesc::cli {
+
+struct ExtractionFlags {
+  std::string descriptor = "geodesc";
+  std::string model;
+  int max_keypoints = 8192;
+  bool upright = false;
+  bool quantize = false;
+  int batch_size = 512;
+  std::string device = "auto";
+
+  void Add(CLI::App* cmd, bool with_quantize = true);
+  ExtractionOptions ToOptions() const;
+};
+
+// Features of `path`: read if it is a .gdf feature file, else extracted from
+// the image with `extractor` (created on first use from `flags`).
+FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
+                         std::unique_ptr<FeatureExtractor>* extractor);
+
+}  // namespace geodesc::cli

@@ -1,0 +1,33 @@
+// geodesc: learned local descriptors (GeoDesc, ECCV 2018) for image matching
+// and COLMAP reconstruction. A thin layer over the library: errors surface as
+// one line "geodesc: <message>" and exit code 1.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <opencv2/core/utility.hpp>
+
+#include "commands.h"
+#include "util/error.h"
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(0);  // our own loops use OpenMP; keep OpenCV from oversubscribing
+  CLI::App app{"geodesc: GeoDesc local descriptors, matching and COLMAP export"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(GEODESC_VERSION));
+  geodesc::cli::RegisterExtract(app);
+  geodesc::cli::RegisterMatch(app);
+  geodesc::cli::RegisterColmapExport(app);
+  geodesc::cli::RegisterInfo(app);
+  geodesc::cli::RegisterBench(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const geodesc::Error& e) {
+    std::cerr << "geodesc: " << e.what() << std::endl;
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "geodesc: internal error: " << e.what() << std::endl;
+    return 2;
+  }
+  return 0;
+}

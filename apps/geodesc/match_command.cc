@@ -1,0 +1,88 @@
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "extraction_flags.h"
+#include "features/feature_file.h"
+#include "image/image_io.h"
+#include "matching/homography_io.h"
+#include "matching/match_visualization.h"
+#include "matching/pair_matcher.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc::cli {
+
+void RegisterMatch(CLI::App& app) {
+  struct Args {
+    ExtractionFlags flags;
+    float ratio = -1;
+    bool no_ratio = false, no_mutual = false;
+    std::string geometry = "fundamental", viz, json, gt_homography, image_a, image_b;
+    double threshold = 4.0, gt_threshold = 3.0;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("match", "Match two images (or two .gdf feature files)");
+  args->flags.Add(cmd);
+  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default 0.89 GeoDesc, 0.8 SIFT)");
+  cmd->add_flag("--no-ratio", args->no_ratio, "switch the ratio test off");
+  cmd->add_flag("--no-mutual", args->no_mutual, "switch the mutual nearest-neighbour check off");
+  cmd->add_option("--geometry", args->geometry, "fundamental | homography")
+      ->check(CLI::IsMember({"fundamental", "homography"}))->capture_default_str();
+  cmd->add_option("--threshold", args->threshold, "RANSAC inlier threshold, pixels")->capture_default_str();
+  cmd->add_option("--viz", args->viz, "write a PNG of the inlier matches");
+  cmd->add_option("--json", args->json, "write counts and matches as JSON");
+  cmd->add_option("--gt-homography", args->gt_homography,
+                  "ground-truth homography A->B: also count correct matches");
+  cmd->add_option("--gt-threshold", args->gt_threshold, "pixel error for a correct match")->capture_default_str();
+  cmd->add_option("A", args->image_a, "first image or feature file")->required();
+  cmd->add_option("B", args->image_b, "second image or feature file")->required();
+  cmd->callback([args] {
+    std::unique_ptr<FeatureExtractor> extractor;
+    FeatureSet a = LoadOrExtract(args->image_a, args->flags, &extractor);
+    FeatureSet b = LoadOrExtract(args->image_b, args->flags, &extractor);
+    CheckComparable(a, b, args->image_a, args->image_b);
+    PairMatchOptions options;
+    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(a.kind));
+    options.matching.mutual = !args->no_mutual;
+    options.verification.model = ParseGeometryModel(args->geometry);
+    options.verification.threshold_px = args->threshold;
+    PairMatchResult result = MatchFeatureSets(a, b, options);
+    nlohmann::json json = PairMatchToJson(a, b, result);
+    json["ratio"] = options.matching.ratio;
+    json["mutual"] = options.matching.mutual;
+    json["geometry"] = args->geometry;
+    std::cout << "keypoints " << a.size() << " / " << b.size() << ", putative " << result.num_putative()
+              << ", inliers " << result.num_inliers();
+    if (!args->gt_homography.empty()) {
+      cv::Mat H = ReadHomography(args->gt_homography);
+      size_t correct = 0, correct_inliers = 0;
+      for (size_t i = 0; i < result.putative.size(); ++i) {
+        const Keypoint& ka = a.keypoints[result.putative[i].a];
+        const Keypoint& kb = b.keypoints[result.putative[i].b];
+        cv::Point2d p = ApplyHomography(H, ka.x, ka.y);
+        if (std::hypot(p.x - kb.x, p.y - kb.y) <= args->gt_threshold) {
+          ++correct;
+          correct_inliers += result.verification.inlier[i];
+        }
+      }
+      json["correct"] = correct;
+      json["correct_inliers"] = correct_inliers;
+      json["gt_threshold_px"] = args->gt_threshold;
+      std::cout << ", correct (GT H, " << args->gt_threshold << " px) " << correct;
+    }
+    std::cout << std::endl;
+    if (!args->json.empty()) WriteFileAtomic(args->json, json.dump(1) + "\n");
+    if (!args->viz.empty()) {
+      Check(!IsFeatureFile(args->image_a) && !IsFeatureFile(args->image_b),
+            "--viz needs the images, not feature files");
+      cv::Mat ia = LoadGrayImage(args->image_a), ib = LoadGrayImage(args->image_b);
+      std::string caption = std::string(DescriptorKindName(a.kind)) + ": " + std::to_string(result.num_inliers()) +
+                            " inliers / " + std::to_string(result.num_putative()) + " putative";
+      WriteImageAtomic(args->viz, DrawMatches(ia, a.keypoints, ib, b.keypoints, result.putative,
+                                              result.verification.inlier, false, caption));
+    }
+  });
+}
+
+}  // namespace geodesc::cli

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every build and run-time dependency of geodesc from Debian bookworm.
+# Idempotent: re-running only installs what is missing.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+PKGS=(
+  build-essential cmake ninja-build pkg-config git
+  libtorch-dev            # the L2-Net network, training (LibTorch C++ API)
+  libopencv-dev           # image I/O, SIFT keypoints, RANSAC, drawing
+  opencv-doc              # graf1.png / graf3.png demo pair used by the README
+  libeigen3-dev           # small linear algebra (camera geometry, alignment)
+  libcgal-dev libgmp-dev libmpfr-dev  # 3D Delaunay triangulation (visibility filter)
+  libsqlite3-dev          # COLMAP database read/write
+  colmap                  # verification and mapping (colmap 3.8)
+  libcli11-dev            # command-line parsing
+  nlohmann-json3-dev      # JSON output, model metadata, summaries
+  libgtest-dev libgmock-dev  # unit tests
+  libbenchmark-dev        # micro benchmarks
+  libgoogle-perftools-dev # tcmalloc: LibTorch is 5-10x slower with glibc malloc here
+  libhdf5-dev             # hloc-style feature files
+  python3-numpy           # docs examples read our feature files from NumPy (tests check it)
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+echo "geodesc dependencies installed"

@@ -1,0 +1,58 @@
+// Image -> features: SIFT keypoints, then either the GeoDesc network on
+// scale/rotation-normalised patches or the SIFT/RootSIFT baselines, through one
+// interface so that every benchmark compares them on the same keypoints.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "features/feature_set.h"
+#include "features/patch_sampler.h"
+#include "features/sift_detector.h"
+#include "network/descriptor_network.h"
+
+namespace geodesc {
+
+struct ExtractionOptions {
+  DescriptorKind kind = DescriptorKind::kGeoDesc;
+  std::string model_path;  // GeoDesc only; empty: the default shipped model
+  SiftDetectorOptions detector;
+  NetworkOptions network;
+  bool quantize = false;   // store uint8 descriptors
+  void Check() const;
+};
+
+// Per-stage wall times of the last Extract() call, seconds.
+struct ExtractionTimings {
+  double detection = 0, pyramid = 0, cropping = 0, inference = 0;
+};
+
+class FeatureExtractor {
+ public:
+  explicit FeatureExtractor(const ExtractionOptions& options);
+  ~FeatureExtractor();
+
+  // `gray` is an 8-bit one-channel image.
+  FeatureSet Extract(const cv::Mat& gray);
+  // Describes given keypoints (e.g. from another detector or a COLMAP model).
+  FeatureSet Describe(const cv::Mat& gray, const Keypoints& keypoints);
+
+  const ExtractionOptions& options() const { return options_; }
+  const ExtractionTimings& timings() const { return timings_; }
+  // Window factor k used for cropping (the model's), 0 for SIFT.
+  double window_k() const;
+  const DescriptorNetwork* network() const { return network_.get(); }
+
+ private:
+  ExtractionOptions options_;
+  std::unique_ptr<DescriptorNetwork> network_;
+  ExtractionTimings timings_;
+};
+
+// Standardised patches for `keypoints` (count x 32 x 32 floats), cropped from a
+// scale space of `gray` with window k. Exposed for benchmarks and tests.
+std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints& keypoints, double window_k,
+                                           double* pyramid_seconds = nullptr, double* crop_seconds = nullptr);
+
+}  // namespace geodesc

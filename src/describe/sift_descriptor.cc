@@ -1,0 +1,40 @@
+#include "describe/sift_descriptor.h"
+
+#include <opencv2/features2d.hpp>
+
+#include "features/sift_detector.h"
+#include "util/error.h"
+
+namespace geodesc {
+
+cv::Mat ComputeSiftDescriptors(const cv::Mat& gray, const Keypoints& keypoints, bool root) {
+  cv::Mat out(static_cast<int>(keypoints.size()), 128, CV_32F);
+  if (keypoints.empty()) return out;
+  std::vector<cv::KeyPoint> cv_kps;
+  cv_kps.reserve(keypoints.size());
+  for (const Keypoint& kp : keypoints) cv_kps.push_back(ToCvKeyPoint(kp));
+  const size_t n = cv_kps.size();
+  // cv::SIFT::compute keeps the order but may drop keypoints; tag each with its
+  // index (class_id) to put descriptors back in place.
+  for (size_t i = 0; i < n; ++i) cv_kps[i].class_id = static_cast<int>(i);
+  cv::Mat desc;
+  cv::SIFT::create()->compute(gray, cv_kps, desc);
+  out.setTo(0);
+  for (int r = 0; r < desc.rows; ++r) {
+    int i = cv_kps[static_cast<size_t>(r)].class_id;
+    cv::Mat src = desc.row(r), dst = out.row(i);
+    if (root) {
+      double l1 = cv::norm(src, cv::NORM_L1);
+      if (l1 > 0) cv::sqrt(src / l1, dst);
+    } else {
+      double l2 = cv::norm(src);
+      if (l2 > 0) dst = src / l2;
+    }
+    // Renormalise: sqrt of an L1-normalised vector already has unit norm.
+    double n2 = cv::norm(dst);
+    if (n2 > 0) dst /= n2;
+  }
+  return out;
+}
+
+}  // namespace geodesc

@@ -1,0 +1,15 @@
+// The hand-crafted baselines on the same keypoints: OpenCV SIFT descriptors and
+// RootSIFT (Arandjelovic & Zisserman 2012: L1-normalise, square root), both
+// returned with unit L2 norm so the same matcher serves all descriptors.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "features/keypoint.h"
+
+namespace geodesc {
+
+// N x 128 CV_32F, unit rows, one per keypoint, in order.
+cv::Mat ComputeSiftDescriptors(const cv::Mat& gray, const Keypoints& keypoints, bool root);
+
+}  // namespace geodesc

@@ -1,0 +1,109 @@
+#include "features/feature_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "util/atomic_file.h"
+#include "util/binary_io.h"
+#include "util/checksum.h"
+#include "util/error.h"
+
+namespace geodesc {
+
+namespace {
+const char kMagic[8] = {'G', 'D', 'F', 'E', 'A', 'T', '\0', '\1'};
+constexpr size_t kHeaderSize = 128;
+constexpr size_t kModelIdSize = 64;
+constexpr size_t kKeypointBytes = 24;
+}  // namespace
+
+void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
+  const cv::Mat& d = f.descriptors;
+  const size_t n = f.keypoints.size();
+  Check(d.empty() ? n == 0 : static_cast<size_t>(d.rows) == n,
+        path + ": descriptor count does not match keypoint count");
+  Check(d.empty() || d.type() == CV_32F || d.type() == CV_8U, path + ": descriptors must be float32 or uint8");
+  Check(f.model_id.size() < kModelIdSize, path + ": model id too long");
+  const uint32_t dim = d.empty() ? 128u : static_cast<uint32_t>(d.cols);
+  ByteWriter w;
+  w.Append(kMagic, sizeof(kMagic));
+  w.Put<uint32_t>(kFeatureFileVersion);
+  w.Put<uint32_t>(static_cast<uint32_t>(n));
+  w.Put<uint32_t>(dim);
+  w.Put<uint32_t>(d.type() == CV_8U ? 1u : 0u);
+  w.Put<uint32_t>(static_cast<uint32_t>(f.kind));
+  w.Put<uint32_t>(static_cast<uint32_t>(f.image_width));
+  w.Put<uint32_t>(static_cast<uint32_t>(f.image_height));
+  w.PadTo(64);
+  w.Append(f.model_id.data(), f.model_id.size());
+  w.PadTo(kHeaderSize);
+  for (const Keypoint& kp : f.keypoints) {
+    w.Put(kp.x); w.Put(kp.y); w.Put(kp.scale); w.Put(kp.orientation); w.Put(kp.response);
+    w.Put(kp.octave);
+  }
+  if (n > 0) {
+    cv::Mat c = d.isContinuous() ? d : d.clone();
+    w.Append(c.data, c.total() * c.elemSize());
+  }
+  uint64_t sum = Fnv1a64(w.bytes().data(), w.size());
+  w.Put(sum);
+  WriteFileAtomic(path, w.bytes().data(), w.size());
+}
+
+FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string& name) {
+  ByteReader r(data, size, name);
+  char magic[8];
+  Check(size >= sizeof(magic), name + ": not a geodesc feature file (too short)");
+  r.Read(magic, sizeof(magic));
+  Check(std::memcmp(magic, kMagic, sizeof(magic)) == 0, name + ": not a geodesc feature file (bad magic)");
+  Check(size >= kHeaderSize + 8, name + ": truncated feature file header");
+  uint32_t version = r.Get<uint32_t>();
+  Check(version == kFeatureFileVersion, name + ": feature file version " + std::to_string(version) +
+                                            ", this build reads version " + std::to_string(kFeatureFileVersion));
+  uint32_t n = r.Get<uint32_t>(), dim = r.Get<uint32_t>(), dtype = r.Get<uint32_t>();
+  uint32_t kind = r.Get<uint32_t>(), width = r.Get<uint32_t>(), height = r.Get<uint32_t>();
+  Check(dtype <= 1, name + ": unknown descriptor dtype " + std::to_string(dtype));
+  Check(kind <= 2, name + ": unknown descriptor kind " + std::to_string(kind));
+  Check(dim >= 1 && dim <= 4096, name + ": implausible descriptor dimension " + std::to_string(dim));
+  const size_t elem = dtype == 1 ? 1 : 4;
+  const uint64_t expected = kHeaderSize + uint64_t{n} * kKeypointBytes + uint64_t{n} * dim * elem + 8;
+  Check(expected == size, name + ": file is " + std::to_string(size) + " bytes, header says " +
+                              std::to_string(expected) + " (truncated or damaged)");
+  uint64_t stored;
+  std::memcpy(&stored, data + size - 8, 8);
+  Check(stored == Fnv1a64(data, size - 8), name + ": checksum mismatch (damaged file)");
+
+  FeatureSet f;
+  f.image_width = static_cast<int>(width);
+  f.image_height = static_cast<int>(height);
+  f.kind = static_cast<DescriptorKind>(kind);
+  r.Seek(64);
+  const char* id = reinterpret_cast<const char*>(r.Skip(kModelIdSize));
+  f.model_id.assign(id, strnlen(id, kModelIdSize));
+  f.keypoints.resize(n);
+  for (Keypoint& kp : f.keypoints) {
+    kp.x = r.Get<float>(); kp.y = r.Get<float>(); kp.scale = r.Get<float>();
+    kp.orientation = r.Get<float>(); kp.response = r.Get<float>(); kp.octave = r.Get<int32_t>();
+    Check(std::isfinite(kp.x) && std::isfinite(kp.y) && std::isfinite(kp.scale) &&
+              std::isfinite(kp.orientation),
+          name + ": non-finite keypoint values");
+  }
+  f.descriptors = cv::Mat(static_cast<int>(n), static_cast<int>(dim), dtype == 1 ? CV_8U : CV_32F);
+  if (n > 0) r.Read(f.descriptors.data, size_t{n} * dim * elem);
+  return f;
+}
+
+FeatureSet ReadFeatureFile(const std::string& path) {
+  std::vector<uint8_t> bytes = ReadFileBytes(path);
+  return ParseFeatureFile(bytes.data(), bytes.size(), path);
+}
+
+bool IsFeatureFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, sizeof(magic));
+  return in.gcount() == 8 && std::memcmp(magic, kMagic, 8) == 0;
+}
+
+}  // namespace geodesc

@@ -1,0 +1,36 @@
+// The .gdf feature file: one per image, little-endian, readable from NumPy in a
+// few lines (docs/FILE_FORMATS.md):
+//
+//   offset  size  field
+//   0       8     magic "GDFEAT\0\1"
+//   8       4     u32 format version (1)
+//   12      4     u32 N, number of keypoints
+//   16      4     u32 D, descriptor dimension
+//   20      4     u32 descriptor dtype: 0 = float32, 1 = uint8
+//   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift
+//   28      4     u32 image width
+//   32      4     u32 image height
+//   36      28    reserved (zero)
+//   64      64    model id, ASCII, zero-padded (empty for SIFT)
+//   128     N*24  keypoints: float32 x, y, scale, orientation, response; int32 octave
+//   ...     N*D*s descriptors, row-major (s = 4 or 1)
+//   end-8   8     u64 FNV-1a checksum of all preceding bytes
+#pragma once
+
+#include <string>
+
+#include "features/feature_set.h"
+
+namespace geodesc {
+
+constexpr uint32_t kFeatureFileVersion = 1;
+
+void WriteFeatureFile(const std::string& path, const FeatureSet& features);  // atomic
+FeatureSet ReadFeatureFile(const std::string& path);
+// Parses a file's bytes; `name` is used in error messages.
+FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string& name);
+
+// True if the file starts with the feature-file magic.
+bool IsFeatureFile(const std::string& path);
+
+}  // namespace geodesc

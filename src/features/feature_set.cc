@@ -1,0 +1,36 @@
+#include "features/feature_set.h"
+
+#include "util/error.h"
+
+namespace geodesc {
+
+const char* DescriptorKindName(DescriptorKind kind) {
+  switch (kind) {
+    case DescriptorKind::kGeoDesc: return "geodesc";
+    case DescriptorKind::kSift: return "sift";
+    case DescriptorKind::kRootSift: return "rootsift";
+  }
+  return "unknown";
+}
+
+DescriptorKind ParseDescriptorKind(const std::string& name) {
+  if (name == "geodesc") return DescriptorKind::kGeoDesc;
+  if (name == "sift") return DescriptorKind::kSift;
+  if (name == "rootsift") return DescriptorKind::kRootSift;
+  throw Error("unknown descriptor '" + name + "' (expected geodesc, sift or rootsift)");
+}
+
+cv::Mat FloatDescriptors(const FeatureSet& features) {
+  cv::Mat out;
+  if (features.descriptors.empty()) return cv::Mat(0, 128, CV_32F);
+  if (features.descriptors.type() == CV_32F) return features.descriptors;
+  features.descriptors.convertTo(out, CV_32F, 1.0 / 128.0, -1.0);
+  for (int i = 0; i < out.rows; ++i) {
+    cv::Mat row = out.row(i);
+    double n = cv::norm(row);
+    if (n > 0) row /= n;
+  }
+  return out;
+}
+
+}  // namespace geodesc

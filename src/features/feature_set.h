@@ -1,0 +1,37 @@
+// The features of one image: keypoints plus one descriptor per keypoint, in
+// float32 or in uint8 (quantised), tagged with what produced them so that a
+// feature file made by one model is never matched against another's.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "features/keypoint.h"
+
+namespace geodesc {
+
+enum class DescriptorKind : uint32_t { kGeoDesc = 0, kSift = 1, kRootSift = 2 };
+
+const char* DescriptorKindName(DescriptorKind kind);
+DescriptorKind ParseDescriptorKind(const std::string& name);  // throws Error
+
+struct FeatureSet {
+  int image_width = 0;
+  int image_height = 0;
+  Keypoints keypoints;
+  // N x D, CV_32F (unit-norm rows) or CV_8U (quantised, see describe/quantize.h).
+  cv::Mat descriptors;
+  DescriptorKind kind = DescriptorKind::kGeoDesc;
+  // Identifies the model (its checksum) for GeoDesc; empty for SIFT/RootSIFT.
+  std::string model_id;
+
+  size_t size() const { return keypoints.size(); }
+  bool quantized() const { return descriptors.type() == CV_8U; }
+};
+
+// Float descriptors with unit-norm rows, whatever the stored type (uint8 is
+// de-quantised: (q - 128) / 128, then renormalised).
+cv::Mat FloatDescriptors(const FeatureSet& features);
+
+}  // namespace geodesc

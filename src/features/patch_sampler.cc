@@ -1,0 +1,98 @@
+#include "features/patch_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "util/error.h"
+
+namespace geodesc {
+
+void PatchSamplerOptions::Check() const {
+  geodesc::Check(patch_size >= 4 && patch_size <= 256, "patch size must be in [4, 256]");
+  geodesc::Check(window_k > 0 && std::isfinite(window_k), "window factor k must be positive");
+}
+
+namespace {
+
+// Bilinear sample with border replication; (x, y) in level pixels.
+inline float Bilinear(const cv::Mat& img, float x, float y) {
+  const int w = img.cols, h = img.rows;
+  x = std::min(std::max(x, 0.0f), static_cast<float>(w - 1));
+  y = std::min(std::max(y, 0.0f), static_cast<float>(h - 1));
+  int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  float fx = x - x0, fy = y - y0;
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y1);
+  float top = r0[x0] + fx * (r0[x1] - r0[x0]);
+  float bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
+  return top + fy * (bottom - top);
+}
+
+void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, float* out) {
+  const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale));
+  const float inv_step = 1.0f / static_cast<float>(level.step);
+  const float half = static_cast<float>(k * kp.scale / 2.0) * inv_step;  // k sigma / 2, level px
+  const float c = std::cos(kp.orientation) * half, s = std::sin(kp.orientation) * half;
+  const float cx = kp.x * inv_step, cy = kp.y * inv_step;
+  const float du = 2.0f / static_cast<float>(size);
+  for (int r = 0; r < size; ++r) {
+    const float v = -1.0f + du * r;
+    // Row start and per-column increment of the rotated grid.
+    float x = cx - c + (-s) * v;
+    float y = cy - s + c * v;
+    const float dx = c * du, dy = s * du;
+    float* row = out + static_cast<size_t>(r) * size;
+    for (int col = 0; col < size; ++col) {
+      row[col] = Bilinear(level.image, x, y);
+      x += dx;
+      y += dy;
+    }
+  }
+}
+
+}  // namespace
+
+void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
+                   const PatchSamplerOptions& options, float* out) {
+  options.Check();
+  const int size = options.patch_size;
+  const long n = static_cast<long>(keypoints.size());
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    SampleOne(scale_space, keypoints[static_cast<size_t>(i)], size, options.window_k,
+              out + static_cast<size_t>(i) * size * size);
+  }
+}
+
+double MaxScale(const Keypoints& keypoints) {
+  double m = 0;
+  for (const Keypoint& kp : keypoints) m = std::max(m, static_cast<double>(kp.scale));
+  return m;
+}
+
+void StandardizePatches(float* patches, size_t count, int patch_size) {
+  const size_t area = static_cast<size_t>(patch_size) * patch_size;
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < static_cast<long>(count); ++i) {
+    float* p = patches + static_cast<size_t>(i) * area;
+    double sum = 0, sum2 = 0;
+    for (size_t j = 0; j < area; ++j) sum += p[j];
+    const double mean = sum / area;
+    for (size_t j = 0; j < area; ++j) sum2 += (p[j] - mean) * (p[j] - mean);
+    const float inv = static_cast<float>(1.0 / (std::sqrt(sum2 / area) + 1e-8));
+    const float m = static_cast<float>(mean);
+    for (size_t j = 0; j < area; ++j) p[j] = (p[j] - m) * inv;
+  }
+}
+
+std::vector<uint8_t> PatchesToU8(const float* patches, size_t count, int patch_size) {
+  const size_t total = count * static_cast<size_t>(patch_size) * patch_size;
+  std::vector<uint8_t> out(total);
+  for (size_t i = 0; i < total; ++i) {
+    out[i] = static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, std::round(patches[i]))));
+  }
+  return out;
+}
+
+}  // namespace geodesc

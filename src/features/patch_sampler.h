@@ -1,0 +1,44 @@
+// The similarity-transform crop of the GeoDesc paper, Eq. (1): for a keypoint
+// (x, y, sigma, theta) the 32x32 output grid (u, v) in [-1, 15/16]^2 maps to
+//   image point = (x, y) + (k sigma / 2) * R(theta) * (u, v),
+// so the patch covers a k*sigma square centred on the keypoint (the keypoint is
+// at output pixel (16, 16)) and rotated by its orientation. Samples are taken
+// bilinearly, border replicated, from the scale-space level whose blur is
+// nearest to sigma.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "features/keypoint.h"
+#include "image/scale_space.h"
+
+namespace geodesc {
+
+// The two window sizes in use: the paper's text (12 sigma) and the released
+// reference model's (the SIFT descriptor support, 2 * 3 * sqrt(2) * 5/2 sigma).
+constexpr double kPaperWindowK = 12.0;
+constexpr double kReferenceWindowK = 21.213203435596427;  // 15 * sqrt(2)
+
+struct PatchSamplerOptions {
+  int patch_size = 32;
+  double window_k = kPaperWindowK;
+  void Check() const;
+};
+
+// Crops one raw patch (values 0..255, row-major patch_size^2 floats) per
+// keypoint into `out`, which must hold keypoints.size() * patch_size^2 floats.
+// Threads over keypoints; no per-patch allocation.
+void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
+                   const PatchSamplerOptions& options, float* out);
+
+// The largest keypoint scale, to size the scale space (0 for none).
+double MaxScale(const Keypoints& keypoints);
+
+// In-place per-patch standardisation: (p - mean) / (std + 1e-8), population std.
+void StandardizePatches(float* patches, size_t count, int patch_size);
+
+// Rounds raw patches to uint8 (for the training data files).
+std::vector<uint8_t> PatchesToU8(const float* patches, size_t count, int patch_size);
+
+}  // namespace geodesc

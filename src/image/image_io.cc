@@ -1,0 +1,71 @@
+#include "image/image_io.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+
+cv::Mat ToGray8(const cv::Mat& image) {
+  cv::Mat gray;
+  switch (image.channels()) {
+    case 1: gray = image; break;
+    case 3: cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY); break;
+    case 4: cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY); break;
+    default: throw Error("unsupported channel count " + std::to_string(image.channels()));
+  }
+  if (gray.depth() == CV_8U) return gray;
+  cv::Mat out;
+  switch (gray.depth()) {
+    case CV_16U: gray.convertTo(out, CV_8U, 255.0 / 65535.0); break;
+    case CV_16S: gray.convertTo(out, CV_8U, 255.0 / 32767.0); break;
+    case CV_32F:
+    case CV_64F: gray.convertTo(out, CV_8U, 255.0); break;  // float images are in [0, 1]
+    default: gray.convertTo(out, CV_8U); break;
+  }
+  return out;
+}
+
+cv::Mat LoadGrayImage(const std::string& path, int min_side) {
+  std::vector<uint8_t> bytes = ReadFileBytes(path);  // clear error for missing files
+  Check(!bytes.empty(), path + ": empty file");
+  cv::Mat raw;
+  try {
+    raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot decode image (" + e.err + ")");
+  }
+  Check(!raw.empty(), path + ": not a readable image (corrupt, truncated or unknown format)");
+  cv::Mat gray = ToGray8(raw);
+  Check(gray.cols >= min_side && gray.rows >= min_side,
+        path + ": image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+            " pixels, need at least " + std::to_string(min_side) + " on each side");
+  return gray;
+}
+
+bool HasImageExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  static const char* kExts[] = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".webp"};
+  return std::any_of(std::begin(kExts), std::end(kExts), [&](const char* e) { return ext == e; });
+}
+
+std::vector<std::string> ListImages(const std::string& dir) {
+  std::error_code ec;
+  Check(fs::is_directory(dir, ec), dir + ": not a directory");
+  std::vector<std::string> images;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.is_regular_file() && HasImageExtension(entry.path().string()))
+      images.push_back(entry.path().string());
+  }
+  std::sort(images.begin(), images.end());
+  Check(!images.empty(), dir + ": no images found (looked for jpg, png, bmp, tif, pgm, ppm, webp)");
+  return images;
+}
+
+}  // namespace geodesc

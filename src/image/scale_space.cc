@@ -1,0 +1,66 @@
+#include "image/scale_space.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "util/error.h"
+
+namespace geodesc {
+
+void ScaleSpaceOptions::Check() const {
+  geodesc::Check(min_sigma > 0 && levels_per_octave > 0 && assumed_blur >= 0 &&
+                     assumed_blur < min_sigma && base_sigma >= min_sigma,
+                 "invalid scale-space options");
+}
+
+namespace {
+
+// Blurs `src` (whose pixels are `step` image pixels wide) from blur `from` to
+// blur `to` (both in image pixels).
+cv::Mat BlurTo(const cv::Mat& src, double from, double to, int step) {
+  double inc = std::sqrt(std::max(to * to - from * from, 0.0)) / step;
+  if (inc < 1e-3) return src.clone();
+  cv::Mat dst;
+  cv::GaussianBlur(src, dst, cv::Size(), inc, inc, cv::BORDER_REPLICATE);
+  return dst;
+}
+
+cv::Mat Decimate(const cv::Mat& src) {
+  cv::Mat dst;
+  cv::resize(src, dst, cv::Size((src.cols + 1) / 2, (src.rows + 1) / 2), 0, 0, cv::INTER_NEAREST);
+  return dst;
+}
+
+}  // namespace
+
+ScaleSpace::ScaleSpace(const cv::Mat& gray, double max_sigma, const ScaleSpaceOptions& options)
+    : options_(options), width_(gray.cols), height_(gray.rows) {
+  options.Check();
+  Check(!gray.empty() && gray.channels() == 1, "scale space needs a one-channel image");
+  cv::Mat base;
+  gray.convertTo(base, CV_32F);
+  const int n = options.levels_per_octave;
+  // Level 0 at full resolution.
+  levels_.push_back({BlurTo(base, options.assumed_blur, options.min_sigma, 1), options.min_sigma, 1});
+  for (int l = 1;; ++l) {
+    const ScaleLevel& prev = levels_.back();
+    if (prev.sigma >= max_sigma) break;
+    if (std::min(prev.image.cols, prev.image.rows) < 8) break;
+    double sigma = options.min_sigma * std::pow(2.0, static_cast<double>(l) / n);
+    // SIFT's octave for this blur; octaves <= 0 stay at full resolution.
+    int octave = static_cast<int>(std::floor(std::log2(sigma / options.base_sigma) + 1e-9));
+    int step = octave <= 0 ? 1 : (1 << octave);
+    cv::Mat blurred = BlurTo(prev.image, prev.sigma, sigma, prev.step);
+    if (step > prev.step) blurred = Decimate(blurred);
+    levels_.push_back({blurred, sigma, step});
+  }
+}
+
+int ScaleSpace::NearestLevel(double sigma) const {
+  if (sigma <= levels_.front().sigma) return 0;
+  double t = std::log2(sigma / options_.min_sigma) * options_.levels_per_octave;
+  int l = static_cast<int>(std::lround(t));
+  return std::min(std::max(l, 0), num_levels() - 1);
+}
+
+}  // namespace geodesc

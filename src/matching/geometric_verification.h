@@ -1,0 +1,34 @@
+// Geometric verification of putative matches with OpenCV RANSAC: a fundamental
+// matrix (general scenes) or a homography (planar scenes, Oxford pairs).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "features/keypoint.h"
+#include "matching/matcher.h"
+
+namespace geodesc {
+
+enum class GeometryModel { kFundamental, kHomography };
+GeometryModel ParseGeometryModel(const std::string& name);  // "fundamental" | "homography"
+
+struct VerificationOptions {
+  GeometryModel model = GeometryModel::kFundamental;
+  double threshold_px = 4.0;  // reference demo: 4 px, confidence 0.999
+  double confidence = 0.999;
+  int max_iterations = 10000;
+  void Check() const;
+};
+
+struct VerificationResult {
+  cv::Mat model;                // 3x3 CV_64F, empty when estimation failed
+  std::vector<bool> inlier;     // one flag per input match
+  size_t num_inliers = 0;
+};
+
+VerificationResult VerifyMatches(const Keypoints& a, const Keypoints& b,
+                                 const std::vector<Match>& matches, const VerificationOptions& options);
+
+}  // namespace geodesc

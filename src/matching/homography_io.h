@@ -1,0 +1,16 @@
+// Ground-truth homography files: OpenCV FileStorage XML/YAML (the Oxford copies
+// here, node "H1N"), or the original Oxford plain-text 3x3 layout.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace geodesc {
+
+// 3x3 CV_64F, normalised so that H(2,2) = 1. Throws Error naming the file.
+cv::Mat ReadHomography(const std::string& path);
+
+// Projects (x, y) through H.
+cv::Point2d ApplyHomography(const cv::Mat& H, double x, double y);
+
+}  // namespace geodesc

@@ -1,0 +1,42 @@
+// Nearest-neighbour descriptor matching on a blocked matrix product: the
+// distance matrix is never held in memory whole (a 10k x 10k one would be
+// 400 MB); each block updates the two nearest neighbours of its rows and of its
+// columns, from which the mutual check and the ratio test follow.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace geodesc {
+
+struct Match {
+  uint32_t a;      // index into the first descriptor set
+  uint32_t b;      // index into the second
+  float distance;  // L2 distance
+};
+
+struct MatchOptions {
+  // Lowe's ratio test on the first set's side: d1 <= ratio * d2. <= 0 or >= 1
+  // switches it off.
+  float ratio = 0.89f;
+  bool mutual = true;  // keep (a, b) only if a is also b's nearest neighbour
+  int block_size = 1024;
+  void Check() const;
+};
+
+// The two nearest neighbours of every row of A among the rows of B and of
+// every row of B among the rows of A (squared L2 distances).
+struct NeighbourTable {
+  std::vector<int32_t> a_nn1, a_nn2, b_nn1, b_nn2;
+  std::vector<float> a_d1, a_d2, b_d1, b_d2;
+};
+
+// A and B are N x D CV_32F.
+NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size = 1024);
+
+std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options);
+// The same from a precomputed table.
+std::vector<Match> MatchFromTable(const NeighbourTable& table, const MatchOptions& options);
+
+}  // namespace geodesc

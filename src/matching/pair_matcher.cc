@@ -1,0 +1,49 @@
+#include "matching/pair_matcher.h"
+
+#include "util/error.h"
+
+namespace geodesc {
+
+float DefaultRatio(DescriptorKind kind) { return kind == DescriptorKind::kGeoDesc ? 0.89f : 0.8f; }
+
+std::vector<Match> PairMatchResult::Inliers() const {
+  std::vector<Match> out;
+  for (size_t i = 0; i < putative.size(); ++i)
+    if (i < verification.inlier.size() && verification.inlier[i]) out.push_back(putative[i]);
+  return out;
+}
+
+void CheckComparable(const FeatureSet& a, const FeatureSet& b, const std::string& name_a,
+                     const std::string& name_b) {
+  Check(a.kind == b.kind, name_a + " holds " + DescriptorKindName(a.kind) + " descriptors but " + name_b +
+                              " holds " + DescriptorKindName(b.kind));
+  Check(a.model_id == b.model_id, name_a + " and " + name_b + " were made by different models (" +
+                                      a.model_id + " vs " + b.model_id + ")");
+  Check(a.descriptors.empty() || b.descriptors.empty() || a.descriptors.cols == b.descriptors.cols,
+        name_a + " and " + name_b + " have different descriptor dimensions");
+}
+
+PairMatchResult MatchFeatureSets(const FeatureSet& a, const FeatureSet& b, const PairMatchOptions& options) {
+  PairMatchResult result;
+  result.putative = MatchDescriptors(FloatDescriptors(a), FloatDescriptors(b), options.matching);
+  result.verification.inlier.assign(result.putative.size(), false);
+  if (options.verify) result.verification = VerifyMatches(a.keypoints, b.keypoints, result.putative, options.verification);
+  return result;
+}
+
+nlohmann::json PairMatchToJson(const FeatureSet& a, const FeatureSet& b, const PairMatchResult& result) {
+  nlohmann::json matches = nlohmann::json::array();
+  for (size_t i = 0; i < result.putative.size(); ++i) {
+    const Match& m = result.putative[i];
+    matches.push_back({m.a, m.b, m.distance, static_cast<bool>(result.verification.inlier[i])});
+  }
+  return {{"keypoints_a", a.size()},
+          {"keypoints_b", b.size()},
+          {"descriptor", DescriptorKindName(a.kind)},
+          {"model_id", a.model_id},
+          {"putative", result.num_putative()},
+          {"inliers", result.num_inliers()},
+          {"matches", matches}};
+}
+
+}  // namespace geodesc

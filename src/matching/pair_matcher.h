@@ -1,0 +1,41 @@
+// Matching two images' features end to end: compatibility check, mutual NN +
+// ratio matching, geometric verification.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "features/feature_set.h"
+#include "matching/geometric_verification.h"
+#include "matching/matcher.h"
+
+namespace geodesc {
+
+// The ratio each descriptor is used with (paper §5.1: 0.89 gives GeoDesc the
+// precision SIFT has at Lowe's 0.8).
+float DefaultRatio(DescriptorKind kind);
+
+struct PairMatchOptions {
+  MatchOptions matching;
+  VerificationOptions verification;
+  bool verify = true;
+};
+
+struct PairMatchResult {
+  std::vector<Match> putative;
+  VerificationResult verification;
+  size_t num_putative() const { return putative.size(); }
+  size_t num_inliers() const { return verification.num_inliers; }
+  std::vector<Match> Inliers() const;
+};
+
+// Throws Error if the two sets cannot be compared (different descriptor kinds,
+// models or dimensions).
+void CheckComparable(const FeatureSet& a, const FeatureSet& b, const std::string& name_a,
+                     const std::string& name_b);
+
+PairMatchResult MatchFeatureSets(const FeatureSet& a, const FeatureSet& b, const PairMatchOptions& options);
+
+// {"keypoints_a", "keypoints_b", "putative", "inliers", "matches": [[a, b, d, inlier], ...]}
+nlohmann::json PairMatchToJson(const FeatureSet& a, const FeatureSet& b, const PairMatchResult& result);
+
+}  // namespace geodesc

@@ -1,0 +1,31 @@
+// The L2-Net / GeoDesc feature tower (paper §3.1, reference §1): six 3x3
+// convolutions without bias, each followed by BatchNorm without affine
+// parameters and ReLU (channels 32, 32, 64 s2, 64, 128 s2, 128), then an 8x8
+// convolution to 128 without BN/ReLU, then L2 normalisation.
+// Input N x 1 x 32 x 32 standardised patches, output N x 128 unit vectors.
+#pragma once
+
+#include <torch/torch.h>
+
+#include "network/model_file.h"
+
+namespace geodesc {
+
+class L2NetImpl : public torch::nn::Module {
+ public:
+  L2NetImpl();
+  torch::Tensor forward(torch::Tensor x);
+
+  std::vector<torch::nn::Conv2d> convs;      // 7, conv0..conv6
+  std::vector<torch::nn::BatchNorm2d> bns;   // 6, bn0..bn5
+};
+TORCH_MODULE(L2Net);
+
+// Copies weights and BatchNorm statistics between the module and a model file.
+void LoadL2Net(const ModelFile& model, L2Net& net);
+void StoreL2Net(L2Net& net, ModelFile* model);
+
+// A model file holding a freshly initialised (untrained) tower.
+ModelFile RandomL2NetModel(uint64_t seed, double window_k);
+
+}  // namespace geodesc

@@ -1,0 +1,61 @@
+// The .gdm model file: the L2-Net tower's weights plus metadata, versioned and
+// checksummed (docs/FILE_FORMATS.md). Reading and writing it needs no LibTorch.
+//
+//   offset  size  field
+//   0       8     magic "GDMODEL\x1a"
+//   8       4     u32 format version (1)
+//   12      4     u32 J, bytes of the JSON header
+//   16      J     JSON: architecture, patch_size, window_k, standardization,
+//                 descriptor_dim, card (free-form training summary), tensors:
+//                 [{name, shape, dtype ("f32"|"f16"), offset, bytes}]
+//   ...           zero padding to a multiple of 64
+//   B       ...   tensor data (offsets relative to B)
+//   end-8   8     u64 FNV-1a checksum of all preceding bytes
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace geodesc {
+
+constexpr uint32_t kModelFileVersion = 1;
+constexpr const char* kL2NetArchitecture = "l2net-v1";
+
+struct TensorData {
+  std::vector<int64_t> shape;
+  std::vector<float> values;  // always float32 in memory
+  int64_t numel() const;
+};
+
+struct ModelFile {
+  std::string architecture = kL2NetArchitecture;
+  int patch_size = 32;
+  double window_k = 12.0;
+  std::string standardization = "per-patch zero mean, unit std (population), eps 1e-8";
+  int descriptor_dim = 128;
+  nlohmann::json card = nlohmann::json::object();  // training summary, free form
+  std::map<std::string, TensorData> tensors;
+  // Checksum of the file it was read from (hex), the model's identity in
+  // feature files. Empty for a model not yet written.
+  std::string id;
+};
+
+// Writes atomically; `half` stores tensors as float16 (BatchNorm statistics
+// stay float32: running variances can exceed the half range).
+void WriteModelFile(const std::string& path, const ModelFile& model, bool half);
+ModelFile ReadModelFile(const std::string& path);
+ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& name);
+
+// The tensors an l2net-v1 model must hold, with their shapes.
+std::map<std::string, std::vector<int64_t>> L2NetTensorShapes();
+// Checks names, shapes and finiteness against L2NetTensorShapes(); throws Error.
+void ValidateL2Net(const ModelFile& model, const std::string& name);
+
+// The default model shipped with geodesc (models/geodesc.gdm), located next to
+// the executable's install prefix or in the source tree; empty if none.
+std::string DefaultModelPath();
+
+}  // namespace geodesc

@@ -1,0 +1,45 @@
+#include "support/test_images.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace geodesc::testing {
+
+cv::Mat TexturedImage(int width, int height, uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat acc(height, width, CV_32F, cv::Scalar(0));
+  for (int scale = 4; scale <= 64; scale *= 2) {
+    cv::Mat small(std::max(2, height / scale), std::max(2, width / scale), CV_32F);
+    rng.fill(small, cv::RNG::UNIFORM, -1.0, 1.0);
+    cv::Mat up;
+    cv::resize(small, up, acc.size(), 0, 0, cv::INTER_CUBIC);
+    acc += up * (0.3 + 0.02 * scale);
+  }
+  cv::Mat img;
+  cv::normalize(acc, img, 40, 215, cv::NORM_MINMAX);
+  img.convertTo(img, CV_8U);
+  const int shapes = width * height / 2000;
+  for (int i = 0; i < shapes; ++i) {
+    cv::Point c(rng.uniform(0, width), rng.uniform(0, height));
+    int value = rng.uniform(0, 256);
+    if (rng.uniform(0, 2) == 0) {
+      cv::circle(img, c, rng.uniform(2, 14), cv::Scalar(value), cv::FILLED, cv::LINE_AA);
+    } else {
+      cv::Point d(c.x + rng.uniform(-20, 20), c.y + rng.uniform(-20, 20));
+      cv::line(img, c, d, cv::Scalar(value), rng.uniform(1, 5), cv::LINE_AA);
+    }
+  }
+  cv::GaussianBlur(img, img, cv::Size(), 0.7);
+  return img;
+}
+
+std::string MakeTempDir(const std::string& prefix) {
+  std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "XXXXXX")).string();
+  char* dir = ::mkdtemp(pattern.data());
+  return dir ? std::string(dir) : std::string();
+}
+
+}  // namespace geodesc::testing
