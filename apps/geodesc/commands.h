@@ -11,5 +11,7 @@ void RegisterMatch(CLI::App& app);
 void RegisterColmapExport(CLI::App& app);
 void RegisterInfo(CLI::App& app);
 void RegisterBench(CLI::App& app);
+void RegisterTrain(CLI::App& app);
+void RegisterPrepare(CLI::App& app);
 
 }  // namespace geodesc::cli

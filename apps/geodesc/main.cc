@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterColmapExport(app);
   geodesc::cli::RegisterInfo(app);
   geodesc::cli::RegisterBench(app);
+  geodesc::cli::RegisterTrain(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 #include "sfm/similarity.h"
 
+#include <Eigen/Geometry>  // cross()
 #include <cmath>
 #include <string>
 

@@ -35,7 +35,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 CgalPoint ToCgal(const Eigen::Vector3d& p) { return CgalPoint(p.x(), p.y(), p.z()); }
 
-// Conditions 2 and 3 of the header, for one ray; everything per ray is
+// Conditions 2-4 of the header, for one ray; everything per ray is
 // precomputed so that the per-vertex test is a few multiplications.
 class RayCone {
  public:
@@ -51,13 +51,18 @@ class RayCone {
   double length() const { return length_; }
 
   // True when `v` lies between the camera and the point, far enough in front
-  // of the point and inside the cone around the ray.
-  bool Contains(const CgalPoint& v) const {
+  // of the point and inside the cone around the ray, and (when `view` is
+  // non-zero) the ray passes on the far side of `v` from the cameras that see
+  // it: the mean direction from v to its cameras is `view`.
+  bool Blocks(const CgalPoint& v, const Eigen::Vector3d& view) const {
     const Eigen::Vector3d w(v.x() - apex_.x(), v.y() - apex_.y(), v.z() - apex_.z());
     const double along = w.dot(axis_);  // distance in front of the point
     if (along < min_along_ || along >= length_) return false;
     const double perp_sq = std::max(0.0, w.squaredNorm() - along * along);
-    return perp_sq <= tan_sq_ * along * along;
+    if (perp_sq > tan_sq_ * along * along) return false;
+    // From v to the nearest point of the ray.
+    const Eigen::Vector3d offset = along * axis_ - w;
+    return offset.dot(view) <= 0;
   }
 
  private:
@@ -155,6 +160,19 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
 
   // Votes are counted per vertex (duplicates share one) and copied to points.
   std::vector<int> vertex_votes(n, 0);
+  // Per vertex: the sum of unit directions to the cameras that see it (all
+  // points at that position); zero disables condition 4 for the vertex.
+  std::vector<Eigen::Vector3d> vertex_view(n, Eigen::Vector3d::Zero());
+  if (options.require_behind) {
+    for (size_t i = 0; i < n; ++i) {
+      Eigen::Vector3d& view = vertex_view[tri.vertex_of_point[i]->info()];
+      for (const Observation& obs : scene.points[i].track) {
+        const Eigen::Vector3d ray = centres[obs.image] - scene.points[i].xyz;
+        const double len = ray.norm();
+        if (len > 0) view += ray / len;
+      }
+    }
+  }
   const double tan_half_angle = std::tan(options.cone_half_angle_deg * kPi / 180.0);
   // A walk can never cross more cells than exist; the cap only guards against
   // a traverser that fails to terminate on some degenerate configuration.
@@ -208,7 +226,7 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
               const VertexHandle v = c->vertex(k);
               const int id = v->info();
               if (std::find(voted.begin(), voted.end(), id) != voted.end()) continue;
-              if (!cone.Contains(v->point())) continue;
+              if (!cone.Blocks(v->point(), vertex_view[id])) continue;
               voted.push_back(id);
 #pragma omp atomic
               ++vertex_votes[id];

@@ -8,17 +8,22 @@
 //   1. the ray crosses a tetrahedron incident to V before it reaches P (cells
 //      incident to P itself are not counted: P's own neighbourhood says
 //      nothing about P being occluded),
-//   2. V lies in front of P: 0 < depth(V) along the ray, and V is at least
-//      min_relative_depth * |CP| closer to the camera than P, and
+//   2. V lies in front of P: at least min_relative_depth * |CP| closer to the
+//      camera than P along the ray, and not beyond the camera,
 //   3. V lies inside the cone with apex P around the ray towards C, of half
-//      angle cone_half_angle_deg. Condition 3 is what separates "V blocks
-//      the view of P" from "V is P's neighbour on the same surface": seen from
-//      P, the neighbours on a surface lie near its tangent plane, i.e. at
-//      (90 - viewing angle) degrees from the ray, never close to it unless the
-//      view is grazing. Condition 1 alone is not enough because a sparse
-//      floating point is connected by long thin tetrahedra to a large patch of
-//      the surface below it, so its legitimate neighbours would collect votes
-//      from every ray through those tetrahedra.
+//      angle cone_half_angle_deg, and
+//   4. the ray passes V on the side away from V's own cameras ("behind" V).
+// Condition 1 alone is not enough: a sparse floating point is connected by
+// long thin tetrahedra to a large patch of the surface below it, so every ray
+// through those tetrahedra would also vote for the surface points at their
+// feet. Condition 3 separates "V blocks the view of P" from "V is P's
+// neighbour on the same surface": seen from P, surface neighbours lie near
+// the tangent plane, i.e. (90 - viewing angle) degrees off the ray. Condition
+// 4 covers grazing views, where surface neighbours do enter the cone: such a
+// ray skims over the surface on the side V is seen from, which V's own
+// observations say is empty, so it does not contradict V (Labatut's
+// reasoning: the space just behind an observed point is the occupied side).
+// A floating point, by contrast, is passed by rays on all sides.
 #pragma once
 
 #include <cstddef>
@@ -31,10 +36,12 @@ namespace geodesc {
 
 struct VisibilityOptions {
   // Condition 3 above. 10 degrees: surface neighbours of P stay out of the cone
-  // for every view more than ~10 degrees off grazing (SIFT does not match at
-  // grazing angles anyway), while a floating point on the ray still lies inside
-  // it from almost any distance.
+  // for every view more than ~10 degrees off grazing, while a floating point on
+  // the ray still lies inside it from almost any distance.
   double cone_half_angle_deg = 10.0;
+  // Condition 4 above; without it grazing views of a surface (a floor seen from
+  // eye height) make the surface vote against itself.
+  bool require_behind = true;
   // Condition 2 above: points just in front of P (noise, split tracks of the
   // same feature) are not occluders.
   double min_relative_depth = 0.01;

@@ -113,7 +113,9 @@ TEST(Normals, OrientedTowardsTheCameras) {
   const NormalResult r = EstimateNormals(scene, {}, o);
   for (size_t i = 0; i < scene.points.size(); ++i) {
     ASSERT_TRUE(r.valid[i]);
-    if (!scene.points[i].track.empty()) EXPECT_NEAR(r.normals[i].z(), -1.0, 1e-9);
+    if (!scene.points[i].track.empty()) {
+      EXPECT_NEAR(r.normals[i].z(), -1.0, 1e-9);
+    }
     EXPECT_NEAR(r.surface_variation[i], 0.0, 1e-12);
   }
 }

@@ -102,7 +102,13 @@ TEST(VisibilityFilter, KeepsACleanBox) {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     const int wall = i % 4;
     const double s = wall % 2 == 0 ? 5.0 : -5.0;
-    if (wall < 2) { p.x() = s + g(rng); n.x() = -s; } else { p.y() = s + g(rng); n.y() = -s; }
+    if (wall < 2) {
+      p.x() = s + g(rng);
+      n.x() = -s;
+    } else {
+      p.y() = s + g(rng);
+      n.y() = -s;
+    }
     scene.points.push_back({p, {}});
     Observe(&scene, i, {}, n);
   }

@@ -1,0 +1,42 @@
+#include <iostream>
+
+#include "commands.h"
+#include "training/trainer.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+
+void RegisterTrain(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> data;
+    std::string out, config;
+    bool resume = false;
+    int steps = 0, stop_at = 0;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("train", "Train the descriptor network on prepared scenes");
+  cmd->add_option("--data", args->data, "prepared scene directories (geodesc prepare)")->required();
+  cmd->add_option("--out", args->out, "run directory (checkpoints, logs, models)")->required();
+  cmd->add_option("--config", args->config, "configuration JSON (configs/*.json); default: GeoDesc, paper settings");
+  cmd->add_flag("--resume", args->resume, "continue from the run directory's checkpoint");
+  cmd->add_option("--steps", args->steps, "override the configuration's total steps");
+  cmd->add_option("--stop-at", args->stop_at, "stop (with a checkpoint) at this step; resume later");
+  cmd->callback([args] {
+    TrainConfig config = args->config.empty() ? TrainConfig{} : ReadTrainConfig(args->config);
+    if (args->steps > 0) config.steps = args->steps;
+    TrainOptions options;
+    options.data_dirs = args->data;
+    options.out_dir = args->out;
+    options.resume = args->resume;
+    options.stop_at_step = args->stop_at;
+    ProgressBar bar("train");
+    options.progress = bar.callback();
+    options.log = [](const std::string& m) { std::cerr << "\n" << m << std::endl; };
+    TrainResult r = Train(config, options);
+    bar.Finish();
+    std::cout << "trained to step " << r.step << " in " << r.seconds << " s; best validation " << r.best.dump()
+              << std::endl;
+  });
+}
+
+}  // namespace geodesc::cli

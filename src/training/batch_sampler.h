@@ -1,0 +1,49 @@
+// Training batches (paper §3.4). Geometric batches: N2 match sets of N1
+// correspondences, each set drawn from one image pair (pairs with S_image
+// above the threshold excluded), so a batch holds the hard, spatially close and
+// repetitive patches of real pair matching. Random batches (the L2-Net/HardNet
+// baseline): pairs drawn from the whole database, one pair per track.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "dataset/scene_dataset.h"
+
+namespace geodesc {
+
+struct PatchRef {
+  uint32_t scene;
+  uint32_t patch;
+};
+
+// A batch of pairs: a[i] matches b[i]; for geometric batches pairs come in
+// consecutive groups of `set_size`, one group per match set.
+struct PairBatch {
+  std::vector<PatchRef> a, b;
+  std::vector<float> s_patch;
+  int num_sets = 1;
+  int set_size = 0;
+  size_t size() const { return a.size(); }
+};
+
+class BatchSampler {
+ public:
+  BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar);
+  // N2 match sets of N1 correspondences.
+  PairBatch Geometric(int num_sets, int set_size, std::mt19937_64& rng) const;
+  // `count` pairs from `count` distinct tracks.
+  PairBatch Random(int count, std::mt19937_64& rng) const;
+
+  size_t num_eligible_pairs() const { return pairs_.size(); }
+  size_t num_tracks() const { return tracks_.size(); }
+
+ private:
+  const std::vector<SceneDataset>* scenes_;
+  std::vector<std::pair<uint32_t, uint32_t>> pairs_;  // (scene, pair index) usable for match sets
+  std::vector<std::vector<PatchRef>> tracks_;         // observations of each point with >= 2
+  int min_set_size_ = 64;
+};
+
+}  // namespace geodesc

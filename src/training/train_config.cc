@@ -1,0 +1,91 @@
+#include "training/train_config.h"
+
+#include <set>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+
+void TrainConfig::Check() const {
+  geodesc::Check(match_sets >= 1 && set_size >= 2 && random_batch >= 2, "config: batch sizes too small");
+  geodesc::Check(alpha > 0 && alpha < 1, "config: alpha must be in (0, 1)");
+  geodesc::Check(lambda >= 0 && margin > 0, "config: lambda >= 0 and margin > 0 required");
+  geodesc::Check(lr > 0 && weight_decay >= 0 && lr_decay > 0 && lr_decay <= 1 && lr_decay_every > 0,
+                 "config: invalid learning-rate schedule");
+  geodesc::Check(steps >= 1, "config: steps must be >= 1");
+  geodesc::Check(validate_every >= 1 && checkpoint_every_s > 0, "config: invalid validation/checkpoint interval");
+  geodesc::Check(window_k >= 0, "config: window_k must be >= 0");
+}
+
+nlohmann::json TrainConfig::ToJson() const {
+  return {{"name", name},
+          {"batch", batch == BatchKind::kGeometric ? "geometric" : "random"},
+          {"loss", loss == LossKind::kGeoDesc ? "geodesc" : "hardnet"},
+          {"match_sets", match_sets}, {"set_size", set_size}, {"random_batch", random_batch},
+          {"alpha", alpha}, {"lambda", lambda}, {"use_e2", use_e2}, {"margin", margin},
+          {"lr", lr}, {"weight_decay", weight_decay}, {"lr_decay", lr_decay}, {"lr_decay_every", lr_decay_every},
+          {"steps", steps}, {"seed", seed}, {"include_too_similar", include_too_similar}, {"window_k", window_k},
+          {"augment_flip", augmentation.flip}, {"augment_rotate90", augmentation.rotate90},
+          {"augment_photometric", augmentation.photometric},
+          {"validation_scenes", validation_scenes}, {"validate_every", validate_every},
+          {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads}};
+}
+
+TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
+  TrainConfig c;
+  const std::set<std::string> known = [&] {
+    std::set<std::string> k;
+    for (auto& [key, v] : c.ToJson().items()) k.insert(key);
+    k.insert("comment");
+    return k;
+  }();
+  try {
+    for (auto& [key, v] : j.items()) geodesc::Check(known.count(key) == 1, "config: unknown key '" + key + "'");
+    c.name = j.value("name", c.name);
+    std::string batch = j.value("batch", std::string("geometric"));
+    geodesc::Check(batch == "geometric" || batch == "random", "config: batch must be geometric or random");
+    c.batch = batch == "geometric" ? BatchKind::kGeometric : BatchKind::kRandom;
+    std::string loss = j.value("loss", std::string("geodesc"));
+    geodesc::Check(loss == "geodesc" || loss == "hardnet", "config: loss must be geodesc or hardnet");
+    c.loss = loss == "geodesc" ? LossKind::kGeoDesc : LossKind::kHardNet;
+    c.match_sets = j.value("match_sets", c.match_sets);
+    c.set_size = j.value("set_size", c.set_size);
+    c.random_batch = j.value("random_batch", c.random_batch);
+    c.alpha = j.value("alpha", c.alpha);
+    c.lambda = j.value("lambda", c.lambda);
+    c.use_e2 = j.value("use_e2", c.use_e2);
+    c.margin = j.value("margin", c.margin);
+    c.lr = j.value("lr", c.lr);
+    c.weight_decay = j.value("weight_decay", c.weight_decay);
+    c.lr_decay = j.value("lr_decay", c.lr_decay);
+    c.lr_decay_every = j.value("lr_decay_every", c.lr_decay_every);
+    c.steps = j.value("steps", c.steps);
+    c.seed = j.value("seed", c.seed);
+    c.include_too_similar = j.value("include_too_similar", c.include_too_similar);
+    c.window_k = j.value("window_k", c.window_k);
+    c.augmentation.flip = j.value("augment_flip", c.augmentation.flip);
+    c.augmentation.rotate90 = j.value("augment_rotate90", c.augmentation.rotate90);
+    c.augmentation.photometric = j.value("augment_photometric", c.augmentation.photometric);
+    c.validation_scenes = j.value("validation_scenes", c.validation_scenes);
+    c.validate_every = j.value("validate_every", c.validate_every);
+    c.checkpoint_every_s = j.value("checkpoint_every_s", c.checkpoint_every_s);
+    c.threads = j.value("threads", c.threads);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("config: ") + e.what());
+  }
+  c.Check();
+  return c;
+}
+
+TrainConfig ReadTrainConfig(const std::string& path) {
+  nlohmann::json j = nlohmann::json::parse(ReadFileText(path), nullptr, false);
+  Check(!j.is_discarded() && j.is_object(), path + ": not a JSON object");
+  try {
+    return TrainConfig::FromJson(j);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+}
+
+}  // namespace geodesc

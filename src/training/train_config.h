@@ -1,0 +1,47 @@
+// A training run's configuration (configs/*.json), with the paper's defaults
+// (§3.4-3.6): geometric batches of 12 match sets x 64, E1 + 0.2 E2, alpha 0.4,
+// Adam lr 1e-3, weight decay 1e-4, lr x 0.9 every 10k steps.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "training/augmentation.h"
+
+namespace geodesc {
+
+enum class BatchKind { kGeometric, kRandom };
+enum class LossKind { kGeoDesc, kHardNet };
+
+struct TrainConfig {
+  std::string name = "geodesc";
+  BatchKind batch = BatchKind::kGeometric;
+  LossKind loss = LossKind::kGeoDesc;
+  int match_sets = 12;         // N2
+  int set_size = 64;           // N1
+  int random_batch = 768;      // pairs per random batch
+  double alpha = 0.4;          // distance ratio margin of E1
+  double lambda = 0.2;         // weight of E2
+  bool use_e2 = true;
+  double margin = 1.0;         // HardNet margin
+  double lr = 1e-3, weight_decay = 1e-4, lr_decay = 0.9;
+  int lr_decay_every = 10000;
+  int steps = 20000;
+  uint64_t seed = 1;
+  bool include_too_similar = false;
+  double window_k = 0;         // 0: take it from the data
+  AugmentationOptions augmentation;
+  std::vector<std::string> validation_scenes;  // held-out scene names
+  int validate_every = 500;
+  double checkpoint_every_s = 180;
+  int threads = 0;
+
+  void Check() const;
+  nlohmann::json ToJson() const;
+  static TrainConfig FromJson(const nlohmann::json& j);  // unknown keys are an error
+};
+
+TrainConfig ReadTrainConfig(const std::string& path);
+
+}  // namespace geodesc

@@ -1,0 +1,317 @@
+#include "training/trainer.h"
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "dataset/scene_dataset.h"
+#include "evaluation/metrics.h"
+#include "matching/match_visualization.h"
+#include "network/l2net.h"
+#include "training/batch_sampler.h"
+#include "training/losses.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/line_plot.h"
+#include "util/timer.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ValidationSet {
+  std::vector<SceneDataset>* scenes = nullptr;
+  PairBatch sets;                       // match sets for top-1 accuracy
+  PairBatch positives, negatives;       // pairs for FPR95
+};
+
+// Standardised patches for `refs`, augmented when `rng` is given.
+torch::Tensor GatherPatches(const std::vector<SceneDataset>& scenes, const std::vector<PatchRef>& refs,
+                            const std::vector<int>* transforms, const AugmentationOptions& aug, std::mt19937_64* rng) {
+  torch::Tensor out = torch::empty({static_cast<int64_t>(refs.size()), 1, 32, 32});
+  float* dst = out.data_ptr<float>();
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const uint8_t* src = scenes[refs[i].scene].patches->patch(refs[i].patch);
+    if (rng) {
+      AugmentPatch(src, (*transforms)[i], aug, true, *rng, dst + i * 1024);
+    } else {
+      AugmentationOptions none;
+      std::mt19937_64 unused;
+      AugmentPatch(src, 0, none, false, unused, dst + i * 1024);
+    }
+  }
+  return out;
+}
+
+torch::Tensor Describe(L2Net& net, const torch::Tensor& patches) {
+  std::vector<torch::Tensor> parts;
+  for (int64_t i = 0; i < patches.size(0); i += 1024)
+    parts.push_back(net->forward(patches.slice(0, i, std::min(i + 1024, patches.size(0)))));
+  return torch::cat(parts);
+}
+
+nlohmann::json Validate(L2Net& net, const ValidationSet& val) {
+  torch::NoGradGuard no_grad;
+  net->eval();
+  const std::vector<SceneDataset>& scenes = *val.scenes;
+  AugmentationOptions none;
+  torch::Tensor fa = Describe(net, GatherPatches(scenes, val.sets.a, nullptr, none, nullptr));
+  torch::Tensor fb = Describe(net, GatherPatches(scenes, val.sets.b, nullptr, none, nullptr));
+  const int64_t m = val.sets.num_sets, n = val.sets.set_size;
+  torch::Tensor s = torch::bmm(fa.view({m, n, -1}), fb.view({m, n, -1}).transpose(1, 2));
+  torch::Tensor hits = (std::get<1>(s.max(2)) == torch::arange(n).unsqueeze(0)).to(torch::kFloat32);
+  double accuracy = hits.mean().item<double>();
+  auto distances = [&](const PairBatch& pairs) {
+    torch::Tensor a = Describe(net, GatherPatches(scenes, pairs.a, nullptr, none, nullptr));
+    torch::Tensor b = Describe(net, GatherPatches(scenes, pairs.b, nullptr, none, nullptr));
+    torch::Tensor d = (a - b).norm(2, 1).contiguous();
+    return std::vector<float>(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
+  };
+  double fpr95 = Fpr95(distances(val.positives), distances(val.negatives));
+  net->train();
+  return {{"fpr95", fpr95}, {"matchset_accuracy", accuracy}};
+}
+
+std::string RngState(const std::mt19937_64& rng) {
+  std::ostringstream s;
+  s << rng;
+  return s.str();
+}
+
+void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& optimizer, int step,
+                     const std::mt19937_64& rng, double seconds, const nlohmann::json& best) {
+  torch::serialize::OutputArchive archive, model_archive, optim_archive;
+  net->save(model_archive);
+  optimizer.save(optim_archive);
+  archive.write("model", model_archive);
+  archive.write("optimizer", optim_archive);
+  archive.write("step", c10::IValue(static_cast<int64_t>(step)));
+  archive.write("rng", c10::IValue(RngState(rng)));
+  archive.write("seconds", c10::IValue(seconds));
+  archive.write("best", c10::IValue(best.dump()));
+  std::string temp = TempPathFor(path);
+  archive.save_to(temp);
+  CommitTempFile(temp, path);
+}
+
+void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, int step,
+                 double seconds, const nlohmann::json& validation, const nlohmann::json& data) {
+  ModelFile model;
+  model.window_k = window_k;
+  model.card = {{"name", config.name}, {"trained", true}, {"steps", step}, {"train_seconds", seconds},
+                {"config", config.ToJson()}, {"validation", validation}, {"data", data}};
+  StoreL2Net(net, &model);
+  WriteModelFile(path, model, true);
+}
+
+// Keeps the log rows up to `step` (a resumed run rewrites what followed).
+void TrimLog(const std::string& path, int step) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  std::istringstream in(ReadFileText(path));
+  std::string line, kept;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header) { kept += line + "\n"; header = false; continue; }
+    std::istringstream fields(line);
+    int row_step = -1;
+    char comma = 0;
+    if ((fields >> row_step >> comma) && comma == ',' && row_step <= step &&
+        std::count(line.begin(), line.end(), ',') == 7)
+      kept += line + "\n";
+  }
+  WriteFileAtomic(path, kept);
+}
+
+void DrawCurves(const std::string& csv, const std::string& png) {
+  std::istringstream in(ReadFileText(csv));
+  std::string line;
+  std::getline(in, line);
+  PlotSeries loss{"loss", {}, {}}, e1{"E1 / structured", {}, {}}, e2{"E2", {}, {}};
+  PlotSeries fpr{"val FPR95", {}, {}}, acc{"val match-set top-1", {}, {}};
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream fields(line);
+    std::string f;
+    while (std::getline(fields, f, ',')) v.push_back(f.empty() ? NAN : std::atof(f.c_str()));
+    if (v.size() < 8) continue;
+    loss.x.push_back(v[0]); loss.y.push_back(v[1]);
+    e1.x.push_back(v[0]); e1.y.push_back(v[2]);
+    e2.x.push_back(v[0]); e2.y.push_back(v[3]);
+    if (std::isfinite(v[6])) { fpr.x.push_back(v[0]); fpr.y.push_back(v[6]); }
+    if (std::isfinite(v[7])) { acc.x.push_back(v[0]); acc.y.push_back(v[7]); }
+  }
+  PlotOptions a{"training loss", "step", "", 900, 360, false};
+  PlotOptions b{"validation (held-out scenes)", "step", "", 900, 360, false};
+  WriteImageAtomic(png, StackPlots({DrawLinePlot({loss, e1, e2}, a), DrawLinePlot({fpr, acc}, b)}));
+}
+
+}  // namespace
+
+TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
+  config.Check();
+  auto log = [&](const std::string& m) { if (options.log) options.log(m); };
+  Check(!options.data_dirs.empty(), "train: no --data scene directories given");
+  Check(!options.out_dir.empty(), "train: no --out directory given");
+  fs::create_directories(options.out_dir);
+  const std::string checkpoint_path = (fs::path(options.out_dir) / "checkpoint.pt").string();
+  const std::string config_path = (fs::path(options.out_dir) / "config.json").string();
+  const std::string csv_path = (fs::path(options.out_dir) / "log.csv").string();
+  std::error_code ec;
+  const bool have_checkpoint = fs::exists(checkpoint_path, ec);
+  Check(!have_checkpoint || options.resume,
+        options.out_dir + ": holds a checkpoint already; pass --resume to continue it or choose another --out");
+  if (have_checkpoint) {
+    nlohmann::json stored = nlohmann::json::parse(ReadFileText(config_path), nullptr, false);
+    Check(stored == config.ToJson(), config_path + ": the run was started with a different configuration");
+  } else {
+    WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
+  }
+  torch::set_num_threads(config.threads > 0 ? config.threads : static_cast<int>(std::thread::hardware_concurrency()));
+
+  // Scenes, split into training and validation by name.
+  std::vector<SceneDataset> train_scenes, val_scenes;
+  nlohmann::json data = nlohmann::json::array();
+  double window_k = config.window_k;
+  for (const std::string& dir : options.data_dirs) {
+    SceneDataset scene = ReadSceneDataset(dir, true);
+    if (window_k == 0) window_k = scene.window_k;
+    Check(std::abs(scene.window_k - window_k) < 1e-6,
+          dir + ": prepared with window k = " + std::to_string(scene.window_k) + ", the run uses " +
+              std::to_string(window_k) + " (training and extraction windows must agree)");
+    bool is_val = std::find(config.validation_scenes.begin(), config.validation_scenes.end(), scene.name) !=
+                  config.validation_scenes.end();
+    data.push_back({{"scene", scene.name}, {"patches", scene.records.size()}, {"pairs", scene.pairs.size()},
+                    {"role", is_val ? "validation" : "training"}});
+    (is_val ? val_scenes : train_scenes).push_back(std::move(scene));
+  }
+  Check(!train_scenes.empty(), "train: every scene is a validation scene; nothing to train on");
+  BatchSampler sampler(&train_scenes, config.include_too_similar);
+  log("training on " + std::to_string(train_scenes.size()) + " scenes (" + std::to_string(sampler.num_eligible_pairs()) +
+      " image pairs, " + std::to_string(sampler.num_tracks()) + " tracks), validating on " +
+      std::to_string(val_scenes.size()));
+
+  ValidationSet val;
+  if (!val_scenes.empty()) {
+    val.scenes = &val_scenes;
+    BatchSampler val_sampler(&val_scenes, true);
+    std::mt19937_64 vrng(config.seed + 7919);
+    val.sets = val_sampler.Geometric(32, std::min(config.set_size, 64), vrng);
+    int pairs = static_cast<int>(std::min<size_t>(4000, val_sampler.num_tracks()));
+    val.positives = val_sampler.Random(pairs, vrng);
+    PairBatch shuffled = val_sampler.Random(pairs, vrng);
+    val.negatives.a = val.positives.a;
+    val.negatives.b = shuffled.b;  // another random track: a non-matching pair (rarely the same)
+  }
+
+  torch::manual_seed(config.seed);
+  L2Net net;
+  torch::optim::Adam optimizer(net->parameters(),
+                               torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
+  std::mt19937_64 rng(config.seed);
+  int step = 0;
+  double seconds_before = 0;
+  nlohmann::json best = {{"matchset_accuracy", -1.0}};
+  if (have_checkpoint) {
+    torch::serialize::InputArchive archive, model_archive, optim_archive;
+    try {
+      archive.load_from(checkpoint_path);
+    } catch (const c10::Error& e) {
+      throw Error(checkpoint_path + ": unreadable checkpoint (" + e.what_without_backtrace() + ")");
+    }
+    archive.read("model", model_archive);
+    archive.read("optimizer", optim_archive);
+    net->load(model_archive);
+    optimizer.load(optim_archive);
+    c10::IValue v;
+    archive.read("step", v); step = static_cast<int>(v.toInt());
+    archive.read("rng", v); { std::istringstream s(v.toStringRef()); s >> rng; }
+    archive.read("seconds", v); seconds_before = v.toDouble();
+    archive.read("best", v); best = nlohmann::json::parse(v.toStringRef());
+    TrimLog(csv_path, step);
+    log("resumed at step " + std::to_string(step));
+  }
+  if (!fs::exists(csv_path, ec)) WriteFileAtomic(csv_path, "step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n");
+  std::ofstream csv(csv_path, std::ios::app);
+
+  const int last_step = options.stop_at_step > 0 ? std::min(options.stop_at_step, config.steps) : config.steps;
+  Timer run_timer, checkpoint_timer;
+  TrainResult result;
+  nlohmann::json validation;
+  net->train();
+  while (step < last_step) {
+    Timer step_timer;
+    double lr = config.lr * std::pow(config.lr_decay, step / config.lr_decay_every);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    PairBatch batch = config.batch == BatchKind::kGeometric
+                          ? sampler.Geometric(config.match_sets, config.set_size, rng)
+                          : sampler.Random(config.random_batch, rng);
+    std::vector<int> transforms(batch.size());
+    for (int& t : transforms) t = RandomPairTransform(config.augmentation, rng);
+    torch::Tensor xa = GatherPatches(train_scenes, batch.a, &transforms, config.augmentation, &rng);
+    torch::Tensor xb = GatherPatches(train_scenes, batch.b, &transforms, config.augmentation, &rng);
+    const int64_t b = xa.size(0);
+    torch::Tensor f = net->forward(torch::cat({xa, xb}));
+    torch::Tensor fa = f.slice(0, 0, b), fb = f.slice(0, b, 2 * b);
+    torch::Tensor e1, e2 = torch::zeros({});
+    if (config.loss == LossKind::kGeoDesc) {
+      const int64_t m = batch.num_sets, n = batch.set_size;
+      e1 = StructuredLossE1(fa.view({m, n, -1}), fb.view({m, n, -1}), config.alpha);
+      if (config.use_e2) {
+        torch::Tensor sp = torch::from_blob(batch.s_patch.data(), {m, n}, torch::kFloat32).clone();
+        e2 = GeometricLossE2(fa.view({m, n, -1}), fb.view({m, n, -1}), sp);
+      }
+    } else {
+      e1 = HardNetLoss(fa, fb, config.margin);
+    }
+    torch::Tensor loss = e1 + config.lambda * e2;
+    optimizer.zero_grad();
+    loss.backward();
+    optimizer.step();
+    ++step;
+    const double patches_per_s = 2.0 * b / step_timer.Seconds();
+
+    std::string val_fpr, val_acc;
+    bool validated = false;
+    if (val.scenes && (step % config.validate_every == 0 || step == last_step)) {
+      validation = Validate(net, val);
+      validation["step"] = step;
+      val_fpr = std::to_string(validation["fpr95"].get<double>());
+      val_acc = std::to_string(validation["matchset_accuracy"].get<double>());
+      validated = true;
+      if (validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>()) {
+        best = validation;
+        ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, step,
+                    seconds_before + run_timer.Seconds(), validation, data);
+      }
+    }
+    csv << step << ',' << loss.item<double>() << ',' << e1.item<double>() << ',' << e2.item<double>() << ',' << lr
+        << ',' << patches_per_s << ',' << val_fpr << ',' << val_acc << '\n';
+    if (validated) {
+      csv.flush();
+      DrawCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
+      log("step " + std::to_string(step) + ": val FPR95 " + val_fpr + ", match-set top-1 " + val_acc);
+    }
+    if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
+      csv.flush();
+      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best);
+      ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step,
+                  seconds_before + run_timer.Seconds(), validation, data);
+      checkpoint_timer.Restart();
+    }
+    if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));
+  }
+  csv.flush();
+  if (fs::exists(csv_path, ec)) DrawCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
+  result.step = step;
+  result.seconds = seconds_before + run_timer.Seconds();
+  result.validation = validation;
+  result.best = best;
+  return result;
+}
+
+}  // namespace geodesc

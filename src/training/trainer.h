@@ -1,0 +1,38 @@
+// Training the tower (paper §3.6): batches from prepared scenes, the
+// configured loss, Adam; validation on held-out scenes (FPR95, match-set
+// top-1 accuracy) keeping the best model; checkpoints written atomically so
+// that --resume continues bit for bit where the last one left off.
+//
+// Run directory: config.json, checkpoint.pt, log.csv, curves.png, best.gdm,
+// last.gdm.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "training/train_config.h"
+#include "util/progress.h"
+
+namespace geodesc {
+
+struct TrainOptions {
+  std::vector<std::string> data_dirs;  // prepared scene directories
+  std::string out_dir;
+  bool resume = false;                 // continue from out_dir/checkpoint.pt if present
+  int stop_at_step = 0;                // > 0: stop (with a checkpoint) at this step, before config.steps
+  ProgressCallback progress;
+  std::function<void(const std::string&)> log;  // one-line messages
+};
+
+struct TrainResult {
+  int step = 0;
+  double seconds = 0;
+  nlohmann::json validation;  // last validation metrics
+  nlohmann::json best;        // best validation metrics and their step
+};
+
+TrainResult Train(const TrainConfig& config, const TrainOptions& options);
+
+}  // namespace geodesc

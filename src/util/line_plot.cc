@@ -1,0 +1,83 @@
+#include "util/line_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace geodesc {
+
+namespace {
+
+const cv::Scalar kColours[] = {{200, 90, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160},
+                               {0, 140, 230}, {120, 120, 0}, {90, 90, 90}};
+
+std::string Format(double v) {
+  char buf[32];
+  if (std::abs(v) >= 1000 || (std::abs(v) < 0.01 && v != 0)) std::snprintf(buf, sizeof(buf), "%.2g", v);
+  else std::snprintf(buf, sizeof(buf), "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
+cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o) {
+  cv::Mat img(o.height, o.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int left = 70, right = 20, top = 36, bottom = 50;
+  const int pw = o.width - left - right, ph = o.height - top - bottom;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  auto ty = [&](double y) { return o.log_y ? std::log10(std::max(y, 1e-12)) : y; };
+  for (const PlotSeries& s : series) {
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i])) continue;
+      x0 = std::min(x0, s.x[i]); x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, ty(s.y[i])); y1 = std::max(y1, ty(s.y[i]));
+    }
+  }
+  if (!std::isfinite(x0)) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
+  if (x1 <= x0) x1 = x0 + 1;
+  if (y1 <= y0) { y1 = y0 + 1e-3 + std::abs(y0) * 0.1; y0 -= 1e-3 + std::abs(y0) * 0.1; }
+  double pad = (y1 - y0) * 0.05;
+  y0 -= pad; y1 += pad;
+  auto px = [&](double x) { return left + static_cast<int>((x - x0) / (x1 - x0) * pw); };
+  auto py = [&](double y) { return top + ph - static_cast<int>((ty(y) - y0) / (y1 - y0) * ph); };
+  cv::rectangle(img, cv::Rect(left, top, pw, ph), cv::Scalar(0, 0, 0), 1);
+  for (int k = 0; k <= 4; ++k) {
+    double yv = y0 + (y1 - y0) * k / 4.0, xv = x0 + (x1 - x0) * k / 4.0;
+    int y = top + ph - ph * k / 4, x = left + pw * k / 4;
+    cv::line(img, {left, y}, {left + pw, y}, cv::Scalar(225, 225, 225), 1);
+    cv::putText(img, Format(o.log_y ? std::pow(10.0, yv) : yv), {4, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, Format(xv), {x - 14, top + ph + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  for (size_t si = 0; si < series.size(); ++si) {
+    const PlotSeries& s = series[si];
+    cv::Scalar colour = kColours[si % (sizeof(kColours) / sizeof(kColours[0]))];
+    std::vector<cv::Point> pts;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      if (std::isfinite(s.y[i])) pts.emplace_back(px(s.x[i]), py(s.y[i]));
+    if (pts.size() == 1) cv::circle(img, pts[0], 3, colour, cv::FILLED);
+    if (pts.size() > 1) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
+    int ly = top + 16 + 18 * static_cast<int>(si);
+    cv::line(img, {left + pw - 200, ly - 4}, {left + pw - 175, ly - 4}, colour, 2);
+    cv::putText(img, s.label, {left + pw - 170, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  cv::putText(img, o.title, {left, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, o.x_label, {left + pw / 2 - 30, o.height - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!o.y_label.empty())
+    cv::putText(img, o.y_label, {left + 4, top + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1,
+                cv::LINE_AA);
+  return img;
+}
+
+cv::Mat StackPlots(const std::vector<cv::Mat>& plots) {
+  cv::Mat out;
+  if (!plots.empty()) cv::vconcat(plots, out);
+  return out;
+}
+
+}  // namespace geodesc
