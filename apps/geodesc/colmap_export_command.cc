@@ -1,11 +1,75 @@
+#include <filesystem>
+#include <iostream>
+
+#include "colmap/colmap_runner.h"
+#include "colmap/model_statistics.h"
 #include "commands.h"
+#include "extraction_flags.h"
+#include "matching/pair_matcher.h"
+#include "pipeline/colmap_export.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace geodesc::cli {
+namespace fs = std::filesystem;
 
 void RegisterColmapExport(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("colmap-export", "Write features and matches into a COLMAP database");
-  cmd->callback([] { throw Error("colmap-export: not built yet"); });
+  struct Args {
+    ExtractionFlags flags;
+    std::string database, images, pairs = "exhaustive", reconstruct;
+    float ratio = -1;
+    bool no_ratio = false, single_camera = false, overwrite = false;
+    int min_matches = 15;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "colmap-export", "Extract features, match every pair and write a COLMAP 3.8 database (then optionally map)");
+  args->flags.Add(cmd, false);
+  cmd->add_option("--database", args->database, "COLMAP database to write (.db)")->required();
+  cmd->add_option("--images", args->images, "image directory (as later given to colmap mapper)")->required();
+  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
+      ->capture_default_str();
+  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default 0.89 GeoDesc, 0.8 SIFT)");
+  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only (the paper's ETH setting)");
+  cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
+  cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
+  cmd->add_flag("--overwrite", args->overwrite, "replace an existing database");
+  cmd->add_option("--reconstruct", args->reconstruct,
+                  "then run colmap matches_importer + mapper, writing sparse models into this directory");
+  cmd->callback([args] {
+    std::error_code ec;
+    Check(args->overwrite || !fs::exists(args->database, ec),
+          args->database + ": exists already (pass --overwrite to replace it)");
+    ColmapExportOptions options;
+    options.extraction = args->flags.ToOptions();
+    options.extraction.quantize = false;
+    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio
+                                                                       : DefaultRatio(options.extraction.kind));
+    options.pairs = args->pairs;
+    options.single_camera = args->single_camera;
+    options.min_matches = args->min_matches;
+    ProgressBar extract_bar("extract"), match_bar("match  ");
+    options.extract_progress = extract_bar.callback();
+    options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
+    ColmapExportResult r = ExportToColmap(args->database, args->images, options);
+    match_bar.Finish();
+    std::cout << "database " << args->database << ": " << r.images.size() << " images, " << r.keypoints
+              << " keypoints, " << r.pairs_written << "/" << r.pairs_tried << " pairs with >= " << args->min_matches
+              << " matches, " << r.matches << " matches (extraction " << r.extract_seconds << " s, matching "
+              << r.match_seconds << " s)\n"
+              << "pairs list " << r.pairs_path << std::endl;
+    if (args->reconstruct.empty()) return;
+    colmap::ColmapRunner runner((fs::path(args->reconstruct) / "logs").string());
+    runner.MatchesImporter(args->database, r.pairs_path);
+    std::vector<std::string> models = runner.Mapper(args->database, args->images, args->reconstruct);
+    Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
+    colmap::LargestModel largest = colmap::FindLargestModel(models);
+    const colmap::ModelStatistics& s = largest.statistics;
+    std::cout << "reconstruction " << largest.dir << ": " << s.num_registered_images << "/" << r.images.size()
+              << " images registered, " << s.num_points3D << " points, " << s.num_observations
+              << " observations, mean track length " << s.mean_track_length << ", mean reprojection error "
+              << s.mean_reprojection_error << " px" << std::endl;
+  });
 }
 
 }  // namespace geodesc::cli

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/features2d.hpp>
 
 #include <Eigen/Geometry>
@@ -43,18 +44,43 @@ Features DetectSift(const cv::Mat& image) {
   return features;
 }
 
-// Mutual nearest neighbours that also pass Lowe's ratio test.
+// Mutual nearest neighbours (L2) that also pass Lowe's ratio test: what
+// cv::BFMatcher's crossCheck plus a ratio test give, but through one matrix
+// product per pair, which is ~10x faster and keeps this test short.
 FeatureMatches MatchMutualRatio(const cv::Mat& d1, const cv::Mat& d2, float ratio = 0.8f) {
-  cv::BFMatcher matcher(cv::NORM_L2);
-  std::vector<std::vector<cv::DMatch>> forward, backward;
-  matcher.knnMatch(d1, d2, forward, 2);
-  matcher.knnMatch(d2, d1, backward, 1);
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const Matrix> a(d1.ptr<float>(), d1.rows, d1.cols);
+  const Eigen::Map<const Matrix> b(d2.ptr<float>(), d2.rows, d2.cols);
+  const Eigen::VectorXf na = a.rowwise().squaredNorm(), nb = b.rowwise().squaredNorm();
+  const Matrix dot = a * b.transpose();
+  std::vector<int> best_row(static_cast<size_t>(b.rows()), -1);
+  std::vector<float> best_row_dist(static_cast<size_t>(b.rows()), std::numeric_limits<float>::max());
+  std::vector<int> best_col(static_cast<size_t>(a.rows()), -1);
+  std::vector<bool> passes_ratio(static_cast<size_t>(a.rows()), false);
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    float first = std::numeric_limits<float>::max(), second = first;
+    for (Eigen::Index j = 0; j < b.rows(); ++j) {
+      const float d = na(i) + nb(j) - 2 * dot(i, j);  // squared distance
+      if (d < first) {
+        second = first;
+        first = d;
+        best_col[i] = static_cast<int>(j);
+      } else if (d < second) {
+        second = d;
+      }
+      if (d < best_row_dist[j]) {
+        best_row_dist[j] = d;
+        best_row[j] = static_cast<int>(i);
+      }
+    }
+    passes_ratio[i] = first < ratio * ratio * second;
+  }
   FeatureMatches matches;
-  for (const auto& m : forward) {
-    if (m.size() < 2 || m[0].distance >= ratio * m[1].distance) continue;
-    const auto& back = backward[static_cast<size_t>(m[0].trainIdx)];
-    if (back.empty() || back[0].trainIdx != m[0].queryIdx) continue;
-    matches.push_back({static_cast<uint32_t>(m[0].queryIdx), static_cast<uint32_t>(m[0].trainIdx)});
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    const int j = best_col[i];
+    if (j >= 0 && passes_ratio[i] && best_row[j] == i) {
+      matches.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(j)});
+    }
   }
   return matches;
 }
@@ -174,6 +200,74 @@ TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
     }
   }
   EXPECT_LT(worst, 8.0);  // the mapper's filter_max_reproj_error is 4 px
+}
+
+}  // namespace
+}  // namespace geodesc::colmap
+
+namespace geodesc::colmap {
+namespace {
+
+// Sampson distance of a correspondence under F (x2^T F x1 = 0), in pixels.
+double Sampson(const Eigen::Matrix3d& F, const Eigen::Vector2d& p1, const Eigen::Vector2d& p2) {
+  const Eigen::Vector3d x1(p1.x(), p1.y(), 1), x2(p2.x(), p2.y(), 1);
+  const Eigen::Vector3d Fx1 = F * x1, Ftx2 = F.transpose() * x2;
+  const double e = x2.dot(Fx1);
+  return std::sqrt(e * e / (Fx1.head<2>().squaredNorm() + Ftx2.head<2>().squaredNorm()));
+}
+
+// Our reader on a database that COLMAP's own SIFT pipeline filled: its
+// 6-column keypoints, 128-byte descriptors, and verified geometries whose F
+// must hold for the inliers in whichever order we ask for the pair.
+TEST(ColmapEndToEnd, ReadsColmapsOwnSiftDatabase) {
+  if (FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap not on PATH: COLMAP SIFT baseline test skipped";
+  ScopedTempDir dir;
+  testing::SyntheticSceneOptions options;
+  options.num_views = 3;
+  options.arc_degrees = 14;
+  testing::WriteSceneImages(testing::RenderRoomCorner(options), dir / "images");
+  ColmapRunner runner(dir / "logs");
+  const std::string db_path = dir / "sift.db";
+  runner.FeatureExtractor(db_path, dir / "images", {"--SiftExtraction.max_num_features", "2000"});
+  runner.ExhaustiveMatcher(db_path);
+
+  Database db = Database::Open(db_path, true);
+  const std::vector<DatabaseImage> images = db.ReadImages();
+  ASSERT_EQ(images.size(), 3u);
+  const std::vector<Camera> cameras = db.ReadCameras();
+  ASSERT_EQ(cameras.size(), 3u);  // one per image by default
+  EXPECT_EQ(cameras[0].model_id, kSimpleRadial);
+  EXPECT_EQ(cameras[0].params, DefaultSimpleRadialCamera(640, 480).params);
+  for (const DatabaseImage& image : images) {
+    const Keypoints keypoints = db.ReadKeypoints(image.image_id);
+    const DescriptorMatrix descriptors = db.ReadDescriptors(image.image_id);
+    EXPECT_GT(keypoints.size(), 500u);
+    EXPECT_EQ(descriptors.rows, static_cast<int>(keypoints.size()));
+    EXPECT_EQ(descriptors.cols, 128);
+    for (const Keypoint& kp : keypoints) {
+      ASSERT_TRUE(kp.x >= -0.5f && kp.x < 640 && kp.y >= -0.5f && kp.y < 480 && kp.scale > 0.5f);
+    }
+  }
+  EXPECT_EQ(db.NumRows(DatabaseTable::kMatches), 3);
+  ASSERT_EQ(db.NumVerifiedImagePairs(), 3);
+
+  for (const ImagePairInfo& pair : db.ListTwoViewGeometries()) {
+    for (const bool reversed : {false, true}) {
+      const uint32_t id1 = reversed ? pair.image_id2 : pair.image_id1;
+      const uint32_t id2 = reversed ? pair.image_id1 : pair.image_id2;
+      const TwoViewGeometry g = db.ReadTwoViewGeometry(id1, id2);
+      ASSERT_GT(g.inlier_matches.size(), 100u);
+      const Keypoints k1 = db.ReadKeypoints(id1), k2 = db.ReadKeypoints(id2);
+      double sum = 0;
+      for (const FeatureMatch& m : g.inlier_matches) {
+        ASSERT_LT(m[0], k1.size());
+        ASSERT_LT(m[1], k2.size());
+        // COLMAP's F works in its pixel convention (+0.5).
+        sum += Sampson(g.F, {k1[m[0]].x + 0.5, k1[m[0]].y + 0.5}, {k2[m[1]].x + 0.5, k2[m[1]].y + 0.5});
+      }
+      EXPECT_LT(sum / g.inlier_matches.size(), 1.0) << "pair " << id1 << "-" << id2;
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,110 @@
+#include "pipeline/colmap_export.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "colmap/colmap_runner.h"
+#include "colmap/database.h"
+#include "describe/quantize.h"
+#include "image/image_io.h"
+#include "pipeline/image_pairs.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/timer.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+
+std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
+  if (features.quantized() && features.kind == DescriptorKind::kGeoDesc)
+    return std::vector<uint8_t>(features.descriptors.datastart, features.descriptors.dataend);
+  cv::Mat f = FloatDescriptors(features);
+  if (features.kind == DescriptorKind::kGeoDesc) {
+    cv::Mat q = QuantizeDescriptors(f);
+    return std::vector<uint8_t>(q.datastart, q.dataend);
+  }
+  std::vector<uint8_t> out(static_cast<size_t>(f.rows) * f.cols);
+  for (int i = 0; i < f.rows; ++i)
+    for (int j = 0; j < f.cols; ++j)
+      out[static_cast<size_t>(i) * f.cols + j] =
+          static_cast<uint8_t>(std::min(255.0f, std::max(0.0f, std::round(512.0f * f.at<float>(i, j)))));
+  return out;
+}
+
+ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
+                                  const ColmapExportOptions& options) {
+  options.matching.Check();
+  ColmapExportResult result;
+  std::vector<std::string> paths = ListImages(image_dir);
+  for (const std::string& p : paths) result.images.push_back(fs::path(p).filename().string());
+
+  Timer timer;
+  FeatureExtractor extractor(options.extraction);
+  for (size_t i = 0; i < paths.size(); ++i) {
+    result.features.push_back(extractor.Extract(LoadGrayImage(paths[i])));
+    result.keypoints += result.features.back().size();
+    if (options.extract_progress) options.extract_progress(i + 1, paths.size());
+  }
+  result.extract_seconds = timer.Seconds();
+
+  timer.Restart();
+  std::vector<std::pair<int, int>> pairs = SelectImagePairs(result.images, options.pairs);
+  std::vector<cv::Mat> descriptors;
+  for (const FeatureSet& f : result.features) descriptors.push_back(FloatDescriptors(f));
+  std::vector<std::pair<std::pair<int, int>, colmap::FeatureMatches>> matched;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    auto [i, j] = pairs[k];
+    std::vector<Match> m = MatchDescriptors(descriptors[i], descriptors[j], options.matching);
+    if (static_cast<int>(m.size()) >= options.min_matches) {
+      colmap::FeatureMatches fm;
+      fm.reserve(m.size());
+      for (const Match& x : m) fm.push_back({x.a, x.b});
+      result.matches += fm.size();
+      matched.emplace_back(pairs[k], std::move(fm));
+    }
+    if (options.match_progress) options.match_progress(k + 1, pairs.size());
+  }
+  result.pairs_tried = pairs.size();
+  result.pairs_written = matched.size();
+  result.match_seconds = timer.Seconds();
+
+  // Write everything into a temporary database, then rename it into place.
+  std::string temp = TempPathFor(database_path);
+  try {
+    colmap::Database db = colmap::Database::Create(temp);
+    colmap::Transaction transaction(db);
+    uint32_t shared_camera = 0;
+    for (size_t i = 0; i < result.images.size(); ++i) {
+      const FeatureSet& f = result.features[i];
+      uint32_t camera_id = shared_camera;
+      if (!options.single_camera || shared_camera == 0) {
+        camera_id = db.AddCamera(colmap::DefaultSimpleRadialCamera(f.image_width, f.image_height));
+        if (options.single_camera) shared_camera = camera_id;
+      } else {
+        Check(f.image_width == result.features[0].image_width && f.image_height == result.features[0].image_height,
+              result.images[i] + ": --single-camera needs images of one size");
+      }
+      uint32_t image_id = db.AddImage(result.images[i], camera_id, static_cast<uint32_t>(i + 1));
+      db.WriteKeypoints(image_id, f.keypoints);
+      std::vector<uint8_t> d = DatabaseDescriptors(f);
+      db.WriteDescriptors(image_id, d.data(), static_cast<int>(f.size()), 128);
+    }
+    for (const auto& [pair, fm] : matched)
+      db.WriteMatches(static_cast<uint32_t>(pair.first + 1), static_cast<uint32_t>(pair.second + 1), fm);
+    transaction.Commit();
+    db.Close();
+    std::vector<std::pair<std::string, std::string>> names;
+    for (const auto& [pair, fm] : matched) names.emplace_back(result.images[pair.first], result.images[pair.second]);
+    result.pairs_path = database_path + ".pairs.txt";
+    std::string pairs_temp = TempPathFor(result.pairs_path);
+    colmap::WritePairsFile(pairs_temp, names);
+    CommitTempFile(pairs_temp, result.pairs_path);
+    CommitTempFile(temp, database_path);
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  return result;
+}
+
+}  // namespace geodesc

@@ -1,0 +1,42 @@
+// Features and matches of an image folder into a COLMAP 3.8 database, matched
+// outside COLMAP (its matcher cannot compare GeoDesc descriptors, reference
+// §4), ready for `colmap matches_importer --match_type pairs` and `colmap
+// mapper`. The database is written in one transaction to a temporary file
+// and renamed into place: a failed export leaves nothing behind.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "describe/feature_extractor.h"
+#include "matching/matcher.h"
+#include "util/progress.h"
+
+namespace geodesc {
+
+struct ColmapExportOptions {
+  ExtractionOptions extraction;
+  MatchOptions matching;          // ratio <= 0: no ratio test
+  std::string pairs = "exhaustive";  // see SelectImagePairs
+  bool single_camera = false;     // one shared camera (same size images)
+  int min_matches = 15;           // pairs with fewer are dropped (ETH protocol)
+  ProgressCallback extract_progress, match_progress;
+};
+
+struct ColmapExportResult {
+  std::vector<std::string> images;     // file names, in database id order (id = index + 1)
+  std::vector<FeatureSet> features;    // per image
+  size_t keypoints = 0;
+  size_t pairs_tried = 0, pairs_written = 0, matches = 0;
+  std::string pairs_path;              // "<database>.pairs.txt": the pairs that have matches
+  double extract_seconds = 0, match_seconds = 0;
+};
+
+ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
+                                  const ColmapExportOptions& options);
+
+// uint8 rows for the database: GeoDesc quantised as in describe/quantize.h;
+// SIFT and RootSIFT in COLMAP's own scale (unit vector x 512, saturated).
+std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features);
+
+}  // namespace geodesc
