@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterInfo(app);
   geodesc::cli::RegisterBench(app);
   geodesc::cli::RegisterTrain(app);
+  geodesc::cli::RegisterPrepare(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

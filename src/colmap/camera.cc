@@ -52,7 +52,9 @@ int CameraModelIdFromName(const std::string& name) {
 
 int CameraModelNumParams(int model_id) { return Info(model_id).num_params; }
 
-bool CanProjectCameraModel(int model_id) { return model_id >= kSimplePinhole && model_id <= kOpenCV; }
+bool CanProjectCameraModel(int model_id) {
+  return model_id >= kSimplePinhole && model_id <= kOpenCV;
+}
 
 Camera DefaultSimpleRadialCamera(int width, int height) {
   Camera camera;

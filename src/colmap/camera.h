@@ -4,22 +4,21 @@
 // first pixel, whose centre is (0.5, 0.5).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace geodesc::colmap {
 
 // Model ids as stored in COLMAP databases and binary models.
 enum CameraModelId : int {
-  kSimplePinhole = 0,        // f, cx, cy
-  kPinhole = 1,              // fx, fy, cx, cy
-  kSimpleRadial = 2,         // f, cx, cy, k
-  kRadial = 3,               // f, cx, cy, k1, k2
-  kOpenCV = 4,               // fx, fy, cx, cy, k1, k2, p1, p2
-  kOpenCVFisheye = 5,        // read/written only, no projection
+  kSimplePinhole = 0,  // f, cx, cy
+  kPinhole = 1,        // fx, fy, cx, cy
+  kSimpleRadial = 2,   // f, cx, cy, k
+  kRadial = 3,         // f, cx, cy, k1, k2
+  kOpenCV = 4,         // fx, fy, cx, cy, k1, k2, p1, p2
+  kOpenCVFisheye = 5,  // read/written only, no projection
   kFullOpenCV = 6,
   kFOV = 7,
   kSimpleRadialFisheye = 8,

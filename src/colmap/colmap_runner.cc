@@ -31,7 +31,8 @@ bool IsSubModelName(const std::string& name) {
 void CheckPairName(const std::string& name, const std::string& path) {
   Check(!name.empty(), path + ": empty image name in pair list");
   Check(name.find_first_of(" \t\r\n") == std::string::npos,
-        path + ": image name '" + name + "' contains whitespace, which COLMAP's pair list cannot hold");
+        path + ": image name '" + name +
+            "' contains whitespace, which COLMAP's pair list cannot hold");
 }
 
 }  // namespace
@@ -40,7 +41,8 @@ std::string FindColmapOrEmpty() { return FindExecutable("colmap"); }
 
 std::string FindColmap() {
   const std::string path = FindColmapOrEmpty();
-  Check(!path.empty(), "colmap: executable not found on PATH (install COLMAP 3.8, e.g. apt install colmap)");
+  Check(!path.empty(),
+        "colmap: executable not found on PATH (install COLMAP 3.8, e.g. apt install colmap)");
   return path;
 }
 
@@ -60,8 +62,9 @@ void WriteMatchedPairsFile(const Database& database, const std::string& path) {
   std::vector<std::pair<std::string, std::string>> pairs;
   std::vector<DatabaseImage> images = database.ReadImages();
   auto name_of = [&](uint32_t id) -> const std::string& {
-    const auto it = std::lower_bound(images.begin(), images.end(), id,
-                                     [](const DatabaseImage& image, uint32_t v) { return image.image_id < v; });
+    const auto it =
+        std::lower_bound(images.begin(), images.end(), id,
+                         [](const DatabaseImage& image, uint32_t v) { return image.image_id < v; });
     Check(it != images.end() && it->image_id == id,
           database.path() + ": matches refer to missing image " + std::to_string(id));
     return it->name;
@@ -79,7 +82,8 @@ std::vector<std::string> ListSubModels(const std::string& output_dir) {
   for (const fs::directory_entry& entry : fs::directory_iterator(output_dir, ec)) {
     const std::string name = entry.path().filename().string();
     if (!entry.is_directory(ec) || !IsSubModelName(name)) continue;
-    if (!fs::exists(entry.path() / "cameras.bin", ec) && !fs::exists(entry.path() / "cameras.txt", ec)) {
+    if (!fs::exists(entry.path() / "cameras.bin", ec) &&
+        !fs::exists(entry.path() / "cameras.txt", ec)) {
       continue;
     }
     found.emplace_back(std::stol(name), entry.path().string());
@@ -92,7 +96,8 @@ std::vector<std::string> ListSubModels(const std::string& output_dir) {
 
 ColmapRunner::ColmapRunner(std::string log_dir, std::string binary)
     : log_dir_(std::move(log_dir)), binary_(binary.empty() ? FindColmap() : std::move(binary)) {
-  Check(!FindExecutable(binary_).empty(), binary_ + ": colmap executable not found or not executable");
+  Check(!FindExecutable(binary_).empty(),
+        binary_ + ": colmap executable not found or not executable");
   std::error_code ec;
   fs::create_directories(log_dir_, ec);
   Check(fs::is_directory(log_dir_, ec), log_dir_ + ": cannot create log directory");
@@ -109,7 +114,8 @@ std::string ColmapRunner::Run(const std::string& subcommand, const Args& args) {
   options.environment = {{"QT_QPA_PLATFORM", "offscreen"}};
   options.timeout_seconds = timeout_seconds_;
   const ProcessStatus status = RunProcess(argv, log_path, options);
-  Check(status.ok(), "colmap " + subcommand + " failed (" + status.Describe() + "), see " + log_path);
+  Check(status.ok(),
+        "colmap " + subcommand + " failed (" + status.Describe() + "), see " + log_path);
   return log_path;
 }
 
@@ -123,7 +129,8 @@ void ColmapRunner::MatchesImporter(const std::string& database, const std::strin
              extra));
 }
 
-std::vector<std::string> ColmapRunner::Mapper(const std::string& database, const std::string& image_dir,
+std::vector<std::string> ColmapRunner::Mapper(const std::string& database,
+                                              const std::string& image_dir,
                                               const std::string& output_dir, const Args& extra) {
   Check(fs::is_regular_file(database), database + ": no such database file");
   Check(fs::is_directory(image_dir), image_dir + ": no such image directory");
@@ -142,16 +149,16 @@ std::vector<std::string> ColmapRunner::Mapper(const std::string& database, const
 void ColmapRunner::FeatureExtractor(const std::string& database, const std::string& image_dir,
                                     const Args& extra) {
   Check(fs::is_directory(image_dir), image_dir + ": no such image directory");
-  Run("feature_extractor",
-      Concat(Concat(kCommonArgs, {"--database_path", database, "--image_path", image_dir,
-                                  "--SiftExtraction.use_gpu", "0"}),
-             extra));
+  Run("feature_extractor", Concat(Concat(kCommonArgs, {"--database_path", database, "--image_path",
+                                                       image_dir, "--SiftExtraction.use_gpu", "0"}),
+                                  extra));
 }
 
 void ColmapRunner::ExhaustiveMatcher(const std::string& database, const Args& extra) {
   Check(fs::is_regular_file(database), database + ": no such database file");
   Run("exhaustive_matcher",
-      Concat(Concat(kCommonArgs, {"--database_path", database, "--SiftMatching.use_gpu", "0"}), extra));
+      Concat(Concat(kCommonArgs, {"--database_path", database, "--SiftMatching.use_gpu", "0"}),
+             extra));
 }
 
 }  // namespace geodesc::colmap

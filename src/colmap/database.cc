@@ -2,13 +2,12 @@
 
 #include <sqlite3.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
-
-#include <Eigen/Geometry>
-#include <Eigen/LU>
 
 #include "util/error.h"
 
@@ -90,12 +89,15 @@ std::string SqliteProblem(sqlite3* db, int rc) {
     return "database is locked (another process is using it)";
   }
   if (primary == SQLITE_NOTADB) return "not an SQLite database";
-  if (primary == SQLITE_CORRUPT) return "database file is corrupt (" + std::string(sqlite3_errstr(rc)) + ")";
-  if (primary == SQLITE_READONLY) return "database is read-only (" + std::string(sqlite3_errmsg(db)) + ")";
+  if (primary == SQLITE_CORRUPT)
+    return "database file is corrupt (" + std::string(sqlite3_errstr(rc)) + ")";
+  if (primary == SQLITE_READONLY)
+    return "database is read-only (" + std::string(sqlite3_errmsg(db)) + ")";
   return db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
 }
 
-[[noreturn]] void ThrowSqlite(const std::string& path, sqlite3* db, int rc, const std::string& what) {
+[[noreturn]] void ThrowSqlite(const std::string& path, sqlite3* db, int rc,
+                              const std::string& what) {
   throw Error(path + ": " + what + ": " + SqliteProblem(db, rc));
 }
 
@@ -191,7 +193,8 @@ void ReadFixedBlob(const Statement& stmt, const std::string& path, int col, cons
                    Matrix* value) {
   const size_t bytes = stmt.BlobBytes(col);
   if (bytes == 0) return;
-  constexpr size_t kExpected = sizeof(double) * Matrix::RowsAtCompileTime * Matrix::ColsAtCompileTime;
+  constexpr size_t kExpected =
+      sizeof(double) * Matrix::RowsAtCompileTime * Matrix::ColsAtCompileTime;
   Check(bytes == kExpected, path + ": " + stmt.what() + ": " + name + " blob has " +
                                 std::to_string(bytes) + " bytes, expected " +
                                 std::to_string(kExpected));
@@ -261,12 +264,18 @@ void InvertGeometry(TwoViewGeometry* g) {
 
 const char* TableName(DatabaseTable table) {
   switch (table) {
-    case DatabaseTable::kCameras: return "cameras";
-    case DatabaseTable::kImages: return "images";
-    case DatabaseTable::kKeypoints: return "keypoints";
-    case DatabaseTable::kDescriptors: return "descriptors";
-    case DatabaseTable::kMatches: return "matches";
-    case DatabaseTable::kTwoViewGeometries: return "two_view_geometries";
+    case DatabaseTable::kCameras:
+      return "cameras";
+    case DatabaseTable::kImages:
+      return "images";
+    case DatabaseTable::kKeypoints:
+      return "keypoints";
+    case DatabaseTable::kDescriptors:
+      return "descriptors";
+    case DatabaseTable::kMatches:
+      return "matches";
+    case DatabaseTable::kTwoViewGeometries:
+      return "two_view_geometries";
   }
   return "?";
 }
@@ -496,7 +505,8 @@ uint32_t Database::AddImage(const std::string& name, uint32_t camera_id, uint32_
   CheckWritable(what);
   Check(!name.empty(), path_ + ": adding an image with an empty name");
   if (image_id != 0) CheckImageId(path_, image_id);
-  Statement stmt(handle(), path_, "INSERT INTO images(image_id, name, camera_id) VALUES(?, ?, ?)", what);
+  Statement stmt(handle(), path_, "INSERT INTO images(image_id, name, camera_id) VALUES(?, ?, ?)",
+                 what);
   if (image_id == 0) {
     stmt.BindNull(1);
   } else {
@@ -527,7 +537,8 @@ std::vector<Camera> Database::ReadCameras() const {
     camera.model_id = static_cast<int>(model);
     camera.width = static_cast<int>(width);
     camera.height = static_cast<int>(height);
-    const size_t expected = sizeof(double) * static_cast<size_t>(CameraModelNumParams(camera.model_id));
+    const size_t expected =
+        sizeof(double) * static_cast<size_t>(CameraModelNumParams(camera.model_id));
     Check(stmt.BlobBytes(4) == expected,
           context + ": params blob has " + std::to_string(stmt.BlobBytes(4)) + " bytes, model " +
               CameraModelName(camera.model_id) + " needs " + std::to_string(expected));
@@ -544,8 +555,8 @@ std::vector<DatabaseImage> Database::ReadImages() const {
                  "reading images");
   std::vector<DatabaseImage> images;
   while (stmt.Step()) {
-    images.push_back({static_cast<uint32_t>(stmt.Int(0)), stmt.Text(1),
-                      static_cast<uint32_t>(stmt.Int(2))});
+    images.push_back(
+        {static_cast<uint32_t>(stmt.Int(0)), stmt.Text(1), static_cast<uint32_t>(stmt.Int(2))});
   }
   return images;
 }
@@ -618,9 +629,9 @@ void Database::WriteDescriptors(uint32_t image_id, const uint8_t* data, int rows
   CheckImageId(path_, image_id);
   Check(rows >= 0 && cols >= 0, path_ + ": " + what + ": negative shape");
   Check(data != nullptr || rows == 0 || cols == 0, path_ + ": " + what + ": no data");
-  Statement stmt(handle(), path_,
-                 "INSERT OR REPLACE INTO descriptors(image_id, rows, cols, data) VALUES(?, ?, ?, ?)",
-                 what);
+  Statement stmt(
+      handle(), path_,
+      "INSERT OR REPLACE INTO descriptors(image_id, rows, cols, data) VALUES(?, ?, ?, ?)", what);
   stmt.BindInt(1, image_id);
   stmt.BindInt(2, rows);
   stmt.BindInt(3, cols);
@@ -649,7 +660,8 @@ void Database::WriteMatches(uint32_t image_id1, uint32_t image_id2, const Featur
   CheckPair(path_, image_id1, image_id2);
   const std::vector<uint32_t> blob = OrientedMatchBlob(matches, image_id1 > image_id2);
   Statement stmt(handle(), path_,
-                 "INSERT OR REPLACE INTO matches(pair_id, rows, cols, data) VALUES(?, ?, 2, ?)", what);
+                 "INSERT OR REPLACE INTO matches(pair_id, rows, cols, data) VALUES(?, ?, 2, ?)",
+                 what);
   stmt.BindInt(1, static_cast<int64_t>(ImagePairToPairId(image_id1, image_id2)));
   stmt.BindInt(2, static_cast<int64_t>(matches.size()));
   stmt.BindBlob(3, blob.data(), blob.size() * sizeof(uint32_t));
@@ -664,8 +676,8 @@ FeatureMatches Database::ReadMatches(uint32_t image_id1, uint32_t image_id2) con
   if (!stmt.Step()) return {};
   int64_t rows = 0, cols = 0;
   const std::vector<uint32_t> blob = ReadMatrixBlob<uint32_t>(stmt, path_, 0, 1, 2, &rows, &cols);
-  Check(rows == 0 || cols == 2,
-        path_ + ": " + stmt.what() + ": matches have " + std::to_string(cols) + " columns, expected 2");
+  Check(rows == 0 || cols == 2, path_ + ": " + stmt.what() + ": matches have " +
+                                    std::to_string(cols) + " columns, expected 2");
   return MatchesFromBlob(blob, image_id1 > image_id2);
 }
 
@@ -678,10 +690,11 @@ void Database::WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2,
   TwoViewGeometry stored = geometry;
   if (swap) InvertGeometry(&stored);
   const std::vector<uint32_t> blob = OrientedMatchBlob(geometry.inlier_matches, swap);
-  Statement stmt(handle(), path_,
-                 "INSERT OR REPLACE INTO two_view_geometries(pair_id, rows, cols, data, config, F, E, "
-                 "H, qvec, tvec) VALUES(?, ?, 2, ?, ?, ?, ?, ?, ?, ?)",
-                 what);
+  Statement stmt(
+      handle(), path_,
+      "INSERT OR REPLACE INTO two_view_geometries(pair_id, rows, cols, data, config, F, E, "
+      "H, qvec, tvec) VALUES(?, ?, 2, ?, ?, ?, ?, ?, ?, ?)",
+      what);
   stmt.BindInt(1, static_cast<int64_t>(ImagePairToPairId(image_id1, image_id2)));
   stmt.BindInt(2, static_cast<int64_t>(geometry.inlier_matches.size()));
   stmt.BindBlob(3, blob.data(), blob.size() * sizeof(uint32_t));
@@ -705,8 +718,8 @@ TwoViewGeometry Database::ReadTwoViewGeometry(uint32_t image_id1, uint32_t image
   if (!stmt.Step()) return geometry;
   int64_t rows = 0, cols = 0;
   const std::vector<uint32_t> blob = ReadMatrixBlob<uint32_t>(stmt, path_, 0, 1, 2, &rows, &cols);
-  Check(rows == 0 || cols == 2,
-        path_ + ": " + stmt.what() + ": matches have " + std::to_string(cols) + " columns, expected 2");
+  Check(rows == 0 || cols == 2, path_ + ": " + stmt.what() + ": matches have " +
+                                    std::to_string(cols) + " columns, expected 2");
   const bool swap = image_id1 > image_id2;
   geometry.inlier_matches = MatchesFromBlob(blob, swap);
   geometry.config = static_cast<int>(stmt.Int(3));

@@ -5,14 +5,13 @@
 // theirs. Not thread-safe: use one Database per thread.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "colmap/camera.h"
 #include "features/keypoint.h"
@@ -75,11 +74,18 @@ struct TwoViewGeometry {
 struct ImagePairInfo {
   uint32_t image_id1 = 0;
   uint32_t image_id2 = 0;
-  int num_matches = 0;       // rows of the blob (inliers for two-view geometries)
-  int config = kUndefined;   // two-view geometries only
+  int num_matches = 0;      // rows of the blob (inliers for two-view geometries)
+  int config = kUndefined;  // two-view geometries only
 };
 
-enum class DatabaseTable { kCameras, kImages, kKeypoints, kDescriptors, kMatches, kTwoViewGeometries };
+enum class DatabaseTable {
+  kCameras,
+  kImages,
+  kKeypoints,
+  kDescriptors,
+  kMatches,
+  kTwoViewGeometries
+};
 
 class Database {
  public:
@@ -107,8 +113,8 @@ class Database {
   uint32_t AddCamera(const Camera& camera);
   // Returns the new image's id (image_id if non-zero, else assigned).
   uint32_t AddImage(const std::string& name, uint32_t camera_id, uint32_t image_id = 0);
-  std::vector<Camera> ReadCameras() const;         // by camera id
-  std::vector<DatabaseImage> ReadImages() const;   // by image id
+  std::vector<Camera> ReadCameras() const;        // by camera id
+  std::vector<DatabaseImage> ReadImages() const;  // by image id
   std::optional<DatabaseImage> FindImage(const std::string& name) const;
 
   // Keypoints use OpenCV's pixel convention (centre of the first pixel at
@@ -127,7 +133,8 @@ class Database {
   FeatureMatches ReadMatches(uint32_t image_id1, uint32_t image_id2) const;
 
   // Mostly for tests: COLMAP's matches_importer writes these.
-  void WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2, const TwoViewGeometry& geometry);
+  void WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2,
+                            const TwoViewGeometry& geometry);
   // An unverified pair gives config kUndefined and no matches.
   TwoViewGeometry ReadTwoViewGeometry(uint32_t image_id1, uint32_t image_id2) const;
 

@@ -19,9 +19,11 @@ ModelStatistics ComputeStatistics(const SparseModel& model) {
       ++num_errors;
     }
   }
-  if (stats.num_points3D > 0) stats.mean_track_length = double(stats.num_observations) / stats.num_points3D;
+  if (stats.num_points3D > 0)
+    stats.mean_track_length = double(stats.num_observations) / stats.num_points3D;
   if (stats.num_registered_images > 0) {
-    stats.mean_observations_per_image = double(stats.num_observations) / stats.num_registered_images;
+    stats.mean_observations_per_image =
+        double(stats.num_observations) / stats.num_registered_images;
   }
   if (num_errors > 0) stats.mean_reprojection_error = error_sum / num_errors;
   return stats;
@@ -34,10 +36,10 @@ LargestModel FindLargestModel(const std::vector<std::string>& model_dirs) {
   for (const std::string& dir : model_dirs) {
     SparseModel model = ReadSparseModel(dir);
     const ModelStatistics stats = ComputeStatistics(model);
-    const bool better =
-        !have_best || stats.num_registered_images > best.statistics.num_registered_images ||
-        (stats.num_registered_images == best.statistics.num_registered_images &&
-         stats.num_points3D > best.statistics.num_points3D);
+    const bool better = !have_best ||
+                        stats.num_registered_images > best.statistics.num_registered_images ||
+                        (stats.num_registered_images == best.statistics.num_registered_images &&
+                         stats.num_points3D > best.statistics.num_points3D);
     if (better) {
       best = {dir, std::move(model), stats};
       have_best = true;

@@ -14,10 +14,10 @@ struct ModelStatistics {
   size_t num_cameras = 0;
   size_t num_registered_images = 0;
   size_t num_points3D = 0;
-  size_t num_observations = 0;           // sum of track lengths
-  double mean_track_length = 0;          // observations / points
+  size_t num_observations = 0;   // sum of track lengths
+  double mean_track_length = 0;  // observations / points
   double mean_observations_per_image = 0;
-  double mean_reprojection_error = 0;    // mean of the points' errors (those >= 0), pixels
+  double mean_reprojection_error = 0;  // mean of the points' errors (those >= 0), pixels
 };
 
 ModelStatistics ComputeStatistics(const SparseModel& model);

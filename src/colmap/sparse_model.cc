@@ -1,5 +1,6 @@
 #include "colmap/sparse_model.h"
 
+#include <Eigen/Geometry>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -7,8 +8,6 @@
 #include <iomanip>
 #include <limits>
 #include <sstream>
-
-#include <Eigen/Geometry>
 
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -119,7 +118,8 @@ void ReadCamerasBinary(const std::string& path, SparseModel* model) {
           context + ": unknown camera model id " + std::to_string(camera.model_id));
     const uint64_t width = in.Read<uint64_t>("camera width");
     const uint64_t height = in.Read<uint64_t>("camera height");
-    Check(width > 0 && height > 0 && width <= static_cast<uint64_t>(std::numeric_limits<int>::max()) &&
+    Check(width > 0 && height > 0 &&
+              width <= static_cast<uint64_t>(std::numeric_limits<int>::max()) &&
               height <= static_cast<uint64_t>(std::numeric_limits<int>::max()),
           context + ": invalid size " + std::to_string(width) + "x" + std::to_string(height));
     camera.width = static_cast<int>(width);
@@ -127,7 +127,8 @@ void ReadCamerasBinary(const std::string& path, SparseModel* model) {
     camera.params.resize(static_cast<size_t>(CameraModelNumParams(camera.model_id)));
     for (double& p : camera.params) p = in.ReadFinite("camera parameter");
     ValidateCamera(camera, context);
-    Check(model->cameras.emplace(camera.camera_id, camera).second, context + ": duplicate camera id");
+    Check(model->cameras.emplace(camera.camera_id, camera).second,
+          context + ": duplicate camera id");
   }
   in.CheckEnd();
 }
@@ -150,11 +151,13 @@ void ReadImagesBinary(const std::string& path, SparseModel* model) {
       point.xy.x() = in.ReadFinite("2D point x");
       point.xy.y() = in.ReadFinite("2D point y");
       const uint64_t id = in.Read<uint64_t>("2D point's 3D point id");
-      Check(id == kInvalidPoint3DId || id <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max()),
+      Check(id == kInvalidPoint3DId ||
+                id <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max()),
             context + ": invalid 3D point id " + std::to_string(id));
       point.point3D_id = id == kInvalidPoint3DId ? -1 : static_cast<int64_t>(id);
     }
-    Check(model->images.emplace(image.image_id, std::move(image)).second, context + ": duplicate image id");
+    Check(model->images.emplace(image.image_id, std::move(image)).second,
+          context + ": duplicate image id");
   }
   in.CheckEnd();
 }
@@ -309,9 +312,12 @@ void ReadCamerasText(const std::string& path, SparseModel* model) {
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
     }
-    camera.width = static_cast<int>(ParseInt(t[2], where, "width", 1, std::numeric_limits<int>::max()));
-    camera.height = static_cast<int>(ParseInt(t[3], where, "height", 1, std::numeric_limits<int>::max()));
-    for (size_t i = 4; i < t.size(); ++i) camera.params.push_back(ParseDouble(t[i], where, "parameter"));
+    camera.width =
+        static_cast<int>(ParseInt(t[2], where, "width", 1, std::numeric_limits<int>::max()));
+    camera.height =
+        static_cast<int>(ParseInt(t[3], where, "height", 1, std::numeric_limits<int>::max()));
+    for (size_t i = 4; i < t.size(); ++i)
+      camera.params.push_back(ParseDouble(t[i], where, "parameter"));
     ValidateCamera(camera, where);
     Check(model->cameras.emplace(camera.camera_id, camera).second, where + ": duplicate camera id");
   }
@@ -352,7 +358,8 @@ void ReadImagesText(const std::string& path, SparseModel* model) {
         point.point3D_id = ParseInt(p[3 * i + 2], points_where, "3D point id", -1, kMaxInt64);
       }
     }
-    Check(model->images.emplace(image.image_id, std::move(image)).second, where + ": duplicate image id");
+    Check(model->images.emplace(image.image_id, std::move(image)).second,
+          where + ": duplicate image id");
   }
 }
 
@@ -367,13 +374,15 @@ void ReadPoints3DText(const std::string& path, SparseModel* model) {
     Point3D point;
     point.point3D_id = ParseInt(t[0], where, "3D point id", 0, kMaxInt64);
     for (int k = 0; k < 3; ++k) point.xyz(k) = ParseDouble(t[1 + k], where, "coordinate");
-    for (int k = 0; k < 3; ++k) point.rgb[k] = static_cast<uint8_t>(ParseInt(t[4 + k], where, "colour", 0, 255));
+    for (int k = 0; k < 3; ++k)
+      point.rgb[k] = static_cast<uint8_t>(ParseInt(t[4 + k], where, "colour", 0, 255));
     point.error = ParseDouble(t[7], where, "error");
     point.track.resize((t.size() - 8) / 2);
     for (size_t i = 0; i < point.track.size(); ++i) {
-      point.track[i].image_id = static_cast<uint32_t>(ParseInt(t[8 + 2 * i], where, "track image id", 0, kMaxUint32));
-      point.track[i].point2D_idx =
-          static_cast<uint32_t>(ParseInt(t[9 + 2 * i], where, "track 2D point index", 0, kMaxUint32));
+      point.track[i].image_id =
+          static_cast<uint32_t>(ParseInt(t[8 + 2 * i], where, "track image id", 0, kMaxUint32));
+      point.track[i].point2D_idx = static_cast<uint32_t>(
+          ParseInt(t[9 + 2 * i], where, "track 2D point index", 0, kMaxUint32));
     }
     Check(model->points3D.emplace(point.point3D_id, std::move(point)).second,
           where + ": duplicate 3D point id");
@@ -393,7 +402,8 @@ void WriteCamerasText(const SparseModel& model, const std::string& path) {
       << "# Number of cameras: " << model.cameras.size() << "\n";
   for (const auto& [id, camera] : model.cameras) {
     ValidateCamera(camera, path + ": camera " + std::to_string(id));
-    out << id << " " << CameraModelName(camera.model_id) << " " << camera.width << " " << camera.height;
+    out << id << " " << CameraModelName(camera.model_id) << " " << camera.width << " "
+        << camera.height;
     for (double p : camera.params) out << " " << p;
     out << "\n";
   }
@@ -435,8 +445,10 @@ void WritePoints3DText(const SparseModel& model, const std::string& path) {
       << (model.points3D.empty() ? 0.0 : double(track_total) / model.points3D.size()) << "\n";
   for (const auto& [id, point] : model.points3D) {
     out << id << " " << point.xyz.x() << " " << point.xyz.y() << " " << point.xyz.z() << " "
-        << int(point.rgb[0]) << " " << int(point.rgb[1]) << " " << int(point.rgb[2]) << " " << point.error;
-    for (const TrackElement& element : point.track) out << " " << element.image_id << " " << element.point2D_idx;
+        << int(point.rgb[0]) << " " << int(point.rgb[1]) << " " << int(point.rgb[2]) << " "
+        << point.error;
+    for (const TrackElement& element : point.track)
+      out << " " << element.image_id << " " << element.point2D_idx;
     out << "\n";
   }
   WriteFileAtomic(path, out.str());
@@ -447,7 +459,8 @@ void WritePoints3DText(const SparseModel& model, const std::string& path) {
 ModelFormat DetectModelFormat(const std::string& dir) {
   std::error_code ec;
   Check(fs::exists(dir, ec), dir + ": model directory does not exist");
-  Check(fs::is_directory(dir, ec), dir + ": is not a directory (expected a COLMAP model directory)");
+  Check(fs::is_directory(dir, ec),
+        dir + ": is not a directory (expected a COLMAP model directory)");
   std::string missing[2];
   int num_missing[2] = {0, 0};
   const ModelFormat formats[2] = {ModelFormat::kBinary, ModelFormat::kText};
@@ -469,7 +482,9 @@ ModelFormat DetectModelFormat(const std::string& dir) {
   throw Error(dir + ": no COLMAP model (expected cameras, images and points3D as .bin or .txt)");
 }
 
-SparseModel ReadSparseModel(const std::string& dir) { return ReadSparseModel(dir, DetectModelFormat(dir)); }
+SparseModel ReadSparseModel(const std::string& dir) {
+  return ReadSparseModel(dir, DetectModelFormat(dir));
+}
 
 SparseModel ReadSparseModel(const std::string& dir, ModelFormat format) {
   SparseModel model;

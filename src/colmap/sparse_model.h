@@ -5,13 +5,12 @@
 // cross-references, NaN): a corrupt or truncated file throws Error.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "colmap/camera.h"
 

@@ -25,7 +25,8 @@ bool IsExecutableFile(const std::string& path) {
 }
 
 // Our environment with `overrides` set.
-std::vector<std::string> ChildEnvironment(const std::vector<std::pair<std::string, std::string>>& overrides) {
+std::vector<std::string> ChildEnvironment(
+    const std::vector<std::pair<std::string, std::string>>& overrides) {
   std::vector<std::string> env;
   for (char** e = environ; e && *e; ++e) {
     const std::string entry = *e;
@@ -81,7 +82,8 @@ class FileActions {
 
 std::string ProcessStatus::Describe() const {
   if (timed_out) return "timed out and was killed";
-  if (signal != 0) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+  if (signal != 0)
+    return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
   return "exit code " + std::to_string(exit_code);
 }
 
@@ -126,7 +128,8 @@ ProcessStatus RunProcess(const std::vector<std::string>& argv, const std::string
   std::vector<char*> c_args = CStrings(args);
   std::vector<char*> c_env = CStrings(env);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0].c_str(), actions.get(), nullptr, c_args.data(), c_env.data());
+  const int rc =
+      posix_spawn(&pid, argv[0].c_str(), actions.get(), nullptr, c_args.data(), c_env.data());
   Check(rc == 0, argv[0] + ": cannot start (" + std::strerror(rc) + ")");
 
   ProcessStatus status;

@@ -2,11 +2,11 @@
 
 #include <omp.h>
 
-#include <Eigen/Eigenvalues>
 #include <string>
 #include <utility>
 
 #include "sfm/kd_tree.h"
+#include "sfm/local_plane.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -55,25 +55,10 @@ NormalResult EstimateNormals(const SceneGeometry& scene, const std::vector<bool>
     for (long long t = 0; t < static_cast<long long>(kept.size()); ++t) {
       const int pi = kept[t];
       const Eigen::Vector3d& p = scene.points[pi].xyz;
-      tree.Nearest(p, options.k + 1, &neighbours);  // includes the point itself
-      if (static_cast<int>(neighbours.size()) < options.min_points) continue;
-
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& nb : neighbours) mean += tree.point(nb.second);
-      mean /= static_cast<double>(neighbours.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& nb : neighbours) {
-        const Eigen::Vector3d d = tree.point(nb.second) - mean;
-        cov += d * d.transpose();
-      }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);  // eigenvalues ascending
-      const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);
-      const double total = lambda.sum();
-      // Collinear or coincident neighbours leave the plane undetermined.
-      if (!(total > 0) || lambda[1] <= 1e-9 * lambda[2]) continue;
-      Eigen::Vector3d normal = eig.eigenvectors().col(0).normalized();
-      if (!normal.allFinite()) continue;
+      // k + 1: the point itself is among the nearest.
+      const LocalPlane plane = FitLocalPlane(tree, p, options.k + 1, options.min_points, &neighbours);
+      if (!plane.valid) continue;
+      Eigen::Vector3d normal = plane.normal;
 
       Eigen::Vector3d towards = Eigen::Vector3d::Zero();
       for (const Observation& obs : scene.points[pi].track) {
@@ -84,7 +69,7 @@ NormalResult EstimateNormals(const SceneGeometry& scene, const std::vector<bool>
       if (normal.dot(towards) < 0) normal = -normal;
 
       result.normals[pi] = normal;
-      result.surface_variation[pi] = lambda[0] / total;
+      result.surface_variation[pi] = plane.surface_variation;
       valid[pi] = 1;
     }
   }

@@ -14,6 +14,8 @@
 #include <string>
 #include <utility>
 
+#include "sfm/kd_tree.h"
+#include "sfm/local_plane.h"
 #include "util/error.h"
 #include "util/timer.h"
 
@@ -35,11 +37,20 @@ constexpr double kPi = 3.14159265358979323846;
 
 CgalPoint ToCgal(const Eigen::Vector3d& p) { return CgalPoint(p.x(), p.y(), p.z()); }
 
-// Conditions 2-4 of the header, for one ray; everything per ray is
-// precomputed so that the per-vertex test is a few multiplications.
-class RayCone {
+// What condition 4-5 need to know about a vertex V: its local surface normal,
+// oriented towards the cameras that see V, and the offsets derived from its
+// neighbourhood size.
+struct VertexFrame {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // Zero(): no side test
+  double max_offset_sq = 0;  // (max_offset * spacing)^2
+  double behind = 0;         // behind_margin * spacing
+};
+
+// The tests of the header for one ray; everything per ray is precomputed so
+// that the per-vertex test is a few multiplications.
+class RayTest {
  public:
-  RayCone(const Eigen::Vector3d& point, const Eigen::Vector3d& centre, double tan_half_angle,
+  RayTest(const Eigen::Vector3d& point, const Eigen::Vector3d& centre, double tan_half_angle,
           double min_relative_depth)
       : apex_(point) {
     const Eigen::Vector3d to_camera = centre - point;
@@ -50,19 +61,16 @@ class RayCone {
   }
   double length() const { return length_; }
 
-  // True when `v` lies between the camera and the point, far enough in front
-  // of the point and inside the cone around the ray, and (when `view` is
-  // non-zero) the ray passes on the far side of `v` from the cameras that see
-  // it: the mean direction from v to its cameras is `view`.
-  bool Blocks(const CgalPoint& v, const Eigen::Vector3d& view) const {
+  // Conditions 2-5 for vertex `v`.
+  bool Blocks(const CgalPoint& v, const VertexFrame& frame) const {
     const Eigen::Vector3d w(v.x() - apex_.x(), v.y() - apex_.y(), v.z() - apex_.z());
     const double along = w.dot(axis_);  // distance in front of the point
     if (along < min_along_ || along >= length_) return false;
-    const double perp_sq = std::max(0.0, w.squaredNorm() - along * along);
-    if (perp_sq > tan_sq_ * along * along) return false;
-    // From v to the nearest point of the ray.
-    const Eigen::Vector3d offset = along * axis_ - w;
-    return offset.dot(view) <= 0;
+    const Eigen::Vector3d offset = along * axis_ - w;  // from v to the nearest point of the ray
+    const double offset_sq = offset.squaredNorm();
+    if (offset_sq > frame.max_offset_sq) return false;
+    if (tan_sq_ > 0 && offset_sq > tan_sq_ * along * along) return false;
+    return offset.dot(frame.normal) <= -frame.behind;
   }
 
  private:
@@ -105,17 +113,22 @@ void Triangulate(const SceneGeometry& scene, Triangulation* tri) {
 }  // namespace
 
 void VisibilityOptions::Check() const {
-  geodesc::Check(std::isfinite(cone_half_angle_deg) && cone_half_angle_deg > 0 &&
-                     cone_half_angle_deg < 90,
-                 "visibility filter: cone_half_angle_deg must be in (0, 90), got " +
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  geodesc::Check(neighbours >= 2,
+                 "visibility filter: neighbours must be >= 2, got " + std::to_string(neighbours));
+  geodesc::Check(in(max_offset, 0, 1e6) && max_offset > 0,
+                 "visibility filter: max_offset must be > 0, got " + std::to_string(max_offset));
+  geodesc::Check(in(behind_margin, 0, 1e6),
+                 "visibility filter: behind_margin must be >= 0, got " + std::to_string(behind_margin));
+  geodesc::Check(in(cone_half_angle_deg, 0, 90) && cone_half_angle_deg < 90,
+                 "visibility filter: cone_half_angle_deg must be in [0, 90), got " +
                      std::to_string(cone_half_angle_deg));
-  geodesc::Check(std::isfinite(min_relative_depth) && min_relative_depth >= 0 &&
-                     min_relative_depth < 1,
+  geodesc::Check(in(min_relative_depth, 0, 1) && min_relative_depth < 1,
                  "visibility filter: min_relative_depth must be in [0, 1), got " +
                      std::to_string(min_relative_depth));
   geodesc::Check(min_votes >= 0,
                  "visibility filter: min_votes must be >= 0, got " + std::to_string(min_votes));
-  geodesc::Check(std::isfinite(votes_per_observation) && votes_per_observation >= 0,
+  geodesc::Check(in(votes_per_observation, 0, 1e6),
                  "visibility filter: votes_per_observation must be >= 0, got " +
                      std::to_string(votes_per_observation));
   geodesc::Check(num_threads >= 0,
@@ -160,20 +173,47 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
 
   // Votes are counted per vertex (duplicates share one) and copied to points.
   std::vector<int> vertex_votes(n, 0);
-  // Per vertex: the sum of unit directions to the cameras that see it (all
-  // points at that position); zero disables condition 4 for the vertex.
-  std::vector<Eigen::Vector3d> vertex_view(n, Eigen::Vector3d::Zero());
-  if (options.require_behind) {
+  // Per vertex: the local frame of conditions 4-5. The normal is oriented by
+  // the sum of unit directions to the cameras that see the vertex (all points
+  // at that position); that sum alone stands in when no plane can be fitted.
+  std::vector<VertexFrame> frames(n);
+  {
+    std::vector<Eigen::Vector3d> positions(n);
+    for (size_t i = 0; i < n; ++i) positions[i] = scene.points[i].xyz;
+    const KdTree3 tree(std::move(positions));
+    std::vector<Eigen::Vector3d> view(n, Eigen::Vector3d::Zero());
     for (size_t i = 0; i < n; ++i) {
-      Eigen::Vector3d& view = vertex_view[tri.vertex_of_point[i]->info()];
+      Eigen::Vector3d& v = view[tri.vertex_of_point[i]->info()];
       for (const Observation& obs : scene.points[i].track) {
         const Eigen::Vector3d ray = centres[obs.image] - scene.points[i].xyz;
         const double len = ray.norm();
-        if (len > 0) view += ray / len;
+        if (len > 0) v += ray / len;
+      }
+    }
+    const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<std::pair<double, int>> scratch;
+#pragma omp for schedule(dynamic, 512)
+      for (long long i = 0; i < static_cast<long long>(n); ++i) {
+        if (tri.vertex_of_point[i]->info() != i) continue;  // a duplicate
+        const LocalPlane plane = FitLocalPlane(tree, scene.points[i].xyz, options.neighbours + 1,
+                                               3, &scratch);
+        VertexFrame& f = frames[i];
+        const double max_offset = options.max_offset * plane.mean_distance;
+        f.max_offset_sq = max_offset * max_offset;
+        f.behind = options.behind_margin * plane.mean_distance;
+        if (plane.valid) {
+          f.normal = plane.normal.dot(view[i]) < 0 ? -plane.normal : plane.normal;
+        } else if (view[i].squaredNorm() > 0) {
+          f.normal = view[i].normalized();
+        }
       }
     }
   }
-  const double tan_half_angle = std::tan(options.cone_half_angle_deg * kPi / 180.0);
+
+  const double tan_half_angle =
+      options.cone_half_angle_deg > 0 ? std::tan(options.cone_half_angle_deg * kPi / 180.0) : 0.0;
   // A walk can never cross more cells than exist; the cap only guards against
   // a traverser that fails to terminate on some degenerate configuration.
   const size_t max_cells = dt.number_of_cells() + 1;
@@ -184,7 +224,6 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
   std::string error;
   const size_t progress_every = 4096;
   const int threads = options.num_threads > 0 ? options.num_threads : omp_get_max_threads();
-
 #pragma omp parallel num_threads(threads)
   {
     // Vertices already voted for by the current ray (a ray crosses several
@@ -200,10 +239,10 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
         const VertexHandle vp = tri.vertex_of_point[pi];
         for (const Observation& obs : point.track) {
           const Eigen::Vector3d& centre = centres[obs.image];
-          const RayCone cone(point.xyz, centre, tan_half_angle, options.min_relative_depth);
+          const RayTest test(point.xyz, centre, tan_half_angle, options.min_relative_depth);
           const size_t done = rays_done.fetch_add(1, std::memory_order_relaxed) + 1;
           if (progress && done % progress_every == 0) progress(done, total_rays);
-          if (!(cone.length() > 0)) {
+          if (!(test.length() > 0)) {
             rays_skipped.fetch_add(1, std::memory_order_relaxed);
             continue;
           }
@@ -226,7 +265,7 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
               const VertexHandle v = c->vertex(k);
               const int id = v->info();
               if (std::find(voted.begin(), voted.end(), id) != voted.end()) continue;
-              if (!cone.Blocks(v->point(), vertex_view[id])) continue;
+              if (!test.Blocks(v->point(), frames[id])) continue;
               voted.push_back(id);
 #pragma omp atomic
               ++vertex_votes[id];

@@ -35,15 +35,18 @@
 namespace geodesc {
 
 struct VisibilityOptions {
-  // Condition 3 above. 10 degrees: surface neighbours of P stay out of the cone
-  // for every view more than ~10 degrees off grazing, while a floating point on
-  // the ray still lies inside it from almost any distance.
-  double cone_half_angle_deg = 10.0;
-  // Condition 4 above; without it grazing views of a surface (a floor seen from
-  // eye height) make the surface vote against itself.
-  bool require_behind = true;
-  // Condition 2 above: points just in front of P (noise, split tracks of the
-  // same feature) are not occluders.
+  // Neighbours (besides V) for V's local plane and sampling scale s_V.
+  int neighbours = 16;
+  // Condition 4: the ray passes within max_offset * s_V of V.
+  double max_offset = 1.0;
+  // Condition 5: ... and behind V's local surface by at least
+  // behind_margin * s_V.
+  double behind_margin = 0.25;
+  // Optional extra condition: V inside the cone with apex P around the ray of
+  // this half angle; 0 = off.
+  double cone_half_angle_deg = 0.0;
+  // Condition 2: points just in front of P (noise, split tracks of the same
+  // feature) are not occluders.
   double min_relative_depth = 0.01;
   // A point is discarded when votes > max(min_votes, votes_per_observation *
   // track length). Each observation is evidence that the point is there and

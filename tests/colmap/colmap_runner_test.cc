@@ -47,9 +47,10 @@ TEST(Subprocess, CapturesOutputExitCodeAndEnvironment) {
   ScopedTempDir dir;
   ProcessOptions options;
   options.environment = {{"GEODESC_TEST_VALUE", "it's here"}};
-  const ProcessStatus status = RunProcess(
-      {FindExecutable("sh"), "-c", "echo out; echo \"$GEODESC_TEST_VALUE\" >&2; exit 3", "arg with space"},
-      dir / "log.txt", options);
+  const ProcessStatus status =
+      RunProcess({FindExecutable("sh"), "-c", "echo out; echo \"$GEODESC_TEST_VALUE\" >&2; exit 3",
+                  "arg with space"},
+                 dir / "log.txt", options);
   EXPECT_FALSE(status.ok());
   EXPECT_EQ(status.exit_code, 3);
   EXPECT_EQ(status.Describe(), "exit code 3");
@@ -68,7 +69,8 @@ TEST(Subprocess, KillsOnTimeout) {
   ProcessOptions options;
   options.timeout_seconds = 0.2;
   const auto start = std::chrono::steady_clock::now();
-  const ProcessStatus status = RunProcess({FindExecutable("sleep"), "10"}, dir / "log.txt", options);
+  const ProcessStatus status =
+      RunProcess({FindExecutable("sleep"), "10"}, dir / "log.txt", options);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5);
   EXPECT_TRUE(status.timed_out);
   EXPECT_FALSE(status.ok());
@@ -88,13 +90,14 @@ TEST(ColmapRunner, FailureNamesSubcommandAndLog) {
 TEST(ColmapRunner, BuildsTheDocumentedCommandLines) {
   ScopedTempDir dir;
   // Records its arguments; "mapper" also writes two sub-models like the real one.
-  const std::string fake = FakeColmap(dir,
-                                      "echo \"$*\"\n"
-                                      "if [ \"$1\" = mapper ]; then\n"
-                                      "  while [ $# -gt 0 ]; do [ \"$1\" = --output_path ] && out=$2; shift; done\n"
-                                      "  for m in 0 1 10; do mkdir -p $out/$m; touch $out/$m/cameras.bin; done\n"
-                                      "  mkdir -p $out/notes\n"
-                                      "fi");
+  const std::string fake =
+      FakeColmap(dir,
+                 "echo \"$*\"\n"
+                 "if [ \"$1\" = mapper ]; then\n"
+                 "  while [ $# -gt 0 ]; do [ \"$1\" = --output_path ] && out=$2; shift; done\n"
+                 "  for m in 0 1 10; do mkdir -p $out/$m; touch $out/$m/cameras.bin; done\n"
+                 "  mkdir -p $out/notes\n"
+                 "fi");
   ColmapRunner runner(dir / "logs", fake);
   WriteFileAtomic(dir / "db.db", "");
   WriteFileAtomic(dir / "pairs.txt", "");
@@ -107,12 +110,16 @@ TEST(ColmapRunner, BuildsTheDocumentedCommandLines) {
                       " --match_type pairs --SiftMatching.use_gpu 0"),
             std::string::npos);
 
-  const std::vector<std::string> models = runner.Mapper(dir / "db.db", dir / "images", dir / "sparse");
-  EXPECT_EQ(models, (std::vector<std::string>{dir / "sparse/0", dir / "sparse/1", dir / "sparse/10"}));
-  EXPECT_NE(ReadFileText(dir / "logs/mapper.log").find("--image_path " + dir / "images"), std::string::npos);
+  const std::vector<std::string> models =
+      runner.Mapper(dir / "db.db", dir / "images", dir / "sparse");
+  EXPECT_EQ(models,
+            (std::vector<std::string>{dir / "sparse/0", dir / "sparse/1", dir / "sparse/10"}));
+  EXPECT_NE(ReadFileText(dir / "logs/mapper.log").find("--image_path " + dir / "images"),
+            std::string::npos);
   // A second run into the same directory would mix old and new sub-models.
-  EXPECT_NE(ErrorOf([&] { runner.Mapper(dir / "db.db", dir / "images", dir / "sparse"); })
-                .find("already holds mapper sub-models"),
+  EXPECT_NE(ErrorOf([&] {
+              runner.Mapper(dir / "db.db", dir / "images", dir / "sparse");
+            }).find("already holds mapper sub-models"),
             std::string::npos);
 
   runner.FeatureExtractor(dir / "db.db", dir / "images", {"--ImageReader.single_camera", "1"});
@@ -120,22 +127,28 @@ TEST(ColmapRunner, BuildsTheDocumentedCommandLines) {
                 .find("--SiftExtraction.use_gpu 0 --ImageReader.single_camera 1"),
             std::string::npos);
   runner.ExhaustiveMatcher(dir / "db.db");
-  EXPECT_NE(ReadFileText(dir / "logs/exhaustive_matcher.log").find("--SiftMatching.use_gpu 0"), std::string::npos);
+  EXPECT_NE(ReadFileText(dir / "logs/exhaustive_matcher.log").find("--SiftMatching.use_gpu 0"),
+            std::string::npos);
 
-  EXPECT_NE(ErrorOf([&] { runner.MatchesImporter(dir / "none.db", dir / "pairs.txt"); }).find("no such database"),
+  EXPECT_NE(ErrorOf([&] {
+              runner.MatchesImporter(dir / "none.db", dir / "pairs.txt");
+            }).find("no such database"),
             std::string::npos);
 }
 
 TEST(ColmapRunner, MissingBinary) {
   ScopedTempDir dir;
-  EXPECT_NE(ErrorOf([&] { ColmapRunner(dir / "logs", dir / "colmap"); }).find("not found"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ColmapRunner(dir / "logs", dir / "colmap"); }).find("not found"),
+            std::string::npos);
 }
 
 TEST(PairsFile, WritesNamesAndRejectsWhitespace) {
   ScopedTempDir dir;
   WritePairsFile(dir / "pairs.txt", {{"a.png", "b.png"}, {"dir/c.jpg", "a.png"}});
   EXPECT_EQ(ReadFileText(dir / "pairs.txt"), "a.png b.png\ndir/c.jpg a.png\n");
-  EXPECT_NE(ErrorOf([&] { WritePairsFile(dir / "p.txt", {{"a b.png", "c.png"}}); }).find("whitespace"),
+  EXPECT_NE(ErrorOf([&] {
+              WritePairsFile(dir / "p.txt", {{"a b.png", "c.png"}});
+            }).find("whitespace"),
             std::string::npos);
   EXPECT_THROW(WritePairsFile(dir / "p.txt", {{"a.png", "a.png"}}), Error);
 

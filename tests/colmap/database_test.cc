@@ -3,13 +3,12 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <set>
 #include <tuple>
-
-#include <Eigen/Geometry>
 
 #include "colmap/colmap_runner.h"
 #include "support/scoped_temp_dir.h"
@@ -27,7 +26,9 @@ class RawConnection {
     EXPECT_EQ(sqlite3_open(path.c_str(), &db_), SQLITE_OK);
   }
   ~RawConnection() { sqlite3_close(db_); }
-  int Exec(const std::string& sql) { return sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr); }
+  int Exec(const std::string& sql) {
+    return sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
+  }
   std::vector<uint8_t> Blob(const std::string& sql) {
     sqlite3_stmt* stmt = nullptr;
     EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK);
@@ -42,7 +43,8 @@ class RawConnection {
   // (type, name, sql) of every schema object.
   std::set<std::tuple<std::string, std::string, std::string>> Schema() {
     sqlite3_stmt* stmt = nullptr;
-    sqlite3_prepare_v2(db_, "SELECT type, name, IFNULL(sql, '') FROM sqlite_master", -1, &stmt, nullptr);
+    sqlite3_prepare_v2(db_, "SELECT type, name, IFNULL(sql, '') FROM sqlite_master", -1, &stmt,
+                       nullptr);
     std::set<std::tuple<std::string, std::string, std::string>> schema;
     while (sqlite3_step(stmt) == SQLITE_ROW) {
       schema.emplace(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0)),
@@ -96,15 +98,19 @@ TEST(ColmapDatabase, SchemaMatchesColmap) {
   ScopedTempDir dir;
   Database::Create(dir / "ours.db");
   const auto ours = RawConnection(dir / "ours.db").Schema();
-  for (const char* table : {"cameras", "images", "keypoints", "descriptors", "matches", "two_view_geometries"}) {
+  for (const char* table :
+       {"cameras", "images", "keypoints", "descriptors", "matches", "two_view_geometries"}) {
     bool found = false;
     for (const auto& [type, name, sql] : ours) found |= type == "table" && name == table;
     EXPECT_TRUE(found) << table;
   }
   EXPECT_EQ(RawConnection(dir / "ours.db").Int("PRAGMA user_version"), 3800);
-  EXPECT_EQ(RawConnection(dir / "ours.db").Int("SELECT COUNT(*) FROM sqlite_master WHERE name = 'index_name'"), 1);
+  EXPECT_EQ(RawConnection(dir / "ours.db")
+                .Int("SELECT COUNT(*) FROM sqlite_master WHERE name = 'index_name'"),
+            1);
 
-  if (FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap not on PATH: schema not compared with COLMAP's";
+  if (FindColmapOrEmpty().empty())
+    GTEST_SKIP() << "colmap not on PATH: schema not compared with COLMAP's";
   ColmapRunner runner(dir / "logs");
   runner.Run("database_creator", {"--database_path", dir / "theirs.db"});
   EXPECT_EQ(ours, RawConnection(dir / "theirs.db").Schema());
@@ -152,8 +158,8 @@ TEST(ColmapDatabase, RoundTrip) {
     EXPECT_FLOAT_EQ(values[1], keypoints1[0].y + 0.5f);
     EXPECT_FLOAT_EQ(values[2], keypoints1[0].scale);
     EXPECT_FLOAT_EQ(values[3], keypoints1[0].orientation);
-    const std::vector<uint8_t> match_blob =
-        raw.Blob("SELECT data FROM matches WHERE pair_id = " + std::to_string(ImagePairToPairId(1, 2)));
+    const std::vector<uint8_t> match_blob = raw.Blob("SELECT data FROM matches WHERE pair_id = " +
+                                                     std::to_string(ImagePairToPairId(1, 2)));
     ASSERT_EQ(match_blob.size(), 3u * 2 * sizeof(uint32_t));
     const uint32_t* m = reinterpret_cast<const uint32_t*>(match_blob.data());
     EXPECT_EQ(m[0], 2u);  // stored as (image 1, image 2)
@@ -330,7 +336,8 @@ TEST(ColmapDatabase, RejectsMissingForeignAndCorruptFiles) {
   EXPECT_NE(error.find("missing.db: no such database file"), std::string::npos) << error;
 
   {
-    std::ofstream(dir / "text.db") << "this is not a database, just some text that is long enough\n";
+    std::ofstream(dir / "text.db")
+        << "this is not a database, just some text that is long enough\n";
   }
   error = ErrorOf([&] { Database::Open(dir / "text.db"); });
   EXPECT_NE(error.find("text.db"), std::string::npos) << error;
@@ -376,10 +383,12 @@ TEST(ColmapDatabase, ReportsLockedDatabase) {
   db.SetBusyTimeout(300);
   const auto start = std::chrono::steady_clock::now();
   const std::string error = ErrorOf([&] { db.AddCamera(DefaultSimpleRadialCamera(100, 100)); });
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_NE(error.find(path + ": adding camera: database is locked"), std::string::npos) << error;
   EXPECT_GE(waited, 0.25);  // it waited for the lock before giving up
-  EXPECT_EQ(ErrorOf([&] { db.BeginTransaction(); }).find("database is locked") != std::string::npos, true);
+  EXPECT_EQ(ErrorOf([&] { db.BeginTransaction(); }).find("database is locked") != std::string::npos,
+            true);
   EXPECT_FALSE(db.in_transaction());
 
   // Once the other writer is done, writing works.
@@ -422,7 +431,8 @@ TEST(ColmapDatabase, TransactionRollsBackUnlessCommitted) {
 
   Database moved = std::move(db);
   EXPECT_EQ(moved.AddCamera(DefaultSimpleRadialCamera(100, 100)), 1u);
-  EXPECT_NE(ErrorOf([&] { db.NumRows(DatabaseTable::kCameras); }).find("closed"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { db.NumRows(DatabaseTable::kCameras); }).find("closed"),
+            std::string::npos);
   moved.Close();
   EXPECT_NE(ErrorOf([&] { moved.ReadCameras(); }).find("closed"), std::string::npos);
 }

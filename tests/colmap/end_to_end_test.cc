@@ -3,11 +3,10 @@
 // colmap is not installed.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <opencv2/features2d.hpp>
-
-#include <Eigen/Geometry>
 
 #include "colmap/colmap_runner.h"
 #include "colmap/database.h"
@@ -54,7 +53,8 @@ FeatureMatches MatchMutualRatio(const cv::Mat& d1, const cv::Mat& d2, float rati
   const Eigen::VectorXf na = a.rowwise().squaredNorm(), nb = b.rowwise().squaredNorm();
   const Matrix dot = a * b.transpose();
   std::vector<int> best_row(static_cast<size_t>(b.rows()), -1);
-  std::vector<float> best_row_dist(static_cast<size_t>(b.rows()), std::numeric_limits<float>::max());
+  std::vector<float> best_row_dist(static_cast<size_t>(b.rows()),
+                                   std::numeric_limits<float>::max());
   std::vector<int> best_col(static_cast<size_t>(a.rows()), -1);
   std::vector<bool> passes_ratio(static_cast<size_t>(a.rows()), false);
   for (Eigen::Index i = 0; i < a.rows(); ++i) {
@@ -86,7 +86,8 @@ FeatureMatches MatchMutualRatio(const cv::Mat& d1, const cv::Mat& d2, float rati
 }
 
 TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
-  if (FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap not on PATH: end-to-end COLMAP test skipped";
+  if (FindColmapOrEmpty().empty())
+    GTEST_SKIP() << "colmap not on PATH: end-to-end COLMAP test skipped";
   ScopedTempDir dir;
   Timer timer;
   const testing::SyntheticScene scene = testing::RenderRoomCorner();
@@ -115,12 +116,14 @@ TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
       image_ids.push_back(db.AddImage(scene.views[i].name, camera_id));
       db.WriteKeypoints(image_ids[i], features[i].keypoints);
       cv::Mat bytes;
-      features[i].descriptors.convertTo(bytes, CV_8U);  // OpenCV's SIFT is already on a 0..255 scale
+      features[i].descriptors.convertTo(bytes,
+                                        CV_8U);  // OpenCV's SIFT is already on a 0..255 scale
       db.WriteDescriptors(image_ids[i], bytes.ptr<uint8_t>(), bytes.rows, bytes.cols);
     }
     for (int i = 0; i < n; ++i) {
       for (int j = i + 1; j < n; ++j) {
-        const FeatureMatches matches = MatchMutualRatio(features[i].descriptors, features[j].descriptors);
+        const FeatureMatches matches =
+            MatchMutualRatio(features[i].descriptors, features[j].descriptors);
         if (matches.size() < 15) continue;
         // Stored from the later image, to exercise the column swap.
         FeatureMatches reversed;
@@ -153,12 +156,14 @@ TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
   ASSERT_FALSE(models.empty()) << "mapper reconstructed nothing; see " << dir / "logs/mapper.log";
   const LargestModel largest = FindLargestModel(models);
   const ModelStatistics& stats = largest.statistics;
-  std::printf("[ timing   ] render %.2f s, SIFT %.2f s, match+db %.2f s, verify %.2f s, mapper %.2f s\n",
-              render_s, sift_s, match_s, verify_s, mapper_s);
-  std::printf("[ model    ] %zu sub-models; largest: %zu images, %zu points, %zu observations, "
-              "track %.2f, error %.3f px\n",
-              models.size(), stats.num_registered_images, stats.num_points3D, stats.num_observations,
-              stats.mean_track_length, stats.mean_reprojection_error);
+  std::printf(
+      "[ timing   ] render %.2f s, SIFT %.2f s, match+db %.2f s, verify %.2f s, mapper %.2f s\n",
+      render_s, sift_s, match_s, verify_s, mapper_s);
+  std::printf(
+      "[ model    ] %zu sub-models; largest: %zu images, %zu points, %zu observations, "
+      "track %.2f, error %.3f px\n",
+      models.size(), stats.num_registered_images, stats.num_points3D, stats.num_observations,
+      stats.mean_track_length, stats.mean_reprojection_error);
   EXPECT_GE(stats.num_registered_images, static_cast<size_t>(n - 1));
   EXPECT_GE(stats.num_points3D, 500u);
   EXPECT_LT(stats.mean_reprojection_error, 1.0);
@@ -179,15 +184,18 @@ TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
   const Eigen::Matrix4d T = Eigen::umeyama(estimated, truth, true);
   double max_error = 0;
   for (int c = 0; c < truth.cols(); ++c) {
-    const Eigen::Vector3d aligned = T.topLeftCorner<3, 3>() * estimated.col(c) + T.topRightCorner<3, 1>();
+    const Eigen::Vector3d aligned =
+        T.topLeftCorner<3, 3>() * estimated.col(c) + T.topRightCorner<3, 1>();
     max_error = std::max(max_error, (aligned - truth.col(c)).norm());
   }
-  std::printf("[ model    ] camera centres within %.4f m of the truth (cameras 3.6 m from the corner)\n",
-              max_error);
+  std::printf(
+      "[ model    ] camera centres within %.4f m of the truth (cameras 3.6 m from the corner)\n",
+      max_error);
   EXPECT_LT(max_error, 0.05);
   // Self-calibration finds the true focal length from COLMAP's 1.2 * 640 guess.
   for (const auto& [id, camera] : largest.model.cameras) {
-    EXPECT_NEAR(camera.params[0], scene.options.focal, 0.05 * scene.options.focal) << "camera " << id;
+    EXPECT_NEAR(camera.params[0], scene.options.focal, 0.05 * scene.options.focal)
+        << "camera " << id;
   }
 
   // Every observation reprojects close to its keypoint.
@@ -195,7 +203,8 @@ TEST(ColmapEndToEnd, ReconstructsSyntheticRoomCorner) {
   for (const auto& [id, point] : largest.model.points3D) {
     for (const TrackElement& element : point.track) {
       const Image& image = largest.model.images.at(element.image_id);
-      const Eigen::Vector2d projected = ProjectPoint(largest.model.cameras.at(image.camera_id), image, point.xyz);
+      const Eigen::Vector2d projected =
+          ProjectPoint(largest.model.cameras.at(image.camera_id), image, point.xyz);
       worst = std::max(worst, (projected - image.points2D[element.point2D_idx].xy).norm());
     }
   }
@@ -220,7 +229,8 @@ double Sampson(const Eigen::Matrix3d& F, const Eigen::Vector2d& p1, const Eigen:
 // 6-column keypoints, 128-byte descriptors, and verified geometries whose F
 // must hold for the inliers in whichever order we ask for the pair.
 TEST(ColmapEndToEnd, ReadsColmapsOwnSiftDatabase) {
-  if (FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap not on PATH: COLMAP SIFT baseline test skipped";
+  if (FindColmapOrEmpty().empty())
+    GTEST_SKIP() << "colmap not on PATH: COLMAP SIFT baseline test skipped";
   ScopedTempDir dir;
   testing::SyntheticSceneOptions options;
   options.num_views = 3;
@@ -263,7 +273,8 @@ TEST(ColmapEndToEnd, ReadsColmapsOwnSiftDatabase) {
         ASSERT_LT(m[0], k1.size());
         ASSERT_LT(m[1], k2.size());
         // COLMAP's F works in its pixel convention (+0.5).
-        sum += Sampson(g.F, {k1[m[0]].x + 0.5, k1[m[0]].y + 0.5}, {k2[m[1]].x + 0.5, k2[m[1]].y + 0.5});
+        sum += Sampson(g.F, {k1[m[0]].x + 0.5, k1[m[0]].y + 0.5},
+                       {k2[m[1]].x + 0.5, k2[m[1]].y + 0.5});
       }
       EXPECT_LT(sum / g.inlier_matches.size(), 1.0) << "pair " << id1 << "-" << id2;
     }

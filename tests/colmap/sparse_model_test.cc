@@ -51,7 +51,9 @@ SparseModel SmallModel() {
   a.name = "a.png";
   a.qvec = Eigen::Vector4d(1, 0, 0, 0);
   a.tvec = Eigen::Vector3d(0.1, -0.2, 0.3);
-  a.points2D = {{Eigen::Vector2d(10.5, 20.25), 7}, {Eigen::Vector2d(30, 40), -1}, {Eigen::Vector2d(1.0 / 3, 2.0 / 3), 9}};
+  a.points2D = {{Eigen::Vector2d(10.5, 20.25), 7},
+                {Eigen::Vector2d(30, 40), -1},
+                {Eigen::Vector2d(1.0 / 3, 2.0 / 3), 9}};
   Image b;
   b.image_id = 4;
   b.camera_id = 3;
@@ -144,7 +146,8 @@ TEST(SparseModel, TextRoundTrip) {
   EXPECT_EQ(DetectModelFormat(dir / "txt"), ModelFormat::kText);
   ExpectEqual(model, ReadSparseModel(dir / "txt"));
   const std::string cameras = ReadFileText(dir / "txt/cameras.txt");
-  EXPECT_NE(cameras.find("\n1 PINHOLE 640 480 500.125 501.5 320.25 239.75\n"), std::string::npos) << cameras;
+  EXPECT_NE(cameras.find("\n1 PINHOLE 640 480 500.125 501.5 320.25 239.75\n"), std::string::npos)
+      << cameras;
 }
 
 TEST(SparseModel, ReadsHandWrittenText) {
@@ -175,7 +178,8 @@ TEST(SparseModel, MissingDirectoriesAndFilesAreNamed) {
   WriteSparseModel(SmallModel(), dir / "partial", ModelFormat::kBinary);
   fs::remove(dir / "partial/points3D.bin");
   error = ErrorOf([&] { ReadSparseModel(dir / "partial"); });
-  EXPECT_NE(error.find("incomplete COLMAP binary model, missing points3D.bin"), std::string::npos) << error;
+  EXPECT_NE(error.find("incomplete COLMAP binary model, missing points3D.bin"), std::string::npos)
+      << error;
   error = ErrorOf([&] { ReadSparseModel(dir / "partial", ModelFormat::kText); });
   EXPECT_NE(error.find("cameras.txt: no such file"), std::string::npos) << error;
 }
@@ -196,7 +200,8 @@ TEST(SparseModel, TruncatedBinaryFilesThrow) {
     for (size_t length = 0; length < bytes.size(); ++length) {
       WriteBytes(path, bytes, length);
       const std::string error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
-      EXPECT_NE(error.find(name), std::string::npos) << name << " cut to " << length << ": " << error;
+      EXPECT_NE(error.find(name), std::string::npos)
+          << name << " cut to " << length << ": " << error;
     }
     WriteBytes(path, bytes, bytes.size());
   }
@@ -245,7 +250,8 @@ TEST(SparseModel, CorruptBinaryFilesThrow) {
   const uint32_t index = 100;
   Patch(dir / "m/points3D.bin", 8 + 8 + 24 + 3 + 8 + 8 + 8 + 4, &index, 4);
   error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
-  EXPECT_NE(error.find("2D point index 100 is out of range for image 4"), std::string::npos) << error;
+  EXPECT_NE(error.find("2D point index 100 is out of range for image 4"), std::string::npos)
+      << error;
 
   fresh();  // trailing garbage
   std::vector<uint8_t> bytes = ReadFileBytes(dir / "m/cameras.bin");
@@ -261,14 +267,18 @@ TEST(SparseModel, CorruptTextFilesThrow) {
   const std::string good_cameras = ReadFileText(dir / "m/cameras.txt");
   WriteFileAtomic(dir / "m/cameras.txt", "1 FISHEYE_MAGIC 640 480 1 2 3\n");
   std::string error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
-  EXPECT_NE(error.find("cameras.txt:1: unknown COLMAP camera model 'FISHEYE_MAGIC'"), std::string::npos) << error;
+  EXPECT_NE(error.find("cameras.txt:1: unknown COLMAP camera model 'FISHEYE_MAGIC'"),
+            std::string::npos)
+      << error;
   WriteFileAtomic(dir / "m/cameras.txt", "1 PINHOLE 640 480 1 2 3\n");
   error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
   EXPECT_NE(error.find("needs 4 parameters"), std::string::npos) << error;
   WriteFileAtomic(dir / "m/cameras.txt", good_cameras);
   WriteFileAtomic(dir / "m/points3D.txt", "7 1 2 nan 0 0 0 0.5 1 0\n");
   error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
-  EXPECT_NE(error.find("points3D.txt:1: coordinate 'nan' is not a finite number"), std::string::npos) << error;
+  EXPECT_NE(error.find("points3D.txt:1: coordinate 'nan' is not a finite number"),
+            std::string::npos)
+      << error;
   WriteFileAtomic(dir / "m/points3D.txt", "7 1 2 3 0 0 0 0.5 1\n");
   error = ErrorOf([&] { ReadSparseModel(dir / "m"); });
   EXPECT_NE(error.find("points3D.txt:1: expected"), std::string::npos) << error;
@@ -326,8 +336,8 @@ TEST(CameraModel, ProjectionPerModel) {
   EXPECT_NEAR(x.x(), 395.24375, 1e-9);
   // radial = 0.1 * 0.0325 - 0.5 * 0.0325^2 = 0.00325 - 0.000528125 = 0.002721875
   x = project(kRadial, {500, 320, 240, 0.1, -0.5});
-  EXPECT_NEAR(x.x(), 320 + 75 * 1.002721875, 1e-9);   // 395.204140625
-  EXPECT_NEAR(x.y(), 240 - 50 * 1.002721875, 1e-9);   // 189.86390625
+  EXPECT_NEAR(x.x(), 320 + 75 * 1.002721875, 1e-9);  // 395.204140625
+  EXPECT_NEAR(x.y(), 240 - 50 * 1.002721875, 1e-9);  // 189.86390625
   // OPENCV: k1 0.1, k2 -0.5, p1 0.01, p2 -0.02; uv = -0.015.
   // du = 0.15 * 0.002721875 + 2 * 0.01 * -0.015 + -0.02 * (0.0325 + 2 * 0.0225)
   //    = 0.00040828125 - 0.0003 - 0.00155 = -0.00144171875

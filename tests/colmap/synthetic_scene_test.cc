@@ -24,7 +24,7 @@ TEST(SyntheticScene, DeterministicAndTextured) {
     EXPECT_EQ(cv::norm(image, b.views[i].image, cv::NORM_INF), 0);
     cv::Scalar mean, stddev;
     cv::meanStdDev(image, mean, stddev);
-    EXPECT_GT(stddev[0], 30);                           // strongly textured
+    EXPECT_GT(stddev[0], 30);                                      // strongly textured
     EXPECT_LT(cv::countNonZero(image == 0), image.total() / 100);  // the planes fill the view
   }
   options.seed = 8;
@@ -39,7 +39,8 @@ TEST(SyntheticScene, RayCastAgreesWithCameras) {
     const SyntheticView& view = scene.views[v];
     EXPECT_TRUE(view.R.isUnitary(1e-12));
     EXPECT_NEAR(view.R.determinant(), 1, 1e-12);
-    for (const Eigen::Vector2d pixel : {Eigen::Vector2d(100, 50), Eigen::Vector2d(320, 240), Eigen::Vector2d(600, 470)}) {
+    for (const Eigen::Vector2d& pixel :
+         {Eigen::Vector2d(100, 50), Eigen::Vector2d(320, 240), Eigen::Vector2d(600, 470)}) {
       const std::optional<Eigen::Vector3d> X = RayCast(scene, v, pixel);
       ASSERT_TRUE(X.has_value());
       // On one of the planes x = 0, y = 0, z = 0.

@@ -27,7 +27,9 @@ class ScopedTempDir {
 
   const std::string& path() const { return path_; }
   // path() / name
-  std::string operator/(const std::string& name) const { return (std::filesystem::path(path_) / name).string(); }
+  std::string operator/(const std::string& name) const {
+    return (std::filesystem::path(path_) / name).string();
+  }
 
  private:
   std::string path_;

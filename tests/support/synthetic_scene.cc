@@ -1,11 +1,10 @@
 #include "support/synthetic_scene.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
-
-#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -17,7 +16,7 @@ namespace {
 constexpr double kPlaneSize = 5.0;  // m: each plane spans [0, 5] x [0, 5]
 constexpr int kTextureSize = 1024;  // texels across a plane (~205 per m)
 // Plane k is coordinate axis kAxis[k] = 0; its texture uses the other two.
-constexpr int kAxis[3] = {1, 0, 2};        // floor y = 0, wall x = 0, wall z = 0
+constexpr int kAxis[3] = {1, 0, 2};  // floor y = 0, wall x = 0, wall z = 0
 constexpr int kU[3] = {0, 2, 0};
 constexpr int kV[3] = {2, 1, 1};
 constexpr float kShading[3] = {0.85f, 1.0f, 0.92f};  // as if lit from one side
@@ -46,11 +45,12 @@ cv::Mat MakeTexture(uint32_t seed) {
   for (double& r : radii) r = std::exp(rng.uniform(std::log(2.0), std::log(45.0)));
   std::sort(radii.begin(), radii.end(), std::greater<double>());
   for (double r : radii) {
-    const cv::Point2f centre(rng.uniform(0.f, float(kTextureSize)), rng.uniform(0.f, float(kTextureSize)));
+    const cv::Point2f centre(rng.uniform(0.f, float(kTextureSize)),
+                             rng.uniform(0.f, float(kTextureSize)));
     const cv::Size2f axes(float(r), float(r * rng.uniform(0.5, 1.0)));
     const float angle = rng.uniform(0.f, 180.f);
-    cv::ellipse(texture, cv::RotatedRect(centre, axes * 2.f, angle), cv::Scalar(rng.uniform(10, 245)),
-                cv::FILLED, cv::LINE_AA);
+    cv::ellipse(texture, cv::RotatedRect(centre, axes * 2.f, angle),
+                cv::Scalar(rng.uniform(10, 245)), cv::FILLED, cv::LINE_AA);
   }
   // Against aliasing when a pixel covers more than a texel.
   cv::GaussianBlur(texture, texture, cv::Size(), 0.8);
@@ -64,11 +64,13 @@ float Bilinear(const cv::Mat& texture, double u, double v) {
   const float fx = float(x - x0), fy = float(y - y0);
   const float* r0 = texture.ptr<float>(y0);
   const float* r1 = texture.ptr<float>(y0 + 1);
-  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) +
+         fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
 }
 
 // Nearest plane hit by the ray origin + s * dir (s > 0): plane index and point.
-bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* plane, Eigen::Vector3d* hit) {
+bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, int* plane,
+               Eigen::Vector3d* hit) {
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k) {
     const int a = kAxis[k];
@@ -88,7 +90,8 @@ SyntheticView MakeView(const SyntheticSceneOptions& o, int index) {
   const double span = o.arc_degrees * M_PI / 180;
   const double azimuth =
       M_PI / 4 + (o.num_views > 1 ? (index / double(o.num_views - 1) - 0.5) * span : 0.0);
-  const Eigen::Vector3d centre(o.radius * std::cos(azimuth), o.camera_height, o.radius * std::sin(azimuth));
+  const Eigen::Vector3d centre(o.radius * std::cos(azimuth), o.camera_height,
+                               o.radius * std::sin(azimuth));
   const Eigen::Vector3d target(0.5, 1.0, 0.5);
   // x right, y down, z forward.
   const Eigen::Vector3d z = (target - centre).normalized();
@@ -109,8 +112,9 @@ SyntheticView MakeView(const SyntheticSceneOptions& o, int index) {
 }  // namespace
 
 SyntheticScene RenderRoomCorner(const SyntheticSceneOptions& options) {
-  Check(options.num_views > 0 && options.width > 0 && options.height > 0 && options.supersampling > 0,
-        "RenderRoomCorner: invalid options");
+  Check(
+      options.num_views > 0 && options.width > 0 && options.height > 0 && options.supersampling > 0,
+      "RenderRoomCorner: invalid options");
   SyntheticScene scene;
   scene.options = options;
   for (int k = 0; k < 3; ++k) scene.textures.push_back(MakeTexture(options.seed * 3 + k));
@@ -128,12 +132,14 @@ SyntheticScene RenderRoomCorner(const SyntheticSceneOptions& options) {
         float sum = 0;
         for (int sy = 0; sy < ss; ++sy) {
           for (int sx = 0; sx < ss; ++sx) {
-            const Eigen::Vector3d pixel(col + (sx + 0.5) / ss - 0.5, row + (sy + 0.5) / ss - 0.5, 1);
+            const Eigen::Vector3d pixel(col + (sx + 0.5) / ss - 0.5, row + (sy + 0.5) / ss - 0.5,
+                                        1);
             int plane = 0;
             Eigen::Vector3d hit;
-            if (!Intersect(origin, to_world * pixel, &plane, &hit)) continue;  // black beyond the walls
+            if (!Intersect(origin, to_world * pixel, &plane, &hit))
+              continue;  // black beyond the walls
             sum += kShading[plane] * Bilinear(scene.textures[plane], hit(kU[plane]) * texels_per_m,
-                                               hit(kV[plane]) * texels_per_m);
+                                              hit(kV[plane]) * texels_per_m);
           }
         }
         out[col] = cv::saturate_cast<uint8_t>(sum * norm);
@@ -154,10 +160,13 @@ void WriteSceneImages(const SyntheticScene& scene, const std::string& dir) {
   }
 }
 
-std::optional<Eigen::Vector3d> RayCast(const SyntheticScene& scene, int view, const Eigen::Vector2d& pixel) {
-  Check(view >= 0 && view < static_cast<int>(scene.views.size()), "RayCast: no view " + std::to_string(view));
+std::optional<Eigen::Vector3d> RayCast(const SyntheticScene& scene, int view,
+                                       const Eigen::Vector2d& pixel) {
+  Check(view >= 0 && view < static_cast<int>(scene.views.size()),
+        "RayCast: no view " + std::to_string(view));
   const SyntheticView& v = scene.views[static_cast<size_t>(view)];
-  const Eigen::Vector3d dir = v.R.transpose() * v.K.inverse() * Eigen::Vector3d(pixel.x(), pixel.y(), 1);
+  const Eigen::Vector3d dir =
+      v.R.transpose() * v.K.inverse() * Eigen::Vector3d(pixel.x(), pixel.y(), 1);
   int plane = 0;
   Eigen::Vector3d hit;
   if (!Intersect(v.Center(), dir, &plane, &hit)) return std::nullopt;

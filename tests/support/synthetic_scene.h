@@ -10,13 +10,12 @@
 // of the top-left pixel at (0, 0) (add 0.5 for COLMAP's convention).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 namespace geodesc::testing {
 
@@ -54,6 +53,7 @@ void WriteSceneImages(const SyntheticScene& scene, const std::string& dir);
 
 // The scene point seen at `pixel` (OpenCV convention) of view `view`, or
 // nothing if the ray misses the planes.
-std::optional<Eigen::Vector3d> RayCast(const SyntheticScene& scene, int view, const Eigen::Vector2d& pixel);
+std::optional<Eigen::Vector3d> RayCast(const SyntheticScene& scene, int view,
+                                       const Eigen::Vector2d& pixel);
 
 }  // namespace geodesc::testing

@@ -1,0 +1,326 @@
+#include "pipeline/prepare_scene.h"
+
+#include <Eigen/Dense>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "colmap/colmap_runner.h"
+#include "colmap/database.h"
+#include "colmap/model_statistics.h"
+#include "colmap/sparse_model.h"
+#include "dataset/scene_dataset.h"
+#include "features/patch_sampler.h"
+#include "image/image_io.h"
+#include "image/scale_space.h"
+#include "matching/match_visualization.h"
+#include "pipeline/colmap_export.h"
+#include "sfm/match_sets.h"
+#include "sfm/normals.h"
+#include "sfm/visibility_filter.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/timer.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+
+void PrepareOptions::Check() const {
+  geodesc::Check(!images.empty() && !work.empty(), "prepare: --images and --work are required");
+  geodesc::Check(window_k >= 0 && max_reprojection_px > 0, "prepare: invalid window or reprojection threshold");
+  detector.Check();
+}
+
+namespace {
+
+// Keypoints of each registered image, indexed like the model's points2D.
+struct ModelKeypoints {
+  std::map<uint32_t, Keypoints> by_image;
+};
+
+// Our own reconstruction: keypoints come from the database we wrote, in the
+// order COLMAP indexes points2D.
+ModelKeypoints KeypointsFromDatabase(const std::string& db_path, const colmap::SparseModel& model) {
+  colmap::Database db = colmap::Database::Open(db_path, true);
+  ModelKeypoints out;
+  for (const auto& [id, image] : model.images) {
+    Keypoints kps = db.ReadKeypoints(id);
+    Check(kps.size() == image.points2D.size(), db_path + ": keypoints of " + image.name +
+                                                   " do not match the sparse model (another database?)");
+    out.by_image[id] = std::move(kps);
+  }
+  return out;
+}
+
+// A given model: tie each observation to our nearest SIFT keypoint (within
+// 1.5 px) for its scale and orientation; observations without one are dropped
+// (scale 0).
+ModelKeypoints KeypointsByDetection(const colmap::SparseModel& model, const std::string& image_dir,
+                                    const SiftDetectorOptions& detector) {
+  ModelKeypoints out;
+  SiftDetectorOptions all = detector;
+  all.max_keypoints = -1;
+  for (const auto& [id, image] : model.images) {
+    std::string path = (fs::path(image_dir) / image.name).string();
+    Check(fs::exists(path), path + ": image of the sparse model is missing");
+    Keypoints detected = DetectSiftKeypoints(LoadGrayImage(path), all);
+    cv::Mat pts(static_cast<int>(detected.size()), 2, CV_32F);
+    Keypoints kps(image.points2D.size());
+    for (size_t i = 0; i < image.points2D.size(); ++i) {
+      kps[i].x = static_cast<float>(image.points2D[i].xy.x() - 0.5);
+      kps[i].y = static_cast<float>(image.points2D[i].xy.y() - 0.5);
+      kps[i].scale = 0;
+      float best = 1.5f * 1.5f;
+      for (const Keypoint& d : detected) {
+        float dx = d.x - kps[i].x, dy = d.y - kps[i].y, d2 = dx * dx + dy * dy;
+        if (d2 < best) { best = d2; kps[i].scale = d.scale; kps[i].orientation = d.orientation; }
+      }
+    }
+    out.by_image[id] = std::move(kps);
+  }
+  return out;
+}
+
+cv::Mat PatchTile(const uint8_t* patch, int zoom) {
+  cv::Mat p(32, 32, CV_8U, const_cast<uint8_t*>(patch)), big;
+  cv::resize(p, big, cv::Size(32 * zoom, 32 * zoom), 0, 0, cv::INTER_NEAREST);
+  return big;
+}
+
+// A sheet of sample match sets: rows of (patch a | patch b) tiles labelled with S_patch.
+cv::Mat MatchSetSheet(const SceneDataset& scene, const std::vector<uint8_t>& pixels, std::mt19937_64& rng) {
+  const int zoom = 2, tile = 32 * zoom, per_row = 6, rows = 8, label = 14;
+  cv::Mat sheet(rows * (tile + label + 6) + 30, per_row * (2 * tile + 12), CV_8U, cv::Scalar(255));
+  cv::putText(sheet, scene.name + ": sample match sets (one row per image pair), label = S_patch", {6, 20},
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0), 1, cv::LINE_AA);
+  std::vector<size_t> usable;
+  for (size_t i = 0; i < scene.pairs.size(); ++i)
+    if (!scene.pairs[i].too_similar && scene.pairs[i].correspondences.size() >= per_row) usable.push_back(i);
+  for (int r = 0; r < rows && !usable.empty(); ++r) {
+    const ImagePairSet& pair = scene.pairs[usable[std::uniform_int_distribution<size_t>(0, usable.size() - 1)(rng)]];
+    for (int c = 0; c < per_row; ++c) {
+      const Correspondence& k =
+          pair.correspondences[std::uniform_int_distribution<size_t>(0, pair.correspondences.size() - 1)(rng)];
+      int x = c * (2 * tile + 12), y = 30 + r * (tile + label + 6);
+      PatchTile(&pixels[size_t{k.patch_a} * 1024], zoom).copyTo(sheet(cv::Rect(x, y, tile, tile)));
+      PatchTile(&pixels[size_t{k.patch_b} * 1024], zoom).copyTo(sheet(cv::Rect(x + tile + 2, y, tile, tile)));
+      char text[32];
+      std::snprintf(text, sizeof(text), "%.2f", k.s_patch);
+      cv::putText(sheet, text, {x + tile - 14, y + tile + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0), 1,
+                  cv::LINE_AA);
+    }
+  }
+  return sheet;
+}
+
+}  // namespace
+
+nlohmann::json PrepareScene(const PrepareOptions& options) {
+  options.Check();
+  auto log = [&](const std::string& m) { if (options.log) options.log(m); };
+  Timer total;
+  const fs::path work(options.work);
+  fs::create_directories(work);
+  const std::string name = options.name.empty()
+                               ? fs::path(options.images).lexically_normal().parent_path().filename().string()
+                               : options.name;
+  const double window_k = options.window_k > 0 ? options.window_k : kPaperWindowK;
+  const std::string db_path = (work / "database.db").string();
+  colmap::ColmapRunner runner((work / "logs").string());
+  colmap::SparseModel model;
+  ModelKeypoints keypoints;
+  nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k}};
+  summary["images"] = ListImages(options.images).size();
+
+  if (options.sparse.empty()) {
+    // 1. Features and matches (skipped when the database exists: it is renamed into place only when complete).
+    if (!fs::exists(db_path)) {
+      log(name + ": extracting SIFT and matching (" + options.pairs + " pairs)");
+      ColmapExportOptions ex;
+      ex.extraction.kind = DescriptorKind::kSift;
+      ex.extraction.detector = options.detector;
+      ex.matching.ratio = 0.8f;
+      ex.pairs = options.pairs;
+      ColmapExportResult r = ExportToColmap(db_path, options.images, ex);
+      log(name + ": " + std::to_string(r.keypoints) + " keypoints, " + std::to_string(r.pairs_written) + " pairs");
+    }
+    // 2. Verification + mapping; sparse/ appears only when the mapper finished.
+    const fs::path sparse_dir = work / "sparse";
+    if (!fs::exists(sparse_dir)) {
+      const fs::path verified = work / "verified.done";
+      if (!fs::exists(verified)) {
+        log(name + ": colmap matches_importer");
+        runner.MatchesImporter(db_path, db_path + ".pairs.txt");
+        WriteFileAtomic(verified.string(), "ok\n");
+      }
+      const fs::path temp = work / "sparse.tmp";
+      fs::remove_all(temp);
+      log(name + ": colmap mapper");
+      std::vector<std::string> models = runner.Mapper(db_path, options.images, temp.string());
+      Check(!models.empty(), name + ": colmap mapper reconstructed nothing (see " + runner.log_dir() + ")");
+      colmap::LargestModel largest = colmap::FindLargestModel(models);
+      fs::create_directories(temp / "best");
+      colmap::WriteSparseModel(largest.model, (temp / "best").string(), colmap::ModelFormat::kBinary);
+      fs::rename(temp, sparse_dir);
+    }
+    model = colmap::ReadSparseModel((sparse_dir / "best").string());
+    keypoints = KeypointsFromDatabase(db_path, model);
+  } else {
+    model = colmap::ReadSparseModel(options.sparse);
+    colmap::ValidateSparseModel(model, options.sparse);
+    log(name + ": tying the given model's observations to our SIFT keypoints");
+    keypoints = KeypointsByDetection(model, options.images, options.detector);
+  }
+  colmap::ModelStatistics stats = colmap::ComputeStatistics(model);
+  summary["registered_images"] = stats.num_registered_images;
+  summary["sfm_points"] = stats.num_points3D;
+  summary["sfm_mean_reprojection_px"] = stats.mean_reprojection_error;
+
+  const fs::path dataset_dir = work / "dataset";
+  if (!options.force && fs::exists(dataset_dir / "index.bin") && fs::exists(dataset_dir / "summary.json")) {
+    log(name + ": dataset already prepared");
+    return nlohmann::json::parse(ReadFileText((dataset_dir / "summary.json").string()));
+  }
+
+  // 3. Scene geometry with reprojection-filtered observations.
+  SceneGeometry scene;
+  std::map<uint32_t, int> camera_index;
+  std::vector<uint32_t> image_ids;
+  for (const auto& [id, image] : model.images) {
+    const colmap::Camera& cam = model.cameras.at(image.camera_id);
+    ViewCamera vc;
+    double fx = cam.params[0], fy = cam.model_id == colmap::kPinhole || cam.model_id == colmap::kOpenCV
+                                        ? cam.params[1] : cam.params[0];
+    int c0 = cam.model_id == colmap::kPinhole || cam.model_id == colmap::kOpenCV ? 2 : 1;
+    vc.K << fx, 0, cam.params[c0] - 0.5, 0, fy, cam.params[c0 + 1] - 0.5, 0, 0, 1;
+    vc.R = colmap::QvecToRotation(image.qvec);
+    vc.t = image.tvec;
+    vc.width = cam.width;
+    vc.height = cam.height;
+    camera_index[id] = static_cast<int>(scene.cameras.size());
+    image_ids.push_back(id);
+    scene.cameras.push_back(vc);
+  }
+  size_t observations_total = 0, observations_dropped = 0;
+  for (const auto& [pid, point] : model.points3D) {
+    ScenePoint sp;
+    sp.xyz = point.xyz;
+    for (const colmap::TrackElement& t : point.track) {
+      ++observations_total;
+      const colmap::Image& image = model.images.at(t.image_id);
+      const Keypoint& kp = keypoints.by_image.at(t.image_id).at(t.point2D_idx);
+      Eigen::Vector2d proj = colmap::ProjectPoint(model.cameras.at(image.camera_id), image, point.xyz);
+      Eigen::Vector2d meas = image.points2D[t.point2D_idx].xy;
+      if (!(kp.scale > 0) || !proj.allFinite() || (proj - meas).norm() > options.max_reprojection_px) {
+        ++observations_dropped;
+        continue;
+      }
+      sp.track.push_back({camera_index[t.image_id], static_cast<int>(t.point2D_idx), meas - Eigen::Vector2d(0.5, 0.5)});
+    }
+    if (sp.track.size() >= 2) scene.points.push_back(std::move(sp));
+  }
+  log(name + ": " + std::to_string(scene.points.size()) + " points; visibility filter");
+  VisibilityResult visibility = FilterByVisibility(scene);
+  NormalResult normals = EstimateNormals(scene, visibility.keep);
+  MatchSetOptions ms_options;
+  ms_options.max_image_similarity = options.max_image_similarity;
+  ms_options.min_matches = options.min_pair_matches;
+  MatchSets sets = BuildMatchSets(scene, visibility.keep, normals.normals, ms_options);
+
+  // 4. Patches: one per observation used by some match set, cropped per image.
+  std::vector<std::vector<int>> patch_of(scene.points.size());  // per point, per track entry
+  for (size_t p = 0; p < scene.points.size(); ++p) patch_of[p].assign(scene.points[p].track.size(), -1);
+  for (const ImagePairMatchSet& pair : sets.pairs)
+    for (const PatchCorrespondence& c : pair.matches) {
+      patch_of[c.point][c.track_i] = 0;
+      patch_of[c.point][c.track_j] = 0;
+    }
+  SceneDataset dataset;
+  dataset.name = name;
+  dataset.window_k = window_k;
+  std::vector<std::vector<std::pair<int, int>>> per_image(scene.cameras.size());  // (point, track entry)
+  std::map<int, uint32_t> dense_point;
+  for (size_t p = 0; p < scene.points.size(); ++p)
+    for (size_t t = 0; t < scene.points[p].track.size(); ++t)
+      if (patch_of[p][t] == 0) per_image[scene.points[p].track[t].image].emplace_back(static_cast<int>(p), static_cast<int>(t));
+  std::vector<uint8_t> pixels;
+  PatchSamplerOptions sampler;
+  sampler.window_k = window_k;
+  for (size_t i = 0; i < scene.cameras.size(); ++i) {
+    dataset.images.push_back(model.images.at(image_ids[i]).name);
+    if (per_image[i].empty()) continue;
+    cv::Mat gray = LoadGrayImage((fs::path(options.images) / model.images.at(image_ids[i]).name).string());
+    Keypoints kps;
+    for (auto [p, t] : per_image[i]) kps.push_back(keypoints.by_image.at(image_ids[i]).at(scene.points[p].track[t].keypoint));
+    ScaleSpace ss(gray, MaxScale(kps));
+    std::vector<float> raw(kps.size() * 1024);
+    SamplePatches(ss, kps, sampler, raw.data());
+    std::vector<uint8_t> u8 = PatchesToU8(raw.data(), kps.size(), 32);
+    pixels.insert(pixels.end(), u8.begin(), u8.end());
+    for (size_t k = 0; k < kps.size(); ++k) {
+      auto [p, t] = per_image[i][k];
+      patch_of[p][t] = static_cast<int>(dataset.records.size());
+      if (!dense_point.count(p)) dense_point[p] = static_cast<uint32_t>(dense_point.size());
+      dataset.records.push_back({static_cast<uint32_t>(i), dense_point[p], kps[k].x, kps[k].y, kps[k].scale,
+                                 kps[k].orientation});
+    }
+  }
+  double sum_s_image = 0;
+  size_t too_similar = 0, correspondences = 0;
+  for (const ImagePairMatchSet& pair : sets.pairs) {
+    ImagePairSet out;
+    out.image_a = static_cast<uint32_t>(pair.image_i);
+    out.image_b = static_cast<uint32_t>(pair.image_j);
+    out.s_image = static_cast<float>(pair.image_similarity);
+    out.too_similar = pair.too_similar;
+    for (const PatchCorrespondence& c : pair.matches)
+      out.correspondences.push_back({static_cast<uint32_t>(patch_of[c.point][c.track_i]),
+                                     static_cast<uint32_t>(patch_of[c.point][c.track_j]), static_cast<float>(c.s_patch)});
+    sum_s_image += pair.image_similarity;
+    too_similar += pair.too_similar;
+    correspondences += out.correspondences.size();
+    dataset.pairs.push_back(std::move(out));
+  }
+  summary["observations"] = observations_total;
+  summary["observations_dropped_reprojection"] = observations_dropped;
+  summary["points_before_filter"] = visibility.stats.points_before;
+  summary["points_after_filter"] = visibility.stats.points_after;
+  summary["fraction_discarded"] = visibility.stats.fraction_discarded;
+  summary["points_with_normal"] = normals.num_valid;
+  summary["patches"] = dataset.records.size();
+  summary["tracks"] = dense_point.size();
+  summary["pairs"] = dataset.pairs.size();
+  summary["pairs_above_similarity"] = too_similar;
+  summary["max_image_similarity"] = options.max_image_similarity;
+  summary["mean_s_image"] = dataset.pairs.empty() ? 0.0 : sum_s_image / dataset.pairs.size();
+  summary["correspondences"] = correspondences;
+  summary["seconds"] = total.Seconds();
+  dataset.summary = summary;
+  WriteSceneDataset(dataset_dir.string(), dataset, pixels);
+
+  // 5. Pictures: sample match sets, and kept vs. filtered points in the best-covered image.
+  std::mt19937_64 rng(1);
+  WriteImageAtomic((dataset_dir / "match_sets.png").string(), MatchSetSheet(dataset, pixels, rng));
+  std::vector<int> seen(scene.cameras.size(), 0);
+  for (const ScenePoint& p : scene.points) for (const Observation& o : p.track) ++seen[o.image];
+  int best = static_cast<int>(std::max_element(seen.begin(), seen.end()) - seen.begin());
+  cv::Mat img = LoadGrayImage((fs::path(options.images) / dataset.images[best]).string()), vis;
+  cv::cvtColor(img, vis, cv::COLOR_GRAY2BGR);
+  size_t kept_here = 0, filtered_here = 0;
+  for (size_t p = 0; p < scene.points.size(); ++p)
+    for (const Observation& o : scene.points[p].track)
+      if (o.image == best) {
+        bool keep = visibility.keep[p];
+        (keep ? kept_here : filtered_here)++;
+        cv::circle(vis, cv::Point(cvRound(o.xy.x()), cvRound(o.xy.y())), keep ? 2 : 4,
+                   keep ? cv::Scalar(60, 200, 60) : cv::Scalar(40, 40, 240), keep ? 1 : 2, cv::LINE_AA);
+      }
+  cv::putText(vis, name + " / " + dataset.images[best] + ": kept " + std::to_string(kept_here) + " (green), filtered " +
+                       std::to_string(filtered_here) + " (red)",
+              {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.8, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  WriteImageAtomic((dataset_dir / "visibility.png").string(), vis);
+  return summary;
+}
+
+}  // namespace geodesc
