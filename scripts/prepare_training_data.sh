@@ -18,7 +18,7 @@ for scene_dir in "$data"/*/; do
   [ -d "$scene_dir/images" ] || continue
   echo "=== $scene $(date +%T)"
   "$bin" prepare --images "$scene_dir/images" --work "$work/$scene" --name "$scene" \
-    --window-k "$window_k" > "$work/$scene.summary.json" 2> >(tee "$work/$scene.log" >&2) \
+    --window-k "$window_k" ${FORCE:+--force} > "$work/$scene.summary.json" 2> >(tee "$work/$scene.log" >&2) \
     || echo "FAILED: $scene (see $work/$scene.log)"
 done
 echo "=== done $(date +%T)"

@@ -12,7 +12,6 @@
 #include "image/image_io.h"
 #include "matching/matcher.h"
 #include "network/descriptor_network.h"
-#include "network/l2net.h"
 #include "util/timer.h"
 
 namespace geodesc::cli {

@@ -95,9 +95,10 @@ std::vector<std::string> ListSubModels(const std::string& output_dir) {
 }
 
 ColmapRunner::ColmapRunner(std::string log_dir, std::string binary)
-    : log_dir_(std::move(log_dir)), binary_(binary.empty() ? FindColmap() : std::move(binary)) {
-  Check(!FindExecutable(binary_).empty(),
-        binary_ + ": colmap executable not found or not executable");
+    : log_dir_(std::move(log_dir)),
+      binary_(binary.empty() ? FindColmap() : FindExecutable(binary)) {
+  // A bare name is resolved on PATH: the process is started by path.
+  Check(!binary_.empty(), binary + ": colmap executable not found or not executable");
   std::error_code ec;
   fs::create_directories(log_dir_, ec);
   Check(fs::is_directory(log_dir_, ec), log_dir_ + ": cannot create log directory");

@@ -33,7 +33,8 @@ class ColmapRunner {
  public:
   using Args = std::vector<std::string>;
 
-  // `binary` empty: FindColmap(). Creates `log_dir` if needed.
+  // `binary`: a path, or a name looked up on PATH; empty: FindColmap().
+  // Creates `log_dir` if needed.
   explicit ColmapRunner(std::string log_dir, std::string binary = "");
 
   const std::string& binary() const { return binary_; }

@@ -24,7 +24,8 @@ cv::Mat FloatDescriptors(const FeatureSet& features) {
   cv::Mat out;
   if (features.descriptors.empty()) return cv::Mat(0, 128, CV_32F);
   if (features.descriptors.type() == CV_32F) return features.descriptors;
-  features.descriptors.convertTo(out, CV_32F, 1.0 / 128.0, -1.0);
+  // q = floor(128 f + 128): the bin centre is (q + 0.5 - 128) / 128.
+  features.descriptors.convertTo(out, CV_32F, 1.0 / 128.0, (0.5 - 128.0) / 128.0);
   for (int i = 0; i < out.rows; ++i) {
     cv::Mat row = out.row(i);
     double n = cv::norm(row);

@@ -31,7 +31,7 @@ struct FeatureSet {
 };
 
 // Float descriptors with unit-norm rows, whatever the stored type (uint8 is
-// de-quantised: (q - 128) / 128, then renormalised).
+// de-quantised: (q + 0.5 - 128) / 128, then renormalised).
 cv::Mat FloatDescriptors(const FeatureSet& features);
 
 }  // namespace geodesc

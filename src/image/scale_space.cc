@@ -26,8 +26,14 @@ cv::Mat BlurTo(const cv::Mat& src, double from, double to, int step) {
 }
 
 cv::Mat Decimate(const cv::Mat& src) {
-  cv::Mat dst;
-  cv::resize(src, dst, cv::Size((src.cols + 1) / 2, (src.rows + 1) / 2), 0, 0, cv::INTER_NEAREST);
+  // Every second pixel: level pixel i is exactly source pixel 2i, for odd sizes
+  // too (cv::resize would stretch the grid slightly there).
+  cv::Mat dst((src.rows + 1) / 2, (src.cols + 1) / 2, CV_32F);
+  for (int y = 0; y < dst.rows; ++y) {
+    const float* s = src.ptr<float>(2 * y);
+    float* d = dst.ptr<float>(y);
+    for (int x = 0; x < dst.cols; ++x) d[x] = s[2 * x];
+  }
   return dst;
 }
 

@@ -25,7 +25,4 @@ TORCH_MODULE(L2Net);
 void LoadL2Net(const ModelFile& model, L2Net& net);
 void StoreL2Net(L2Net& net, ModelFile* model);
 
-// A model file holding a freshly initialised (untrained) tower.
-ModelFile RandomL2NetModel(uint64_t seed, double window_k);
-
 }  // namespace geodesc

@@ -54,6 +54,10 @@ std::map<std::string, std::vector<int64_t>> L2NetTensorShapes();
 // Checks names, shapes and finiteness against L2NetTensorShapes(); throws Error.
 void ValidateL2Net(const ModelFile& model, const std::string& name);
 
+// A model file holding a freshly initialised (untrained) tower, for tests and
+// speed benchmarks (implemented with LibTorch's initialisers in l2net.cc).
+ModelFile RandomL2NetModel(uint64_t seed, double window_k);
+
 // The default model shipped with geodesc (models/geodesc.gdm), located next to
 // the executable's install prefix or in the source tree; empty if none.
 std::string DefaultModelPath();

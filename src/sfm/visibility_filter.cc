@@ -33,11 +33,9 @@ using VertexHandle = Delaunay::Vertex_handle;
 using CellHandle = Delaunay::Cell_handle;
 using CellIterator = Delaunay::Segment_cell_iterator;
 
-constexpr double kPi = 3.14159265358979323846;
-
 CgalPoint ToCgal(const Eigen::Vector3d& p) { return CgalPoint(p.x(), p.y(), p.z()); }
 
-// What condition 4-5 need to know about a vertex V: its local surface normal,
+// What conditions 3-4 need to know about a vertex V: its local surface normal,
 // oriented towards the cameras that see V, and the offsets derived from its
 // neighbourhood size.
 struct VertexFrame {
@@ -50,18 +48,16 @@ struct VertexFrame {
 // that the per-vertex test is a few multiplications.
 class RayTest {
  public:
-  RayTest(const Eigen::Vector3d& point, const Eigen::Vector3d& centre, double tan_half_angle,
-          double min_relative_depth)
+  RayTest(const Eigen::Vector3d& point, const Eigen::Vector3d& centre, double min_relative_depth)
       : apex_(point) {
     const Eigen::Vector3d to_camera = centre - point;
     length_ = to_camera.norm();
     axis_ = to_camera / length_;
-    tan_sq_ = tan_half_angle * tan_half_angle;
     min_along_ = min_relative_depth * length_;
   }
   double length() const { return length_; }
 
-  // Conditions 2-5 for vertex `v`.
+  // Conditions 2-4 for vertex `v`.
   bool Blocks(const CgalPoint& v, const VertexFrame& frame) const {
     const Eigen::Vector3d w(v.x() - apex_.x(), v.y() - apex_.y(), v.z() - apex_.z());
     const double along = w.dot(axis_);  // distance in front of the point
@@ -69,13 +65,12 @@ class RayTest {
     const Eigen::Vector3d offset = along * axis_ - w;  // from v to the nearest point of the ray
     const double offset_sq = offset.squaredNorm();
     if (offset_sq > frame.max_offset_sq) return false;
-    if (tan_sq_ > 0 && offset_sq > tan_sq_ * along * along) return false;
     return offset.dot(frame.normal) <= -frame.behind;
   }
 
  private:
   Eigen::Vector3d apex_, axis_;
-  double length_ = 0, tan_sq_ = 0, min_along_ = 0;
+  double length_ = 0, min_along_ = 0;
 };
 
 struct Triangulation {
@@ -120,9 +115,6 @@ void VisibilityOptions::Check() const {
                  "visibility filter: max_offset must be > 0, got " + std::to_string(max_offset));
   geodesc::Check(in(behind_margin, 0, 1e6),
                  "visibility filter: behind_margin must be >= 0, got " + std::to_string(behind_margin));
-  geodesc::Check(in(cone_half_angle_deg, 0, 90) && cone_half_angle_deg < 90,
-                 "visibility filter: cone_half_angle_deg must be in [0, 90), got " +
-                     std::to_string(cone_half_angle_deg));
   geodesc::Check(in(min_relative_depth, 0, 1) && min_relative_depth < 1,
                  "visibility filter: min_relative_depth must be in [0, 1), got " +
                      std::to_string(min_relative_depth));
@@ -171,9 +163,10 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
   std::vector<Eigen::Vector3d> centres(scene.cameras.size());
   for (size_t c = 0; c < centres.size(); ++c) centres[c] = scene.cameras[c].Centre();
 
+  timer.Restart();
   // Votes are counted per vertex (duplicates share one) and copied to points.
   std::vector<int> vertex_votes(n, 0);
-  // Per vertex: the local frame of conditions 4-5. The normal is oriented by
+  // Per vertex: the local frame of conditions 3-4. The normal is oriented by
   // the sum of unit directions to the cameras that see the vertex (all points
   // at that position); that sum alone stands in when no plane can be fitted.
   std::vector<VertexFrame> frames(n);
@@ -212,8 +205,8 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
     }
   }
 
-  const double tan_half_angle =
-      options.cone_half_angle_deg > 0 ? std::tan(options.cone_half_angle_deg * kPi / 180.0) : 0.0;
+  stats.seconds_local_planes = timer.Seconds();
+
   // A walk can never cross more cells than exist; the cap only guards against
   // a traverser that fails to terminate on some degenerate configuration.
   const size_t max_cells = dt.number_of_cells() + 1;
@@ -239,7 +232,7 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
         const VertexHandle vp = tri.vertex_of_point[pi];
         for (const Observation& obs : point.track) {
           const Eigen::Vector3d& centre = centres[obs.image];
-          const RayTest test(point.xyz, centre, tan_half_angle, options.min_relative_depth);
+          const RayTest test(point.xyz, centre, options.min_relative_depth);
           const size_t done = rays_done.fetch_add(1, std::memory_order_relaxed) + 1;
           if (progress && done % progress_every == 0) progress(done, total_rays);
           if (!(test.length() > 0)) {
@@ -287,11 +280,16 @@ VisibilityResult FilterByVisibility(const SceneGeometry& scene, const Visibility
   stats.cells_visited = cells_visited.load();
   stats.seconds_rays = timer.Seconds();
 
+  // Points at one position share their votes and their evidence (observations).
+  std::vector<size_t> vertex_track(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    vertex_track[tri.vertex_of_point[i]->info()] += scene.points[i].track.size();
+  }
   size_t kept = 0;
   for (size_t i = 0; i < n; ++i) {
-    result.votes[i] = vertex_votes[tri.vertex_of_point[i]->info()];
-    result.keep[i] =
-        result.votes[i] <= VisibilityVoteThreshold(options, scene.points[i].track.size());
+    const int id = tri.vertex_of_point[i]->info();
+    result.votes[i] = vertex_votes[id];
+    result.keep[i] = result.votes[i] <= VisibilityVoteThreshold(options, vertex_track[id]);
     kept += result.keep[i];
   }
   stats.points_after = kept;

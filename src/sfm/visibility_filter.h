@@ -10,20 +10,28 @@
 //      nothing about P being occluded),
 //   2. V lies in front of P: at least min_relative_depth * |CP| closer to the
 //      camera than P along the ray, and not beyond the camera,
-//   3. V lies inside the cone with apex P around the ray towards C, of half
-//      angle cone_half_angle_deg, and
-//   4. the ray passes V on the side away from V's own cameras ("behind" V).
-// Condition 1 alone is not enough: a sparse floating point is connected by
-// long thin tetrahedra to a large patch of the surface below it, so every ray
-// through those tetrahedra would also vote for the surface points at their
-// feet. Condition 3 separates "V blocks the view of P" from "V is P's
-// neighbour on the same surface": seen from P, surface neighbours lie near
-// the tangent plane, i.e. (90 - viewing angle) degrees off the ray. Condition
-// 4 covers grazing views, where surface neighbours do enter the cone: such a
-// ray skims over the surface on the side V is seen from, which V's own
-// observations say is empty, so it does not contradict V (Labatut's
-// reasoning: the space just behind an observed point is the occupied side).
-// A floating point, by contrast, is passed by rays on all sides.
+//   3. the ray passes V within max_offset * s_V, where s_V is V's sampling
+//      scale (mean distance to its nearest neighbours), and
+//   4. it passes *behind* V, i.e. on the far side of V's local surface (a
+//      plane fitted to V's nearest neighbours, oriented towards the cameras
+//      that see V), by at least behind_margin * s_V.
+// Why each: condition 1 alone is not enough, because a sparse floating point
+// is joined by long thin tetrahedra to a large patch of the surface below it,
+// so every ray through them would also vote for the surface points at their
+// feet. Condition 3 keeps a ray from voting for points it misses by far more
+// than their spacing (V could not have hidden P). Condition 4 is Labatut's
+// reasoning: V's own observations say the space in front of V is empty and
+// the space just behind it is the occupied side; a ray skimming over the
+// surface in front of V (a neighbour of P on the same surface, or a grazing
+// view of a floor) agrees with V, a ray through the space behind V does not.
+// A floating point is passed by rays on all sides, so about half of the rays
+// near it vote. The margin absorbs the noise of the surface.
+//
+// Rays are walked from P towards C (starting at P's vertex needs no point
+// location) and end where they leave the convex hull or reach C. Points behind
+// a real surface are not caught: no other ray reaches them, and their own rays
+// give the surface points they cross at most a vote or two (below the
+// threshold). Labatut's global graph cut would be needed for those.
 #pragma once
 
 #include <cstddef>
@@ -37,14 +45,14 @@ namespace geodesc {
 struct VisibilityOptions {
   // Neighbours (besides V) for V's local plane and sampling scale s_V.
   int neighbours = 16;
-  // Condition 4: the ray passes within max_offset * s_V of V.
+  // Condition 3: the ray passes within max_offset * s_V of V.
   double max_offset = 1.0;
-  // Condition 5: ... and behind V's local surface by at least
-  // behind_margin * s_V.
+  // Condition 4: ... and behind V's local surface by at least
+  // behind_margin * s_V. Smaller values catch floating points closer to the
+  // surface but let surface noise vote: in a clean synthetic 100k-point room
+  // seen from eye height, 0 discards 40% of the (grazingly seen) floor, 0.25
+  // 0.7%, 0.5 the same 0.7% but misses more floaters near a surface.
   double behind_margin = 0.25;
-  // Optional extra condition: V inside the cone with apex P around the ray of
-  // this half angle; 0 = off.
-  double cone_half_angle_deg = 0.0;
   // Condition 2: points just in front of P (noise, split tracks of the same
   // feature) are not occluders.
   double min_relative_depth = 0.01;
@@ -53,7 +61,8 @@ struct VisibilityOptions {
   // each vote is evidence that its place is empty, so by default it is dropped
   // when the rays through it outnumber its own observations (the balance a
   // Labatut graph cut strikes per vertex); min_votes keeps a couple of chance
-  // votes from removing points with short tracks.
+  // votes from removing points with short tracks. Points at the same position
+  // pool their votes and their track lengths.
   int min_votes = 3;
   double votes_per_observation = 1.0;
   // OpenMP threads for the ray walks; 0 = OpenMP's default.
@@ -74,6 +83,7 @@ struct VisibilityStats {
   size_t cells_visited = 0;      // tetrahedra crossed by all rays together
   bool degenerate = false;       // < 4 distinct points or all coplanar: nothing checked
   double seconds_triangulation = 0;
+  double seconds_local_planes = 0;  // neighbours, normals and scales of the vertices
   double seconds_rays = 0;
 };
 

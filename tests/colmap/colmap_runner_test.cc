@@ -140,6 +140,10 @@ TEST(ColmapRunner, MissingBinary) {
   ScopedTempDir dir;
   EXPECT_NE(ErrorOf([&] { ColmapRunner(dir / "logs", dir / "colmap"); }).find("not found"),
             std::string::npos);
+  // Bare names are resolved on PATH, since the process is started by path.
+  ColmapRunner runner(dir / "logs", "true");
+  EXPECT_EQ(runner.binary(), FindExecutable("true"));
+  runner.Run("anything", {"--flag", "1"});
 }
 
 TEST(PairsFile, WritesNamesAndRejectsWhitespace) {

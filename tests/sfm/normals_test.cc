@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "synthetic_scene.h"
@@ -53,6 +54,7 @@ TEST(Normals, Sphere) {
   }
   ASSERT_GT(errors.size(), 2000u);
   EXPECT_LT(Median(errors), 5.0);
+  std::cerr << "sphere: median normal error " << Median(errors) << " deg\n";
   EXPECT_LT(*std::max_element(errors.begin(), errors.end()), 45.0);  // none flipped
   EXPECT_EQ(r.num_valid, scene.points.size());
 }
@@ -95,6 +97,7 @@ TEST(Normals, TwoPlanesAtAnAngleWithOutliersMasked) {
   }
   EXPECT_LT(Median(errors), 5.0);
   EXPECT_EQ(r.num_valid, 2000u);
+  std::cerr << "roof: median normal error " << Median(errors) << " deg\n";
 }
 
 TEST(Normals, OrientedTowardsTheCameras) {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -87,6 +89,34 @@ inline SceneGeometry PlaneScene(int count, double half, double noise, int num_ca
     p.xyz = Eigen::Vector3d(u(rng), u(rng), g(rng));
     scene.points.push_back(p);
     Observe(&scene, i);
+  }
+  return scene;
+}
+
+// A 100 m x 100 m rolling terrain (+-3 m, 5 cm noise) under a 15 x 15 grid
+// of nadir-ish cameras at 30 m; each point keeps at most `max_track` random
+// observations of the cameras that see it (~5 per point for the default).
+inline SceneGeometry TerrainScene(int count, int max_track, unsigned seed) {
+  SceneGeometry scene;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-50, 50), jitter(-1, 1);
+  std::normal_distribution<double> noise(0, 0.05);
+  for (int i = 0; i < 15; ++i) {
+    for (int j = 0; j < 15; ++j) {
+      const Eigen::Vector3d c(-49 + 7 * i + jitter(rng), -49 + 7 * j + jitter(rng), 30 + jitter(rng));
+      const Eigen::Vector3d look(5 * jitter(rng), 5 * jitter(rng), -30);
+      scene.cameras.push_back(LookAtCamera(c, c + look, 400, 800, 600));
+    }
+  }
+  scene.points.reserve(count);
+  for (int i = 0; i < count; ++i) {
+    Eigen::Vector3d p(u(rng), u(rng), 0);
+    p.z() = 3 * std::sin(p.x() / 7) * std::cos(p.y() / 9) + noise(rng);
+    scene.points.push_back({p, {}});
+    Observe(&scene, i);
+    std::vector<Observation>& track = scene.points[i].track;
+    std::shuffle(track.begin(), track.end(), rng);
+    if (static_cast<int>(track.size()) > max_track) track.resize(max_track);
   }
   return scene;
 }

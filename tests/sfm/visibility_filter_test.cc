@@ -19,17 +19,18 @@ using testing::Project;
 
 // Adds `count` spurious points floating between the plane and the cameras,
 // each seen by exactly two cameras (like a wrong match that still triangulated):
-// a point on the line of sight of camera a to a plane location, part of the way
-// up, and re-observed by a second camera b.
-std::vector<int> AddFloaters(SceneGeometry* scene, int count, unsigned seed) {
+// a point on the line of sight of camera a to a ground location in
+// [-extent, extent]^2, part of the way up, and re-observed by a second camera b.
+std::vector<int> AddFloaters(SceneGeometry* scene, int count, unsigned seed, double extent = 4.0) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-4.0, 4.0), lambda(0.2, 0.8);
+  std::uniform_real_distribution<double> u(-extent, extent), lambda(0.2, 0.8);
   std::uniform_int_distribution<int> cam(0, static_cast<int>(scene->cameras.size()) - 1);
   std::vector<int> planted;
   while (static_cast<int>(planted.size()) < count) {
     const int a = cam(rng), b = cam(rng);
     if (a == b) continue;
     const Eigen::Vector3d ground(u(rng), u(rng), 0.0);
+    if ((scene->cameras[a].Centre() - scene->cameras[b].Centre()).norm() > 30) continue;
     const Eigen::Vector3d c = scene->cameras[a].Centre();
     ScenePoint p;
     p.xyz = ground + lambda(rng) * (c - ground);
@@ -84,37 +85,69 @@ TEST(VisibilityFilter, KeepsACleanPlane) {
   EXPECT_LT(r.stats.fraction_discarded, 0.05);
 }
 
-TEST(VisibilityFilter, KeepsACleanBox) {
-  // Cameras inside a room: rays cross the whole triangulation, and the walls'
-  // points have surface neighbours at every angle.
+TEST(VisibilityFilter, KeepsACleanRoom) {
+  // Cameras inside a room at eye height: rays cross the whole triangulation,
+  // the walls' points have surface neighbours at every angle, and the floor is
+  // seen at grazing angles (down to a few degrees).
   SceneGeometry scene;
   for (int i = 0; i < 12; ++i) {
     const double a = 2 * 3.14159265358979 * i / 12;
     scene.cameras.push_back(testing::LookAtCamera(
-        {1.5 * std::cos(a), 1.5 * std::sin(a), 0.2 * (i % 3)},
-        {6 * std::cos(a + 0.3), 6 * std::sin(a + 0.3), 0.0}, 500));
+        {1.5 * std::cos(a), 1.5 * std::sin(a), 1.5 + 0.2 * (i % 3)},
+        {6 * std::cos(a + 0.3), 6 * std::sin(a + 0.3), 0.5 * (i % 2)}, 500));
   }
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-5, 5);
+  std::uniform_real_distribution<double> u(-5, 5), height(0, 3);
   std::normal_distribution<double> g(0, 0.01);
-  for (int i = 0; i < 4000; ++i) {
-    Eigen::Vector3d p(u(rng), u(rng), u(rng) * 0.6);
+  for (int i = 0; i < 5000; ++i) {
+    Eigen::Vector3d p(u(rng), u(rng), height(rng));
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    const int wall = i % 4;
+    const int wall = i % 5;
     const double s = wall % 2 == 0 ? 5.0 : -5.0;
     if (wall < 2) {
       p.x() = s + g(rng);
       n.x() = -s;
-    } else {
+    } else if (wall < 4) {
       p.y() = s + g(rng);
       n.y() = -s;
+    } else {
+      p.z() = g(rng);
+      n.z() = 1;
     }
     scene.points.push_back({p, {}});
     Observe(&scene, i, {}, n);
   }
   const VisibilityResult r = FilterByVisibility(scene);
-  EXPECT_GE(r.stats.points_after, 0.95 * scene.points.size());
+  EXPECT_GE(r.stats.points_after, 0.98 * scene.points.size());
   EXPECT_EQ(r.stats.rays_aborted, 0u);
+  std::cerr << "room: discarded " << 100 * r.stats.fraction_discarded << "%\n";
+}
+
+// The scale the filter is meant for: 100k points, 500k observations, plus
+// 1000 planted floaters. Also the speed check (well under a minute on 2 cores).
+TEST(VisibilityFilter, HundredThousandPoints) {
+  SceneGeometry scene = testing::TerrainScene(100000, 5, 1);
+  const size_t terrain_points = scene.points.size();
+  const std::vector<int> planted = AddFloaters(&scene, 1000, 3, 45.0);
+  size_t observations = 0;
+  for (const ScenePoint& p : scene.points) observations += p.track.size();
+  ASSERT_GT(observations, 490000u);
+
+  Timer timer;
+  const VisibilityResult r = FilterByVisibility(scene);
+  const double seconds = timer.Seconds();
+  size_t removed = 0;
+  for (int i : planted) removed += !r.keep[i];
+  const size_t kept_terrain = CountKept(r, 0, terrain_points);
+  EXPECT_GE(removed, 0.95 * planted.size());
+  EXPECT_GE(kept_terrain, 0.99 * terrain_points);
+  EXPECT_LT(seconds, 60.0);
+  EXPECT_EQ(r.stats.rays_aborted, 0u);
+  std::cerr << "100k terrain: " << observations << " observations, triangulation "
+            << r.stats.seconds_triangulation << " s, rays " << r.stats.seconds_rays << " s, total "
+            << seconds << " s; " << r.stats.cells_visited << " cells; floaters removed " << removed
+            << "/" << planted.size() << ", terrain kept " << kept_terrain << "/" << terrain_points
+            << "\n";
 }
 
 TEST(VisibilityFilter, DegenerateCloudsKeepEverything) {
@@ -175,10 +208,14 @@ TEST(VisibilityFilter, ThresholdRule) {
 
 TEST(VisibilityFilter, RejectsBadInput) {
   VisibilityOptions o;
-  o.cone_half_angle_deg = 0;
+  EXPECT_NO_THROW(o.Check());
+  o.neighbours = 1;
   EXPECT_THROW(o.Check(), Error);
   o = {};
-  o.cone_half_angle_deg = 90;
+  o.max_offset = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = {};
+  o.behind_margin = -0.1;
   EXPECT_THROW(o.Check(), Error);
   o = {};
   o.min_relative_depth = -0.1;

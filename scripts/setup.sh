@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# One command from a fresh Debian bookworm machine to a first result:
+# installs the dependencies, builds geodesc, and matches the Oxford graffiti
+# pair that Debian's opencv-doc package ships, with the shipped model.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+bash scripts/install-deps.sh
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+data=/usr/share/doc/opencv-doc/examples/data
+mkdir -p out
+descriptor=geodesc
+[ -f models/geodesc.gdm ] || descriptor=sift   # until a trained model ships
+build/geodesc match --descriptor "$descriptor" --geometry homography \
+  --gt-homography "$data/H1to3p.xml" --viz out/graf1-graf3.png --json out/graf1-graf3.json \
+  "$data/graf1.png" "$data/graf3.png"
+echo "match picture: out/graf1-graf3.png, counts: out/graf1-graf3.json"

@@ -1,0 +1,91 @@
+#include "features/feature_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/test_images.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace {
+
+FeatureSet Sample(bool quantized) {
+  FeatureSet f;
+  f.image_width = 640;
+  f.image_height = 480;
+  f.kind = quantized ? DescriptorKind::kGeoDesc : DescriptorKind::kSift;
+  f.model_id = quantized ? "abc123" : "";
+  for (int i = 0; i < 5; ++i) f.keypoints.push_back({1.0f * i, 2.0f * i, 1.5f + i, 0.1f * i, 0.01f * i, i});
+  f.descriptors = cv::Mat(5, 128, quantized ? CV_8U : CV_32F);
+  cv::randu(f.descriptors, 0, quantized ? 255 : 1);
+  return f;
+}
+
+class FeatureFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("gdf"); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(FeatureFileTest, RoundTripFloatAndUint8) {
+  for (bool q : {false, true}) {
+    FeatureSet f = Sample(q);
+    std::string path = dir_ + "/a.gdf";
+    WriteFeatureFile(path, f);
+    EXPECT_TRUE(IsFeatureFile(path));
+    FeatureSet g = ReadFeatureFile(path);
+    EXPECT_EQ(g.image_width, 640);
+    EXPECT_EQ(g.kind, f.kind);
+    EXPECT_EQ(g.model_id, f.model_id);
+    ASSERT_EQ(g.size(), 5u);
+    EXPECT_EQ(g.keypoints[3].octave, 3);
+    EXPECT_FLOAT_EQ(g.keypoints[4].scale, 5.5f);
+    EXPECT_EQ(cv::norm(f.descriptors, g.descriptors, cv::NORM_INF), 0.0);
+    // The documented layout: keypoints at byte 128, descriptors right after.
+    std::vector<uint8_t> bytes = ReadFileBytes(path);
+    float x;
+    std::memcpy(&x, bytes.data() + 128 + 24 * 2, 4);
+    EXPECT_FLOAT_EQ(x, 2.0f);
+    EXPECT_EQ(bytes.size(), 128 + 5 * 24 + 5 * 128 * (q ? 1 : 4) + 8u);
+  }
+}
+
+TEST_F(FeatureFileTest, EmptySetRoundTrips) {
+  FeatureSet f;
+  f.kind = DescriptorKind::kSift;
+  WriteFeatureFile(dir_ + "/e.gdf", f);
+  EXPECT_EQ(ReadFeatureFile(dir_ + "/e.gdf").size(), 0u);
+}
+
+TEST_F(FeatureFileTest, DamagedFilesAreClearErrors) {
+  std::string path = dir_ + "/a.gdf";
+  WriteFeatureFile(path, Sample(false));
+  std::vector<uint8_t> bytes = ReadFileBytes(path);
+  auto expect_error = [&](std::vector<uint8_t> b, const std::string& what) {
+    try {
+      ParseFeatureFile(b.data(), b.size(), "x.gdf");
+      FAIL() << "no error for " << what;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("x.gdf"), std::string::npos) << e.what();
+    }
+  };
+  expect_error(std::vector<uint8_t>(bytes.begin(), bytes.begin() + 100), "truncated header");
+  expect_error(std::vector<uint8_t>(bytes.begin(), bytes.end() - 9), "truncated body");
+  std::vector<uint8_t> flipped = bytes;
+  flipped[300] ^= 1;
+  expect_error(flipped, "checksum");
+  std::vector<uint8_t> magic = bytes;
+  magic[0] = 'X';
+  expect_error(magic, "magic");
+  std::vector<uint8_t> version = bytes;
+  version[8] = 9;
+  expect_error(version, "version");
+  EXPECT_THROW(ReadFeatureFile(dir_ + "/missing.gdf"), Error);
+}
+
+}  // namespace
+}  // namespace geodesc

@@ -1,0 +1,137 @@
+#include "features/patch_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "image/scale_space.h"
+#include "support/test_images.h"
+
+namespace geodesc {
+namespace {
+
+// A linear ramp survives Gaussian blur, decimation and bilinear interpolation
+// exactly (away from the borders), so every sample of a patch can be checked
+// against the closed form of Eq. (1).
+TEST(PatchSampler, GeometryMatchesEquationOneExactly) {
+  const int w = 640, h = 480;
+  const double a = 0.21, b = -0.13, c = 100.0;
+  cv::Mat ramp(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) ramp.at<float>(y, x) = static_cast<float>(a * x + b * y + c);
+  const double k = 12.0;
+  Keypoints kps = {{320.0f, 240.0f, 1.3f, 0.4f, 0, 0},    // full-resolution level
+                   {300.5f, 250.25f, 4.1f, -2.0f, 0, 0},  // step 2
+                   {330.0f, 230.0f, 9.0f, 2.9f, 0, 0}};   // step 4
+  ScaleSpace ss(ramp, MaxScale(kps));
+  PatchSamplerOptions options;
+  options.window_k = k;
+  std::vector<float> out(kps.size() * 1024);
+  SamplePatches(ss, kps, options, out.data());
+  for (size_t i = 0; i < kps.size(); ++i) {
+    const Keypoint& kp = kps[i];
+    const double half = k * kp.scale / 2, ct = std::cos(kp.orientation), st = std::sin(kp.orientation);
+    double max_err = 0;
+    for (int r = 0; r < 32; ++r) {
+      for (int col = 0; col < 32; ++col) {
+        double u = -1.0 + col / 16.0, v = -1.0 + r / 16.0;
+        double x = kp.x + half * (ct * u - st * v), y = kp.y + half * (st * u + ct * v);
+        max_err = std::max(max_err, std::abs(out[i * 1024 + r * 32 + col] - (a * x + b * y + c)));
+      }
+    }
+    EXPECT_LT(max_err, 2e-3) << "keypoint " << i;
+    // The keypoint itself is output pixel (16, 16).
+    EXPECT_NEAR(out[i * 1024 + 16 * 32 + 16], a * kp.x + b * kp.y + c, 1e-3);
+  }
+}
+
+// A rotated and scaled copy of an image gives (nearly) the same patch for the
+// corresponding keypoint.
+TEST(PatchSampler, InvariantToSimilarityTransforms) {
+  cv::Mat img = testing::TexturedImage(640, 480, 7);
+  struct Case { double angle_deg, scale; };
+  for (Case cs : {Case{30, 1.0}, Case{-75, 1.0}, Case{0, 1.6}, Case{140, 0.7}}) {
+    cv::Mat M = cv::getRotationMatrix2D(cv::Point2f(320, 240), cs.angle_deg, cs.scale);
+    cv::Mat warped;
+    cv::warpAffine(img, warped, M, img.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    // In image axes (y down) the warp rotates by phi = atan2(M10, M00).
+    const double phi = std::atan2(M.at<double>(1, 0), M.at<double>(0, 0));
+    Keypoints src = {{320, 240, 3.0f, 0.3f, 0, 0}, {300, 260, 4.5f, -1.0f, 0, 0}, {340, 225, 6.0f, 2.0f, 0, 0}};
+    Keypoints dst;
+    for (const Keypoint& kp : src) {
+      Keypoint q = kp;
+      q.x = static_cast<float>(M.at<double>(0, 0) * kp.x + M.at<double>(0, 1) * kp.y + M.at<double>(0, 2));
+      q.y = static_cast<float>(M.at<double>(1, 0) * kp.x + M.at<double>(1, 1) * kp.y + M.at<double>(1, 2));
+      q.scale = static_cast<float>(kp.scale * cs.scale);
+      q.orientation = static_cast<float>(kp.orientation + phi);
+      dst.push_back(q);
+    }
+    PatchSamplerOptions options;
+    std::vector<float> pa(src.size() * 1024), pb(src.size() * 1024);
+    SamplePatches(ScaleSpace(img, MaxScale(src)), src, options, pa.data());
+    SamplePatches(ScaleSpace(warped, MaxScale(dst)), dst, options, pb.data());
+    StandardizePatches(pa.data(), src.size(), 32);
+    StandardizePatches(pb.data(), dst.size(), 32);
+    for (size_t i = 0; i < src.size(); ++i) {
+      double corr = 0;
+      for (int j = 0; j < 1024; ++j) corr += pa[i * 1024 + j] * pb[i * 1024 + j];
+      corr /= 1024;  // both standardised: this is the correlation coefficient
+      EXPECT_GT(corr, 0.95) << "angle " << cs.angle_deg << " scale " << cs.scale << " keypoint " << i;
+    }
+  }
+}
+
+TEST(PatchSampler, StandardizeGivesZeroMeanUnitStd) {
+  std::vector<float> p(2 * 1024);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = static_cast<float>((i * 37) % 251);
+  StandardizePatches(p.data(), 2, 32);
+  for (int k = 0; k < 2; ++k) {
+    double mean = 0, var = 0;
+    for (int j = 0; j < 1024; ++j) mean += p[k * 1024 + j];
+    mean /= 1024;
+    for (int j = 0; j < 1024; ++j) var += (p[k * 1024 + j] - mean) * (p[k * 1024 + j] - mean);
+    EXPECT_NEAR(mean, 0, 1e-5);
+    EXPECT_NEAR(std::sqrt(var / 1024), 1, 1e-4);
+  }
+}
+
+TEST(PatchSampler, ConstantPatchStaysFinite) {
+  std::vector<float> p(1024, 77.0f);
+  StandardizePatches(p.data(), 1, 32);
+  for (float v : p) EXPECT_EQ(v, 0.0f);
+}
+
+TEST(PatchSampler, WindowIsKSigmaWide) {
+  // Opposite patch corners are k sigma * 31/32 apart along each axis (grid [-1, 15/16]).
+  cv::Mat ramp(200, 200, CV_32F);
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 200; ++x) ramp.at<float>(y, x) = static_cast<float>(x);
+  Keypoints kps = {{100, 100, 2.0f, 0, 0, 0}};
+  PatchSamplerOptions options;
+  options.window_k = kReferenceWindowK;
+  std::vector<float> out(1024);
+  SamplePatches(ScaleSpace(ramp, 2.0), kps, options, out.data());
+  EXPECT_NEAR(out[31] - out[0], kReferenceWindowK * 2.0 * 31.0 / 32.0, 1e-3);
+}
+
+TEST(ScaleSpace, LevelsFollowSiftLayout) {
+  cv::Mat img = testing::TexturedImage(256, 192, 3);
+  ScaleSpace ss(img, 20.0);
+  ASSERT_GT(ss.num_levels(), 10);
+  EXPECT_NEAR(ss.level(0).sigma, 0.8, 1e-12);
+  EXPECT_EQ(ss.level(0).step, 1);
+  for (int l = 0; l < ss.num_levels(); ++l) {
+    const ScaleLevel& level = ss.level(l);
+    EXPECT_NEAR(level.sigma, 0.8 * std::pow(2.0, l / 3.0), 1e-9);
+    int octave = static_cast<int>(std::floor(std::log2(level.sigma / 1.6) + 1e-9));
+    EXPECT_EQ(level.step, octave <= 0 ? 1 : 1 << octave);
+    EXPECT_EQ(level.image.cols, (256 + level.step - 1) / level.step);
+  }
+  EXPECT_EQ(ss.NearestLevel(0.1), 0);
+  EXPECT_EQ(ss.NearestLevel(1.6), 3);
+  EXPECT_EQ(ss.NearestLevel(1e6), ss.num_levels() - 1);
+}
+
+}  // namespace
+}  // namespace geodesc

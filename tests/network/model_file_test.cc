@@ -1,0 +1,130 @@
+#include "network/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "features/patch_sampler.h"
+
+#include "network/descriptor_network.h"
+#include "network/l2net.h"
+#include "support/test_images.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace {
+
+class ModelFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("gdm"); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+// A random model with non-trivial BatchNorm statistics.
+ModelFile TestModel() {
+  ModelFile m = RandomL2NetModel(3, kReferenceWindowK);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.2f, 2.0f);
+  for (auto& [name, t] : m.tensors) {
+    if (name.find("running_mean") != std::string::npos) for (float& v : t.values) v = u(rng) - 1.0f;
+    if (name.find("running_var") != std::string::npos) for (float& v : t.values) v = u(rng);
+  }
+  return m;
+}
+
+TEST_F(ModelFileTest, RoundTripFloatAndHalf) {
+  ModelFile m = TestModel();
+  m.card = {{"steps", 123}};
+  WriteModelFile(dir_ + "/f.gdm", m, false);
+  WriteModelFile(dir_ + "/h.gdm", m, true);
+  ModelFile f = LoadModel(dir_ + "/f.gdm"), h = LoadModel(dir_ + "/h.gdm");
+  EXPECT_EQ(f.card["steps"], 123);
+  EXPECT_DOUBLE_EQ(f.window_k, kReferenceWindowK);
+  EXPECT_FALSE(f.id.empty());
+  EXPECT_NE(f.id, h.id);
+  for (const auto& [name, t] : m.tensors) {
+    EXPECT_EQ(f.tensors.at(name).values, t.values) << name;
+    for (size_t i = 0; i < t.values.size(); ++i)
+      ASSERT_NEAR(h.tensors.at(name).values[i], t.values[i], 1e-3 * std::abs(t.values[i]) + 1e-7) << name;
+  }
+  EXPECT_LT(std::filesystem::file_size(dir_ + "/h.gdm"), std::filesystem::file_size(dir_ + "/f.gdm") * 0.6);
+}
+
+TEST_F(ModelFileTest, BadFilesAreClearErrors) {
+  ModelFile m = TestModel();
+  WriteModelFile(dir_ + "/m.gdm", m, true);
+  std::vector<uint8_t> bytes = ReadFileBytes(dir_ + "/m.gdm");
+  auto error_of = [&](const std::vector<uint8_t>& b) -> std::string {
+    WriteFileAtomic(dir_ + "/bad.gdm", b.data(), b.size());
+    try {
+      LoadModel(dir_ + "/bad.gdm");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of(std::vector<uint8_t>(bytes.begin(), bytes.begin() + bytes.size() / 2)).find("bad.gdm"),
+            std::string::npos);
+  std::vector<uint8_t> v = bytes;
+  v[8] = 7;
+  EXPECT_NE(error_of(v).find("version 7"), std::string::npos);
+  v = bytes;
+  v[0] = 'P';
+  EXPECT_NE(error_of(v).find("not a geodesc model"), std::string::npos);
+  EXPECT_NE(error_of({}).find("too short"), std::string::npos);
+  ModelFile nan = m;
+  nan.tensors["conv3.weight"].values[5] = NAN;
+  WriteModelFile(dir_ + "/nan.gdm", nan, false);
+  EXPECT_THROW(LoadModel(dir_ + "/nan.gdm"), Error);
+  ModelFile other = m;
+  other.architecture = "resnet";
+  WriteModelFile(dir_ + "/arch.gdm", other, false);
+  EXPECT_THROW(LoadModel(dir_ + "/arch.gdm"), Error);
+  ModelFile missing = m;
+  missing.tensors.erase("conv6.weight");
+  WriteModelFile(dir_ + "/missing.gdm", missing, false);
+  EXPECT_THROW(LoadModel(dir_ + "/missing.gdm"), Error);
+  EXPECT_THROW(LoadModel(dir_ + "/nothing.gdm"), Error);
+  EXPECT_THROW(LoadModel(""), Error);
+}
+
+// The inference path (BatchNorm folded into the convolutions) computes what
+// the training module computes in eval mode.
+TEST_F(ModelFileTest, FoldedInferenceEqualsModule) {
+  ModelFile m = TestModel();
+  L2Net net;
+  LoadL2Net(m, net);
+  net->eval();
+  torch::manual_seed(1);
+  torch::Tensor x = torch::randn({37, 1, 32, 32});
+  torch::Tensor expected;
+  {
+    torch::NoGradGuard g;
+    expected = net->forward(x).contiguous();
+  }
+  NetworkOptions o;
+  o.batch_size = 16;  // several batches, the last one partial
+  o.device = Device::kCpu;
+  DescriptorNetwork network(m, o);
+  std::vector<float> out(37 * 128);
+  network.Describe(x.data_ptr<float>(), 37, out.data());
+  double max_diff = 0;
+  for (int i = 0; i < 37 * 128; ++i) max_diff = std::max(max_diff, std::abs(double(out[i]) - expected.data_ptr<float>()[i]));
+  EXPECT_LT(max_diff, 1e-4);
+  for (int i = 0; i < 37; ++i) {
+    double n = 0;
+    for (int j = 0; j < 128; ++j) n += out[i * 128 + j] * out[i * 128 + j];
+    EXPECT_NEAR(n, 1.0, 1e-5);
+  }
+  // 1.33 M weights, as reference §1 says.
+  int64_t weights = 0;
+  for (auto& p : net->parameters()) weights += p.numel();
+  EXPECT_EQ(weights, 32 * 9 + 32 * 32 * 9 + 64 * 32 * 9 + 64 * 64 * 9 + 128 * 64 * 9 + 128 * 128 * 9 + 128 * 128 * 64);
+}
+
+}  // namespace
+}  // namespace geodesc

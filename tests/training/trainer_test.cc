@@ -1,0 +1,170 @@
+#include "training/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "dataset/scene_dataset.h"
+#include "network/l2net.h"
+#include "network/model_file.h"
+#include "support/test_images.h"
+#include "training/batch_sampler.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace {
+
+// A small scene: `tracks` points seen in `images` images, each observation a
+// noisy shifted crop of one random texture per point.
+void WriteTinyScene(const std::string& dir, const std::string& name, int tracks, int images, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  SceneDataset scene;
+  scene.name = name;
+  scene.window_k = 12.0;
+  for (int i = 0; i < images; ++i) scene.images.push_back("img" + std::to_string(i) + ".png");
+  cv::Mat texture = testing::TexturedImage(64 * tracks, 64, seed);
+  std::vector<uint8_t> pixels;
+  std::vector<std::vector<uint32_t>> patch(tracks, std::vector<uint32_t>(images));
+  for (int t = 0; t < tracks; ++t) {
+    for (int i = 0; i < images; ++i) {
+      int dx = static_cast<int>(rng() % 5), dy = static_cast<int>(rng() % 5);
+      cv::Mat crop = texture(cv::Rect(64 * t + 16 + dx, 16 + dy, 32, 32)).clone();
+      patch[t][i] = static_cast<uint32_t>(scene.records.size());
+      scene.records.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(t), 1, 1, 2, 0});
+      for (int r = 0; r < 32; ++r)
+        for (int c = 0; c < 32; ++c) pixels.push_back(crop.at<uint8_t>(r, c));
+    }
+  }
+  for (int i = 0; i < images; ++i) {
+    for (int j = i + 1; j < images; ++j) {
+      ImagePairSet pair{static_cast<uint32_t>(i), static_cast<uint32_t>(j), 0.5f, false, {}};
+      for (int t = 0; t < tracks; ++t) pair.correspondences.push_back({patch[t][i], patch[t][j], 0.1f * (t % 10)});
+      scene.pairs.push_back(pair);
+    }
+  }
+  WriteSceneDataset(dir, scene, pixels);
+}
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("train");
+    WriteTinyScene(dir_ + "/a", "a", 40, 3, 1);
+    WriteTinyScene(dir_ + "/b", "b", 30, 3, 2);
+    config_.match_sets = 2;
+    config_.set_size = 8;
+    config_.random_batch = 16;
+    config_.steps = 6;
+    config_.validate_every = 3;
+    config_.validation_scenes = {"b"};
+    config_.checkpoint_every_s = 1e9;  // only at the end of each run
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::vector<torch::Tensor> Weights(const std::string& run) {
+    torch::serialize::InputArchive archive, model;
+    archive.load_from(run + "/checkpoint.pt");
+    archive.read("model", model);
+    L2Net net;
+    net->load(model);
+    std::vector<torch::Tensor> out;
+    for (const auto& p : net->named_parameters()) out.push_back(p.value().clone());
+    for (const auto& b : net->named_buffers()) out.push_back(b.value().clone());
+    return out;
+  }
+
+  TrainOptions Options(const std::string& out) {
+    TrainOptions o;
+    o.data_dirs = {dir_ + "/a", dir_ + "/b"};
+    o.out_dir = out;
+    return o;
+  }
+
+  std::string dir_;
+  TrainConfig config_;
+};
+
+TEST_F(TrainerTest, ResumeIsBitIdenticalToAnUninterruptedRun) {
+  for (BatchKind batch : {BatchKind::kGeometric, BatchKind::kRandom}) {
+    config_.batch = batch;
+    config_.loss = batch == BatchKind::kGeometric ? LossKind::kGeoDesc : LossKind::kHardNet;
+    std::string tag = batch == BatchKind::kGeometric ? "geo" : "rand";
+    TrainResult straight = Train(config_, Options(dir_ + "/straight_" + tag));
+    EXPECT_EQ(straight.step, 6);
+    TrainOptions first = Options(dir_ + "/split_" + tag);
+    first.stop_at_step = 2;
+    EXPECT_EQ(Train(config_, first).step, 2);
+    // Without --resume an existing run is not overwritten.
+    EXPECT_THROW(Train(config_, Options(dir_ + "/split_" + tag)), Error);
+    TrainOptions second = Options(dir_ + "/split_" + tag);
+    second.resume = true;
+    second.stop_at_step = 4;
+    EXPECT_EQ(Train(config_, second).step, 4);
+    second.stop_at_step = 0;
+    EXPECT_EQ(Train(config_, second).step, 6);
+    std::vector<torch::Tensor> a = Weights(dir_ + "/straight_" + tag), b = Weights(dir_ + "/split_" + tag);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << tag << " tensor " << i;
+    // The run directory holds what a user looks at.
+    for (const char* f : {"config.json", "log.csv", "curves.png", "best.gdm", "last.gdm"})
+      EXPECT_TRUE(std::filesystem::exists(dir_ + "/split_" + tag + "/" + f)) << f;
+    ModelFile last = ReadModelFile(dir_ + "/split_" + tag + "/last.gdm");
+    EXPECT_EQ(last.card["steps"], 6);
+    EXPECT_TRUE(straight.validation.contains("fpr95"));
+  }
+}
+
+TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
+  TrainOptions o = Options(dir_ + "/run");
+  o.stop_at_step = 1;
+  Train(config_, o);
+  TrainConfig other = config_;
+  other.alpha = 0.3;
+  o.resume = true;
+  EXPECT_THROW(Train(other, o), Error);
+}
+
+TEST_F(TrainerTest, LossDecreasesOnAnEasyScene) {
+  config_.steps = 40;
+  config_.validate_every = 40;
+  config_.augmentation.photometric = false;
+  TrainResult r = Train(config_, Options(dir_ + "/learn"));
+  // Validation on the held-out scene improves over chance (1/8 for top-1 in sets of 8).
+  EXPECT_GT(r.validation["matchset_accuracy"].get<double>(), 0.3);
+}
+
+TEST(BatchSampler, MatchSetsComeFromOnePairAndRandomBatchesFromDistinctTracks) {
+  std::string dir = testing::MakeTempDir("sampler");
+  WriteTinyScene(dir + "/a", "a", 40, 3, 1);
+  std::vector<SceneDataset> scenes = {ReadSceneDataset(dir + "/a")};
+  BatchSampler sampler(&scenes, false);
+  std::mt19937_64 rng(3);
+  PairBatch g = sampler.Geometric(4, 16, rng);
+  ASSERT_EQ(g.size(), 64u);
+  for (int m = 0; m < 4; ++m) {
+    uint32_t ia = scenes[0].records[g.a[m * 16].patch].image, ib = scenes[0].records[g.b[m * 16].patch].image;
+    std::set<uint32_t> points;
+    for (int k = 0; k < 16; ++k) {
+      const PatchRecord& ra = scenes[0].records[g.a[m * 16 + k].patch];
+      const PatchRecord& rb = scenes[0].records[g.b[m * 16 + k].patch];
+      EXPECT_EQ(ra.image, ia);
+      EXPECT_EQ(rb.image, ib);
+      EXPECT_EQ(ra.point, rb.point);
+      EXPECT_TRUE(points.insert(ra.point).second);  // no point twice in a match set
+    }
+  }
+  PairBatch r = sampler.Random(40, rng);
+  std::set<uint32_t> tracks;
+  for (size_t k = 0; k < r.size(); ++k) {
+    EXPECT_EQ(scenes[0].records[r.a[k].patch].point, scenes[0].records[r.b[k].patch].point);
+    EXPECT_NE(r.a[k].patch, r.b[k].patch);
+    tracks.insert(scenes[0].records[r.a[k].patch].point);
+  }
+  EXPECT_EQ(tracks.size(), 40u);
+  EXPECT_THROW(sampler.Random(41, rng), Error);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geodesc
