@@ -27,7 +27,7 @@ struct RunResult {
   std::string output;
 };
 
-RunResult Run(const std::string& args) {
+RunResult RunCli(const std::string& args) {
   std::string cmd = std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
@@ -67,7 +67,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, MatchSiftWritesJsonAndPicture) {
-  RunResult r = Run("match --descriptor sift --geometry homography --gt-homography " + dir_ + "/H.xml --json " +
+  RunResult r = RunCli("match --descriptor sift --geometry homography --gt-homography " + dir_ + "/H.xml --json " +
                     dir_ + "/m.json --viz " + dir_ + "/m.png " + dir_ + "/a.png " + dir_ + "/b.png");
   ASSERT_EQ(r.code, 0) << r.output;
   nlohmann::json j = nlohmann::json::parse(ReadFileText(dir_ + "/m.json"));
@@ -81,7 +81,7 @@ TEST_F(CliTest, MatchSiftWritesJsonAndPicture) {
 }
 
 TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {
-  RunResult r = Run("extract --model " + dir_ + "/random.gdm --quantize --max-keypoints 300 --out " + dir_ +
+  RunResult r = RunCli("extract --model " + dir_ + "/random.gdm --quantize --max-keypoints 300 --out " + dir_ +
                     "/feat " + dir_ + "/a.png " + dir_ + "/b.png");
   ASSERT_EQ(r.code, 0) << r.output;
   FeatureSet f = ReadFeatureFile(dir_ + "/feat/a.png.gdf");
@@ -89,12 +89,12 @@ TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {
   EXPECT_TRUE(f.quantized());
   EXPECT_EQ(f.kind, DescriptorKind::kGeoDesc);
   EXPECT_FALSE(f.model_id.empty());
-  r = Run("match --json " + dir_ + "/f.json " + dir_ + "/feat/a.png.gdf " + dir_ + "/feat/b.png.gdf");
+  r = RunCli("match --json " + dir_ + "/f.json " + dir_ + "/feat/a.png.gdf " + dir_ + "/feat/b.png.gdf");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(ReadFileText(dir_ + "/f.json"))["keypoints_a"], 300);
   // SIFT features are not matched against GeoDesc ones.
-  ASSERT_EQ(Run("extract --descriptor sift --out " + dir_ + "/sift " + dir_ + "/b.png").code, 0);
-  r = Run("match " + dir_ + "/feat/a.png.gdf " + dir_ + "/sift/b.png.gdf");
+  ASSERT_EQ(RunCli("extract --descriptor sift --out " + dir_ + "/sift " + dir_ + "/b.png").code, 0);
+  r = RunCli("match " + dir_ + "/feat/a.png.gdf " + dir_ + "/sift/b.png.gdf");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("sift"), std::string::npos) << r.output;
 }
@@ -114,7 +114,7 @@ TEST_F(CliTest, BadInputsAreOneLineErrorsAndLeaveNothingBehind) {
       {"info " + dir_ + "/fake.png", "fake.png"},
   };
   for (const Case& c : cases) {
-    RunResult r = Run(c.args);
+    RunResult r = RunCli(c.args);
     EXPECT_EQ(r.code, 1) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find("geodesc: "), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
@@ -128,19 +128,19 @@ TEST_F(CliTest, BadInputsAreOneLineErrorsAndLeaveNothingBehind) {
 
 TEST_F(CliTest, ZeroKeypointsAndUniformImagesGiveEmptyValidOutput) {
   cv::imwrite(dir_ + "/grey.png", cv::Mat(200, 200, CV_8U, cv::Scalar(128)));
-  RunResult r = Run("extract --descriptor sift --out " + dir_ + "/e " + dir_ + "/grey.png");
+  RunResult r = RunCli("extract --descriptor sift --out " + dir_ + "/e " + dir_ + "/grey.png");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(ReadFeatureFile(dir_ + "/e/grey.png.gdf").size(), 0u);
-  r = Run("extract --model " + dir_ + "/random.gdm --max-keypoints 0 --out " + dir_ + "/z " + dir_ + "/a.png");
+  r = RunCli("extract --model " + dir_ + "/random.gdm --max-keypoints 0 --out " + dir_ + "/z " + dir_ + "/a.png");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(ReadFeatureFile(dir_ + "/z/a.png.gdf").size(), 0u);
-  r = Run("match --descriptor sift --json " + dir_ + "/g.json " + dir_ + "/grey.png " + dir_ + "/a.png");
+  r = RunCli("match --descriptor sift --json " + dir_ + "/g.json " + dir_ + "/grey.png " + dir_ + "/a.png");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(ReadFileText(dir_ + "/g.json"))["putative"], 0);
 }
 
 TEST_F(CliTest, InfoPrintsTheCard) {
-  RunResult r = Run("info " + dir_ + "/random.gdm");
+  RunResult r = RunCli("info " + dir_ + "/random.gdm");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("l2net-v1"), std::string::npos);
   EXPECT_NE(r.output.find("\"steps\": 0"), std::string::npos) << r.output;
@@ -151,7 +151,7 @@ TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
   if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
   testing::SyntheticScene scene = testing::RenderRoomCorner();
   WriteSceneImages(scene, dir_ + "/scene");
-  RunResult r = Run("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ +
+  RunResult r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ +
                     "/scene --reconstruct " + dir_ + "/sparse");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("images registered"), std::string::npos) << r.output;
@@ -161,7 +161,7 @@ TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
   std::vector<std::string> models = colmap::ListSubModels(dir_ + "/sparse");
   ASSERT_FALSE(models.empty());
   // A second export does not overwrite the first without --overwrite.
-  r = Run("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ + "/scene");
+  r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ + "/scene");
   EXPECT_EQ(r.code, 1);
 }
 

@@ -141,7 +141,9 @@ TEST(VisibilityFilter, HundredThousandPoints) {
   const size_t kept_terrain = CountKept(r, 0, terrain_points);
   EXPECT_GE(removed, 0.95 * planted.size());
   EXPECT_GE(kept_terrain, 0.99 * terrain_points);
-  EXPECT_LT(seconds, 60.0);
+#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
+  EXPECT_LT(seconds, 60.0);  // optimised builds only: sanitizers are ~10x slower
+#endif
   EXPECT_EQ(r.stats.rays_aborted, 0u);
   std::cerr << "100k terrain: " << observations << " observations, triangulation "
             << r.stats.seconds_triangulation << " s, rays " << r.stats.seconds_rays << " s, total "
