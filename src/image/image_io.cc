@@ -7,6 +7,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/silence_stderr.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -36,6 +37,7 @@ cv::Mat LoadGrayImage(const std::string& path, int min_side) {
   Check(!bytes.empty(), path + ": empty file");
   cv::Mat raw;
   try {
+    SilenceStderr quiet;  // libpng/libjpeg would print their own complaint
     raw = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw Error(path + ": cannot decode image (" + e.err + ")");

@@ -36,7 +36,8 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
   TrainConfig c;
   const std::set<std::string> known = [&] {
     std::set<std::string> k;
-    for (auto& [key, v] : c.ToJson().items()) k.insert(key);
+    const nlohmann::json defaults = c.ToJson();  // keep alive while iterating
+    for (auto& [key, v] : defaults.items()) k.insert(key);
     k.insert("comment");
     return k;
   }();
