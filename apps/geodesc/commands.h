@@ -13,5 +13,6 @@ void RegisterInfo(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app);
 void RegisterPrepare(CLI::App& app);
+void RegisterEval(CLI::App& app);
 
 }  // namespace geodesc::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterBench(app);
   geodesc::cli::RegisterTrain(app);
   geodesc::cli::RegisterPrepare(app);
+  geodesc::cli::RegisterEval(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
