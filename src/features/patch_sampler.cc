@@ -29,6 +29,17 @@ inline float Bilinear(const cv::Mat& img, float x, float y) {
   return top + fy * (bottom - top);
 }
 
+// Bilinear sample without bounds checks, for points known to be inside.
+inline float BilinearInside(const float* data, size_t stride, float x, float y) {
+  int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  float fx = x - x0, fy = y - y0;
+  const float* r0 = data + static_cast<size_t>(y0) * stride + x0;
+  const float* r1 = r0 + stride;
+  float top = r0[0] + fx * (r0[1] - r0[0]);
+  float bottom = r1[0] + fx * (r1[1] - r1[0]);
+  return top + fy * (bottom - top);
+}
+
 void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, float* out) {
   const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale));
   const float inv_step = 1.0f / static_cast<float>(level.step);
@@ -36,17 +47,23 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, flo
   const float c = std::cos(kp.orientation) * half, s = std::sin(kp.orientation) * half;
   const float cx = kp.x * inv_step, cy = kp.y * inv_step;
   const float du = 2.0f / static_cast<float>(size);
+  const float dx = c * du, dy = s * du;
+  // The grid's extent: a square of half-diagonal sqrt(2) * half around the centre.
+  const float reach = 1.4143f * half + 1.0f;
+  const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach < level.image.cols - 1 &&
+                      cy + reach < level.image.rows - 1;
+  const float* data = level.image.ptr<float>();
+  const size_t stride = level.image.step1();
   for (int r = 0; r < size; ++r) {
     const float v = -1.0f + du * r;
     // Row start and per-column increment of the rotated grid.
     float x = cx - c + (-s) * v;
     float y = cy - s + c * v;
-    const float dx = c * du, dy = s * du;
     float* row = out + static_cast<size_t>(r) * size;
-    for (int col = 0; col < size; ++col) {
-      row[col] = Bilinear(level.image, x, y);
-      x += dx;
-      y += dy;
+    if (inside) {
+      for (int col = 0; col < size; ++col, x += dx, y += dy) row[col] = BilinearInside(data, stride, x, y);
+    } else {
+      for (int col = 0; col < size; ++col, x += dx, y += dy) row[col] = Bilinear(level.image, x, y);
     }
   }
 }

@@ -157,7 +157,21 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
       const fs::path temp = work / "sparse.tmp";
       fs::remove_all(temp);
       log(name + ": colmap mapper");
-      std::vector<std::string> models = runner.Mapper(db_path, options.images, temp.string());
+      std::vector<std::string> models;
+      try {
+        models = runner.Mapper(db_path, options.images, temp.string());
+      } catch (const Error& e) {
+        log(name + ": " + e.what());
+      }
+      if (models.empty()) {
+        // Forward-moving sequences (streets) often lack an initial pair with
+        // 100 inliers and a 16-degree angle: retry with COLMAP's init relaxed.
+        log(name + ": retrying colmap mapper with a relaxed initialisation");
+        fs::remove_all(temp);
+        models = runner.Mapper(db_path, options.images, temp.string(),
+                               {"--Mapper.init_min_num_inliers", "50", "--Mapper.init_min_tri_angle", "4",
+                                "--Mapper.abs_pose_min_num_inliers", "15"});
+      }
       Check(!models.empty(), name + ": colmap mapper reconstructed nothing (see " + runner.log_dir() + ")");
       colmap::LargestModel largest = colmap::FindLargestModel(models);
       fs::create_directories(temp / "best");

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Trains (or resumes) the shipped model: configs/geodesc.json on every
+# prepared scene under work/scenes (validation scenes are named in the config).
+# Safe to re-run after an interruption: it resumes from the last checkpoint.
+#   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+run=${1:-$here/work/runs/geodesc}
+shift || true
+bin=${GEODESC_BIN:-$here/build/geodesc}
+data=()
+for d in "$here"/work/scenes/*/dataset; do
+  [ -f "$d/index.bin" ] && data+=("$d")
+done
+[ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
+echo "training on ${#data[@]} prepared scenes into $run"
+exec "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/geodesc.json" --resume "$@"
