@@ -33,9 +33,9 @@ std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints&
   timer.Restart();
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
+  sampler.standardize = true;
   std::vector<float> patches(keypoints.size() * 32 * 32);
   SamplePatches(scale_space, keypoints, sampler, patches.data());
-  StandardizePatches(patches.data(), keypoints.size(), 32);
   if (crop_seconds) *crop_seconds = timer.Seconds();
   return patches;
 }

@@ -41,6 +41,7 @@ inline float BilinearInside(const float* data, size_t stride, float x, float y) 
 }
 
 void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, float* out) {
+  // Callers standardise in place afterwards if asked to: see SamplePatches.
   const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale));
   const float inv_step = 1.0f / static_cast<float>(level.step);
   const float half = static_cast<float>(k * kp.scale / 2.0) * inv_step;  // k sigma / 2, level px
@@ -70,15 +71,44 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, flo
 
 }  // namespace
 
+void StandardizePatch(float* p, size_t area) {
+  double sum = 0, sum2 = 0;
+  for (size_t j = 0; j < area; ++j) sum += p[j];
+  const double mean = sum / area;
+  for (size_t j = 0; j < area; ++j) sum2 += (p[j] - mean) * (p[j] - mean);
+  const float inv = static_cast<float>(1.0 / (std::sqrt(sum2 / area) + 1e-8));
+  const float m = static_cast<float>(mean);
+  for (size_t j = 0; j < area; ++j) p[j] = (p[j] - m) * inv;
+}
+
 void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
                    const PatchSamplerOptions& options, float* out) {
   options.Check();
   const int size = options.patch_size;
   const long n = static_cast<long>(keypoints.size());
+  // Visit keypoints by level and row, not in their given (scale) order: the
+  // levels of a large image do not fit in cache, and random rows cost a
+  // memory round trip each.
+  std::vector<std::pair<int64_t, uint32_t>> order(keypoints.size());
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const Keypoint& kp = keypoints[i];
+    int64_t key = (int64_t{scale_space.NearestLevel(kp.scale)} << 40) |
+                  (static_cast<int64_t>(std::max(0.0f, kp.y)) << 20) | static_cast<int64_t>(std::max(0.0f, kp.x));
+    order[i] = {key, static_cast<uint32_t>(i)};
+  }
+  std::sort(order.begin(), order.end());
 #pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) {
-    SampleOne(scale_space, keypoints[static_cast<size_t>(i)], size, options.window_k,
-              out + static_cast<size_t>(i) * size * size);
+  for (long k = 0; k < n; ++k) {
+    const size_t i = order[static_cast<size_t>(k)].second;
+    float* dst = out + i * size * size;
+    if (options.standardize) {
+      float local[256 * 256];  // the patch while it is still in cache
+      SampleOne(scale_space, keypoints[i], size, options.window_k, local);
+      StandardizePatch(local, size * size);
+      std::copy(local, local + size * size, dst);
+    } else {
+      SampleOne(scale_space, keypoints[i], size, options.window_k, dst);
+    }
   }
 }
 
@@ -91,16 +121,7 @@ double MaxScale(const Keypoints& keypoints) {
 void StandardizePatches(float* patches, size_t count, int patch_size) {
   const size_t area = static_cast<size_t>(patch_size) * patch_size;
 #pragma omp parallel for schedule(static)
-  for (long i = 0; i < static_cast<long>(count); ++i) {
-    float* p = patches + static_cast<size_t>(i) * area;
-    double sum = 0, sum2 = 0;
-    for (size_t j = 0; j < area; ++j) sum += p[j];
-    const double mean = sum / area;
-    for (size_t j = 0; j < area; ++j) sum2 += (p[j] - mean) * (p[j] - mean);
-    const float inv = static_cast<float>(1.0 / (std::sqrt(sum2 / area) + 1e-8));
-    const float m = static_cast<float>(mean);
-    for (size_t j = 0; j < area; ++j) p[j] = (p[j] - m) * inv;
-  }
+  for (long i = 0; i < static_cast<long>(count); ++i) StandardizePatch(patches + static_cast<size_t>(i) * area, area);
 }
 
 std::vector<uint8_t> PatchesToU8(const float* patches, size_t count, int patch_size) {

@@ -23,10 +23,13 @@ constexpr double kReferenceWindowK = 21.213203435596427;  // 15 * sqrt(2)
 struct PatchSamplerOptions {
   int patch_size = 32;
   double window_k = kPaperWindowK;
+  // Standardise each patch as it is cropped (one pass over the output, which
+  // for 10k patches is 40 MB and far outside the cache).
+  bool standardize = false;
   void Check() const;
 };
 
-// Crops one raw patch (values 0..255, row-major patch_size^2 floats) per
+// Crops one patch (raw values 0..255, or standardised; row-major patch_size^2 floats) per
 // keypoint into `out`, which must hold keypoints.size() * patch_size^2 floats.
 // Threads over keypoints; no per-patch allocation.
 void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
@@ -34,6 +37,9 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
 
 // The largest keypoint scale, to size the scale space (0 for none).
 double MaxScale(const Keypoints& keypoints);
+
+// One patch of `area` floats, in place.
+void StandardizePatch(float* patch, size_t area);
 
 // In-place per-patch standardisation: (p - mean) / (std + 1e-8), population std.
 void StandardizePatches(float* patches, size_t count, int patch_size);

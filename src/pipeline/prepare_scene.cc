@@ -332,7 +332,8 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
       }
   cv::putText(vis, name + " / " + dataset.images[best] + ": kept " + std::to_string(kept_here) + " (green), filtered " +
                        std::to_string(filtered_here) + " (red)",
-              {10, 28}, cv::FONT_HERSHEY_SIMPLEX, 0.8, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+              {10, 28}, cv::FONT_HERSHEY_SIMPLEX, std::min(0.8, vis.cols / 1400.0), cv::Scalar(255, 255, 255), 2,
+              cv::LINE_AA);
   WriteImageAtomic((dataset_dir / "visibility.png").string(), vis);
   return summary;
 }

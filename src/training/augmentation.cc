@@ -41,7 +41,7 @@ void AugmentPatch(const uint8_t* src, int transform, const AugmentationOptions& 
       dst[r * n + c] = lut[src[sr * n + sc]];
     }
   }
-  StandardizePatches(dst, 1, n);
+  StandardizePatch(dst, n * n);
 }
 
 }  // namespace geodesc
