@@ -138,6 +138,7 @@ void DrawCurves(const std::string& csv, const std::string& png) {
     std::istringstream fields(line);
     std::string f;
     while (std::getline(fields, f, ',')) v.push_back(f.empty() ? NAN : std::atof(f.c_str()));
+    while (line.back() == ',' && v.size() < 8) v.push_back(NAN);  // getline drops a trailing empty field
     if (v.size() < 8) continue;
     loss.x.push_back(v[0]); loss.y.push_back(v[1]);
     e1.x.push_back(v[0]); e1.y.push_back(v[2]);

@@ -39,6 +39,14 @@ TEST(RealData, PrepareBerlinScene) {
   EXPECT_TRUE(fs::exists(work + "/dataset/visibility.png"));
   // Resumable: a second run finds everything done.
   ASSERT_EQ(RunQuiet("prepare --images " + images + " --work " + work + " --name berlin"), 0);
+  // From an existing sparse model (here the one just made): observations are
+  // tied to our SIFT keypoints by position.
+  ASSERT_EQ(RunQuiet("prepare --images " + images + " --work " + work + "/from_sparse --sparse " + work +
+                     "/sparse/best --name berlin"),
+            0);
+  SceneDataset again = ReadSceneDataset(work + "/from_sparse/dataset");
+  EXPECT_GT(again.records.size(), scene.records.size() / 2);
+  EXPECT_EQ(RunQuiet("prepare --images " + images + " --work " + work + "/bad --sparse " + work + "/nothing"), 1);
   fs::remove_all(work);
 }
 
