@@ -10,6 +10,7 @@
 #include "colmap/subprocess.h"
 #include "support/scoped_temp_dir.h"
 #include "util/atomic_file.h"
+#include "support/error_of.h"
 #include "util/error.h"
 
 namespace geodesc::colmap {
@@ -18,15 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::ScopedTempDir;
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 // A stand-in for colmap: a shell script with the given body.
 std::string FakeColmap(const ScopedTempDir& dir, const std::string& body) {

@@ -12,6 +12,7 @@
 
 #include "colmap/colmap_runner.h"
 #include "support/scoped_temp_dir.h"
+#include "support/error_of.h"
 #include "util/error.h"
 
 namespace geodesc::colmap {
@@ -66,15 +67,7 @@ class RawConnection {
   sqlite3* db_ = nullptr;
 };
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 Keypoints SomeKeypoints(int n) {
   Keypoints keypoints(static_cast<size_t>(n));
