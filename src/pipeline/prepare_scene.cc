@@ -65,7 +65,6 @@ ModelKeypoints KeypointsByDetection(const colmap::SparseModel& model, const std:
     std::string path = (fs::path(image_dir) / image.name).string();
     Check(fs::exists(path), path + ": image of the sparse model is missing");
     Keypoints detected = DetectSiftKeypoints(LoadGrayImage(path), all);
-    cv::Mat pts(static_cast<int>(detected.size()), 2, CV_32F);
     Keypoints kps(image.points2D.size());
     for (size_t i = 0; i < image.points2D.size(); ++i) {
       kps[i].x = static_cast<float>(image.points2D[i].xy.x() - 0.5);
