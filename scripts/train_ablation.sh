@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Paper Table 2 ablation: trains configs 2, 3 and 4 (configs/ablation-config*.json)
+# with one equal budget on the same scenes as the shipped run. Config 5 is the
+# shipped run itself (configs/geodesc.json is identical to ablation-config5.json
+# apart from its name and total steps), read at the same step from its log.
+# Safe to re-run after an interruption: every run resumes from its checkpoint.
+#   usage: scripts/train_ablation.sh [STEPS]   (default 1500)
+#   env:   GEODESC_BIN (default build/geodesc), EXCLUDE (scene left out, default lund:
+#          it was prepared after the shipped run began, so the runs stay comparable)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+steps=${1:-1500}
+chunk=${CHUNK:-250}
+bin=${GEODESC_BIN:-$here/build/geodesc}
+exclude=${EXCLUDE:-lund}
+data=()
+for d in "$here"/work/scenes/*/dataset; do
+  scene=$(basename "$(dirname "$d")")
+  [ "$scene" = "$exclude" ] && continue
+  [ -f "$d/index.bin" ] && data+=("$d")
+done
+[ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
+# Round robin in chunks of one validation interval, so that an interrupted
+# session still leaves all three runs at (nearly) the same step.
+for ((stop = chunk; stop < steps + chunk; stop += chunk)); do
+  [ $stop -gt $steps ] && stop=$steps
+  for n in 2 3 4; do
+    run=$here/work/runs/ablation-config$n
+    echo "== config $n: to step $stop of $steps on ${#data[@]} scenes into $run"
+    "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/ablation-config$n.json" \
+      --steps "$steps" --stop-at "$stop" --resume
+  done
+done
