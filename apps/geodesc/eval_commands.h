@@ -6,5 +6,6 @@
 namespace geodesc::cli {
 
 void RegisterEvalHomography(CLI::App* eval);
+void RegisterEvalSfm(CLI::App* eval);
 
 }  // namespace geodesc::cli

@@ -1,0 +1,88 @@
+#include <cstdio>
+#include <filesystem>
+
+#include "eval_commands.h"
+#include "extraction_flags.h"
+#include "matching/pair_matcher.h"
+#include "pipeline/sfm_benchmark.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+namespace fs = std::filesystem;
+
+void RegisterEvalSfm(CLI::App* eval) {
+  struct Args {
+    ExtractionFlags flags;
+    std::string images, work, gt, json;
+    float ratio = 0;
+    bool colmap_sift = false, no_gt = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = eval->add_subcommand(
+      "sfm", "ETH SfM benchmark (paper §4.3): match, colmap mapper, model statistics and camera accuracy");
+  args->flags.Add(cmd, false);
+  cmd->add_option("--images", args->images,
+                  "image folder, or a scene folder holding images/ (and gt_dense_cameras/)")->required();
+  cmd->add_option("--work", args->work, "working folder: database.db, sparse/, logs/ (must be new)")->required();
+  cmd->add_option("--gt", args->gt, "ground-truth .camera folder (default: the scene's gt_dense_cameras/ if any)");
+  cmd->add_flag("--no-gt", args->no_gt, "skip camera accuracy");
+  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)");
+  cmd->add_flag("--colmap-sift", args->colmap_sift,
+                "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
+  cmd->add_option("--json", args->json, "write all figures as JSON");
+  cmd->callback([args] {
+    std::error_code ec;
+    fs::path images = args->images, scene = fs::path(args->images).parent_path();
+    if (fs::is_directory(images / "images", ec)) {
+      scene = images;
+      images /= "images";
+    }
+    std::string gt = args->gt;
+    if (gt.empty() && !args->no_gt && fs::is_directory(scene / "gt_dense_cameras", ec))
+      gt = (scene / "gt_dense_cameras").string();
+
+    SfmBenchmarkOptions options;
+    options.export_options.extraction = args->flags.ToOptions();
+    options.export_options.extraction.quantize = false;
+    options.export_options.matching.ratio = args->ratio;
+    options.colmap_sift = args->colmap_sift;
+    options.colmap_max_features = args->flags.max_keypoints;
+    if (!args->no_gt && !gt.empty()) options.ground_truth = ReadStrechaCameras(gt);
+    ProgressBar extract_bar("extract"), match_bar("match  ");
+    options.export_options.extract_progress = extract_bar.callback();
+    options.export_options.match_progress = [&](size_t d, size_t t) {
+      extract_bar.Finish();
+      match_bar.Update(d, t);
+    };
+    options.stage_progress = [&](size_t done, size_t) {
+      extract_bar.Finish();
+      match_bar.Finish();
+      static const char* next[] = {"", "geometric verification (colmap)", "mapping (colmap)", "done"};
+      std::fprintf(stderr, "sfm: %s\n", next[done]);
+    };
+    SfmBenchmarkResult r = RunSfmBenchmark(images.string(), args->work, options);
+    nlohmann::json j = r.ToJson();
+    j["scene"] = scene.filename().string();
+    j["ratio"] = args->ratio;
+    j["max_keypoints"] = args->flags.max_keypoints;
+    j["descriptor"] = r.method;
+    if (!args->colmap_sift && args->flags.descriptor == "geodesc")
+      j["model"] = args->flags.model.empty() ? "shipped" : args->flags.model;
+    const colmap::ModelStatistics& s = r.statistics;
+    std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",
+                "track", "reproj");
+    std::printf("%-12s %-12s %4zu/%-4zu %9zu %12zu %8.2f %8.3f\n", scene.filename().c_str(), r.method.c_str(),
+                s.num_registered_images, r.images, s.num_points3D, s.num_observations, s.mean_track_length,
+                s.mean_reprojection_error);
+    if (r.has_accuracy)
+      std::printf("camera accuracy (%zu of %zu ground-truth images): median position error %.4f, median "
+                  "rotation error %.3f deg\n",
+                  r.accuracy.evaluated_images, r.accuracy.ground_truth_images, r.accuracy.median_position_error,
+                  r.accuracy.median_rotation_error_deg);
+    if (!args->json.empty()) WriteFileAtomic(args->json, j.dump(1) + "\n");
+  });
+}
+
+}  // namespace geodesc::cli

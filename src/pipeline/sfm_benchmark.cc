@@ -1,0 +1,106 @@
+#include "pipeline/sfm_benchmark.h"
+
+#include <filesystem>
+
+#include "colmap/colmap_runner.h"
+#include "util/error.h"
+#include "util/timer.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+
+std::map<std::string, CameraPose> PosesOf(const colmap::SparseModel& model) {
+  std::map<std::string, CameraPose> poses;
+  for (const auto& [id, image] : model.images)
+    poses[image.name] = {colmap::QvecToRotation(image.qvec), colmap::CameraCenter(image)};
+  return poses;
+}
+
+std::map<std::string, CameraPose> PosesOf(const std::map<std::string, GroundTruthCamera>& cameras) {
+  std::map<std::string, CameraPose> poses;
+  for (const auto& [name, c] : cameras) poses[name] = {c.R_world_to_camera, c.center};
+  return poses;
+}
+
+SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::string& work_dir,
+                                   const SfmBenchmarkOptions& options) {
+  std::error_code ec;
+  Check(fs::is_directory(image_dir, ec), image_dir + ": no such image directory");
+  const fs::path work(work_dir);
+  const std::string database = (work / "database.db").string();
+  Check(!fs::exists(database, ec), database + ": exists already (an earlier run): choose another --work or remove it");
+  Check(!fs::exists(work / "sparse", ec), (work / "sparse").string() + ": exists already: choose another --work");
+  fs::create_directories(work, ec);
+  Check(!ec, work_dir + ": cannot create: " + ec.message());
+  colmap::ColmapRunner runner((work / "logs").string());
+  auto stage = [&](size_t done) {
+    if (options.stage_progress) options.stage_progress(done, 3);
+  };
+
+  SfmBenchmarkResult r;
+  std::string pairs_path;
+  Timer timer;
+  if (options.colmap_sift) {
+    r.method = "colmap-sift";
+    runner.FeatureExtractor(database, image_dir,
+                            {"--SiftExtraction.max_num_features", std::to_string(options.colmap_max_features)});
+    r.features_seconds = timer.Seconds();
+    stage(1);
+    timer.Restart();
+    runner.ExhaustiveMatcher(database);  // COLMAP's matching and verification in one
+    r.verification_seconds = timer.Seconds();
+  } else {
+    ColmapExportResult e = ExportToColmap(database, image_dir, options.export_options);
+    r.method = DescriptorKindName(options.export_options.extraction.kind);
+    r.images = e.images.size();
+    r.keypoints = e.keypoints;
+    r.matched_pairs = e.pairs_written;
+    r.matches = e.matches;
+    r.features_seconds = e.extract_seconds;
+    r.matching_seconds = e.match_seconds;
+    stage(1);
+    timer.Restart();
+    runner.MatchesImporter(database, e.pairs_path);
+    r.verification_seconds = timer.Seconds();
+  }
+  stage(2);
+  timer.Restart();
+  const std::vector<std::string> models = runner.Mapper(database, image_dir, (work / "sparse").string());
+  r.mapping_seconds = timer.Seconds();
+  stage(3);
+  Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
+  colmap::LargestModel largest = colmap::FindLargestModel(models);
+  r.model_dir = largest.dir;
+  r.statistics = largest.statistics;
+  if (r.images == 0)
+    for (const auto& entry : fs::directory_iterator(image_dir))
+      if (entry.is_regular_file()) ++r.images;
+  if (!options.ground_truth.empty() && largest.model.images.size() >= 3) {
+    r.accuracy = EvaluateCameraAccuracy(PosesOf(largest.model), PosesOf(options.ground_truth));
+    r.has_accuracy = true;
+  }
+  return r;
+}
+
+nlohmann::json SfmBenchmarkResult::ToJson() const {
+  const colmap::ModelStatistics& s = statistics;
+  nlohmann::json j = {{"method", method},
+                      {"images", images},
+                      {"registered_images", s.num_registered_images},
+                      {"sparse_points", s.num_points3D},
+                      {"observations", s.num_observations},
+                      {"mean_track_length", s.mean_track_length},
+                      {"mean_reprojection_error_px", s.mean_reprojection_error},
+                      {"model_dir", model_dir},
+                      {"seconds", {{"features", features_seconds}, {"matching", matching_seconds},
+                                   {"verification", verification_seconds}, {"mapping", mapping_seconds}}}};
+  if (method != "colmap-sift") {
+    j["keypoints"] = keypoints;
+    j["matched_pairs"] = matched_pairs;
+    j["matches"] = matches;
+  }
+  if (has_accuracy) j["camera_accuracy"] = accuracy.ToJson();
+  return j;
+}
+
+}  // namespace geodesc
