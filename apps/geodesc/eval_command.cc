@@ -8,6 +8,9 @@ void RegisterEval(CLI::App& app) {
   eval->require_subcommand(1);
   RegisterEvalHomography(eval);
   RegisterEvalSfm(eval);
+  RegisterEvalRatio(eval);
+  RegisterEvalCompactness(eval);
+  RegisterEvalReport(eval);
 }
 
 }  // namespace geodesc::cli

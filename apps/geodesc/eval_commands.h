@@ -7,5 +7,8 @@ namespace geodesc::cli {
 
 void RegisterEvalHomography(CLI::App* eval);
 void RegisterEvalSfm(CLI::App* eval);
+void RegisterEvalRatio(CLI::App* eval);
+void RegisterEvalCompactness(CLI::App* eval);
+void RegisterEvalReport(CLI::App* eval);
 
 }  // namespace geodesc::cli

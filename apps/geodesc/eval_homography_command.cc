@@ -30,7 +30,9 @@ void RegisterEvalHomography(CLI::App* eval) {
     std::vector<HomographyPairResult> results = RunHomographyBenchmark(args->data, describe, args->options, bar.callback());
     bar.Finish();
     nlohmann::json summary = SummarizeHomographyBenchmark(results);
+    summary["benchmark"] = "homography";
     summary["descriptor"] = args->flags.descriptor;
+    summary["quantized"] = args->flags.quantize;
     summary["model"] = extractor.network() ? extractor.network()->model().id : "";
     summary["threshold_px"] = args->options.threshold_px;
     std::printf("%-10s %-14s %8s %8s\n", "sequence", "change", "MS %", "recall %");

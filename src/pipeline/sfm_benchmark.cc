@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "colmap/colmap_runner.h"
+#include "image/image_io.h"
 #include "util/error.h"
 #include "util/timer.h"
 
@@ -72,9 +73,7 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
   colmap::LargestModel largest = colmap::FindLargestModel(models);
   r.model_dir = largest.dir;
   r.statistics = largest.statistics;
-  if (r.images == 0)
-    for (const auto& entry : fs::directory_iterator(image_dir))
-      if (entry.is_regular_file()) ++r.images;
+  if (r.images == 0) r.images = ListImages(image_dir).size();
   if (!options.ground_truth.empty() && largest.model.images.size() >= 3) {
     r.accuracy = EvaluateCameraAccuracy(PosesOf(largest.model), PosesOf(options.ground_truth));
     r.has_accuracy = true;
@@ -84,7 +83,8 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
 
 nlohmann::json SfmBenchmarkResult::ToJson() const {
   const colmap::ModelStatistics& s = statistics;
-  nlohmann::json j = {{"method", method},
+  nlohmann::json j = {{"benchmark", "sfm"},
+                      {"method", method},
                       {"images", images},
                       {"registered_images", s.num_registered_images},
                       {"sparse_points", s.num_points3D},

@@ -1,0 +1,119 @@
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "eval_commands.h"
+#include "evaluation/ratio_benchmark.h"
+#include "extraction_flags.h"
+#include "image/image_io.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/line_plot.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+namespace fs = std::filesystem;
+
+void RegisterEvalRatio(CLI::App* eval) {
+  struct Args {
+    ExtractionFlags flags;
+    std::string baseline = "sift", oxford = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford";
+    std::vector<std::string> strecha;
+    bool no_strecha = false;
+    float baseline_ratio = 0.8f;
+    RatioBenchmarkOptions options;
+    std::string json, plot;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = eval->add_subcommand(
+      "ratio", "Ratio criterion (paper §5.1): precision vs ratio threshold; the ratio matching the baseline's");
+  args->flags.Add(cmd);
+  cmd->add_option("--baseline", args->baseline, "descriptor whose precision at --baseline-ratio is the target")
+      ->check(CLI::IsMember({"sift", "rootsift"}))->capture_default_str();
+  cmd->add_option("--baseline-ratio", args->baseline_ratio, "the baseline's ratio (Lowe: 0.8)")->capture_default_str();
+  cmd->add_option("--data", args->oxford, "Oxford sequences (img1..6.png, H1toNp.xml); '' to skip")->capture_default_str();
+  cmd->add_option("--strecha", args->strecha,
+                  "Strecha scene folders (images/, gt_dense_cameras/); default: eval/strecha/* next to --data");
+  cmd->add_flag("--no-strecha", args->no_strecha, "Oxford pairs only");
+  cmd->add_option("--homography-px", args->options.homography_px, "Oxford: correct within this many pixels")
+      ->capture_default_str();
+  cmd->add_option("--epipolar-px", args->options.epipolar_px, "Strecha: correct within this epipolar distance")
+      ->capture_default_str();
+  cmd->add_option("--json", args->json, "write all figures as JSON");
+  cmd->add_option("--plot", args->plot, "write the precision curves as PNG");
+  cmd->callback([args] {
+    std::error_code ec;
+    RatioBenchmarkOptions options = args->options;
+    options.oxford_root = args->oxford;
+    options.strecha_scenes = args->strecha;
+    if (options.strecha_scenes.empty() && !args->no_strecha && !args->oxford.empty()) {
+      const fs::path root = fs::path(args->oxford).parent_path() / "strecha";
+      if (fs::is_directory(root, ec))
+        for (const auto& e : fs::directory_iterator(root))
+          if (fs::is_directory(e.path() / "gt_dense_cameras", ec)) options.strecha_scenes.push_back(e.path().string());
+      std::sort(options.strecha_scenes.begin(), options.strecha_scenes.end());
+    }
+    const std::vector<double> grid = DefaultRatioGrid();
+    nlohmann::json j = {{"benchmark", "ratio"}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
+                        {"homography_px", options.homography_px}, {"epipolar_px", options.epipolar_px},
+                        {"quantized", args->flags.quantize}};
+    std::map<std::string, std::vector<PrecisionPoint>> overall;
+    std::vector<RatioSample> baseline_samples;
+    for (const std::string& descriptor : {args->baseline, args->flags.descriptor}) {
+      ExtractionFlags flags = args->flags;
+      flags.descriptor = descriptor;
+      if (descriptor == args->baseline) flags.quantize = false;  // the baseline stays as pipelines use it
+      FeatureExtractor extractor(flags.ToOptions());
+      ProgressBar bar("ratio " + descriptor);
+      auto samples = CollectRatioBenchmark(
+          options, [&](const std::string& p) { return extractor.Extract(LoadGrayImage(p)); }, bar.callback());
+      bar.Finish();
+      std::vector<RatioSample> all;
+      nlohmann::json sets;
+      for (const auto& [name, s] : samples) {
+        sets[name] = {{"samples", s.size()}, {"curve", ToJson(PrecisionCurve(s, grid))}};
+        all.insert(all.end(), s.begin(), s.end());
+      }
+      overall[descriptor] = PrecisionCurve(all, grid);
+      if (descriptor == args->baseline) baseline_samples = all;
+      j["descriptors"][descriptor] = {{"data_sets", sets}, {"samples", all.size()}, {"curve", ToJson(overall[descriptor])}};
+      if (descriptor == "geodesc" && extractor.network()) j["model"] = extractor.network()->model().id;
+    }
+    const auto& base = overall[args->baseline];
+    const auto& ours = overall[args->flags.descriptor];
+    Check(args->baseline_ratio > 0 && args->baseline_ratio <= 1, "--baseline-ratio must be in (0, 1]");
+    const double target_precision = PrecisionCurve(baseline_samples, {args->baseline_ratio})[0].precision;
+    const double chosen = RatioForPrecision(ours, target_precision);
+    j["baseline_precision"] = target_precision;
+    j["matching_ratio"] = chosen;
+
+    std::printf("%-6s %12s %12s\n", "ratio", args->baseline.c_str(), args->flags.descriptor.c_str());
+    for (size_t i = 0; i < grid.size(); i += 5)
+      std::printf("%-6.2f %12.3f %12.3f\n", grid[i], base[i].precision, ours[i].precision);
+    std::printf("%s precision at ratio %.2f: %.3f; %s reaches it at ratio %.3f\n", args->baseline.c_str(),
+                args->baseline_ratio, target_precision, args->flags.descriptor.c_str(), chosen);
+    if (!args->plot.empty()) {
+      std::vector<PlotSeries> series;
+      for (const auto& [name, curve] : overall) {
+        PlotSeries s{name, {}, {}};
+        for (const PrecisionPoint& p : curve) {
+          s.x.push_back(p.ratio);
+          s.y.push_back(p.precision);
+        }
+        series.push_back(s);
+      }
+      PlotOptions po;
+      po.title = "Precision = #correct / #putative vs ratio threshold (" + args->flags.descriptor + " at " +
+                 cv::format("%.2f", chosen) + " matches " + args->baseline + " at " +
+                 cv::format("%.2f", args->baseline_ratio) + ")";
+      po.x_label = "ratio threshold";
+      po.y_label = "precision";
+      std::vector<uchar> png;
+      cv::imencode(".png", DrawLinePlot(series, po), png);
+      WriteFileAtomic(args->plot, png.data(), png.size());
+    }
+    if (!args->json.empty()) WriteFileAtomic(args->json, j.dump(1) + "\n");
+  });
+}
+
+}  // namespace geodesc::cli

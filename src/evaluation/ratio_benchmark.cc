@@ -1,0 +1,100 @@
+#include "evaluation/ratio_benchmark.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "evaluation/epipolar_ground_truth.h"
+#include "evaluation/ground_truth_cameras.h"
+#include "matching/homography_io.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+namespace {
+
+std::vector<std::string> OxfordSequences(const std::string& root) {
+  std::error_code ec;
+  Check(fs::is_directory(root, ec), root + ": no such directory (expected Oxford sequences)");
+  std::vector<std::string> seqs;
+  for (const auto& e : fs::directory_iterator(root))
+    if (e.is_directory() && fs::exists(e.path() / "img1.png")) seqs.push_back(e.path().string());
+  std::sort(seqs.begin(), seqs.end());
+  Check(!seqs.empty(), root + ": no sequences (folders with img1.png and H1toNp.xml)");
+  return seqs;
+}
+
+void Append(std::vector<RatioSample>* to, const std::vector<RatioSample>& from) {
+  to->insert(to->end(), from.begin(), from.end());
+}
+
+}  // namespace
+
+std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
+                                                                      const Describe& describe,
+                                                                      const ProgressCallback& progress) {
+  Check(!options.oxford_root.empty() || !options.strecha_scenes.empty(), "ratio benchmark: no data sets given");
+  std::vector<std::string> oxford;
+  if (!options.oxford_root.empty()) oxford = OxfordSequences(options.oxford_root);
+  struct Scene {
+    std::string name;
+    std::vector<std::string> images;
+    std::map<std::string, GroundTruthCamera> cameras;
+  };
+  std::vector<Scene> scenes;
+  for (const std::string& dir : options.strecha_scenes) {
+    Scene s;
+    s.name = fs::path(dir).filename().string();
+    s.cameras = ReadStrechaCameras((fs::path(dir) / "gt_dense_cameras").string());
+    for (const auto& [name, cam] : s.cameras) {
+      const fs::path img = fs::path(dir) / "images" / name;
+      Check(fs::exists(img), img.string() + ": image of a ground-truth camera is missing");
+      s.images.push_back(name);
+    }
+    Check(s.images.size() >= 2, dir + ": needs at least two images with cameras");
+    scenes.push_back(std::move(s));
+  }
+  size_t total = oxford.size() * 5, done = 0;
+  for (const Scene& s : scenes) total += s.images.size() - 1;
+  auto step = [&] {
+    if (progress) progress(++done, total);
+  };
+
+  std::map<std::string, std::vector<RatioSample>> out;
+  for (const std::string& seq : oxford) {
+    const FeatureSet a = describe((fs::path(seq) / "img1.png").string());
+    for (int n = 2; n <= 6; ++n) {
+      const fs::path img = fs::path(seq) / ("img" + std::to_string(n) + ".png");
+      const fs::path hp = fs::path(seq) / ("H1to" + std::to_string(n) + "p.xml");
+      Check(fs::exists(img) && fs::exists(hp), seq + ": missing img" + std::to_string(n) + " or its homography");
+      const FeatureSet b = describe(img.string());
+      const cv::Mat H = ReadHomography(hp.string());
+      const double t2 = options.homography_px * options.homography_px;
+      auto judge = [&](size_t i, size_t j) {
+        const cv::Point2d p = ApplyHomography(H, a.keypoints[i].x, a.keypoints[i].y);
+        if (!(p.x >= 0 && p.y >= 0 && p.x <= b.image_width - 1 && p.y <= b.image_height - 1)) return -1;
+        const double dx = p.x - b.keypoints[j].x, dy = p.y - b.keypoints[j].y;
+        return dx * dx + dy * dy <= t2 ? 1 : 0;
+      };
+      Append(&out["oxford"], CollectRatioSamples(a, b, judge));
+      step();
+    }
+  }
+  for (const Scene& s : scenes) {
+    const fs::path dir = fs::path(options.strecha_scenes[&s - scenes.data()]) / "images";
+    FeatureSet a = describe((dir / s.images[0]).string());
+    for (size_t k = 1; k < s.images.size(); ++k) {
+      FeatureSet b = describe((dir / s.images[k]).string());
+      const Eigen::Matrix3d F = FundamentalFromCameras(s.cameras.at(s.images[k - 1]), s.cameras.at(s.images[k]));
+      auto judge = [&](size_t i, size_t j) {
+        const Eigen::Vector2d xa(a.keypoints[i].x, a.keypoints[i].y), xb(b.keypoints[j].x, b.keypoints[j].y);
+        return SymmetricEpipolarDistance(F, xa, xb) <= options.epipolar_px ? 1 : 0;
+      };
+      Append(&out[s.name], CollectRatioSamples(a, b, judge));
+      a = std::move(b);
+      step();
+    }
+  }
+  return out;
+}
+
+}  // namespace geodesc

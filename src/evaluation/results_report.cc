@@ -1,0 +1,320 @@
+#include "evaluation/results_report.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "util/error.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace {
+
+struct Result {
+  std::string file;  // name within the results folder
+  json j;
+};
+
+std::string Kind(const Result& r) {
+  if (r.j.contains("benchmark")) return r.j["benchmark"].get<std::string>();
+  // Files written before the benchmarks tagged themselves.
+  if (r.j.contains("change_types")) return "homography";
+  if (r.j.contains("correct_inliers")) return "match";
+  return "";
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+std::string Thousands(double v) {
+  std::string s = std::to_string(static_cast<long long>(v + 0.5));
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(i, ",");
+  return s;
+}
+
+std::string Pretty(const std::string& d) {
+  if (d == "sift") return "SIFT";
+  if (d == "rootsift") return "RootSIFT";
+  if (d == "geodesc") return "GeoDesc";
+  if (d == "colmap-sift") return "COLMAP SIFT";
+  return d;
+}
+
+// "GeoDesc ca7dc266 uint8": descriptor, model (GeoDesc), precision.
+std::string Label(const json& j, const std::string& descriptor_key = "descriptor") {
+  const std::string d = j.value(descriptor_key, std::string("?"));
+  std::string label = Pretty(d);
+  if (d == "geodesc" && j.contains("model") && j["model"].is_string() && !j["model"].get<std::string>().empty())
+    label += " " + j["model"].get<std::string>().substr(0, 8);
+  if (j.value("quantized", false)) label += " uint8";
+  return label;
+}
+
+int DescriptorOrder(const std::string& label) {
+  if (label.rfind("COLMAP", 0) == 0) return 0;
+  if (label.rfind("SIFT", 0) == 0) return 1;
+  if (label.rfind("RootSIFT", 0) == 0) return 2;
+  return 3;
+}
+
+void SortByDescriptor(std::vector<std::pair<std::string, const Result*>>* v) {
+  std::stable_sort(v->begin(), v->end(), [](const auto& a, const auto& b) {
+    const int oa = DescriptorOrder(a.first), ob = DescriptorOrder(b.first);
+    return oa != ob ? oa < ob : a.first < b.first;
+  });
+}
+
+std::string Row(const std::vector<std::string>& cells) {
+  std::string s = "|";
+  for (const std::string& c : cells) s += " " + c + " |";
+  return s + "\n";
+}
+
+std::string Rule(size_t n) {
+  std::string s = "|";
+  for (size_t i = 0; i < n; ++i) s += " --- |";
+  return s + "\n";
+}
+
+std::string Sources(const std::vector<const Result*>& rs) {
+  std::string s;
+  for (const Result* r : rs) s += (s.empty() ? "" : ", ") + ("[" + r->file + "](results/" + r->file + ")");
+  return "Sources: " + s + ".\n\n";
+}
+
+void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## Oxford pairwise matching (paper §4.2, Heinly et al.)\n\n"
+        "`geodesc eval homography --descriptor D [--quantize] --json docs/results/homography-D.json` on the 8 Oxford "
+        "sequences (img1 against img2..img6): the same SIFT keypoints for every descriptor, mutual nearest neighbours, "
+        "no ratio test; a match is correct within the stated pixel threshold under the ground-truth homography. "
+        "Matching score = correct / keypoints of img1 inside imgN; recall = correct / true matches. "
+        "Values in %: matching score / recall.\n\n";
+  std::vector<std::pair<std::string, const Result*>> cols;
+  for (const Result* r : rs) cols.push_back({Label(r->j), r});
+  SortByDescriptor(&cols);
+  // The paper's Table 4 (Heinly's own image sets by change type, not these Oxford pairs).
+  const std::map<std::string, std::pair<std::string, std::string>> paper = {
+      {"blur", {"12.4 / 41.0", "14.4 / 47.7"}},      {"jpeg", {"31.9 / 60.7", "34.7 / 66.1"}},
+      {"exposure", {"32.9 / 78.2", "36.3 / 86.4"}},  {"viewpoint", {"23.8 / 48.2", "29.1 / 59.1"}},
+      {"zoom+rotation", {"12.6 / 29.6", "14.3 / 33.7"}}};
+  std::vector<std::string> header = {"change"};
+  for (const auto& c : cols) header.push_back(c.first);
+  header.push_back("paper SIFT");
+  header.push_back("paper GeoDesc");
+  md << Row(header) << Rule(header.size());
+  auto cell = [](const json& m) {
+    return Fixed(100 * m["matching_score"].get<double>(), 1) + " / " + Fixed(100 * m["recall"].get<double>(), 1);
+  };
+  for (const std::string type : {"blur", "jpeg", "exposure", "viewpoint", "zoom+rotation", "overall"}) {
+    std::vector<std::string> row = {type};
+    for (const auto& c : cols) {
+      const json& j = c.second->j;
+      if (type == "overall") row.push_back(cell(j["overall"]));
+      else row.push_back(j["change_types"].contains(type) ? cell(j["change_types"][type]) : "");
+    }
+    row.push_back(paper.count(type) ? paper.at(type).first : "");
+    row.push_back(paper.count(type) ? paper.at(type).second : "");
+    md << Row(row);
+  }
+  md << "\nThe paper's columns come from Heinly's image sets grouped by change type, not from these Oxford pairs: "
+        "they are beside ours for orientation only.\n\n"
+     << Sources(rs);
+}
+
+void Match(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## Oxford graf 1 -> 3 through `geodesc match` (ratio test on)\n\n"
+     << Row({"descriptor", "ratio", "putative", "inliers", "correct (px)"}) << Rule(5);
+  std::vector<std::pair<std::string, const Result*>> rows;
+  for (const Result* r : rs) rows.push_back({Label(r->j), r});
+  SortByDescriptor(&rows);
+  for (const auto& [label, r] : rows) {
+    const json& j = r->j;
+    md << Row({label, Fixed(j.value("ratio", 0.0), 2), Thousands(j["matches"].size()),
+               Thousands(j.value("inliers", 0)),
+               Thousands(j.value("correct", 0)) + " (" + Fixed(j.value("gt_threshold_px", 0.0), 0) + ")"});
+  }
+  md << "\n" << Sources(rs);
+}
+
+void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## SfM on the ETH benchmark's Strecha scenes (paper §4.3)\n\n"
+        "`geodesc eval sfm --images ../shared/data/eval/strecha/SCENE --work DIR --descriptor D [--colmap-sift]`: "
+        "features (budget 8192 per image) -> mutual nearest neighbours, no ratio test (as the paper) -> COLMAP "
+        "database -> `colmap matches_importer` -> `colmap mapper`; statistics of the largest model. COLMAP SIFT is "
+        "COLMAP's own pipeline (feature_extractor with the same budget, exhaustive_matcher with its defaults: ratio "
+        "0.8, cross-check). Camera accuracy (beyond the paper): the reconstruction's camera centres aligned to "
+        "`gt_dense_cameras` by a least-squares similarity, median position error in metres and rotation error in "
+        "degrees.\n\n";
+  // The paper's Table 5 (ETH benchmark), SIFT and GeoDesc rows.
+  struct Published { const char* method; int reg; const char* points; const char* obs; const char* track; const char* err; };
+  const std::map<std::string, std::vector<Published>> paper = {
+      {"fountain-P11", {{"paper SIFT", 11, "10,004", "44K", "4.49", "0.30"}, {"paper GeoDesc", 11, "16,687", "83K", "4.99", "0.46"}}},
+      {"herzjesu-P8", {{"paper SIFT", 8, "4,916", "19K", "4.00", "0.32"}, {"paper GeoDesc", 8, "8,720", "38K", "4.34", "0.55"}}}};
+  std::map<std::string, std::vector<std::pair<std::string, const Result*>>> by_scene;
+  for (const Result* r : rs) {
+    json j = r->j;
+    std::string label = Label(j, "method");
+    if (j.value("ratio", 0.0) > 0) label += " ratio " + Fixed(j["ratio"].get<double>(), 2);
+    by_scene[j.value("scene", std::string("?"))].push_back({label, r});
+  }
+  md << Row({"scene", "method", "images", "registered", "sparse points", "observations", "track length",
+             "reproj. error px", "median position error m", "median rotation error deg"})
+     << Rule(10);
+  for (auto& [scene, rows] : by_scene) {
+    SortByDescriptor(&rows);
+    bool first = true;
+    for (const auto& [label, r] : rows) {
+      const json& j = r->j;
+      std::string pos, rot;
+      if (j.contains("camera_accuracy")) {
+        pos = Fixed(j["camera_accuracy"]["median_position_error"].get<double>(), 4);
+        rot = Fixed(j["camera_accuracy"]["median_rotation_error_deg"].get<double>(), 3);
+      }
+      md << Row({first ? scene : "", label, std::to_string(j.value("images", 0)),
+                 std::to_string(j.value("registered_images", 0)), Thousands(j.value("sparse_points", 0)),
+                 Thousands(j.value("observations", 0)), Fixed(j.value("mean_track_length", 0.0), 2),
+                 Fixed(j.value("mean_reprojection_error_px", 0.0), 2), pos, rot});
+      first = false;
+    }
+    if (paper.count(scene))
+      for (const Published& p : paper.at(scene))
+        md << Row({"", p.method, "", std::to_string(p.reg), p.points, p.obs, p.track, p.err, "", ""});
+  }
+  md << "\n" << Sources(rs);
+}
+
+void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## Ratio criterion (paper §5.1)\n\n"
+        "`geodesc eval ratio --descriptor D --json ... --plot ...`: nearest-neighbour matches on Oxford img1-imgN "
+        "(correct within the homography threshold) and consecutive Strecha pairs (correct within the epipolar "
+        "threshold of the true cameras); precision = correct / putative among matches with d1/d2 <= r. The ratio "
+        "for D is where its precision equals the baseline's at Lowe's 0.8.\n\n"
+     << Row({"descriptor", "samples", "baseline", "baseline precision", "matching ratio", "paper"}) << Rule(6);
+  for (const Result* r : rs) {
+    const json& j = r->j;
+    std::string d;
+    for (auto& [name, v] : j["descriptors"].items())
+      if (name != j["baseline"].get<std::string>()) d = name;
+    if (d.empty()) d = j["baseline"].get<std::string>();
+    json lj = {{"descriptor", d}, {"model", j.value("model", std::string())}, {"quantized", j.value("quantized", false)}};
+    md << Row({Label(lj), Thousands(j["descriptors"][d]["samples"].get<double>()),
+               Pretty(j["baseline"].get<std::string>()) + " at " + Fixed(j["baseline_ratio"].get<double>(), 2),
+               Fixed(j["baseline_precision"].get<double>(), 3), Fixed(j["matching_ratio"].get<double>(), 3),
+               d == "geodesc" ? "0.89 (precision 0.70 vs SIFT 0.69)" : ""});
+  }
+  md << "\n" << Sources(rs);
+}
+
+void Compactness(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## Compactness (paper §5.2)\n\n"
+        "`geodesc eval compactness --descriptor D`: PCA of every descriptor of the evaluation images; Compact-Dim = "
+        "the fewest principal directions that keep the stated share of the variance.\n\n"
+     << Row({"descriptor", "descriptors", "images", "threshold", "Compact-Dim", "paper (4M descriptors)"}) << Rule(6);
+  std::vector<std::pair<std::string, const Result*>> rows;
+  for (const Result* r : rs) rows.push_back({Label(r->j), r});
+  SortByDescriptor(&rows);
+  for (const auto& [label, r] : rows) {
+    const json& j = r->j;
+    const std::string d = j.value("descriptor", std::string());
+    md << Row({label, Thousands(j["descriptors"].get<double>()), std::to_string(j.value("images", 0)),
+               Fixed(j.value("threshold", 0.9), 2), std::to_string(j["compact_dim"].get<int>()),
+               d == "sift" ? "56" : d == "geodesc" ? "100" : ""});
+  }
+  md << "\n" << Sources(rs);
+}
+
+void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## HPatches protocol (paper §4.1)\n\n"
+        "`geodesc eval hpatches`: verification, matching and retrieval mAP (%) as the official benchmark "
+        "computes them.\n\n"
+     << Row({"descriptor", "data", "verification", "matching", "retrieval", "paper (HPatches full)"}) << Rule(6);
+  const std::map<std::string, std::string> paper = {{"sift", "65.0 / 25.4 / 41.8"}, {"rootsift", "58.7 / 27.2 / 42.4"},
+                                                    {"geodesc", "91.1 / 59.1 / 74.9"}};
+  std::vector<std::pair<std::string, const Result*>> rows;
+  for (const Result* r : rs) rows.push_back({Label(r->j), r});
+  SortByDescriptor(&rows);
+  for (const auto& [label, r] : rows) {
+    const json& j = r->j;
+    auto m = [&](const char* task) {
+      if (j.contains("mean") && j["mean"].contains(task)) return Fixed(100 * j["mean"][task].get<double>(), 1);
+      return std::string("");
+    };
+    const std::string d = j.value("descriptor", std::string());
+    md << Row({label, j.value("data", std::string()), m("verification"), m("matching"), m("retrieval"),
+               paper.count(d) ? paper.at(d) : ""});
+  }
+  md << "\n" << Sources(rs);
+}
+
+}  // namespace
+
+ResultsReport BuildResultsReport(const std::string& results_dir, const std::string& link_base) {
+  std::error_code ec;
+  Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
+  (void)link_base;
+  std::vector<Result> results;
+  ResultsReport report;
+  std::vector<std::string> files, plots;
+  for (const auto& e : fs::directory_iterator(results_dir)) {
+    if (e.path().extension() == ".json") files.push_back(e.path().string());
+    if (e.path().extension() == ".png") plots.push_back(e.path().filename().string());
+  }
+  std::sort(files.begin(), files.end());
+  std::sort(plots.begin(), plots.end());
+  for (const std::string& f : files) {
+    std::ifstream in(f);
+    json j = json::parse(in, nullptr, false);
+    const std::string name = fs::path(f).filename().string();
+    if (j.is_discarded() || !j.is_object()) {
+      report.skipped.push_back(name + " (not a JSON object)");
+      continue;
+    }
+    results.push_back({name, std::move(j)});
+  }
+  std::map<std::string, std::vector<const Result*>> by_kind;
+  for (const Result& r : results) {
+    const std::string k = Kind(r);
+    if (k.empty()) report.skipped.push_back(r.file + " (no \"benchmark\" key)");
+    else by_kind[k].push_back(&r);
+  }
+  std::ostringstream md;
+  md << "# Results\n\n"
+        "Generated by `geodesc eval report` from the JSON files in [results/](results/); every number comes from a "
+        "command of this repository, run on the 2-core development machine (see each section for the command). "
+        "Do not edit by hand: re-run the benchmark, then the report.\n\n";
+  using Section = void (*)(const std::vector<const Result*>&, std::ostringstream&);
+  const std::vector<std::pair<std::string, Section>> sections = {
+      {"hpatches", Hpatches}, {"homography", Homography}, {"match", Match},
+      {"sfm", Sfm},           {"ratio", Ratio},           {"compactness", Compactness}};
+  for (const auto& [kind, section] : sections) {
+    auto it = by_kind.find(kind);
+    if (it == by_kind.end()) continue;
+    try {
+      section(it->second, md);
+      for (const Result* r : it->second) report.used.push_back(r->file);
+    } catch (const json::exception& e) {
+      throw Error("eval report: a " + kind + " result lacks a field (" + e.what() + ")");
+    }
+    by_kind.erase(it);
+  }
+  for (const auto& [kind, rs] : by_kind)
+    for (const Result* r : rs) report.skipped.push_back(r->file + " (unknown benchmark \"" + kind + "\")");
+  if (!plots.empty()) {
+    md << "## Plots\n\n";
+    for (const std::string& p : plots) md << "- [" << p << "](results/" << p << ")\n";
+    md << "\n";
+  }
+  report.markdown = md.str();
+  return report;
+}
+
+}  // namespace geodesc

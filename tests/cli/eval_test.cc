@@ -1,0 +1,146 @@
+// Smoke runs of every `geodesc eval` benchmark on small generated inputs:
+// each command runs, writes its JSON (and plot), and the figures are sane.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "colmap/colmap_runner.h"
+#include "evaluation/ground_truth_cameras.h"
+#include "support/run_cli.h"
+#include "support/synthetic_scene.h"
+#include "support/test_images.h"
+
+namespace geodesc {
+namespace {
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+class EvalTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("eval"); }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // An Oxford-style sequence: img1 and five rotated / scaled / shifted copies with their homographies.
+  std::string MakeSequence() {
+    const std::string seq = dir_ + "/oxford/synth";
+    fs::create_directories(seq);
+    cv::Mat a = testing::TexturedImage(360, 280, 5);
+    cv::imwrite(seq + "/img1.png", a);
+    for (int n = 2; n <= 6; ++n) {
+      cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(180, 140), 6.0 * n, 1.0 - 0.04 * n);
+      cv::Mat H = cv::Mat::eye(3, 3, CV_64F);
+      A.copyTo(H.rowRange(0, 2));
+      cv::Mat b;
+      cv::warpPerspective(a, b, H, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+      cv::imwrite(seq + "/img" + std::to_string(n) + ".png", b);
+      cv::FileStorage fs(seq + "/H1to" + std::to_string(n) + "p.xml", cv::FileStorage::WRITE);
+      fs << "H1" + std::to_string(n) << H;
+    }
+    return dir_ + "/oxford";
+  }
+
+  // A Strecha-style scene folder (images/, gt_dense_cameras/) rendered with known cameras.
+  std::string MakeStrechaScene(int views) {
+    testing::SyntheticSceneOptions o;
+    o.num_views = views;
+    testing::SyntheticScene scene = testing::RenderRoomCorner(o);
+    const std::string root = dir_ + "/strecha/corner";
+    WriteSceneImages(scene, root + "/images");
+    fs::create_directories(root + "/gt_dense_cameras");
+    for (const testing::SyntheticView& v : scene.views) {
+      GroundTruthCamera c;
+      c.K = v.K;
+      c.R_world_to_camera = v.R;
+      c.center = v.Center();
+      c.width = o.width;
+      c.height = o.height;
+      WriteStrechaCamera(c, root + "/gt_dense_cameras/" + v.name + ".camera");
+    }
+    return root;
+  }
+
+  std::string dir_;
+};
+
+TEST_F(EvalTest, SfmReconstructsASyntheticSceneAndMeasuresItsCameras) {
+  if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
+  const std::string scene = MakeStrechaScene(6);
+  testing::RunResult r = RunCli("eval sfm --descriptor sift --images " + scene + " --work " + dir_ + "/w --json " +
+                                dir_ + "/sfm.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json j = ReadJson(dir_ + "/sfm.json");
+  EXPECT_EQ(j["benchmark"], "sfm");
+  EXPECT_EQ(j["images"], 6);
+  EXPECT_GE(j["registered_images"].get<int>(), 5);
+  EXPECT_GT(j["sparse_points"].get<int>(), 200);
+  ASSERT_TRUE(j.contains("camera_accuracy"));
+  // Rendered views, exact cameras: the reconstruction agrees to a small fraction of the 3.6 m radius.
+  EXPECT_LT(j["camera_accuracy"]["median_position_error"].get<double>(), 0.05);
+  EXPECT_LT(j["camera_accuracy"]["median_rotation_error_deg"].get<double>(), 0.5);
+  // The same work folder is not reused silently.
+  r = RunCli("eval sfm --descriptor sift --images " + scene + " --work " + dir_ + "/w");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("exists already"), std::string::npos) << r.output;
+}
+
+TEST_F(EvalTest, RatioCompactnessAndReport) {
+  const std::string oxford = MakeSequence();
+  const std::string scene = MakeStrechaScene(3);
+  fs::create_directories(dir_ + "/results");
+  testing::RunResult r =
+      RunCli("eval ratio --descriptor rootsift --max-keypoints 600 --data " + oxford + " --strecha " + scene +
+             " --json " + dir_ + "/results/ratio.json --plot " + dir_ + "/results/ratio.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json j = ReadJson(dir_ + "/results/ratio.json");
+  EXPECT_GT(j["descriptors"]["sift"]["samples"].get<int>(), 1000);
+  EXPECT_TRUE(j["descriptors"]["sift"]["data_sets"].contains("corner"));
+  const double p = j["baseline_precision"].get<double>();
+  EXPECT_GT(p, 0.5);  // easy synthetic pairs
+  EXPECT_LE(p, 1.0);
+  EXPECT_GT(j["matching_ratio"].get<double>(), 0.5);
+  EXPECT_TRUE(fs::file_size(dir_ + "/results/ratio.png") > 1000);
+
+  r = RunCli("eval compactness --descriptor sift --images " + oxford + " --json " + dir_ +
+             "/results/compactness.json --plot " + dir_ + "/results/compactness.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  j = ReadJson(dir_ + "/results/compactness.json");
+  EXPECT_EQ(j["images"], 6);
+  const int dim = j["compact_dim"].get<int>();
+  EXPECT_GT(dim, 5);
+  EXPECT_LT(dim, 128);
+  ASSERT_EQ(j["cumulative_share"].size(), 128u);
+  EXPECT_NEAR(j["cumulative_share"][127].get<double>(), 1.0, 1e-9);
+
+  r = RunCli("eval report --results " + dir_ + "/results --out " + dir_ + "/RESULTS.md");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(dir_ + "/RESULTS.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(md.find("## Ratio criterion"), std::string::npos);
+  EXPECT_NE(md.find("## Compactness"), std::string::npos);
+  EXPECT_NE(md.find("| SIFT | "), std::string::npos) << md;
+  EXPECT_NE(md.find("ratio.png"), std::string::npos);
+}
+
+TEST_F(EvalTest, MissingDataIsAClearError) {
+  testing::RunResult r = RunCli("eval ratio --descriptor sift --no-strecha --data " + dir_ + "/nowhere");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("nowhere: no such directory"), std::string::npos) << r.output;
+  r = RunCli("eval compactness --descriptor sift --images " + dir_ + "/nowhere");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("no such image folder"), std::string::npos) << r.output;
+  r = RunCli("eval report --results " + dir_ + "/nowhere --out " + dir_ + "/R.md");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_FALSE(fs::exists(dir_ + "/R.md"));
+}
+
+}  // namespace
+}  // namespace geodesc
