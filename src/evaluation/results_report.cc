@@ -255,12 +255,76 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "\n" << Sources(rs);
 }
 
+// step -> (FPR95, match-set top-1) from a run's log.csv rows that carry validation.
+std::map<int, std::pair<double, double>> ValidationRows(const std::string& csv_path) {
+  std::ifstream in(csv_path);
+  Check(in.good(), csv_path + ": cannot open training log");
+  std::map<int, std::pair<double, double>> rows;
+  std::string line;
+  std::getline(in, line);
+  Check(line.rfind("step,", 0) == 0 && line.find("val_fpr95,val_accuracy") != std::string::npos,
+        csv_path + ": not a geodesc training log (header " + line + ")");
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() < 8 || cells[6].empty() || cells[7].empty()) continue;
+    try {
+      rows[std::stoi(cells[0])] = {std::stod(cells[6]), std::stod(cells[7])};
+    } catch (const std::exception&) {
+      throw Error(csv_path + ": malformed row: " + line);
+    }
+  }
+  return rows;
+}
+
+void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
+  struct Run {
+    std::string name, batch, loss;
+    std::map<int, std::pair<double, double>> val;
+  };
+  std::vector<Run> rs;
+  std::map<int, size_t> reached;  // step -> runs with a validation there
+  for (const std::string& dir : runs) {
+    std::ifstream in((fs::path(dir) / "config.json").string());
+    Check(in.good(), dir + ": no config.json (not a training run folder)");
+    json c = json::parse(in, nullptr, false);
+    Check(!c.is_discarded(), dir + "/config.json: not JSON");
+    Run r{c.value("name", fs::path(dir).filename().string()), c.value("batch", std::string()),
+          c.value("loss", std::string()), ValidationRows((fs::path(dir) / "log.csv").string())};
+    if (r.loss == "geodesc") r.loss = c.value("use_e2", false) ? "E1 + " + Fixed(c.value("lambda", 0.0), 1) + " E2" : "E1";
+    else if (r.loss == "hardnet") r.loss = "HardNet, margin " + Fixed(c.value("margin", 1.0), 1);
+    for (const auto& [step, v] : r.val) ++reached[step];
+    rs.push_back(std::move(r));
+  }
+  std::vector<int> common;
+  for (const auto& [step, n] : reached)
+    if (n == rs.size()) common.push_back(step);
+  md << "## Ablation (paper Table 2, validation on held-out training scenes)\n\n"
+        "Validation metrics logged by `geodesc train` (scripts/train_ablation.sh) on the held-out scenes named in each "
+        "config: FPR95 (lower is better) and match-set top-1 accuracy within an image pair (higher is better), at "
+        "each step that every run reached. Equal budget, same data, same seed.\n\n";
+  if (common.empty()) {
+    md << "No validation step is common to all runs yet.\n\n";
+    return;
+  }
+  std::vector<std::string> header = {"config", "batches", "loss"};
+  for (int step : common) header.push_back("step " + std::to_string(step) + ": FPR95 / top-1");
+  md << Row(header) << Rule(header.size());
+  for (const Run& r : rs) {
+    std::vector<std::string> row = {r.name, r.batch, r.loss};
+    for (int step : common)
+      row.push_back(Fixed(100 * r.val.at(step).first, 2) + " / " + Fixed(100 * r.val.at(step).second, 2));
+    md << Row(row);
+  }
+  md << "\nValues in %. The paper's Table 2 (HPatches mAP) orders the configurations 3 < 2 < 4 < 5.\n\n";
+}
+
 }  // namespace
 
-ResultsReport BuildResultsReport(const std::string& results_dir, const std::string& link_base) {
+ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs) {
   std::error_code ec;
   Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
-  (void)link_base;
   std::vector<Result> results;
   ResultsReport report;
   std::vector<std::string> files, plots;
@@ -308,6 +372,7 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::stri
   }
   for (const auto& [kind, rs] : by_kind)
     for (const Result* r : rs) report.skipped.push_back(r->file + " (unknown benchmark \"" + kind + "\")");
+  if (!runs.empty()) Ablation(runs, md);
   if (!plots.empty()) {
     md << "## Plots\n\n";
     for (const std::string& p : plots) md << "- [" << p << "](results/" << p << ")\n";

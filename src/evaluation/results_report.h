@@ -15,8 +15,10 @@ struct ResultsReport {
   std::vector<std::string> used, skipped;  // JSON files read / not understood
 };
 
-// Reads every *.json in `results_dir` (links to files in it are relative
-// to `link_base`, the folder RESULTS.md lives in).
-ResultsReport BuildResultsReport(const std::string& results_dir, const std::string& link_base);
+// Reads every *.json in `results_dir`; `runs` are training run folders
+// (config.json + log.csv, see training/trainer.h) whose validation metrics
+// make the ablation table (paper Table 2), compared at every validation step
+// that all of them reached.
+ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {});
 
 }  // namespace geodesc

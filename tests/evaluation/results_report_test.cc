@@ -1,0 +1,68 @@
+#include "evaluation/results_report.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "support/error_of.h"
+#include "support/scoped_temp_dir.h"
+
+namespace geodesc {
+namespace {
+namespace fs = std::filesystem;
+
+void Write(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
+TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
+  testing::ScopedTempDir dir;
+  const std::string res = dir.path() + "/results";
+  Write(res + "/c.json", R"({"benchmark": "compactness", "descriptor": "geodesc", "model": "0123456789abcdef",
+        "quantized": true, "descriptors": 123456, "images": 67, "threshold": 0.9, "compact_dim": 97})");
+  Write(res + "/s.json", R"({"benchmark": "sfm", "method": "colmap-sift", "scene": "fountain-P11", "images": 11,
+        "registered_images": 11, "sparse_points": 14796, "observations": 70348, "mean_track_length": 4.754,
+        "mean_reprojection_error_px": 0.412, "camera_accuracy": {"median_position_error": 0.0073,
+        "median_rotation_error_deg": 0.382}})");
+  Write(res + "/junk.json", "[1, 2]");
+  Write(res + "/untagged.json", R"({"x": 1})");
+  for (const char* name : {"a", "b"}) {
+    const std::string run = dir.path() + "/runs/" + name;
+    Write(run + "/config.json", std::string(R"({"name": "config-)") + name +
+                                    R"(", "batch": "geometric", "loss": "geodesc", "use_e2": true, "lambda": 0.2})");
+    // Run b has validated only at step 250: the table compares step 250 alone.
+    Write(run + "/log.csv", std::string("step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n") +
+                                "1,0.5,0.5,0,0.001,900,,\n250,0.4,0.4,0,0.001,900,0.125,0.75\n" +
+                                (name[0] == 'a' ? "500,0.3,0.3,0,0.001,900,0.1,0.8\n" : ""));
+  }
+  ResultsReport r = BuildResultsReport(res, {dir.path() + "/runs/a", dir.path() + "/runs/b"});
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 uint8 | 123,456 | 67 | 0.90 | 97 | 100 |"), std::string::npos)
+      << r.markdown;
+  EXPECT_NE(r.markdown.find("| fountain-P11 | COLMAP SIFT | 11 | 11 | 14,796 | 70,348 | 4.75 | 0.41 | 0.0073 | 0.382 |"),
+            std::string::npos)
+      << r.markdown;
+  EXPECT_NE(r.markdown.find("| paper GeoDesc |  | 11 | 16,687 |"), std::string::npos);
+  EXPECT_NE(r.markdown.find("| config-a | geometric | E1 + 0.2 E2 | 12.50 / 75.00 |"), std::string::npos) << r.markdown;
+  EXPECT_EQ(r.markdown.find("step 500"), std::string::npos);
+  EXPECT_EQ(r.used.size(), 2u);
+  EXPECT_EQ(r.skipped.size(), 2u);
+}
+
+TEST(ResultsReport, Errors) {
+  testing::ScopedTempDir dir;
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/none"); }).find("no such results folder"),
+            std::string::npos);
+  Write(dir.path() + "/r/x.json", R"({"benchmark": "compactness", "descriptor": "sift"})");
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/r"); }).find("lacks a field"), std::string::npos);
+  fs::remove(dir.path() + "/r/x.json");
+  Write(dir.path() + "/run/config.json", "{}");
+  Write(dir.path() + "/run/log.csv", "a,b\n");
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/r", {dir.path() + "/run"}); })
+                .find("not a geodesc training log"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace geodesc
