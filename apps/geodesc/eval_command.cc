@@ -7,6 +7,8 @@ void RegisterEval(CLI::App& app) {
   CLI::App* eval = app.add_subcommand("eval", "Benchmarks (paper §4, §5); each writes --json and plots");
   eval->require_subcommand(1);
   RegisterEvalHomography(eval);
+  RegisterEvalHPatches(eval);
+  RegisterEvalHPatchesMake(eval);
 }
 
 }  // namespace geodesc::cli

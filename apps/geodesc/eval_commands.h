@@ -6,5 +6,7 @@
 namespace geodesc::cli {
 
 void RegisterEvalHomography(CLI::App* eval);
+void RegisterEvalHPatches(CLI::App* eval);
+void RegisterEvalHPatchesMake(CLI::App* eval);
 
 }  // namespace geodesc::cli

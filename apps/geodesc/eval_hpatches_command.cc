@@ -1,0 +1,192 @@
+// geodesc eval hpatches: the HPatches benchmark (verification, matching,
+// retrieval) on a patch set in the release format; geodesc eval hpatches-make:
+// such a set built from image sequences with ground-truth homographies.
+#include <cstdio>
+#include <filesystem>
+
+#include "describe/patch_describer.h"
+#include "eval_commands.h"
+#include "evaluation/hpatches_csv.h"
+#include "evaluation/hpatches_maker.h"
+#include "evaluation/hpatches_tasks.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "matching/match_visualization.h"
+#include "util/line_plot.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+void PrintTable(const nlohmann::json& r) {
+  auto pct = [](const nlohmann::json& v) {
+    char buf[16];
+    if (v.is_null()) return std::string("     -");
+    std::snprintf(buf, sizeof(buf), "%6.1f", 100 * v.get<double>());
+    return std::string(buf);
+  };
+  const nlohmann::json& v = r["verification"];
+  const nlohmann::json& m = r["matching"];
+  const nlohmann::json& t = r["retrieval"];
+  std::printf("%-22s %6s %6s %6s %6s\n", "task (mAP %)", "easy", "hard", "tough", "mean");
+  for (const char* kind : {"inter", "intra"})
+    std::printf("%-22s %s %s %s\n", (std::string("verification ") + kind).c_str(), pct(v["e"][kind]["ap"]).c_str(),
+                pct(v["h"][kind]["ap"]).c_str(), pct(v["t"][kind]["ap"]).c_str());
+  for (const char* g : {"view", "illum"})
+    std::printf("%-22s %s %s %s %s\n", (std::string("matching ") + g).c_str(), pct(m["e"][g]).c_str(),
+                pct(m["h"][g]).c_str(), pct(m["t"][g]).c_str(), pct(m[std::string("mean_") + g]).c_str());
+  std::printf("%-22s %s %s %s %s\n", "retrieval", pct(t["e"]["mean"]).c_str(), pct(t["h"]["mean"]).c_str(),
+              pct(t["t"]["mean"]).c_str(), pct(t["mean"]).c_str());
+  std::printf("mAP  verification %s   matching %s   retrieval %s\n", pct(r["mean"]["verification"]).c_str(),
+              pct(r["mean"]["matching"]).c_str(), pct(r["mean"]["retrieval"]).c_str());
+}
+
+cv::Mat Plot(const nlohmann::json& r, const std::string& name) {
+  const char* levels[] = {"e", "h", "t"};
+  std::vector<PlotSeries> per_level;
+  auto add = [&](const std::string& label, auto get) {
+    PlotSeries s{label, {}, {}};
+    for (int l = 0; l < 3; ++l) {
+      nlohmann::json v = get(levels[l]);
+      if (v.is_null()) continue;
+      s.x.push_back(l + 1);
+      s.y.push_back(100 * v.get<double>());
+    }
+    if (!s.x.empty()) per_level.push_back(s);
+  };
+  add("verification inter", [&](const char* l) { return r["verification"][l]["inter"]["ap"]; });
+  add("verification intra", [&](const char* l) { return r["verification"][l]["intra"]["ap"]; });
+  add("matching view", [&](const char* l) { return r["matching"][l]["view"]; });
+  add("matching illum", [&](const char* l) { return r["matching"][l]["illum"]; });
+  add("retrieval", [&](const char* l) { return r["retrieval"][l]["mean"]; });
+  PlotOptions o;
+  o.title = "HPatches " + name + ": mAP % per level (1 easy, 2 hard, 3 tough)";
+  o.x_label = "level";
+  o.y_label = "mAP %";
+  std::vector<PlotSeries> pools;
+  for (const char* l : levels) {
+    PlotSeries s{std::string("retrieval ") + l, {}, {}};
+    for (size_t k : r["retrieval"]["pool_sizes"].get<std::vector<size_t>>()) {
+      s.x.push_back(std::log10(static_cast<double>(k)));
+      s.y.push_back(100 * r["retrieval"][l][std::to_string(k)].get<double>());
+    }
+    pools.push_back(s);
+  }
+  PlotOptions p;
+  p.title = "HPatches " + name + ": retrieval mAP % against pool size";
+  p.x_label = "log10 pool size";
+  p.y_label = "mAP %";
+  return StackPlots({DrawLinePlot(per_level, o), DrawLinePlot(pools, p)});
+}
+
+}  // namespace
+
+void RegisterEvalHPatches(CLI::App* eval) {
+  struct Args {
+    std::string data, split = "full", descriptor = "geodesc", model, device = "auto", name, json, plots,
+                      descriptors_out, descriptors_in;
+    bool quantize = false;
+    int batch_size = 512;
+    HPatchesTaskOptions tasks;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* h = eval->add_subcommand("hpatches", "HPatches verification / matching / retrieval mAP (paper §4.1)");
+  h->add_option("--data", a->data, "HPatches root: <seq>/{ref,e1..e5,h1..h5,t1..t5}.png")->required();
+  h->add_option("--split", a->split, "full | a | b | c | illum | view")
+      ->check(CLI::IsMember({"full", "a", "b", "c", "illum", "view"}))->capture_default_str();
+  h->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift"}))->capture_default_str();
+  h->add_option("--model", a->model, "GeoDesc model file (.gdm); default: the shipped model");
+  h->add_flag("--quantize", a->quantize, "uint8 descriptors (distances on the quantised values)");
+  h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
+  h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
+  h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised)");
+  h->add_option("--json", a->json, "write all figures as JSON");
+  h->add_option("--plots", a->plots, "write hpatches-<name>.png into this folder");
+  h->add_option("--descriptors-out", a->descriptors_out, "also write <dir>/<name>/<seq>/<type>.csv");
+  h->add_option("--descriptors-in", a->descriptors_in, "evaluate <dir>/<name>/<seq>/<type>.csv instead of describing");
+  h->add_option("--verification-pairs", a->tasks.verification_pairs, "positives = each kind of negatives")
+      ->capture_default_str();
+  h->add_option("--queries", a->tasks.retrieval_queries, "retrieval queries")->capture_default_str();
+  h->add_option("--distractors", a->tasks.retrieval_distractors, "retrieval distractors")->capture_default_str();
+  h->add_option("--seed", a->tasks.seed, "seed of the pair / query sampling")->capture_default_str();
+  h->callback([a] {
+    Check(a->descriptors_in.empty() || a->descriptors_out.empty(), "--descriptors-in and --descriptors-out exclude each other");
+    a->tasks.Check();
+    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->quantize ? "-u8" : "");
+    std::vector<std::string> seqs = HPatchesSplit(a->split, ListHPatchesSequences(a->data));
+    std::unique_ptr<PatchDescriber> describer;
+    if (a->descriptors_in.empty()) {
+      NetworkOptions net;
+      net.batch_size = a->batch_size;
+      net.device = ParseDevice(a->device);
+      describer = std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize);
+    }
+    std::vector<HPatchesDescribed> described;
+    {
+      ProgressBar bar(a->descriptors_in.empty() ? "describe" : "read csv");
+      for (size_t i = 0; i < seqs.size(); ++i) {
+        HPatchesSequence seq = ReadHPatchesSequence((fs::path(a->data) / seqs[i]).string());
+        HPatchesDescribed d;
+        d.name = seq.name;
+        d.ref_patch_std = RefPatchStd(seq);
+        if (!a->descriptors_in.empty()) {
+          d.descriptors = ReadSequenceDescriptors((fs::path(a->descriptors_in) / name / seq.name).string(), seq.size());
+        } else {
+          for (const cv::Mat& column : seq.images) d.descriptors.push_back(describer->Describe(column));
+          if (!a->descriptors_out.empty())
+            WriteSequenceDescriptors((fs::path(a->descriptors_out) / name / seq.name).string(), d.descriptors);
+        }
+        for (cv::Mat& m : d.descriptors)
+          if (m.type() != CV_32F) m.convertTo(m, CV_32F);
+        described.push_back(std::move(d));
+        bar.Update(i + 1, seqs.size());
+      }
+      bar.Finish();
+    }
+    ProgressBar bar("tasks");
+    nlohmann::json r = EvaluateHPatches(described, a->tasks, bar.callback());
+    bar.Finish();
+    r["descriptor"] = name;
+    r["split"] = a->split;
+    r["data"] = a->data;
+    r["quantized"] = a->quantize;
+    r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
+    r["model"] = describer && describer->network() ? describer->network()->model().id : "";
+    std::printf("HPatches, split %s: %zu sequences, %zu patches per image; descriptor %s\n", a->split.c_str(),
+                seqs.size(), r["patches_per_image"].get<size_t>(), name.c_str());
+    PrintTable(r);
+    if (!a->json.empty()) WriteFileAtomic(a->json, r.dump(1) + "\n");
+    if (!a->plots.empty()) {
+      fs::create_directories(a->plots);
+      WriteImageAtomic((fs::path(a->plots) / ("hpatches-" + name + ".png")).string(), Plot(r, name));
+    }
+  });
+}
+
+void RegisterEvalHPatchesMake(CLI::App* eval) {
+  struct Args {
+    std::string sequences, out;
+    HPatchesMakerOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* h = eval->add_subcommand("hpatches-make", "build an HPatches-format patch set from image sequences + homographies");
+  h->add_option("--sequences", a->sequences, "folder of sequences: <seq>/img1..img6 + H1to2p..H1to6p")->required();
+  h->add_option("--out", a->out, "output HPatches root")->required();
+  h->add_option("--max-patches", a->options.max_patches, "patches per sequence")->capture_default_str();
+  h->add_option("--seed", a->options.seed, "jitter seed")->capture_default_str();
+  h->callback([a] {
+    ProgressBar bar("hpatches-make");
+    std::vector<HPatchesMakerStats> stats = MakeHPatchesFromSequences(a->sequences, a->out, a->options, bar.callback());
+    bar.Finish();
+    std::printf("%-12s %-8s %7s %5s %5s %5s   overlap e/h/t\n", "sequence", "source", "patches", "dog", "hess", "harr");
+    for (const HPatchesMakerStats& s : stats)
+      std::printf("%-12s %-8s %7zu %5zu %5zu %5zu   %.2f %.2f %.2f\n", s.name.c_str(), s.source.c_str(), s.patches,
+                  s.kept[0], s.kept[1], s.kept[2], s.median_overlap[0], s.median_overlap[1], s.median_overlap[2]);
+    std::printf("wrote %s (and hpatches-make.json)\n", a->out.c_str());
+  });
+}
+
+}  // namespace geodesc::cli

@@ -1,0 +1,77 @@
+#include "describe/patch_describer.h"
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "describe/quantize.h"
+#include "features/patch_sampler.h"
+#include "util/error.h"
+
+namespace geodesc {
+
+PatchDescriber::PatchDescriber(DescriptorKind kind, const std::string& model_path, const NetworkOptions& network,
+                               bool quantize)
+    : kind_(kind), quantize_(quantize) {
+  if (kind == DescriptorKind::kGeoDesc)
+    network_ = std::make_unique<DescriptorNetwork>(LoadModel(model_path.empty() ? DefaultModelPath() : model_path),
+                                                   network);
+}
+
+PatchDescriber::~PatchDescriber() = default;
+
+namespace {
+
+cv::Mat DescribeSift(const cv::Mat& column, bool root) {
+  const int side = column.cols, n = column.rows / side;
+  cv::Mat out(n, 128, CV_32F, cv::Scalar(0));
+  const float c = (side - 1) / 2.0f;
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
+    for (int k = range.start; k < range.end; ++k) {
+      // octave 0: the descriptor is computed on the (1.6-blurred) patch itself.
+      std::vector<cv::KeyPoint> kp{cv::KeyPoint(c, c, side / 5.303f, 0.0f, 0.0f, 0)};
+      cv::Mat d;
+      sift->compute(column.rowRange(k * side, (k + 1) * side), kp, d);
+      Check(d.rows == 1, "SIFT dropped the centre keypoint of a patch");
+      cv::Mat dst = out.row(k);
+      if (root) {
+        double l1 = cv::norm(d, cv::NORM_L1);
+        if (l1 > 0) cv::sqrt(d / l1, dst);
+      } else {
+        double l2 = cv::norm(d);
+        if (l2 > 0) dst = d / l2;
+      }
+      double n2 = cv::norm(dst);
+      if (n2 > 0) dst /= n2;
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
+  Check(!column.empty() && column.type() == CV_8UC1 && column.rows % column.cols == 0,
+        "patch description needs 8-bit square patches stacked vertically");
+  const int side = column.cols, n = column.rows / side;
+  cv::Mat out;
+  if (kind_ == DescriptorKind::kGeoDesc) {
+    constexpr int kSize = 32;
+    std::vector<float> patches(static_cast<size_t>(n) * kSize * kSize);
+    cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+      for (int k = range.start; k < range.end; ++k) {
+        cv::Mat small, f(kSize, kSize, CV_32F, patches.data() + static_cast<size_t>(k) * kSize * kSize);
+        cv::resize(column.rowRange(k * side, (k + 1) * side), small, cv::Size(kSize, kSize), 0, 0, cv::INTER_LINEAR);
+        small.convertTo(f, CV_32F);
+        StandardizePatch(f.ptr<float>(), kSize * kSize);
+      }
+    });
+    out.create(n, 128, CV_32F);
+    network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
+  } else {
+    out = DescribeSift(column, kind_ == DescriptorKind::kRootSift);
+  }
+  return quantize_ ? QuantizeDescriptors(out) : out;
+}
+
+}  // namespace geodesc

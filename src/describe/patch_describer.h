@@ -1,0 +1,39 @@
+// Descriptors of ready-cut patches (HPatches' 65x65 patches):
+//  * GeoDesc: each patch resized to 32x32 (cv::INTER_LINEAR, i.e. bilinear as
+//    cv2.resize in the reference's HPatches script), standardised as at
+//    extraction ((p - mean) / (std + 1e-8)), described by the network.
+//  * SIFT / RootSIFT: OpenCV's SIFT descriptor of one upright keypoint at the
+//    patch centre (pixel 32, 32) with KeyPoint::size = 65 / 5.303, octave 0,
+//    as hpatches-benchmark's extract_opencv_sift.py: the 4x4-cell descriptor
+//    window then spans the patch. RootSIFT: L1-normalised, square-rooted.
+// All descriptors come back unit-norm CV_32F, or uint8 with `quantize`.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "features/feature_set.h"
+#include "network/descriptor_network.h"
+
+namespace geodesc {
+
+class PatchDescriber {
+ public:
+  // `model_path` (GeoDesc only) empty: the default shipped model.
+  PatchDescriber(DescriptorKind kind, const std::string& model_path, const NetworkOptions& network, bool quantize);
+  ~PatchDescriber();
+
+  // `column`: square patches of side column.cols stacked vertically (CV_8U).
+  // Returns one row per patch: CV_32F unit rows, or CV_8U when quantising.
+  cv::Mat Describe(const cv::Mat& column) const;
+
+  const DescriptorNetwork* network() const { return network_.get(); }
+
+ private:
+  DescriptorKind kind_;
+  bool quantize_;
+  std::unique_ptr<DescriptorNetwork> network_;
+};
+
+}  // namespace geodesc

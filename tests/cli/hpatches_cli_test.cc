@@ -1,0 +1,100 @@
+// geodesc eval hpatches-make + eval hpatches end to end on a small generated sequence.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "support/scoped_temp_dir.h"
+#include "support/test_images.h"
+
+namespace geodesc {
+namespace {
+namespace fs = std::filesystem;
+
+std::pair<int, std::string> Run(const std::string& args) {
+  std::string cmd = std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
+  int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+void WriteSequence(const std::string& dir, uint64_t seed) {
+  fs::create_directories(dir);
+  cv::Mat ref = testing::TexturedImage(320, 240, seed);
+  cv::imwrite(dir + "/img1.png", ref);
+  for (int k = 1; k <= 5; ++k) {
+    cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(160, 120), 3.0 * k, 1.0 - 0.03 * k), H = cv::Mat::eye(3, 3, CV_64F), out;
+    A.copyTo(H.rowRange(0, 2));
+    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    cv::imwrite(dir + "/img" + std::to_string(k + 1) + ".png", out);
+    cv::FileStorage fs(dir + "/H1to" + std::to_string(k + 1) + "p.xml", cv::FileStorage::WRITE);
+    fs << "H1N" << H;
+  }
+}
+
+void ExpectFractions(const nlohmann::json& j, const std::string& where) {
+  if (j.is_object() || j.is_array()) {
+    for (auto& [k, v] : j.items()) ExpectFractions(v, where + "/" + k);
+  } else if (j.is_number_float()) {
+    EXPECT_GE(j.get<double>(), 0.0) << where;
+    EXPECT_LE(j.get<double>(), 1.0) << where;
+  }
+}
+
+TEST(HPatchesCli, MakeThenEvaluateSift) {
+  testing::ScopedTempDir dir;
+  WriteSequence(dir / "seqs/boat", 11);
+  WriteSequence(dir / "seqs/leuven", 12);
+  auto [code, out] = Run("eval hpatches-make --sequences " + dir / "seqs" + " --out " + dir / "hp" + " --max-patches 60");
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_TRUE(fs::exists(dir / "hp/v_boat/t5.png"));
+  EXPECT_TRUE(fs::exists(dir / "hp/i_leuven/ref.png"));
+  const std::string small = " --verification-pairs 5000 --queries 50 --distractors 200";
+  std::tie(code, out) = Run("eval hpatches --data " + dir / "hp" + " --descriptor sift --json " + dir / "r.json" +
+                            " --plots " + dir / "plots" + " --descriptors-out " + dir / "csv" + small);
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("mAP  verification"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir / "plots/hpatches-sift.png"));
+  EXPECT_TRUE(fs::exists(dir / "csv/sift/v_boat/e1.csv"));
+  std::ifstream in(dir / "r.json");
+  nlohmann::json r = nlohmann::json::parse(in);
+  for (const char* task : {"verification", "matching", "retrieval"}) ASSERT_TRUE(r["mean"].contains(task)) << task;
+  for (const char* l : {"e", "h", "t"}) {
+    ASSERT_TRUE(r["verification"][l]["inter"].contains("ap"));
+    ASSERT_TRUE(r["verification"][l]["intra"].contains("ap"));
+    ASSERT_TRUE(r["matching"][l].contains("view"));
+    ASSERT_TRUE(r["matching"][l].contains("illum"));
+    ASSERT_TRUE(r["retrieval"][l].contains("100"));
+  }
+  ExpectFractions(r["verification"], "verification");
+  ExpectFractions(r["matching"], "matching");
+  ExpectFractions(r["retrieval"], "retrieval");
+  ExpectFractions(r["mean"], "mean");
+  // SIFT on mildly jittered patches of a textured image matches far above chance.
+  EXPECT_GT(r["mean"]["matching"].get<double>(), 0.2);
+
+  // The CSVs evaluate to the same figures.
+  std::tie(code, out) = Run("eval hpatches --data " + dir / "hp" + " --descriptor sift --descriptors-in " + dir / "csv" +
+                            " --json " + dir / "r2.json" + small);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in2(dir / "r2.json");
+  nlohmann::json r2 = nlohmann::json::parse(in2);
+  for (const char* task : {"verification", "matching", "retrieval"})
+    EXPECT_NEAR(r2["mean"][task].get<double>(), r["mean"][task].get<double>(), 1e-4) << task;
+
+  std::tie(code, out) = Run("eval hpatches --data " + dir / "missing" + " --descriptor sift");
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("no such directory"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace geodesc
