@@ -16,7 +16,7 @@ namespace geodesc {
 namespace {
 namespace fs = std::filesystem;
 
-std::pair<int, std::string> Run(const std::string& args) {
+std::pair<int, std::string> RunGeodesc(const std::string& args) {
   std::string cmd = std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
@@ -54,12 +54,12 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   testing::ScopedTempDir dir;
   WriteSequence(dir / "seqs/boat", 11);
   WriteSequence(dir / "seqs/leuven", 12);
-  auto [code, out] = Run("eval hpatches-make --sequences " + dir / "seqs" + " --out " + dir / "hp" + " --max-patches 60");
+  auto [code, out] = RunGeodesc("eval hpatches-make --sequences " + dir / "seqs" + " --out " + dir / "hp" + " --max-patches 60");
   ASSERT_EQ(code, 0) << out;
   EXPECT_TRUE(fs::exists(dir / "hp/v_boat/t5.png"));
   EXPECT_TRUE(fs::exists(dir / "hp/i_leuven/ref.png"));
   const std::string small = " --verification-pairs 5000 --queries 50 --distractors 200";
-  std::tie(code, out) = Run("eval hpatches --data " + dir / "hp" + " --descriptor sift --json " + dir / "r.json" +
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --json " + dir / "r.json" +
                             " --plots " + dir / "plots" + " --descriptors-out " + dir / "csv" + small);
   ASSERT_EQ(code, 0) << out;
   EXPECT_NE(out.find("mAP  verification"), std::string::npos) << out;
@@ -83,7 +83,7 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   EXPECT_GT(r["mean"]["matching"].get<double>(), 0.2);
 
   // The CSVs evaluate to the same figures.
-  std::tie(code, out) = Run("eval hpatches --data " + dir / "hp" + " --descriptor sift --descriptors-in " + dir / "csv" +
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --descriptors-in " + dir / "csv" +
                             " --json " + dir / "r2.json" + small);
   ASSERT_EQ(code, 0) << out;
   std::ifstream in2(dir / "r2.json");
@@ -91,7 +91,7 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   for (const char* task : {"verification", "matching", "retrieval"})
     EXPECT_NEAR(r2["mean"][task].get<double>(), r["mean"][task].get<double>(), 1e-4) << task;
 
-  std::tie(code, out) = Run("eval hpatches --data " + dir / "missing" + " --descriptor sift");
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "missing" + " --descriptor sift");
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.find("no such directory"), std::string::npos) << out;
 }
