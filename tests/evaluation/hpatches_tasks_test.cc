@@ -93,6 +93,34 @@ TEST(HPatchesTasks, IdenticalDescriptorsRankNegativesFirst) {
   EXPECT_EQ(v["imbalanced_positives"].get<size_t>(), 2u);
 }
 
+TEST(HPatchesTasks, RetrievalPoolsPutPositivesFirstAndCutAtTheSize) {
+  // Every ref patch has descriptor u, every target u + delta: each distractor
+  // (distance 0) ranks ahead of the 5 positives, so a pool of k puts them at
+  // ranks k - 5 .. k - 1. Targets equal to u instead tie with the distractors,
+  // and the positives, listed first, rank first: AP 1.
+  for (bool tie : {false, true}) {
+    std::vector<HPatchesDescribed> seqs = Synthetic(2, 50, true, 5);
+    for (HPatchesDescribed& s : seqs)
+      for (int t = 0; t < kHPatchesImageCount; ++t) s.descriptors[t].setTo(t == 0 || tie ? 0.1f : 0.2f);
+    HPatchesTaskOptions o = Small();
+    o.retrieval_queries = 20;
+    o.retrieval_distractors = 50;
+    o.pool_sizes = {10, 15};
+    nlohmann::json r = EvaluateRetrieval(seqs, o);
+    ASSERT_GE(r["pool_limit_min"].get<size_t>(), 15u);  // both pools are full for every query
+    for (size_t k : {10, 15}) {
+      double expected = 1.0;
+      if (!tie) {
+        expected = 0;
+        const double ahead = static_cast<double>(k - 5);
+        for (int j = 0; j < 5; ++j) expected += 0.5 * (j / (ahead + j) + (j + 1) / (ahead + j + 1)) / 5;
+      }
+      EXPECT_NEAR(r["e"][std::to_string(k)].get<double>(), expected, 1e-9) << k << " tie " << tie;
+      EXPECT_NEAR(r["t"][std::to_string(k)].get<double>(), expected, 1e-9) << k << " tie " << tie;
+    }
+  }
+}
+
 TEST(HPatchesTasks, SplitsAndErrors) {
   std::vector<std::string> have = {"i_leuven", "v_bark", "v_graffiti"};
   EXPECT_EQ(HPatchesSplit("illum", have), std::vector<std::string>({"i_leuven"}));
