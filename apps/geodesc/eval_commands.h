@@ -6,6 +6,8 @@
 namespace geodesc::cli {
 
 void RegisterEvalHomography(CLI::App* eval);
+void RegisterEvalHPatches(CLI::App* eval);
+void RegisterEvalHPatchesMake(CLI::App* eval);
 void RegisterEvalSfm(CLI::App* eval);
 void RegisterEvalRatio(CLI::App* eval);
 void RegisterEvalCompactness(CLI::App* eval);

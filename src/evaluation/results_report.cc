@@ -24,6 +24,7 @@ std::string Kind(const Result& r) {
   // Files written before the benchmarks tagged themselves.
   if (r.j.contains("change_types")) return "homography";
   if (r.j.contains("correct_inliers")) return "match";
+  if (r.j.contains("verification") && r.j.contains("retrieval")) return "hpatches";
   return "";
 }
 
@@ -234,23 +235,39 @@ void Compactness(const std::vector<const Result*>& rs, std::ostringstream& md) {
 
 void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## HPatches protocol (paper §4.1)\n\n"
-        "`geodesc eval hpatches`: verification, matching and retrieval mAP (%) as the official benchmark "
-        "computes them.\n\n"
-     << Row({"descriptor", "data", "verification", "matching", "retrieval", "paper (HPatches full)"}) << Rule(6);
+        "`geodesc eval hpatches-make --sequences ../shared/data/eval/oxford --out HP` builds an HPatches-format patch "
+        "set from the 8 Oxford sequences (the HPatches release is not on this machine; see docs/HPATCHES.md); "
+        "`geodesc eval hpatches --data HP --descriptor D` computes the three tasks as the official benchmark does. "
+        "mAP in %. **Our Oxford-made set is not the HPatches release: the published figures are for orientation "
+        "only.**\n\n"
+     << Row({"descriptor", "data", "verification", "matching", "retrieval", "published (HPatches full)"}) << Rule(6);
   const std::map<std::string, std::string> paper = {{"sift", "65.0 / 25.4 / 41.8"}, {"rootsift", "58.7 / 27.2 / 42.4"},
                                                     {"geodesc", "91.1 / 59.1 / 74.9"}};
   std::vector<std::pair<std::string, const Result*>> rows;
   for (const Result* r : rs) rows.push_back({Label(r->j), r});
   SortByDescriptor(&rows);
+  auto pct = [](const json& v) { return Fixed(100 * v.get<double>(), 1); };
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
-    auto m = [&](const char* task) {
-      if (j.contains("mean") && j["mean"].contains(task)) return Fixed(100 * j["mean"][task].get<double>(), 1);
-      return std::string("");
-    };
     const std::string d = j.value("descriptor", std::string());
-    md << Row({label, j.value("data", std::string()), m("verification"), m("matching"), m("retrieval"),
-               paper.count(d) ? paper.at(d) : ""});
+    md << Row({label, fs::path(j.value("data", std::string())).filename().string(), pct(j["mean"]["verification"]),
+               pct(j["mean"]["matching"]), pct(j["mean"]["retrieval"]), paper.count(d) ? paper.at(d) : ""});
+  }
+  md << "\nPer level (easy / hard / tough):\n\n"
+     << Row({"descriptor", "verification inter", "verification intra", "matching view", "matching illum", "retrieval"})
+     << Rule(6);
+  for (const auto& [label, r] : rows) {
+    const json& j = r->j;
+    auto levels = [&](auto get) {
+      std::string s;
+      for (const char* l : {"e", "h", "t"}) s += (s.empty() ? "" : " / ") + get(l);
+      return s;
+    };
+    md << Row({label, levels([&](const char* l) { return pct(j["verification"][l]["inter"]["ap"]); }),
+               levels([&](const char* l) { return pct(j["verification"][l]["intra"]["ap"]); }),
+               levels([&](const char* l) { return pct(j["matching"][l]["view"]); }),
+               levels([&](const char* l) { return pct(j["matching"][l]["illum"]); }),
+               levels([&](const char* l) { return pct(j["retrieval"][l]["mean"]); })});
   }
   md << "\n" << Sources(rs);
 }
