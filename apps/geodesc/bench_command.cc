@@ -1,20 +1,29 @@
-// geodesc bench speed IMAGE: per-stage times of the GeoDesc extraction for
-// ~10k keypoints, with OpenCV SIFT run in the same process as the baseline.
-// Medians of interleaved repeats (this machine's second core is noisy).
+// geodesc bench speed | match | extract: speed benchmarks that print ratios
+// against baselines run in the same process, interleaved with the measured
+// code, as medians of repeats (this machine's cores are shared and noisy).
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <opencv2/features2d.hpp>
 #include <random>
+#include <thread>
+#include <unistd.h>
 
+#include "colmap/subprocess.h"
 #include "commands.h"
 #include "describe/feature_extractor.h"
+#include "describe/pipelined_extraction.h"
 #include "describe/sift_descriptor.h"
+#include "extraction_flags.h"
+#include "features/feature_file.h"
 #include "image/image_io.h"
 #include "matching/matcher.h"
 #include "network/descriptor_network.h"
+#include "util/error.h"
 #include "util/timer.h"
 
 namespace geodesc::cli {
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -23,32 +32,127 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-}  // namespace
+// Unit descriptors and a noisy copy of them (a known nearest neighbour each).
+std::pair<cv::Mat, cv::Mat> SyntheticDescriptorPair(int n, uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat a(n, 128, CV_32F), noise(n, 128, CV_32F);
+  rng.fill(a, cv::RNG::NORMAL, 0, 1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 0.3);
+  cv::Mat b = a + noise;
+  for (int i = 0; i < n; ++i) {
+    a.row(i) /= cv::norm(a.row(i));
+    b.row(i) /= cv::norm(b.row(i));
+  }
+  return {a, b};
+}
 
-void RegisterBench(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Speed benchmarks (print ratios against baselines)");
-  bench->require_subcommand(1);
+// OpenCV's brute force: knnMatch k = 2 in both directions, then the same
+// mutual check and ratio test as ours.
+std::vector<Match> OpenCvMutualRatio(const cv::Mat& a, const cv::Mat& b, float ratio) {
+  cv::BFMatcher bf(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> ab, ba;
+  bf.knnMatch(a, b, ab, 2);
+  bf.knnMatch(b, a, ba, 2);
+  std::vector<Match> out;
+  for (const auto& m : ab) {
+    if (m.empty()) continue;
+    const cv::DMatch& best = m[0];
+    if (ba[static_cast<size_t>(best.trainIdx)].empty() || ba[static_cast<size_t>(best.trainIdx)][0].trainIdx != best.queryIdx) continue;
+    if (m.size() > 1 && best.distance > ratio * m[1].distance) continue;
+    out.push_back({static_cast<uint32_t>(best.queryIdx), static_cast<uint32_t>(best.trainIdx), best.distance});
+  }
+  return out;
+}
+
+double MinCosine(const cv::Mat& a, const cv::Mat& b, double* mean) {
+  double lo = 1, sum = 0;
+  for (int i = 0; i < a.rows; ++i) {
+    double c = a.row(i).dot(b.row(i));
+    lo = std::min(lo, c);
+    sum += c;
+  }
+  if (mean) *mean = a.rows ? sum / a.rows : 1;
+  return lo;
+}
+
+// COLMAP's own CPU SIFT extraction of one image (reference §4), wall time of
+// the process; 0 if colmap is not installed.
+double ColmapExtractionSeconds(const std::string& image, int max_features, int threads, std::string* note) {
+  std::string colmap = colmap::FindExecutable("colmap");
+  if (colmap.empty()) {
+    *note = "colmap not found";
+    return 0;
+  }
+  fs::path dir = fs::temp_directory_path() / ("geodesc-bench-colmap-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "images");
+  fs::path img = fs::absolute(image);
+  fs::create_symlink(img, dir / "images" / img.filename());
+  colmap::ProcessOptions po;
+  po.environment = {{"QT_QPA_PLATFORM", "offscreen"}};
+  Timer timer;
+  colmap::ProcessStatus st = colmap::RunProcess(
+      {colmap, "feature_extractor", "--database_path", (dir / "db.db").string(), "--image_path",
+       (dir / "images").string(), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.max_num_features",
+       std::to_string(max_features), "--SiftExtraction.num_threads", std::to_string(threads)},
+      (dir / "log.txt").string(), po);
+  double seconds = timer.Seconds();
+  if (!st.ok()) *note = "colmap feature_extractor failed: " + st.Describe() + " (log " + (dir / "log.txt").string() + ")";
+  else fs::remove_all(dir);
+  return st.ok() ? seconds : 0;
+}
+
+void RegisterSpeed(CLI::App* bench) {
   struct Args {
-    std::string image, model;
-    int keypoints = 10000, repeat = 3, batch_size = 512;
+    std::string image, model, precision;
+    int keypoints = 10000, repeat = 3, batch_size = 512, threads = 0;
+    bool colmap = true;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* speed = bench->add_subcommand("speed", "Per-stage extraction and matching times on one image");
+  CLI::App* speed = bench->add_subcommand("speed", "Per-stage extraction times on one image, inference against "
+                                                   "the GEMM ceiling, extraction against OpenCV SIFT and COLMAP");
   speed->add_option("IMAGE", args->image, "image")->required();
   speed->add_option("--model", args->model, "model file (default: shipped, else random weights)");
   speed->add_option("--keypoints", args->keypoints, "keypoint budget")->capture_default_str();
   speed->add_option("--repeat", args->repeat, "repeats (median reported)")->capture_default_str();
   speed->add_option("--batch-size", args->batch_size, "network batch size")->capture_default_str();
+  speed->add_option("--threads", args->threads, "CPU threads (0: all cores)")->capture_default_str();
+  speed->add_option("--precision", args->precision, "precision of the 'extraction' total (default: the default)")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
+  speed->add_flag("!--no-colmap", args->colmap, "skip the COLMAP feature_extractor baseline");
   speed->callback([args] {
     cv::Mat gray = LoadGrayImage(args->image);
     std::string path = args->model.empty() ? DefaultModelPath() : args->model;
     ModelFile model = path.empty() ? RandomL2NetModel(0, kPaperWindowK) : LoadModel(path);
-    NetworkOptions net_options;
-    net_options.batch_size = args->batch_size;
-    DescriptorNetwork network(model, net_options);
+    NetworkOptions base;
+    base.batch_size = args->batch_size;
+    base.threads = args->threads;
+    if (!args->precision.empty()) base.precision = ParsePrecision(args->precision);
+    // The variants of the same network, run interleaved on the same patches.
+    struct Variant {
+      std::string name;
+      NetworkOptions options;
+      std::unique_ptr<DescriptorNetwork> net;
+      std::vector<double> seconds;
+      cv::Mat desc;
+    };
+    std::vector<Variant> variants;
+    auto add = [&](const std::string& name, bool optimize, Precision p) {
+      NetworkOptions o = base;
+      o.optimize = optimize;
+      o.precision = p;
+      variants.push_back({name, o, std::make_unique<DescriptorNetwork>(model, o), {}, {}});
+    };
+    add("functional fp32 (reference)", false, Precision::kFp32);
+    add("optimised fp32", true, Precision::kFp32);
+    add("bf16", true, Precision::kBf16);
+    const DescriptorNetwork& reference = *variants[0].net;
+    size_t chosen = base.precision == Precision::kBf16 ? 2 : 1;
     SiftDetectorOptions detector;
     detector.max_keypoints = args->keypoints;
-    std::vector<double> t_detect, t_pyramid, t_crop, t_infer, t_match, t_sift_total, t_sift_desc;
+    std::vector<double> t_detect, t_pyramid, t_crop, t_match, t_sift_total, t_sift_desc, t_colmap;
+    std::vector<double> ceiling, ceiling_blas, ceiling_bf16;
+    std::string colmap_note;
     size_t n = 0;
     for (int r = 0; r < std::max(1, args->repeat); ++r) {
       Timer timer;
@@ -59,19 +163,25 @@ void RegisterBench(CLI::App& app) {
       std::vector<float> patches = CropStandardizedPatches(gray, kps, model.window_k, &pyramid, &crop);
       t_pyramid.push_back(pyramid);
       t_crop.push_back(crop);
-      cv::Mat desc(static_cast<int>(n), 128, CV_32F);
-      timer.Restart();
-      network.Describe(patches.data(), n, desc.ptr<float>());
-      t_infer.push_back(timer.Seconds());
+      for (Variant& v : variants) {
+        v.desc.create(static_cast<int>(n), 128, CV_32F);
+        v.net->Describe(patches.data(), std::min<size_t>(n, 64), v.desc.ptr<float>());  // warm-up
+        timer.Restart();
+        v.net->Describe(patches.data(), n, v.desc.ptr<float>());
+        v.seconds.push_back(timer.Seconds());
+      }
+      GemmCeiling c = MeasureGemmCeiling(9, args->threads);
+      ceiling.push_back(c.onednn_gflops);
+      ceiling_blas.push_back(c.blas_gflops);
+      ceiling_bf16.push_back(c.onednn_bf16_gflops);
       // Matching n x n: the image against a noisy copy of itself.
-      cv::Mat noise(desc.size(), CV_32F);
-      cv::randn(noise, 0, 0.05);
-      cv::Mat other = desc + noise;
+      cv::Mat desc = variants[chosen].desc;
+      cv::Mat other = SyntheticDescriptorPair(static_cast<int>(n), 7).second * 0.2 + desc;
       for (int i = 0; i < other.rows; ++i) other.row(i) /= cv::norm(other.row(i));
       timer.Restart();
       std::vector<Match> m = MatchDescriptors(desc, other, MatchOptions{});
       t_match.push_back(timer.Seconds());
-      // Baseline: OpenCV SIFT detect + describe, and describe alone on our keypoints.
+      // Baselines: OpenCV SIFT detect + describe, describe alone on our keypoints, COLMAP.
       timer.Restart();
       std::vector<cv::KeyPoint> cv_kps;
       cv::Mat cv_desc;
@@ -80,26 +190,182 @@ void RegisterBench(CLI::App& app) {
       timer.Restart();
       ComputeSiftDescriptors(gray, kps, false);
       t_sift_desc.push_back(timer.Seconds());
+      if (args->colmap) {
+        int threads = args->threads > 0 ? args->threads : static_cast<int>(std::thread::hardware_concurrency());
+        double s = ColmapExtractionSeconds(args->image, args->keypoints, threads, &colmap_note);
+        if (s > 0) t_colmap.push_back(s);
+      }
     }
-    double detect = Median(t_detect), pyramid = Median(t_pyramid), crop = Median(t_crop);
-    double infer = Median(t_infer), match = Median(t_match);
-    double total = detect + pyramid + crop + infer;
-    double sift_total = Median(t_sift_total), sift_desc = Median(t_sift_desc);
-    const double gflop = 2.0 * 39.0e6 * n / 1e9;  // ~39 M multiply-adds per patch
-    std::printf("image %dx%d, %zu keypoints, model window k = %.2f, %d repeats (medians), device %s\n",
-                gray.cols, gray.rows, n, model.window_k, args->repeat, network.device_name().c_str());
+    const double detect = Median(t_detect), pyramid = Median(t_pyramid), crop = Median(t_crop);
+    const double match = Median(t_match), ceil = Median(ceiling);
+    const double madds = L2NetMultiplyAddsPerPatch();
+    const double gflop = 2.0 * madds * n / 1e9;
+    std::printf("image %dx%d, %zu keypoints, model window k = %.2f, %d repeats (medians), device %s, %d threads\n",
+                gray.cols, gray.rows, n, model.window_k, args->repeat, reference.device_name().c_str(),
+                args->threads > 0 ? args->threads : static_cast<int>(std::thread::hardware_concurrency()));
+    std::printf("ceiling: oneDNN fp32 GEMM (1x1 conv, 16384x256 by 256x256) %.0f GFLOP/s = %.0f patches/s of %.1f MFLOP; "
+                "BLAS sgemm %.0f GFLOP/s; oneDNN bf16 GEMM %.0f GFLOP/s\n",
+                ceil, ceil * 1e9 / (2 * madds), 2 * madds / 1e6, Median(ceiling_blas), Median(ceiling_bf16));
+    std::printf("int8: quantised engines in this LibTorch: %s\n", QuantizedEngines().c_str());
     std::printf("  detection (SIFT DoG)     %8.1f ms\n", detect * 1e3);
     std::printf("  scale-space pyramid      %8.1f ms\n", pyramid * 1e3);
     std::printf("  cropping + standardise   %8.1f ms   (%zu patches)\n", crop * 1e3, n);
-    std::printf("  inference                %8.1f ms   %.0f patches/s, %.0f GFLOP/s\n", infer * 1e3,
-                n / infer, gflop / infer);
+    const double ref_time = Median(variants[0].seconds);
+    for (Variant& v : variants) {
+      double t = Median(v.seconds), mean_cos = 1;
+      double min_cos = MinCosine(v.desc, variants[0].desc, &mean_cos);
+      double max_diff = cv::norm(v.desc, variants[0].desc, cv::NORM_INF);
+      std::printf("  inference %-28s %8.1f ms  %6.0f patches/s  %5.0f GFLOP/s  %4.0f%% of fp32 ceiling  "
+                  "x%.2f vs reference  | vs reference: max|diff| %.1e, cosine min %.5f mean %.6f\n",
+                  v.name.c_str(), t * 1e3, n / t, gflop / t, 100 * gflop / t / ceil, ref_time / t, max_diff, min_cos,
+                  mean_cos);
+    }
+    const double infer = Median(variants[chosen].seconds);
+    const double total = detect + pyramid + crop + infer;
     std::printf("  matching %zux%zu mutual+ratio %6.1f ms\n", n, n, match * 1e3);
-    std::printf("  GeoDesc extraction total %8.1f ms\n", total * 1e3);
+    std::printf("  GeoDesc extraction total (%s) %8.1f ms  (network %.0f%%)\n", variants[chosen].name.c_str(),
+                total * 1e3, 100 * infer / total);
+    const double sift_total = Median(t_sift_total), sift_desc = Median(t_sift_desc);
     std::printf("baseline OpenCV SIFT detectAndCompute %8.1f ms -> GeoDesc / SIFT = %.2fx\n", sift_total * 1e3,
                 total / sift_total);
     std::printf("baseline OpenCV SIFT descriptors on the same keypoints %6.1f ms -> inference / SIFT-describe = %.2fx\n",
                 sift_desc * 1e3, infer / sift_desc);
+    if (!t_colmap.empty()) {
+      const double colmap = Median(t_colmap);
+      std::printf("baseline colmap feature_extractor (CPU, whole process) %8.1f ms -> GeoDesc / COLMAP = %.2fx\n",
+                  colmap * 1e3, total / colmap);
+    } else if (args->colmap) {
+      std::printf("baseline colmap feature_extractor: not measured (%s)\n", colmap_note.c_str());
+    }
   });
+}
+
+void RegisterMatchBench(CLI::App* bench) {
+  struct Args {
+    int count = 10000, repeat = 5;
+    float ratio = 0.89f;
+    bool opencv = true;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = bench->add_subcommand("match", "N x N mutual + ratio matching against OpenCV BFMatcher and "
+                                                 "against the GEMM alone");
+  cmd->add_option("--count", args->count, "descriptors per side")->capture_default_str();
+  cmd->add_option("--repeat", args->repeat, "repeats (median reported)")->capture_default_str();
+  cmd->add_option("--ratio", args->ratio, "ratio test")->capture_default_str();
+  cmd->add_flag("!--no-opencv", args->opencv, "skip the OpenCV baseline");
+  cmd->callback([args] {
+    Check(args->count >= 2, "--count must be >= 2");
+    auto [a, b] = SyntheticDescriptorPair(args->count, 1);
+    MatchOptions o;
+    o.ratio = args->ratio;
+    std::vector<double> t_ours, t_gemm, t_cv;
+    std::vector<Match> ours, theirs;
+    double checksum = 0;
+    for (int r = 0; r < std::max(1, args->repeat); ++r) {
+      Timer timer;
+      ours = MatchDescriptors(a, b, o);
+      t_ours.push_back(timer.Seconds());
+      timer.Restart();
+      checksum += BlockedProductChecksum(a, b, o.block_size);
+      t_gemm.push_back(timer.Seconds());
+      if (args->opencv && (r < 3)) {  // the baseline is slow: three runs are enough for its median
+        timer.Restart();
+        theirs = OpenCvMutualRatio(a, b, args->ratio);
+        t_cv.push_back(timer.Seconds());
+      }
+    }
+    const double flop = 2.0 * args->count * args->count * 128;
+    const double ours_t = Median(t_ours), gemm_t = Median(t_gemm);
+    std::printf("%d x %d descriptors (128-d, synthetic: unit Gaussian + noisy copy), mutual + ratio %.2f, "
+                "%d repeats (medians), checksum %.3g\n", args->count, args->count, args->ratio, args->repeat, checksum);
+    std::printf("  ours (blocked GEMM + fused top-2)   %8.1f ms  -> %zu matches\n", ours_t * 1e3, ours.size());
+    std::printf("  the GEMM alone (same blocks)        %8.1f ms  = %.0f GFLOP/s -> ours / GEMM = %.2fx\n",
+                gemm_t * 1e3, flop / gemm_t / 1e9, ours_t / gemm_t);
+    if (!t_cv.empty()) {
+      size_t same = 0;
+      std::vector<int64_t> want(static_cast<size_t>(args->count), -1);
+      for (const Match& m : theirs) want[m.a] = m.b;
+      for (const Match& m : ours) same += want[m.a] == static_cast<int64_t>(m.b);
+      const double cv_t = Median(t_cv);
+      std::printf("  OpenCV BFMatcher knnMatch k=2 x2    %8.1f ms  -> %zu matches (%zu identical to ours) -> "
+                  "OpenCV / ours = %.1fx\n", cv_t * 1e3, theirs.size(), same, cv_t / ours_t);
+    }
+  });
+}
+
+void RegisterExtractBench(CLI::App* bench) {
+  struct Args {
+    ExtractionFlags flags;
+    std::string images_dir;
+    int limit = 0, repeat = 1;
+  };
+  auto args = std::make_shared<Args>();
+  args->flags.max_keypoints = 10000;
+  CLI::App* cmd = bench->add_subcommand("extract", "Images/s of the pipelined extraction of a folder against its "
+                                                   "stages run one after another");
+  args->flags.Add(cmd);
+  cmd->add_option("--images", args->images_dir, "a directory of images")->required();
+  cmd->add_option("--limit", args->limit, "first N images only (0: all)")->capture_default_str();
+  cmd->add_option("--repeat", args->repeat, "repeats of each mode, interleaved (median)")->capture_default_str();
+  cmd->callback([args] {
+    std::vector<std::string> images = ListImages(args->images_dir);
+    if (args->limit > 0 && images.size() > static_cast<size_t>(args->limit)) images.resize(args->limit);
+    Check(!images.empty(), args->images_dir + ": no images");
+    fs::path out = fs::temp_directory_path() / ("geodesc-bench-extract-" + std::to_string(::getpid()));
+    fs::create_directories(out);
+    FeatureExtractor extractor(args->flags.ToOptions());
+    const size_t n = images.size();
+    auto file = [&](size_t i) { return (out / (fs::path(images[i]).filename().string() + ".gdf")).string(); };
+    std::vector<double> t_seq, t_pipe, t_infer, t_rest;
+    std::vector<cv::Mat> seq_desc(n);
+    bool identical = true;
+    for (int r = 0; r < std::max(1, args->repeat); ++r) {
+      // One after another: load, detect, crop, infer, write.
+      Timer wall;
+      double infer = 0;
+      for (size_t i = 0; i < n; ++i) {
+        FeatureSet f = extractor.Extract(LoadGrayImage(images[i]));
+        infer += extractor.timings().inference;
+        WriteFeatureFile(file(i), f);
+        seq_desc[i] = f.descriptors;
+      }
+      t_seq.push_back(wall.Seconds());
+      t_infer.push_back(infer);
+      t_rest.push_back(t_seq.back() - infer);
+      PipelineTimings p = ExtractPipelined(
+          extractor, n, [&](size_t i) { return LoadGrayImage(images[i]); },
+          [&](size_t i, FeatureSet&& f) {
+            identical = identical && f.descriptors.size == seq_desc[i].size &&
+                        cv::norm(f.descriptors, seq_desc[i], cv::NORM_INF) == 0;
+            WriteFeatureFile(file(i), f);
+          });
+      t_pipe.push_back(p.wall);
+    }
+    fs::remove_all(out);
+    const double seq = Median(t_seq), pipe = Median(t_pipe), infer = Median(t_infer), rest = Median(t_rest);
+    const NetworkOptions& net = extractor.network() ? extractor.network()->options() : NetworkOptions{};
+    std::printf("%zu images from %s, %d keypoints max, %s %s, %d repeats (medians)\n", n, args->images_dir.c_str(),
+                args->flags.max_keypoints, args->flags.descriptor.c_str(),
+                extractor.network() ? extractor.network()->backend_name().c_str() : "", args->repeat);
+    (void)net;
+    std::printf("  sequential (sum of the stages)  %8.2f s  %.3f images/s  (inference %.2f s, the rest %.2f s)\n", seq,
+                n / seq, infer, rest);
+    std::printf("  pipelined                       %8.2f s  %.3f images/s  -> x%.2f vs sequential\n", pipe, n / pipe,
+                seq / pipe);
+    std::printf("  inference-only bound            %8.2f s  %.3f images/s  -> pipelined / bound = %.2f\n", infer,
+                n / infer, infer / pipe);
+    std::printf("  pipelined descriptors identical to sequential: %s\n", identical ? "yes" : "NO");
+  });
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Speed benchmarks (print ratios against baselines)");
+  bench->require_subcommand(1);
+  RegisterSpeed(bench);
+  RegisterMatchBench(bench);
+  RegisterExtractBench(bench);
 }
 
 }  // namespace geodesc::cli

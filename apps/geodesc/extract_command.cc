@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "describe/pipelined_extraction.h"
 #include "extraction_flags.h"
 #include "features/feature_file.h"
 #include "image/image_io.h"
@@ -36,12 +37,14 @@ void RegisterExtract(CLI::App& app) {
     FeatureExtractor extractor(args->flags.ToOptions());
     ProgressBar bar("extract");
     size_t total_keypoints = 0;
-    for (size_t i = 0; i < images.size(); ++i) {
-      FeatureSet f = extractor.Extract(LoadGrayImage(images[i]));
-      total_keypoints += f.size();
-      WriteFeatureFile((fs::path(args->out) / (fs::path(images[i]).filename().string() + ".gdf")).string(), f);
-      bar.Update(i + 1, images.size());
-    }
+    // Detection and cropping of image i+1 overlap the network on image i.
+    ExtractPipelined(
+        extractor, images.size(), [&](size_t i) { return LoadGrayImage(images[i]); },
+        [&](size_t i, FeatureSet&& f) {
+          total_keypoints += f.size();
+          WriteFeatureFile((fs::path(args->out) / (fs::path(images[i]).filename().string() + ".gdf")).string(), f);
+          bar.Update(i + 1, images.size());
+        });
     bar.Finish();
     std::cout << "wrote " << images.size() << " feature files (" << total_keypoints << " keypoints) to "
               << args->out << std::endl;

@@ -17,6 +17,10 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
       ->capture_default_str();
   cmd->add_option("--device", device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
       ->capture_default_str();
+  cmd->add_option("--precision", precision,
+                  "network arithmetic: fp32 | bf16 (int8 is not available; default: " +
+                      PrecisionName(NetworkOptions{}.precision) + ", see docs/PERFORMANCE.md)")
+      ->check(CLI::IsMember({"fp32", "bf16", "int8"}));
 }
 
 ExtractionOptions ExtractionFlags::ToOptions() const {
@@ -28,6 +32,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.quantize = quantize;
   o.network.batch_size = batch_size;
   o.network.device = ParseDevice(device);
+  if (!precision.empty()) o.network.precision = ParsePrecision(precision);
   return o;
 }
 

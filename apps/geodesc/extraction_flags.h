@@ -16,6 +16,7 @@ struct ExtractionFlags {
   bool quantize = false;
   int batch_size = 512;
   std::string device = "auto";
+  std::string precision;  // empty: NetworkOptions' default
 
   void Add(CLI::App* cmd, bool with_quantize = true);
   ExtractionOptions ToOptions() const;

@@ -26,7 +26,7 @@ FeatureExtractor::~FeatureExtractor() = default;
 double FeatureExtractor::window_k() const { return network_ ? network_->model().window_k : 0.0; }
 
 std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints& keypoints, double window_k,
-                                           double* pyramid_seconds, double* crop_seconds) {
+                                           double* pyramid_seconds, double* crop_seconds, bool simd) {
   Timer timer;
   ScaleSpace scale_space(gray, MaxScale(keypoints));
   if (pyramid_seconds) *pyramid_seconds = timer.Seconds();
@@ -34,47 +34,59 @@ std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints&
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
   sampler.standardize = true;
+  sampler.simd = simd;
   std::vector<float> patches(keypoints.size() * 32 * 32);
   SamplePatches(scale_space, keypoints, sampler, patches.data());
   if (crop_seconds) *crop_seconds = timer.Seconds();
   return patches;
 }
 
-FeatureSet FeatureExtractor::Extract(const cv::Mat& gray) {
+PreparedImage FeatureExtractor::Prepare(const cv::Mat& gray) const {
   Check(!gray.empty() && gray.type() == CV_8UC1, "feature extraction needs an 8-bit grayscale image");
   Timer timer;
   Keypoints keypoints = DetectSiftKeypoints(gray, options_.detector);
   double detection = timer.Seconds();
-  FeatureSet features = Describe(gray, keypoints);
-  timings_.detection = detection;
-  return features;
+  PreparedImage p = PrepareKeypoints(gray, keypoints);
+  p.timings.detection = detection;
+  return p;
 }
 
-FeatureSet FeatureExtractor::Describe(const cv::Mat& gray, const Keypoints& keypoints) {
+PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keypoints& keypoints) const {
   Check(!gray.empty() && gray.type() == CV_8UC1, "feature extraction needs an 8-bit grayscale image");
-  timings_ = {};
+  PreparedImage p;
+  p.gray = gray;
+  p.keypoints = keypoints;
+  if (options_.kind == DescriptorKind::kGeoDesc && !keypoints.empty()) {
+    p.patches = CropStandardizedPatches(gray, keypoints, network_->model().window_k, &p.timings.pyramid,
+                                        &p.timings.cropping);
+  }
+  return p;
+}
+
+FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
+  timings_ = p.timings;
   FeatureSet f;
-  f.image_width = gray.cols;
-  f.image_height = gray.rows;
-  f.keypoints = keypoints;
+  f.image_width = p.gray.cols;
+  f.image_height = p.gray.rows;
   f.kind = options_.kind;
-  cv::Mat descriptors(static_cast<int>(keypoints.size()), 128, CV_32F);
+  cv::Mat descriptors(static_cast<int>(p.keypoints.size()), 128, CV_32F);
+  Timer timer;
   if (options_.kind == DescriptorKind::kGeoDesc) {
     f.model_id = network_->model().id;
-    if (!keypoints.empty()) {
-      std::vector<float> patches = CropStandardizedPatches(gray, keypoints, network_->model().window_k,
-                                                           &timings_.pyramid, &timings_.cropping);
-      Timer timer;
-      network_->Describe(patches.data(), keypoints.size(), descriptors.ptr<float>());
-      timings_.inference = timer.Seconds();
-    }
+    if (!p.keypoints.empty()) network_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
   } else {
-    Timer timer;
-    descriptors = ComputeSiftDescriptors(gray, keypoints, options_.kind == DescriptorKind::kRootSift);
-    timings_.inference = timer.Seconds();
+    descriptors = ComputeSiftDescriptors(p.gray, p.keypoints, options_.kind == DescriptorKind::kRootSift);
   }
+  timings_.inference = timer.Seconds();
+  f.keypoints = std::move(p.keypoints);
   f.descriptors = options_.quantize ? QuantizeDescriptors(descriptors) : descriptors;
   return f;
+}
+
+FeatureSet FeatureExtractor::Extract(const cv::Mat& gray) { return Finish(Prepare(gray)); }
+
+FeatureSet FeatureExtractor::Describe(const cv::Mat& gray, const Keypoints& keypoints) {
+  return Finish(PrepareKeypoints(gray, keypoints));
 }
 
 }  // namespace geodesc

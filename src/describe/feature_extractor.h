@@ -28,6 +28,15 @@ struct ExtractionTimings {
   double detection = 0, pyramid = 0, cropping = 0, inference = 0;
 };
 
+// An image up to the network: keypoints and their standardised patches (or,
+// for SIFT, the image itself), with the times of the stages so far.
+struct PreparedImage {
+  cv::Mat gray;
+  Keypoints keypoints;
+  std::vector<float> patches;  // keypoints.size() x 32 x 32, GeoDesc only
+  ExtractionTimings timings;
+};
+
 class FeatureExtractor {
  public:
   explicit FeatureExtractor(const ExtractionOptions& options);
@@ -37,6 +46,13 @@ class FeatureExtractor {
   FeatureSet Extract(const cv::Mat& gray);
   // Describes given keypoints (e.g. from another detector or a COLMAP model).
   FeatureSet Describe(const cv::Mat& gray, const Keypoints& keypoints);
+
+  // Extract() in two halves, so that the first half of the next image can run
+  // while the network describes this one (see ExtractPipelined). Prepare() is
+  // const and may run on another thread than Finish().
+  PreparedImage Prepare(const cv::Mat& gray) const;
+  PreparedImage PrepareKeypoints(const cv::Mat& gray, const Keypoints& keypoints) const;
+  FeatureSet Finish(PreparedImage&& prepared);
 
   const ExtractionOptions& options() const { return options_; }
   const ExtractionTimings& timings() const { return timings_; }
@@ -53,6 +69,7 @@ class FeatureExtractor {
 // Standardised patches for `keypoints` (count x 32 x 32 floats), cropped from a
 // scale space of `gray` with window k. Exposed for benchmarks and tests.
 std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints& keypoints, double window_k,
-                                           double* pyramid_seconds = nullptr, double* crop_seconds = nullptr);
+                                           double* pyramid_seconds = nullptr, double* crop_seconds = nullptr,
+                                           bool simd = true);
 
 }  // namespace geodesc

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "util/error.h"
 
@@ -40,7 +43,30 @@ inline float BilinearInside(const float* data, size_t stride, float x, float y) 
   return top + fy * (bottom - top);
 }
 
-void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, float* out) {
+#if defined(__AVX512F__)
+// One row of `size` (a multiple of 16) samples along (x0, y0) + col * (dx, dy),
+// all inside the level: 16 at a time, the four bilinear corners by gathers.
+void SampleRowInside16(const float* data, size_t stride, float x0, float y0, float dx, float dy, int size, float* out) {
+  const __m512 iota = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i vstride = _mm512_set1_epi32(static_cast<int>(stride)), one = _mm512_set1_epi32(1);
+  for (int col = 0; col < size; col += 16) {
+    const __m512 c = _mm512_add_ps(iota, _mm512_set1_ps(static_cast<float>(col)));
+    const __m512 x = _mm512_fmadd_ps(c, _mm512_set1_ps(dx), _mm512_set1_ps(x0));
+    const __m512 y = _mm512_fmadd_ps(c, _mm512_set1_ps(dy), _mm512_set1_ps(y0));
+    const __m512i xi = _mm512_cvttps_epi32(x), yi = _mm512_cvttps_epi32(y);  // >= 0 inside: trunc = floor
+    const __m512 fx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(xi)), fy = _mm512_sub_ps(y, _mm512_cvtepi32_ps(yi));
+    const __m512i i00 = _mm512_add_epi32(_mm512_mullo_epi32(yi, vstride), xi);
+    const __m512i i10 = _mm512_add_epi32(i00, vstride);
+    const __m512 p00 = _mm512_i32gather_ps(i00, data, 4), p01 = _mm512_i32gather_ps(_mm512_add_epi32(i00, one), data, 4);
+    const __m512 p10 = _mm512_i32gather_ps(i10, data, 4), p11 = _mm512_i32gather_ps(_mm512_add_epi32(i10, one), data, 4);
+    const __m512 top = _mm512_fmadd_ps(fx, _mm512_sub_ps(p01, p00), p00);
+    const __m512 bottom = _mm512_fmadd_ps(fx, _mm512_sub_ps(p11, p10), p10);
+    _mm512_storeu_ps(out + col, _mm512_fmadd_ps(fy, _mm512_sub_ps(bottom, top), top));
+  }
+}
+#endif
+
+void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, bool simd, float* out) {
   // Callers standardise in place afterwards if asked to: see SamplePatches.
   const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale));
   const float inv_step = 1.0f / static_cast<float>(level.step);
@@ -55,12 +81,24 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, flo
                       cy + reach < level.image.rows - 1;
   const float* data = level.image.ptr<float>();
   const size_t stride = level.image.step1();
+#if defined(__AVX512F__)
+  // 32-bit gather offsets: levels up to 2^31 floats (an 8 GB level).
+  simd = simd && inside && size % 16 == 0 && level.image.total() < (size_t{1} << 31);
+#else
+  simd = false;
+#endif
   for (int r = 0; r < size; ++r) {
     const float v = -1.0f + du * r;
     // Row start and per-column increment of the rotated grid.
     float x = cx - c + (-s) * v;
     float y = cy - s + c * v;
     float* row = out + static_cast<size_t>(r) * size;
+#if defined(__AVX512F__)
+    if (simd) {
+      SampleRowInside16(data, stride, x, y, dx, dy, size, row);
+      continue;
+    }
+#endif
     if (inside) {
       for (int col = 0; col < size; ++col, x += dx, y += dy) row[col] = BilinearInside(data, stride, x, y);
     } else {
@@ -103,11 +141,11 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
     float* dst = out + i * size * size;
     if (options.standardize) {
       float local[256 * 256];  // the patch while it is still in cache
-      SampleOne(scale_space, keypoints[i], size, options.window_k, local);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, local);
       StandardizePatch(local, size * size);
       std::copy(local, local + size * size, dst);
     } else {
-      SampleOne(scale_space, keypoints[i], size, options.window_k, dst);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, dst);
     }
   }
 }

@@ -26,6 +26,9 @@ struct PatchSamplerOptions {
   // Standardise each patch as it is cropped (one pass over the output, which
   // for 10k patches is 40 MB and far outside the cache).
   bool standardize = false;
+  // AVX-512 gathers for patches inside their level (16 samples at a time);
+  // false: the scalar loop (the reference in tests and benchmarks).
+  bool simd = true;
   void Check() const;
 };
 

@@ -3,6 +3,9 @@
 #include <omp.h>
 
 #include <Eigen/Core>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,6 +30,108 @@ inline void Offer(float d, int32_t j, float* d1, int32_t* n1, float* d2, int32_t
   } else if (d < *d2) {
     *d2 = d; *n2 = j;
   }
+}
+
+// Top-2 updates from one block of dot products s (ni x nj, row stride ld)
+// between A rows i0.. and B rows j0..: squared distance d = |a|^2 + |b|^2 - 2 a.b
+// is offered to the row's neighbours (table t) and to the column's (the
+// calling thread's c* arrays).
+void ScanBlockScalar(const float* s, int ld, int i0, int ni, int j0, int nj, const float* an, const float* bn,
+                     NeighbourTable* t, float* td1, float* td2, int32_t* tn1, int32_t* tn2) {
+  for (int i = 0; i < ni; ++i) {
+    const int gi = i0 + i;
+    const float ai = an[gi];
+    const float* row = s + static_cast<size_t>(i) * ld;
+    float d1 = t->a_d1[gi], d2 = t->a_d2[gi];
+    int32_t n1 = t->a_nn1[gi], n2 = t->a_nn2[gi];
+    for (int j = 0; j < nj; ++j) {
+      const int gj = j0 + j;
+      const float d = std::max(ai + bn[gj] - 2.0f * row[j], 0.0f);
+      if (d < d2) Offer(d, gj, &d1, &n1, &d2, &n2);
+      if (d < td2[gj]) Offer(d, gi, &td1[gj], &tn1[gj], &td2[gj], &tn2[gj]);
+    }
+    t->a_d1[gi] = d1; t->a_d2[gi] = d2; t->a_nn1[gi] = n1; t->a_nn2[gi] = n2;
+  }
+}
+
+#if defined(__AVX512F__)
+// Top-2 of 16 lanes at once: (v1, n1) the best, (v2, n2) the second, per lane.
+struct Lanes {
+  __m512 v1, v2;
+  __m512i n1, n2;
+};
+
+inline void OfferLanes(__m512 d, __m512i idx, Lanes* l) {
+  const __mmask16 m1 = _mm512_cmp_ps_mask(d, l->v1, _CMP_LT_OQ);
+  const __mmask16 m2 = _mm512_cmp_ps_mask(d, l->v2, _CMP_LT_OQ);
+  l->v2 = _mm512_mask_mov_ps(_mm512_mask_mov_ps(l->v2, m2, d), m1, l->v1);
+  l->n2 = _mm512_mask_mov_epi32(_mm512_mask_mov_epi32(l->n2, m2, idx), m1, l->n1);
+  l->v1 = _mm512_mask_mov_ps(l->v1, m1, d);
+  l->n1 = _mm512_mask_mov_epi32(l->n1, m1, idx);
+}
+
+// R rows at a time: the column state is loaded and stored once per R rows; each
+// row keeps a per-lane top-2 over the block's columns in registers, reduced to
+// its true top-2 at the end (the best two of a row are among the lanes' best two).
+template <int R>
+void ScanRows(const float* s, int ld, int gi0, int j0, int nj, const float* an, const float* bn,
+              NeighbourTable* t, float* td1, float* td2, int32_t* tn1, int32_t* tn2) {
+  const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
+  const __m512 zero = _mm512_setzero_ps(), two = _mm512_set1_ps(2.0f);
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  Lanes row[R];
+  __m512 a[R];
+  for (int r = 0; r < R; ++r) {
+    row[r] = {inf, inf, _mm512_set1_epi32(-1), _mm512_set1_epi32(-1)};
+    a[r] = _mm512_set1_ps(an[gi0 + r]);
+  }
+  for (int j = 0; j < nj; j += 16) {
+    const int gj = j0 + j;
+    const __mmask16 valid = nj - j >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (nj - j)) - 1);
+    const __m512 b = _mm512_maskz_loadu_ps(valid, bn + gj);
+    const __m512i jdx = _mm512_add_epi32(_mm512_set1_epi32(gj), iota);
+    Lanes col{_mm512_mask_loadu_ps(inf, valid, td1 + gj), _mm512_mask_loadu_ps(inf, valid, td2 + gj),
+              _mm512_maskz_loadu_epi32(valid, tn1 + gj), _mm512_maskz_loadu_epi32(valid, tn2 + gj)};
+    for (int r = 0; r < R; ++r) {
+      const __m512 dot = _mm512_maskz_loadu_ps(valid, s + static_cast<size_t>(r) * ld + j);
+      __m512 d = _mm512_max_ps(_mm512_fnmadd_ps(two, dot, _mm512_add_ps(a[r], b)), zero);
+      d = _mm512_mask_mov_ps(inf, valid, d);  // lanes past the block: never offered
+      OfferLanes(d, jdx, &row[r]);
+      OfferLanes(d, _mm512_set1_epi32(gi0 + r), &col);
+    }
+    _mm512_mask_storeu_ps(td1 + gj, valid, col.v1);
+    _mm512_mask_storeu_ps(td2 + gj, valid, col.v2);
+    _mm512_mask_storeu_epi32(tn1 + gj, valid, col.n1);
+    _mm512_mask_storeu_epi32(tn2 + gj, valid, col.n2);
+  }
+  for (int r = 0; r < R; ++r) {
+    const int gi = gi0 + r;
+    alignas(64) float v1[16], v2[16];
+    alignas(64) int32_t n1[16], n2[16];
+    _mm512_store_ps(v1, row[r].v1); _mm512_store_ps(v2, row[r].v2);
+    _mm512_store_epi32(n1, row[r].n1); _mm512_store_epi32(n2, row[r].n2);
+    float d1 = t->a_d1[gi], d2 = t->a_d2[gi];
+    int32_t m1 = t->a_nn1[gi], m2 = t->a_nn2[gi];
+    for (int l = 0; l < 16; ++l) {
+      if (v1[l] < d2) Offer(v1[l], n1[l], &d1, &m1, &d2, &m2);
+      if (v2[l] < d2) Offer(v2[l], n2[l], &d1, &m1, &d2, &m2);
+    }
+    t->a_d1[gi] = d1; t->a_d2[gi] = d2; t->a_nn1[gi] = m1; t->a_nn2[gi] = m2;
+  }
+}
+#endif
+
+void ScanBlock(const float* s, int ld, int i0, int ni, int j0, int nj, const float* an, const float* bn,
+               NeighbourTable* t, float* td1, float* td2, int32_t* tn1, int32_t* tn2) {
+#if defined(__AVX512F__)
+  int i = 0;
+  for (; i + 4 <= ni; i += 4) {
+    ScanRows<4>(s + static_cast<size_t>(i) * ld, ld, i0 + i, j0, nj, an, bn, t, td1, td2, tn1, tn2);
+  }
+  for (; i < ni; ++i) ScanRows<1>(s + static_cast<size_t>(i) * ld, ld, i0 + i, j0, nj, an, bn, t, td1, td2, tn1, tn2);
+#else
+  ScanBlockScalar(s, ld, i0, ni, j0, nj, an, bn, t, td1, td2, tn1, tn2);
+#endif
 }
 
 }  // namespace
@@ -61,20 +166,7 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
       for (int j0 = 0; j0 < nb; j0 += block_size) {
         const int nj = std::min(block_size, nb - j0);
         s.topLeftCorner(ni, nj).noalias() = A.middleRows(i0, ni) * B.middleRows(j0, nj).transpose();
-        for (int i = 0; i < ni; ++i) {
-          const int gi = i0 + i;
-          const float ai = an[gi];
-          const float* row = s.data() + static_cast<size_t>(i) * block_size;
-          float d1 = t.a_d1[gi], d2 = t.a_d2[gi];
-          int32_t n1 = t.a_nn1[gi], n2 = t.a_nn2[gi];
-          for (int j = 0; j < nj; ++j) {
-            const int gj = j0 + j;
-            const float d = std::max(ai + bn[gj] - 2.0f * row[j], 0.0f);
-            if (d < d2) Offer(d, gj, &d1, &n1, &d2, &n2);
-            if (d < td2[gj]) Offer(d, gi, &td1[gj], &tn1[gj], &td2[gj], &tn2[gj]);
-          }
-          t.a_d1[gi] = d1; t.a_d2[gi] = d2; t.a_nn1[gi] = n1; t.a_nn2[gi] = n2;
-        }
+        ScanBlock(s.data(), block_size, i0, ni, j0, nj, an.data(), bn.data(), &t, td1, td2, tn1, tn2);
       }
     }
   }
@@ -106,6 +198,32 @@ std::vector<Match> MatchFromTable(const NeighbourTable& t, const MatchOptions& o
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options) {
   options.Check();
   return MatchFromTable(TwoNearestNeighbours(a, b, options.block_size), options);
+}
+
+}  // namespace geodesc
+
+namespace geodesc {
+
+double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size) {
+  Check(a.type() == CV_32F && b.type() == CV_32F && a.cols == b.cols, "product needs float32 rows of one size");
+  cv::Mat ac = a.isContinuous() ? a : a.clone(), bc = b.isContinuous() ? b : b.clone();
+  ConstMap A(ac.ptr<float>(), a.rows, a.cols), B(bc.ptr<float>(), b.rows, b.cols);
+  const int na = a.rows, nb = b.rows, blocks_a = (na + block_size - 1) / block_size;
+  double sum = 0;
+#pragma omp parallel reduction(+ : sum)
+  {
+    RowMatrix s(block_size, block_size);
+#pragma omp for schedule(dynamic)
+    for (int ib = 0; ib < blocks_a; ++ib) {
+      const int i0 = ib * block_size, ni = std::min(block_size, na - i0);
+      for (int j0 = 0; j0 < nb; j0 += block_size) {
+        const int nj = std::min(block_size, nb - j0);
+        s.topLeftCorner(ni, nj).noalias() = A.middleRows(i0, ni) * B.middleRows(j0, nj).transpose();
+        sum += s(0, 0);
+      }
+    }
+  }
+  return sum;
 }
 
 }  // namespace geodesc

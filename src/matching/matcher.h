@@ -36,6 +36,10 @@ struct NeighbourTable {
 NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size = 1024);
 
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options);
+// The blocked products alone, without the top-2 scan (for benchmarks: the
+// GEMM-only time of the same product); returns a checksum.
+double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size = 1024);
+
 // The same from a precomputed table.
 std::vector<Match> MatchFromTable(const NeighbourTable& table, const MatchOptions& options);
 

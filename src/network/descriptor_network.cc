@@ -1,7 +1,10 @@
 #include "network/descriptor_network.h"
 
+#include <torch/script.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <chrono>
 #include <thread>
 
 #include "network/l2net.h"
@@ -9,12 +12,50 @@
 
 namespace geodesc {
 
+namespace {
+
+constexpr int kIn[7] = {1, 32, 32, 64, 64, 128, 128};
+constexpr int kOut[7] = {32, 32, 64, 64, 128, 128, 128};
+constexpr int kStride[7] = {1, 1, 2, 1, 2, 1, 1};
+
+// The folded tower as TorchScript (parameters w0..w6, b0..b6), for freezing.
+constexpr const char* kFoldedTowerSource = R"(
+def forward(self, x):
+    x = torch.relu(torch.conv2d(x, self.w0, self.b0, [1, 1], [1, 1]))
+    x = torch.relu(torch.conv2d(x, self.w1, self.b1, [1, 1], [1, 1]))
+    x = torch.relu(torch.conv2d(x, self.w2, self.b2, [2, 2], [1, 1]))
+    x = torch.relu(torch.conv2d(x, self.w3, self.b3, [1, 1], [1, 1]))
+    x = torch.relu(torch.conv2d(x, self.w4, self.b4, [2, 2], [1, 1]))
+    x = torch.relu(torch.conv2d(x, self.w5, self.b5, [1, 1], [1, 1]))
+    x = torch.conv2d(x, self.w6, self.b6).flatten(1)
+    return x / x.norm(2, 1, True).clamp_min(1e-10)
+)";
+
+void SetThreads(int threads) {
+  int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  torch::set_num_threads(std::max(n, 1));
+}
+
+}  // namespace
+
 Device ParseDevice(const std::string& name) {
   if (name == "auto") return Device::kAuto;
   if (name == "cpu") return Device::kCpu;
   if (name == "cuda") return Device::kCuda;
   throw Error("unknown device '" + name + "' (expected auto, cpu or cuda)");
 }
+
+Precision ParsePrecision(const std::string& name) {
+  if (name == "fp32") return Precision::kFp32;
+  if (name == "bf16") return Precision::kBf16;
+  if (name == "int8") {
+    throw Error("precision int8 is not available: this LibTorch has no quantised oneDNN/FBGEMM "
+                "convolution path wired up (see docs/PERFORMANCE.md); use fp32 or bf16");
+  }
+  throw Error("unknown precision '" + name + "' (expected fp32 or bf16)");
+}
+
+std::string PrecisionName(Precision precision) { return precision == Precision::kBf16 ? "bf16" : "fp32"; }
 
 void NetworkOptions::Check() const {
   geodesc::Check(batch_size >= 1 && batch_size <= 65536, "batch size must be in [1, 65536]");
@@ -29,32 +70,77 @@ ModelFile LoadModel(const std::string& path) {
   return model;
 }
 
+double L2NetMultiplyAddsPerPatch() {
+  double total = 0;
+  int size = 32;
+  for (int i = 0; i < 7; ++i) {
+    if (i == 6) {
+      total += 8.0 * 8.0 * kIn[i] * kOut[i];  // 8x8 valid convolution: one output
+      break;
+    }
+    size /= kStride[i];
+    total += static_cast<double>(size) * size * kOut[i] * kIn[i] * 9;
+  }
+  return total;
+}
+
 struct DescriptorNetwork::Impl {
   ModelFile model;
   NetworkOptions options;
   torch::Device device{torch::kCPU};
-  std::vector<torch::Tensor> weights, biases;  // BatchNorm folded in
+  torch::ScalarType dtype = torch::kFloat32;
+  std::vector<torch::Tensor> weights, biases;  // BatchNorm folded in, on `device` in `dtype`
+  bool optimized = false;
+  // mutable: forward() on a module is not const, but it does not change the frozen graph.
+  mutable torch::jit::Module graph;
+
+  // CPU bf16: oneDNN tensors end to end, weights reordered once into oneDNN's
+  // blocked layout (a plain bf16 conv2d reorders them on every call).
+  bool onednn_bf16 = false;
+  std::vector<torch::Tensor> packed;
+
+  torch::Tensor OneDnnBf16(torch::Tensor x) const {
+    x = x.to(torch::kBFloat16).to_mkldnn();
+    for (int i = 0; i < 7; ++i) {
+      const int64_t p = i < 6 ? 1 : 0;
+      x = at::mkldnn_convolution(x, packed[i], biases[i], {p, p}, {kStride[i], kStride[i]}, {1, 1}, 1);
+      if (i < 6) x = torch::relu_(x);
+    }
+    x = x.to_dense().to(torch::kFloat32).flatten(1);
+    return x / x.norm(2, 1, true).clamp_min(1e-10);
+  }
+
+  torch::Tensor Functional(torch::Tensor x) const {
+    x = x.to(device, dtype);
+    if (dtype != torch::kFloat32) x = x.contiguous(at::MemoryFormat::ChannelsLast);
+    for (int i = 0; i < 7; ++i) {
+      x = torch::conv2d(x, weights[i], biases[i], kStride[i], i < 6 ? 1 : 0);
+      if (i < 6) x = torch::relu_(x);
+    }
+    x = x.flatten(1).to(torch::kFloat32);
+    return x / x.norm(2, 1, true).clamp_min(1e-10);
+  }
 };
 
 DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.Check();
   ValidateL2Net(model, "model");
-  impl_->model = model;
-  impl_->options = options;
+  Impl& m = *impl_;
+  m.model = model;
+  m.options = options;
   bool cuda = torch::cuda::is_available();
   Check(!(options.device == Device::kCuda && !cuda), "--device cuda: no CUDA device available");
-  if (options.device != Device::kCpu && cuda) impl_->device = torch::Device(torch::kCUDA);
-  if (impl_->device.is_cpu()) {
-    int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-    torch::set_num_threads(std::max(threads, 1));
-  }
+  if (options.device != Device::kCpu && cuda) m.device = torch::Device(torch::kCUDA);
+  if (m.device.is_cpu()) SetThreads(options.threads);
+  if (options.precision == Precision::kBf16) m.dtype = torch::kBFloat16;
   auto tensor = [&](const std::string& name) {
     const TensorData& t = model.tensors.at(name);
     return torch::from_blob(const_cast<float*>(t.values.data()), t.shape, torch::kFloat32).clone();
   };
   // y = (conv(x) - mean) / sqrt(var + eps)  ==  conv'(x) + b' with
   // w' = w / sqrt(var + eps), b' = -mean / sqrt(var + eps).
+  std::vector<torch::Tensor> w32, b32;
   for (int i = 0; i < 7; ++i) {
     std::string l = std::to_string(i);
     torch::Tensor w = tensor("conv" + l + ".weight");
@@ -64,8 +150,32 @@ DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOption
       w = w * inv.view({-1, 1, 1, 1});
       b = -tensor("bn" + l + ".running_mean") * inv;
     }
-    impl_->weights.push_back(w.contiguous().to(impl_->device));
-    impl_->biases.push_back(b.contiguous().to(impl_->device));
+    w32.push_back(w.contiguous());
+    b32.push_back(b.contiguous());
+    torch::Tensor wd = w.to(m.device, m.dtype);
+    if (m.dtype != torch::kFloat32) wd = wd.contiguous(at::MemoryFormat::ChannelsLast);
+    m.weights.push_back(wd);
+    m.biases.push_back(b.to(m.device, m.dtype));
+  }
+  m.optimized = options.optimize && m.device.is_cpu() && m.dtype == torch::kFloat32;
+  m.onednn_bf16 = options.optimize && m.device.is_cpu() && m.dtype == torch::kBFloat16;
+  if (m.onednn_bf16) {
+    for (int i = 0; i < 7; ++i) {
+      const int64_t p = i < 6 ? 1 : 0;
+      m.packed.push_back(at::mkldnn_reorder_conv2d_weight(w32[i].to(torch::kBFloat16).to_mkldnn(), {p, p},
+                                                          {kStride[i], kStride[i]}, {1, 1}, 1));
+    }
+  }
+  if (m.optimized) {
+    torch::jit::Module tower("L2NetFolded");
+    for (int i = 0; i < 7; ++i) {
+      tower.register_parameter("w" + std::to_string(i), w32[i], false);
+      tower.register_parameter("b" + std::to_string(i), b32[i], false);
+    }
+    tower.define(kFoldedTowerSource);
+    tower.eval();
+    torch::jit::Module frozen = torch::jit::freeze(tower);
+    m.graph = torch::jit::optimize_for_inference(frozen);
   }
 }
 
@@ -74,26 +184,70 @@ DescriptorNetwork::DescriptorNetwork(DescriptorNetwork&&) noexcept = default;
 DescriptorNetwork& DescriptorNetwork::operator=(DescriptorNetwork&&) noexcept = default;
 
 const ModelFile& DescriptorNetwork::model() const { return impl_->model; }
-
+const NetworkOptions& DescriptorNetwork::options() const { return impl_->options; }
 std::string DescriptorNetwork::device_name() const { return impl_->device.str(); }
+bool DescriptorNetwork::on_gpu() const { return impl_->device.is_cuda(); }
+
+std::string DescriptorNetwork::backend_name() const {
+  const Impl& m = *impl_;
+  return std::string(m.optimized ? "optimised (frozen TorchScript) " : m.onednn_bf16 ? "oneDNN tensors " : "functional ") +
+         PrecisionName(m.options.precision);
+}
 
 void DescriptorNetwork::Describe(const float* patches, size_t count, float* out) const {
-  static const int kStride[7] = {1, 1, 2, 1, 2, 1, 1};
   c10::InferenceMode guard;
   const size_t batch = static_cast<size_t>(impl_->options.batch_size);
   for (size_t start = 0; start < count; start += batch) {
     const int64_t n = static_cast<int64_t>(std::min(batch, count - start));
-    torch::Tensor x = torch::from_blob(const_cast<float*>(patches + start * 1024), {n, 1, 32, 32},
-                                       torch::kFloat32).to(impl_->device);
-    for (int i = 0; i < 7; ++i) {
-      x = torch::conv2d(x, impl_->weights[i], impl_->biases[i], kStride[i], i < 6 ? 1 : 0);
-      if (i < 6) x = torch::relu_(x);
-    }
-    x = x.flatten(1);
-    x = x / x.norm(2, 1, true).clamp_min(1e-10);
-    x = x.to(torch::kCPU).contiguous();
-    std::memcpy(out + start * 128, x.data_ptr<float>(), static_cast<size_t>(n) * 128 * sizeof(float));
+    torch::Tensor x = torch::from_blob(const_cast<float*>(patches + start * 1024), {n, 1, 32, 32}, torch::kFloat32);
+    torch::Tensor y = impl_->optimized      ? impl_->graph.forward({x}).toTensor()
+                      : impl_->onednn_bf16 ? impl_->OneDnnBf16(x)
+                                           : impl_->Functional(x);
+    y = y.to(torch::kCPU, torch::kFloat32).contiguous();
+    std::memcpy(out + start * 128, y.data_ptr<float>(), static_cast<size_t>(n) * 128 * sizeof(float));
   }
+}
+
+std::string QuantizedEngines() {
+  std::string names;
+  for (at::QEngine e : at::globalContext().supportedQEngines()) {
+    if (!names.empty()) names += ", ";
+    names += c10::toString(e);
+  }
+  return names.empty() ? "none" : names;
+}
+
+GemmCeiling MeasureGemmCeiling(int repeats, int threads) {
+  SetThreads(threads);
+  c10::InferenceMode guard;
+  auto seconds = [](auto&& f) {
+    auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  // 1x1 convolution = GEMM of (16 * 32 * 32) x 256 by 256 x 256: 4.3 GFLOP, operands in L2/L3.
+  torch::Tensor x = torch::randn({16, 256, 32, 32}), w = torch::randn({256, 256, 1, 1});
+  torch::Tensor xb = x.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+  torch::Tensor wb = w.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+  const double conv_flop = 2.0 * 16 * 32 * 32 * 256 * 256;
+  torch::Tensor a = torch::randn({2048, 1024}), b = torch::randn({1024, 1024});
+  const double mm_flop = 2.0 * 2048 * 1024 * 1024;
+  torch::conv2d(x, w);  // create the oneDNN primitives outside the timing
+  torch::conv2d(xb, wb);
+  torch::mm(a, b);
+  // Medians of interleaved calls: on a shared machine the best call measures a
+  // moment of luck, not the rate the network can expect.
+  std::vector<double> conv, conv_bf16, mm;
+  for (int r = 0; r < std::max(1, repeats); ++r) {
+    conv.push_back(seconds([&] { torch::conv2d(x, w); }));
+    conv_bf16.push_back(seconds([&] { torch::conv2d(xb, wb); }));
+    mm.push_back(seconds([&] { torch::mm(a, b); }));
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  return {conv_flop / median(conv) / 1e9, mm_flop / median(mm) / 1e9, conv_flop / median(conv_bf16) / 1e9};
 }
 
 }  // namespace geodesc

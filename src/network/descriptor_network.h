@@ -2,6 +2,13 @@
 // statistics are fixed at inference), batched, under torch::InferenceMode, on
 // the GPU when LibTorch was built with CUDA and one is present, else on all CPU
 // cores. LibTorch stays behind this interface.
+//
+// Two ways to run the same folded network (docs/PERFORMANCE.md measures them):
+//  - optimised (default on the CPU, fp32): the tower as a TorchScript graph,
+//    frozen and passed through torch::jit::optimize_for_inference, which turns
+//    conv + ReLU into prepacked oneDNN convolutions on blocked tensors;
+//  - functional: torch::conv2d per layer on plain tensors, on any device and in
+//    any precision (the GPU path, bf16, and the reference for tests).
 #pragma once
 
 #include <memory>
@@ -14,10 +21,21 @@ namespace geodesc {
 enum class Device { kAuto, kCpu, kCuda };
 Device ParseDevice(const std::string& name);  // auto | cpu | cuda
 
+// Arithmetic of the convolutions. bf16 keeps the weights and activations in
+// bfloat16 (oneDNN AVX512_BF16 kernels on the CPU) and accumulates in fp32;
+// descriptors are always returned as fp32 unit vectors.
+enum class Precision { kFp32, kBf16 };
+Precision ParsePrecision(const std::string& name);  // fp32 | bf16
+std::string PrecisionName(Precision precision);
+
 struct NetworkOptions {
   int batch_size = 512;
   int threads = 0;  // 0: all cores
   Device device = Device::kAuto;
+  Precision precision = Precision::kFp32;
+  // CPU: fp32 as a frozen + optimize_for_inference graph, bf16 on oneDNN tensors
+  // with prepacked weights; false: the functional path (the reference).
+  bool optimize = true;
   void Check() const;
 };
 
@@ -33,7 +51,11 @@ class DescriptorNetwork {
   void Describe(const float* patches, size_t count, float* out) const;
 
   const ModelFile& model() const;
+  const NetworkOptions& options() const;
   std::string device_name() const;
+  // "optimised fp32", "functional bf16", ...: what Describe() runs.
+  std::string backend_name() const;
+  bool on_gpu() const;
 
  private:
   struct Impl;
@@ -42,5 +64,20 @@ class DescriptorNetwork {
 
 // Loads a model file and validates it as an l2net-v1 tower.
 ModelFile LoadModel(const std::string& path);
+
+// fp32 multiply-adds of one forward pass of the tower on a 32x32 patch.
+double L2NetMultiplyAddsPerPatch();
+
+// The achievable fp32 rate of this machine's convolution library: a large
+// GEMM-shaped (1x1) convolution through the same oneDNN kernels the network
+// uses, and a plain matrix product through LibTorch's BLAS, medians of
+// `repeats` interleaved calls. GFLOP/s (2 flops per multiply-add).
+struct GemmCeiling {
+  double onednn_gflops = 0, blas_gflops = 0, onednn_bf16_gflops = 0;
+};
+GemmCeiling MeasureGemmCeiling(int repeats, int threads = 0);
+
+// The quantised (int8) backends this LibTorch was built with ("none", "qnnpack", ...).
+std::string QuantizedEngines();
 
 }  // namespace geodesc

@@ -133,5 +133,29 @@ TEST(ScaleSpace, LevelsFollowSiftLayout) {
   EXPECT_EQ(ss.NearestLevel(1e6), ss.num_levels() - 1);
 }
 
+// The gathered (AVX-512) path and the scalar loop sample the same points:
+// patches inside and across the image border, every level, both standardised.
+TEST(PatchSampler, SimdEqualsScalar) {
+  cv::Mat img = testing::TexturedImage(300, 220, 17);
+  Keypoints kps;
+  for (int i = 0; i < 60; ++i) {
+    kps.push_back({static_cast<float>(5 + (i * 37) % 290), static_cast<float>(3 + (i * 53) % 214),
+                   0.9f + 0.35f * (i % 17), -3.0f + 0.1f * i, 0, 0});
+  }
+  ScaleSpace ss(img, MaxScale(kps));
+  for (bool standardize : {false, true}) {
+    PatchSamplerOptions o;
+    o.standardize = standardize;
+    std::vector<float> simd(kps.size() * 1024), scalar(kps.size() * 1024);
+    o.simd = true;
+    SamplePatches(ss, kps, o, simd.data());
+    o.simd = false;
+    SamplePatches(ss, kps, o, scalar.data());
+    double max_diff = 0;
+    for (size_t j = 0; j < simd.size(); ++j) max_diff = std::max(max_diff, double(std::abs(simd[j] - scalar[j])));
+    EXPECT_LT(max_diff, standardize ? 1e-3 : 1e-2) << "standardize " << standardize;  // 0..255 raw values
+  }
+}
+
 }  // namespace
 }  // namespace geodesc

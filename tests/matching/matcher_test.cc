@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <tuple>
 
 namespace geodesc {
 namespace {
@@ -81,6 +83,42 @@ TEST(Matcher, NeighbourTableBothDirections) {
     EXPECT_NEAR(std::sqrt(t.b_d1[j]), bd, 1e-4);
     EXPECT_LE(t.b_d1[j], t.b_d2[j]);
   }
+}
+
+// Both neighbours of every row and column against brute force, for sizes that
+// leave partial blocks, partial 16-lane vectors and row counts that are not a
+// multiple of 4 (the vectorised scan's tails).
+TEST(Matcher, TwoNeighboursWithRaggedSizes) {
+  for (auto [na, nb, block] : {std::tuple{37, 29, 16}, std::tuple{5, 70, 32}, std::tuple{130, 3, 1024}}) {
+    cv::Mat a = RandomUnit(na, 24, 7 + na), b = RandomUnit(nb, 24, 8 + nb);
+    NeighbourTable t = TwoNearestNeighbours(a, b, block);
+    auto check = [](const cv::Mat& q, const cv::Mat& r, const std::vector<int32_t>& n1, const std::vector<int32_t>& n2,
+                    const std::vector<float>& d1, const std::vector<float>& d2) {
+      for (int i = 0; i < q.rows; ++i) {
+        std::vector<std::pair<double, int>> d;
+        for (int j = 0; j < r.rows; ++j) d.push_back({cv::norm(q.row(i), r.row(j)), j});
+        std::sort(d.begin(), d.end());
+        ASSERT_EQ(n1[i], d[0].second) << i;
+        EXPECT_NEAR(std::sqrt(d1[i]), d[0].first, 1e-4);
+        if (r.rows > 1) {
+          EXPECT_EQ(n2[i], d[1].second) << i;
+          EXPECT_NEAR(std::sqrt(d2[i]), d[1].first, 1e-4);
+        } else {
+          EXPECT_EQ(n2[i], -1);
+        }
+      }
+    };
+    check(a, b, t.a_nn1, t.a_nn2, t.a_d1, t.a_d2);
+    check(b, a, t.b_nn1, t.b_nn2, t.b_d1, t.b_d2);
+  }
+}
+
+TEST(Matcher, ProductChecksumIsTheFirstEntryOfEachBlock) {
+  cv::Mat a = RandomUnit(40, 8, 9), b = RandomUnit(20, 8, 10);
+  double want = 0;
+  for (int i = 0; i < 40; i += 16)
+    for (int j = 0; j < 20; j += 16) want += a.row(i).dot(b.row(j));
+  EXPECT_NEAR(BlockedProductChecksum(a, b, 16), want, 1e-4);
 }
 
 }  // namespace
