@@ -117,8 +117,8 @@ void RegisterSpeed(CLI::App* bench) {
   speed->add_option("--repeat", args->repeat, "repeats (median reported)")->capture_default_str();
   speed->add_option("--batch-size", args->batch_size, "network batch size")->capture_default_str();
   speed->add_option("--threads", args->threads, "CPU threads (0: all cores)")->capture_default_str();
-  speed->add_option("--precision", args->precision, "precision of the 'extraction' total (default: the default)")
-      ->check(CLI::IsMember({"fp32", "bf16"}));
+  speed->add_option("--precision", args->precision, "precision of the 'extraction' total (default: auto)")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16"}));
   speed->add_flag("!--no-colmap", args->colmap, "skip the COLMAP feature_extractor baseline");
   speed->callback([args] {
     cv::Mat gray = LoadGrayImage(args->image);
@@ -147,7 +147,7 @@ void RegisterSpeed(CLI::App* bench) {
     add("optimised fp32", true, Precision::kFp32);
     add("bf16", true, Precision::kBf16);
     const DescriptorNetwork& reference = *variants[0].net;
-    size_t chosen = base.precision == Precision::kBf16 ? 2 : 1;
+    size_t chosen = ResolvePrecision(base.precision, reference.on_gpu()) == Precision::kBf16 ? 2 : 1;
     SiftDetectorOptions detector;
     detector.max_keypoints = args->keypoints;
     std::vector<double> t_detect, t_pyramid, t_crop, t_match, t_sift_total, t_sift_desc, t_colmap;

@@ -18,9 +18,9 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_option("--device", device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
       ->capture_default_str();
   cmd->add_option("--precision", precision,
-                  "network arithmetic: fp32 | bf16 (int8 is not available; default: " +
-                      PrecisionName(NetworkOptions{}.precision) + ", see docs/PERFORMANCE.md)")
-      ->check(CLI::IsMember({"fp32", "bf16", "int8"}));
+                  "network arithmetic: auto | fp32 | bf16 (auto: bf16 on a CPU with AVX512_BF16, else fp32; "
+                  "int8 is not available; see docs/PERFORMANCE.md)")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
 }
 
 ExtractionOptions ExtractionFlags::ToOptions() const {

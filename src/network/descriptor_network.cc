@@ -46,16 +46,27 @@ Device ParseDevice(const std::string& name) {
 }
 
 Precision ParsePrecision(const std::string& name) {
+  if (name == "auto") return Precision::kAuto;
   if (name == "fp32") return Precision::kFp32;
   if (name == "bf16") return Precision::kBf16;
   if (name == "int8") {
     throw Error("precision int8 is not available: this LibTorch has no quantised oneDNN/FBGEMM "
                 "convolution path wired up (see docs/PERFORMANCE.md); use fp32 or bf16");
   }
-  throw Error("unknown precision '" + name + "' (expected fp32 or bf16)");
+  throw Error("unknown precision '" + name + "' (expected auto, fp32 or bf16)");
 }
 
-std::string PrecisionName(Precision precision) { return precision == Precision::kBf16 ? "bf16" : "fp32"; }
+std::string PrecisionName(Precision precision) {
+  return precision == Precision::kBf16 ? "bf16" : precision == Precision::kFp32 ? "fp32" : "auto";
+}
+
+Precision ResolvePrecision(Precision precision, bool cuda) {
+  if (precision != Precision::kAuto) return precision;
+  if (cuda) return Precision::kFp32;  // unmeasured on a GPU: keep the exact path
+  // Without native bf16 dot products oneDNN emulates them, slower than fp32.
+  static const bool native_bf16 = __builtin_cpu_supports("avx512bf16");
+  return native_bf16 ? Precision::kBf16 : Precision::kFp32;
+}
 
 void NetworkOptions::Check() const {
   geodesc::Check(batch_size >= 1 && batch_size <= 65536, "batch size must be in [1, 65536]");
@@ -133,7 +144,8 @@ DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOption
   Check(!(options.device == Device::kCuda && !cuda), "--device cuda: no CUDA device available");
   if (options.device != Device::kCpu && cuda) m.device = torch::Device(torch::kCUDA);
   if (m.device.is_cpu()) SetThreads(options.threads);
-  if (options.precision == Precision::kBf16) m.dtype = torch::kBFloat16;
+  m.options.precision = ResolvePrecision(options.precision, m.device.is_cuda());
+  if (m.options.precision == Precision::kBf16) m.dtype = torch::kBFloat16;
   auto tensor = [&](const std::string& name) {
     const TensorData& t = model.tensors.at(name);
     return torch::from_blob(const_cast<float*>(t.values.data()), t.shape, torch::kFloat32).clone();
@@ -185,6 +197,7 @@ DescriptorNetwork& DescriptorNetwork::operator=(DescriptorNetwork&&) noexcept = 
 
 const ModelFile& DescriptorNetwork::model() const { return impl_->model; }
 const NetworkOptions& DescriptorNetwork::options() const { return impl_->options; }
+Precision DescriptorNetwork::precision() const { return impl_->options.precision; }
 std::string DescriptorNetwork::device_name() const { return impl_->device.str(); }
 bool DescriptorNetwork::on_gpu() const { return impl_->device.is_cuda(); }
 

@@ -23,16 +23,20 @@ Device ParseDevice(const std::string& name);  // auto | cpu | cuda
 
 // Arithmetic of the convolutions. bf16 keeps the weights and activations in
 // bfloat16 (oneDNN AVX512_BF16 kernels on the CPU) and accumulates in fp32;
-// descriptors are always returned as fp32 unit vectors.
-enum class Precision { kFp32, kBf16 };
-Precision ParsePrecision(const std::string& name);  // fp32 | bf16
+// descriptors are always returned as fp32 unit vectors. kAuto: bf16 on a CPU
+// with AVX512_BF16 (1.6x faster here at the same Oxford matching score, see
+// docs/PERFORMANCE.md), fp32 otherwise and on the GPU.
+enum class Precision { kAuto, kFp32, kBf16 };
+Precision ParsePrecision(const std::string& name);  // auto | fp32 | bf16
 std::string PrecisionName(Precision precision);
+// What kAuto means on `device` of this machine.
+Precision ResolvePrecision(Precision precision, bool cuda);
 
 struct NetworkOptions {
   int batch_size = 512;
   int threads = 0;  // 0: all cores
   Device device = Device::kAuto;
-  Precision precision = Precision::kFp32;
+  Precision precision = Precision::kAuto;
   // CPU: fp32 as a frozen + optimize_for_inference graph, bf16 on oneDNN tensors
   // with prepacked weights; false: the functional path (the reference).
   bool optimize = true;
@@ -52,6 +56,7 @@ class DescriptorNetwork {
 
   const ModelFile& model() const;
   const NetworkOptions& options() const;
+  Precision precision() const;  // the resolved one
   std::string device_name() const;
   // "optimised fp32", "functional bf16", ...: what Describe() runs.
   std::string backend_name() const;

@@ -81,7 +81,11 @@ TEST_F(BackendTest, Bf16IsCloseToModule) {
 TEST(Precision, Parse) {
   EXPECT_EQ(ParsePrecision("fp32"), Precision::kFp32);
   EXPECT_EQ(ParsePrecision("bf16"), Precision::kBf16);
+  EXPECT_EQ(ParsePrecision("auto"), Precision::kAuto);
   EXPECT_EQ(PrecisionName(Precision::kBf16), "bf16");
+  EXPECT_EQ(ResolvePrecision(Precision::kAuto, true), Precision::kFp32);
+  EXPECT_EQ(ResolvePrecision(Precision::kFp32, false), Precision::kFp32);
+  EXPECT_NE(ResolvePrecision(Precision::kAuto, false), Precision::kAuto);
   EXPECT_NE(testing::ErrorOf([] { ParsePrecision("int8"); }).find("not available"), std::string::npos);
   EXPECT_NE(testing::ErrorOf([] { ParsePrecision("fp8"); }).find("unknown precision"), std::string::npos);
 }

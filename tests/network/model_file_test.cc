@@ -109,6 +109,7 @@ TEST_F(ModelFileTest, FoldedInferenceEqualsModule) {
   NetworkOptions o;
   o.batch_size = 16;  // several batches, the last one partial
   o.device = Device::kCpu;
+  o.precision = Precision::kFp32;  // bf16 (the default where the CPU has it) agrees to ~1e-3 only
   DescriptorNetwork network(m, o);
   std::vector<float> out(37 * 128);
   network.Describe(x.data_ptr<float>(), 37, out.data());
