@@ -150,7 +150,7 @@ void RegisterSpeed(CLI::App* bench) {
     size_t chosen = ResolvePrecision(base.precision, reference.on_gpu()) == Precision::kBf16 ? 2 : 1;
     SiftDetectorOptions detector;
     detector.max_keypoints = args->keypoints;
-    std::vector<double> t_detect, t_pyramid, t_crop, t_match, t_sift_total, t_sift_desc, t_colmap;
+    std::vector<double> t_detect, t_pyramid, t_crop, t_crop_scalar, t_match, t_sift_total, t_sift_desc, t_colmap;
     std::vector<double> ceiling, ceiling_blas, ceiling_bf16;
     std::string colmap_note;
     size_t n = 0;
@@ -163,6 +163,9 @@ void RegisterSpeed(CLI::App* bench) {
       std::vector<float> patches = CropStandardizedPatches(gray, kps, model.window_k, &pyramid, &crop);
       t_pyramid.push_back(pyramid);
       t_crop.push_back(crop);
+      double crop_scalar = 0;
+      CropStandardizedPatches(gray, kps, model.window_k, nullptr, &crop_scalar, false);  // the scalar loop
+      t_crop_scalar.push_back(crop_scalar);
       for (Variant& v : variants) {
         v.desc.create(static_cast<int>(n), 128, CV_32F);
         v.net->Describe(patches.data(), std::min<size_t>(n, 64), v.desc.ptr<float>());  // warm-up
@@ -203,13 +206,14 @@ void RegisterSpeed(CLI::App* bench) {
     std::printf("image %dx%d, %zu keypoints, model window k = %.2f, %d repeats (medians), device %s, %d threads\n",
                 gray.cols, gray.rows, n, model.window_k, args->repeat, reference.device_name().c_str(),
                 args->threads > 0 ? args->threads : static_cast<int>(std::thread::hardware_concurrency()));
-    std::printf("ceiling: oneDNN fp32 GEMM (1x1 conv, 16384x256 by 256x256) %.0f GFLOP/s = %.0f patches/s of %.1f MFLOP; "
+    std::printf("ceiling: oneDNN fp32 GEMM (1x1 conv on oneDNN tensors, 16384x256 by 256x256) %.0f GFLOP/s = %.0f patches/s of %.1f MFLOP; "
                 "BLAS sgemm %.0f GFLOP/s; oneDNN bf16 GEMM %.0f GFLOP/s\n",
                 ceil, ceil * 1e9 / (2 * madds), 2 * madds / 1e6, Median(ceiling_blas), Median(ceiling_bf16));
     std::printf("int8: quantised engines in this LibTorch: %s\n", QuantizedEngines().c_str());
     std::printf("  detection (SIFT DoG)     %8.1f ms\n", detect * 1e3);
     std::printf("  scale-space pyramid      %8.1f ms\n", pyramid * 1e3);
-    std::printf("  cropping + standardise   %8.1f ms   (%zu patches)\n", crop * 1e3, n);
+    std::printf("  cropping + standardise   %8.1f ms   (%zu patches; scalar loop %.1f ms -> x%.2f)\n", crop * 1e3, n,
+                Median(t_crop_scalar) * 1e3, Median(t_crop_scalar) / crop);
     const double ref_time = Median(variants[0].seconds);
     for (Variant& v : variants) {
       double t = Median(v.seconds), mean_cos = 1;

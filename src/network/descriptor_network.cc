@@ -238,29 +238,38 @@ GemmCeiling MeasureGemmCeiling(int repeats, int threads) {
     f();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  // 1x1 convolution = GEMM of (16 * 32 * 32) x 256 by 256 x 256: 4.3 GFLOP, operands in L2/L3.
-  torch::Tensor x = torch::randn({16, 256, 32, 32}), w = torch::randn({256, 256, 1, 1});
-  torch::Tensor xb = x.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
-  torch::Tensor wb = w.to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+  // 1x1 convolution = GEMM of (16 * 32 * 32) x 256 by 256 x 256: 4.3 GFLOP. On
+  // oneDNN tensors with prepacked weights, so that no layout reorder is timed.
   const double conv_flop = 2.0 * 16 * 32 * 32 * 256 * 256;
+  auto gemm_conv = [](torch::ScalarType type) {
+    torch::Tensor x = torch::randn({16, 256, 32, 32}).to(type).to_mkldnn();
+    torch::Tensor w = at::mkldnn_reorder_conv2d_weight(torch::randn({256, 256, 1, 1}).to(type).to_mkldnn(), {0, 0},
+                                                       {1, 1}, {1, 1}, 1);
+    return std::make_pair(x, w);
+  };
+  const std::pair<torch::Tensor, torch::Tensor> f32 = gemm_conv(torch::kFloat32), b16 = gemm_conv(torch::kBFloat16);
+  const torch::Tensor &x = f32.first, &w = f32.second, &xb = b16.first, &wb = b16.second;
+  auto conv = [](const torch::Tensor& in, const torch::Tensor& weight) {
+    return at::mkldnn_convolution(in, weight, {}, {0, 0}, {1, 1}, {1, 1}, 1);
+  };
   torch::Tensor a = torch::randn({2048, 1024}), b = torch::randn({1024, 1024});
   const double mm_flop = 2.0 * 2048 * 1024 * 1024;
-  torch::conv2d(x, w);  // create the oneDNN primitives outside the timing
-  torch::conv2d(xb, wb);
+  conv(x, w);  // create the oneDNN primitives outside the timing
+  conv(xb, wb);
   torch::mm(a, b);
   // Medians of interleaved calls: on a shared machine the best call measures a
   // moment of luck, not the rate the network can expect.
-  std::vector<double> conv, conv_bf16, mm;
+  std::vector<double> t_conv, t_conv_bf16, t_mm;
   for (int r = 0; r < std::max(1, repeats); ++r) {
-    conv.push_back(seconds([&] { torch::conv2d(x, w); }));
-    conv_bf16.push_back(seconds([&] { torch::conv2d(xb, wb); }));
-    mm.push_back(seconds([&] { torch::mm(a, b); }));
+    t_conv.push_back(seconds([&] { conv(x, w); }));
+    t_conv_bf16.push_back(seconds([&] { conv(xb, wb); }));
+    t_mm.push_back(seconds([&] { torch::mm(a, b); }));
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  return {conv_flop / median(conv) / 1e9, mm_flop / median(mm) / 1e9, conv_flop / median(conv_bf16) / 1e9};
+  return {conv_flop / median(t_conv) / 1e9, mm_flop / median(t_mm) / 1e9, conv_flop / median(t_conv_bf16) / 1e9};
 }
 
 }  // namespace geodesc
