@@ -29,3 +29,7 @@ endforeach()
 if(TARGET cli_tests)
   add_dependencies(cli_tests geodesc_cli)
 endif()
+
+# Small tools for scripts (scripts/kill_tests.sh): the synthetic scene as PNGs.
+add_executable(make_synthetic_scene tools/make_synthetic_scene.cc)
+target_link_libraries(make_synthetic_scene PRIVATE geodesc_test_support)

@@ -2,6 +2,8 @@
 
 #include "features/feature_file.h"
 #include "image/image_io.h"
+#include "network/model_file.h"
+#include "util/error.h"
 
 namespace geodesc::cli {
 
@@ -33,7 +35,16 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
 
 FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
                          std::unique_ptr<FeatureExtractor>* extractor) {
-  if (IsFeatureFile(path)) return ReadFeatureFile(path);
+  if (IsFeatureFile(path)) {
+    FeatureSet f = ReadFeatureFile(path);
+    // An explicit --model must be the one that made the file.
+    if (!flags.model.empty() && f.kind == DescriptorKind::kGeoDesc) {
+      const std::string id = ReadModelFile(flags.model).id;
+      Check(f.model_id == id, path + ": made by model " + f.model_id + ", not by --model " + flags.model +
+                                  " (" + id + ")");
+    }
+    return f;
+  }
   cv::Mat gray = LoadGrayImage(path);
   if (!*extractor) *extractor = std::make_unique<FeatureExtractor>(flags.ToOptions());
   return (*extractor)->Extract(gray);

@@ -2,6 +2,7 @@
 // and COLMAP reconstruction. A thin layer over the library: errors surface as
 // one line "geodesc: <message>" and exit code 1.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <iostream>
 #include <opencv2/core/utility.hpp>
 
@@ -9,6 +10,10 @@
 #include "util/error.h"
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) would otherwise kill us mid-write with
+  // SIGXFSZ; ignored, the write fails with EFBIG and we report it like a full
+  // disk, removing the temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
   cv::setNumThreads(0);  // our own loops use OpenMP; keep OpenCV from oversubscribing
   CLI::App app{"geodesc: GeoDesc local descriptors, matching and COLMAP export"};
   app.require_subcommand(1);

@@ -306,6 +306,22 @@ std::pair<uint32_t, uint32_t> PairIdToImagePair(uint64_t pair_id) {
   return {static_cast<uint32_t>(id1), static_cast<uint32_t>(id2)};
 }
 
+void CheckNotLocked(const std::string& path, int timeout_ms) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return;
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    sqlite3_close_v2(db);
+    return;
+  }
+  sqlite3_busy_timeout(db, std::max(0, timeout_ms));
+  const int rc = sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+  if (rc == SQLITE_OK) sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close_v2(db);
+  Check((rc & 0xff) != SQLITE_BUSY && (rc & 0xff) != SQLITE_LOCKED,
+        path + ": database is locked by another process (is COLMAP using it?)");
+}
+
 // ---------------------------------------------------------------------------
 
 Database::Database(sqlite3* db, std::string path, bool read_only)

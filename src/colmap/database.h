@@ -87,6 +87,11 @@ enum class DatabaseTable {
   kTwoViewGeometries
 };
 
+// Throws Error naming `path` if another connection holds a write lock on the
+// SQLite database there, after waiting up to `timeout_ms` for it. A missing
+// file, or one that is not an SQLite database, is not locked.
+void CheckNotLocked(const std::string& path, int timeout_ms);
+
 class Database {
  public:
   // Creates a new, empty database at `path`, replacing any file there.

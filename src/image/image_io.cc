@@ -33,7 +33,10 @@ cv::Mat ToGray8(const cv::Mat& image) {
 }
 
 cv::Mat LoadGrayImage(const std::string& path, int min_side) {
-  std::vector<uint8_t> bytes = ReadFileBytes(path);  // clear error for missing files
+  return DecodeGrayImage(ReadFileBytes(path), path, min_side);  // clear error for missing files
+}
+
+cv::Mat DecodeGrayImage(const std::vector<uint8_t>& bytes, const std::string& path, int min_side) {
   Check(!bytes.empty(), path + ": empty file");
   cv::Mat raw;
   try {

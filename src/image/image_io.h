@@ -13,6 +13,8 @@ namespace geodesc {
 // naming the file for a missing, empty, truncated or non-image file, and for
 // images smaller than `min_side` pixels on either side.
 cv::Mat LoadGrayImage(const std::string& path, int min_side = 16);
+// The same from a file's bytes already in memory; `name` is used in errors.
+cv::Mat DecodeGrayImage(const std::vector<uint8_t>& bytes, const std::string& name, int min_side = 16);
 
 // Converts an image of any depth/channel count OpenCV can decode to 8-bit gray.
 cv::Mat ToGray8(const cv::Mat& image);

@@ -26,8 +26,9 @@ cv::Mat FromFileStorage(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-cv::Mat ReadHomography(const std::string& path) {
-  std::string text = ReadFileText(path);
+cv::Mat ReadHomography(const std::string& path) { return ParseHomography(ReadFileText(path), path); }
+
+cv::Mat ParseHomography(const std::string& text, const std::string& path) {
   Check(!text.empty(), path + ": empty homography file");
   cv::Mat H;
   if (text.find("opencv_storage") != std::string::npos || text.find("%YAML") == 0) {

@@ -9,6 +9,8 @@ namespace geodesc {
 
 // 3x3 CV_64F, normalised so that H(2,2) = 1. Throws Error naming the file.
 cv::Mat ReadHomography(const std::string& path);
+// The same from a file's text; `name` is used in errors.
+cv::Mat ParseHomography(const std::string& text, const std::string& name);
 
 // Projects (x, y) through H.
 cv::Point2d ApplyHomography(const cv::Mat& H, double x, double y);

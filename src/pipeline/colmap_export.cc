@@ -34,6 +34,9 @@ std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
 ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
                                   const ColmapExportOptions& options) {
   options.matching.Check();
+  // Replacing a database another process is writing would lose its work (and
+  // its -wal file would be replayed into ours): fail now, before the long part.
+  colmap::CheckNotLocked(database_path, 2000);
   ColmapExportResult result;
   std::vector<std::string> paths = ListImages(image_dir);
   for (const std::string& p : paths) result.images.push_back(fs::path(p).filename().string());
@@ -99,6 +102,11 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
     std::string pairs_temp = TempPathFor(result.pairs_path);
     colmap::WritePairsFile(pairs_temp, names);
     CommitTempFile(pairs_temp, result.pairs_path);
+    colmap::CheckNotLocked(database_path, 2000);
+    // A closed database leaves no -wal/-shm; any still there belong to a
+    // writer that died and must not be applied to the new file.
+    std::error_code ec;
+    for (const char* suffix : {"-wal", "-shm", "-journal"}) fs::remove(database_path + suffix, ec);
     CommitTempFile(temp, database_path);
   } catch (...) {
     std::remove(temp.c_str());

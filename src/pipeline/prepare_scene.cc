@@ -309,7 +309,9 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   summary["mean_s_image"] = dataset.pairs.empty() ? 0.0 : sum_s_image / dataset.pairs.size();
   summary["correspondences"] = correspondences;
   summary["seconds"] = total.Seconds();
-  dataset.summary = summary;
+  // summary.json is written last: with index.bin it marks the dataset complete
+  // (a run killed before that redoes this stage, pictures included).
+  dataset.summary = nlohmann::json();
   WriteSceneDataset(dataset_dir.string(), dataset, pixels);
 
   // 5. Pictures: sample match sets, and kept vs. filtered points in the best-covered image.
@@ -334,6 +336,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
               {10, 28}, cv::FONT_HERSHEY_SIMPLEX, std::min(0.8, vis.cols / 1400.0), cv::Scalar(255, 255, 255), 2,
               cv::LINE_AA);
   WriteImageAtomic((dataset_dir / "visibility.png").string(), vis);
+  WriteFileAtomic((dataset_dir / "summary.json").string(), summary.dump(2) + "\n");
   return summary;
 }
 

@@ -235,6 +235,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     archive.read("best", v); best = nlohmann::json::parse(v.toStringRef());
     TrimLog(csv_path, step);
     log("resumed at step " + std::to_string(step));
+  } else {
+    TrimLog(csv_path, 0);  // rows of a run killed before its first checkpoint
   }
   if (!fs::exists(csv_path, ec)) WriteFileAtomic(csv_path, "step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n");
   std::ofstream csv(csv_path, std::ios::app);

@@ -1,6 +1,5 @@
 // End-to-end tests of the geodesc program: what a user types, what comes out.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include "features/feature_file.h"
 #include "network/l2net.h"
 #include "network/model_file.h"
+#include "support/run_cli.h"
 #include "support/synthetic_scene.h"
 #include "support/test_images.h"
 #include "util/atomic_file.h"
@@ -22,21 +22,8 @@ namespace geodesc {
 namespace {
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code;
-  std::string output;
-};
-
-RunResult RunCli(const std::string& args) {
-  std::string cmd = std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
-  int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
+using testing::RunCli;
+using testing::RunResult;
 
 class CliTest : public ::testing::Test {
  protected:
@@ -99,45 +86,8 @@ TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {
   EXPECT_NE(r.output.find("sift"), std::string::npos) << r.output;
 }
 
-TEST_F(CliTest, BadInputsAreOneLineErrorsAndLeaveNothingBehind) {
-  std::vector<std::string> before = Files();
-  WriteFileAtomic(dir_ + "/fake.png", std::string("this is not an image"));
-  std::vector<uint8_t> png = ReadFileBytes(dir_ + "/a.png");
-  WriteFileAtomic(dir_ + "/truncated.png", png.data(), png.size() / 3);
-  struct Case { std::string args, expect; };
-  std::vector<Case> cases = {
-      {"match --descriptor sift " + dir_ + "/missing.png " + dir_ + "/a.png --json " + dir_ + "/o.json", "missing.png"},
-      {"match --descriptor sift " + dir_ + "/fake.png " + dir_ + "/a.png --json " + dir_ + "/o.json", "fake.png"},
-      {"match --descriptor sift " + dir_ + "/truncated.png " + dir_ + "/a.png --viz " + dir_ + "/o.png", "truncated.png"},
-      {"match --model " + dir_ + "/a.png " + dir_ + "/a.png " + dir_ + "/b.png --json " + dir_ + "/o.json", "a.png"},
-      {"extract --descriptor sift --out " + dir_ + "/out --images " + dir_ + "/nothing", "nothing"},
-      {"info " + dir_ + "/fake.png", "fake.png"},
-  };
-  for (const Case& c : cases) {
-    RunResult r = RunCli(c.args);
-    EXPECT_EQ(r.code, 1) << c.args << "\n" << r.output;
-    EXPECT_NE(r.output.find("geodesc: "), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
-  }
-  EXPECT_FALSE(fs::exists(dir_ + "/o.json"));
-  EXPECT_FALSE(fs::exists(dir_ + "/o.png"));
-  for (const auto& e : fs::recursive_directory_iterator(dir_))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
-}
-
-TEST_F(CliTest, ZeroKeypointsAndUniformImagesGiveEmptyValidOutput) {
-  cv::imwrite(dir_ + "/grey.png", cv::Mat(200, 200, CV_8U, cv::Scalar(128)));
-  RunResult r = RunCli("extract --descriptor sift --out " + dir_ + "/e " + dir_ + "/grey.png");
-  ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_EQ(ReadFeatureFile(dir_ + "/e/grey.png.gdf").size(), 0u);
-  r = RunCli("extract --model " + dir_ + "/random.gdm --max-keypoints 0 --out " + dir_ + "/z " + dir_ + "/a.png");
-  ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_EQ(ReadFeatureFile(dir_ + "/z/a.png.gdf").size(), 0u);
-  r = RunCli("match --descriptor sift --json " + dir_ + "/g.json " + dir_ + "/grey.png " + dir_ + "/a.png");
-  ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_EQ(nlohmann::json::parse(ReadFileText(dir_ + "/g.json"))["putative"], 0);
-}
+// Bad inputs (missing, empty, truncated, wrong files; zero keypoints) are in
+// bad_input_test.cc, one test per row of docs/RELIABILITY.md's table.
 
 TEST_F(CliTest, InfoPrintsTheCard) {
   RunResult r = RunCli("info " + dir_ + "/random.gdm");

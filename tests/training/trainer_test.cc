@@ -10,6 +10,7 @@
 #include "network/model_file.h"
 #include "support/test_images.h"
 #include "training/batch_sampler.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -113,6 +114,21 @@ TEST_F(TrainerTest, ResumeIsBitIdenticalToAnUninterruptedRun) {
     EXPECT_EQ(last.card["steps"], 6);
     EXPECT_TRUE(straight.validation.contains("fpr95"));
   }
+}
+
+// A run killed before its first checkpoint leaves log rows but nothing to
+// resume from: the restarted run must not append a second copy of them.
+TEST_F(TrainerTest, RunKilledBeforeItsFirstCheckpointRestartsItsLog) {
+  const std::string out = dir_ + "/killed";
+  std::filesystem::create_directories(out);
+  WriteFileAtomic(out + "/log.csv", std::string("step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n"
+                                                "1,0.9,0.9,0,0.001,100,,\n2,0.8,0.8,0,0.001,100,,\n3,0.7"));
+  TrainOptions o = Options(out);
+  o.resume = true;
+  EXPECT_EQ(Train(config_, o).step, 6);
+  std::string log = ReadFileText(out + "/log.csv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 7) << log;  // header + 6 steps
+  EXPECT_EQ(log.find("\n3,0.7\n"), std::string::npos) << log;
 }
 
 TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {

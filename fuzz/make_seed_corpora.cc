@@ -1,0 +1,209 @@
+// Writes a small seed corpus per fuzz target into <out>/<target>/, using the
+// project's own writers, so the fuzzers start from valid files of every kind
+// the readers accept. Deterministic: the same seeds on every machine.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "colmap/database.h"
+#include "colmap/sparse_model.h"
+#include "dataset/scene_dataset.h"
+#include "features/feature_file.h"
+#include "fuzz_support.h"
+#include "network/model_file.h"
+#include "util/atomic_file.h"
+
+namespace fs = std::filesystem;
+using namespace geodesc;
+
+namespace {
+
+std::string out_root;
+
+void Seed(const std::string& target, const std::string& name, const std::string& bytes) {
+  fs::create_directories(out_root + "/" + target);
+  std::ofstream(out_root + "/" + target + "/" + name, std::ios::binary) << bytes;
+}
+void SeedFile(const std::string& target, const std::string& name, const std::string& path) {
+  Seed(target, name, ReadFileText(path));
+}
+
+void ModelSeeds(const std::string& tmp) {
+  ModelFile tiny;  // parses, fails L2-Net validation: exercises the header and tensor table
+  tiny.tensors["conv0.weight"] = {{2, 1, 3, 3}, std::vector<float>(18, 0.25f)};
+  tiny.tensors["bn0.running_var"] = {{2}, {1.0f, 2.0f}};
+  WriteModelFile(tmp + "/tiny.gdm", tiny, false);
+  SeedFile("model_file", "tiny-f32.gdm", tmp + "/tiny.gdm");
+  WriteModelFile(tmp + "/tiny16.gdm", tiny, true);
+  SeedFile("model_file", "tiny-f16.gdm", tmp + "/tiny16.gdm");
+  ModelFile full;  // a complete, valid l2net-v1 model (deterministic values)
+  for (const auto& [name, shape] : L2NetTensorShapes()) {
+    TensorData t{shape, {}};
+    t.values.resize(static_cast<size_t>(t.numel()));
+    for (size_t i = 0; i < t.values.size(); ++i) t.values[i] = 0.001f * float(int(i % 97) - 48);
+    if (name.find("running_var") != std::string::npos)
+      for (float& v : t.values) v = 1.0f;
+    full.tensors[name] = t;
+  }
+  WriteModelFile(tmp + "/full.gdm", full, true);
+  SeedFile("model_file", "l2net-f16.gdm", tmp + "/full.gdm");
+}
+
+void FeatureSeeds(const std::string& tmp) {
+  FeatureSet empty;
+  empty.kind = DescriptorKind::kSift;
+  WriteFeatureFile(tmp + "/e.gdf", empty);
+  SeedFile("feature_file", "empty-sift.gdf", tmp + "/e.gdf");
+  FeatureSet f;
+  f.image_width = 64;
+  f.image_height = 48;
+  f.model_id = "0123456789abcdef";
+  for (int i = 0; i < 3; ++i) f.keypoints.push_back({10.f + i, 20.f, 2.f, 0.5f, 0.01f, 1 | (i << 8)});
+  f.descriptors = cv::Mat(3, 128, CV_32F, cv::Scalar(1.0 / std::sqrt(128.0)));
+  WriteFeatureFile(tmp + "/f.gdf", f);
+  SeedFile("feature_file", "geodesc-f32.gdf", tmp + "/f.gdf");
+  f.descriptors = cv::Mat(3, 128, CV_8U, cv::Scalar(140));
+  WriteFeatureFile(tmp + "/q.gdf", f);
+  SeedFile("feature_file", "geodesc-u8.gdf", tmp + "/q.gdf");
+}
+
+void SceneSeeds(const std::string& tmp) {
+  SceneDataset s;
+  s.name = "seed";
+  s.images = {"a.jpg", "b.jpg"};
+  s.window_k = 12;
+  s.records = {{0, 0, 10, 10, 2, 0}, {1, 0, 12, 11, 2, 0.1f}, {0, 1, 30, 5, 3, 1}};
+  ImagePairSet p{0, 1, 0.6f, false, {{0, 1, 0.6f}}};
+  s.pairs = {p};
+  std::vector<uint8_t> pixels(3 * 32 * 32);
+  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(i * 7);
+  WriteSceneDataset(tmp + "/scene", s, pixels);
+  SeedFile("scene_index", "index.bin", tmp + "/scene/index.bin");
+  SeedFile("patch_file", "patches.bin", tmp + "/scene/patches.bin");
+  s.pairs.clear();
+  s.records.resize(1);
+  pixels.resize(32 * 32);
+  WriteSceneDataset(tmp + "/scene1", s, pixels);
+  SeedFile("scene_index", "index-one.bin", tmp + "/scene1/index.bin");
+  SeedFile("patch_file", "patches-one.bin", tmp + "/scene1/patches.bin");
+}
+
+colmap::SparseModel SeedModel() {
+  colmap::SparseModel m;
+  colmap::Camera c1 = colmap::DefaultSimpleRadialCamera(64, 48);
+  c1.camera_id = 1;
+  colmap::Camera c2{2, colmap::kOpenCV, 64, 48, {50, 51, 32, 24, 0.01, -0.01, 0.001, 0.001}};
+  m.cameras[1] = c1;
+  m.cameras[2] = c2;
+  for (uint32_t id = 1; id <= 2; ++id) {
+    colmap::Image im;
+    im.image_id = id;
+    im.camera_id = id;
+    im.name = "img" + std::to_string(id) + ".jpg";
+    im.tvec = Eigen::Vector3d(0.1 * id, 0, 0);
+    im.points2D = {{Eigen::Vector2d(10, 12), 1}, {Eigen::Vector2d(20, 30), -1}, {Eigen::Vector2d(5, 6), 2}};
+    m.images[id] = im;
+  }
+  for (int64_t pid = 1; pid <= 2; ++pid) {
+    colmap::Point3D p;
+    p.point3D_id = pid;
+    p.xyz = Eigen::Vector3d(0.1 * pid, 0.2, 3);
+    p.rgb = {10, 20, 30};
+    p.error = 0.5;
+    p.track = {{1, pid == 1 ? 0u : 2u}, {2, pid == 1 ? 0u : 2u}};
+    m.points3D[pid] = p;
+  }
+  return m;
+}
+
+void SparseSeeds(const std::string& tmp) {
+  colmap::SparseModel m = SeedModel();
+  for (auto format : {colmap::ModelFormat::kBinary, colmap::ModelFormat::kText}) {
+    const bool bin = format == colmap::ModelFormat::kBinary;
+    const std::string dir = tmp + (bin ? "/sparse-bin" : "/sparse-txt"), ext = bin ? ".bin" : ".txt";
+    colmap::WriteSparseModel(m, dir, format);
+    std::string joined;
+    for (const char* n : {"cameras", "images", "points3D"}) {
+      if (!joined.empty()) joined += fuzz::kPartSeparator;
+      joined += ReadFileText(dir + "/" + n + ext);
+    }
+    Seed(bin ? "sparse_binary" : "sparse_text", "model" + ext, joined);
+  }
+}
+
+void DatabaseSeeds(const std::string& tmp) {
+  const std::string path = tmp + "/seed.db";
+  {
+    colmap::Database db = colmap::Database::Create(path);
+    uint32_t cam = db.AddCamera(colmap::DefaultSimpleRadialCamera(64, 48));
+    for (uint32_t i = 1; i <= 3; ++i) {
+      db.AddImage("img" + std::to_string(i) + ".jpg", cam, i);
+      Keypoints k = {{1.f * i, 2.f, 1.5f, 0.3f, 0, 0}, {5.f, 6.f * i, 2.f, 0.1f, 0, 0}};
+      db.WriteKeypoints(i, k);
+      std::vector<uint8_t> d(2 * 128, static_cast<uint8_t>(i));
+      db.WriteDescriptors(i, d.data(), 2, 128);
+    }
+    db.WriteMatches(1, 2, {{0, 1}, {1, 0}});
+    db.WriteMatches(3, 2, {{1, 1}});
+    colmap::TwoViewGeometry g;
+    g.config = colmap::kCalibrated;
+    g.inlier_matches = {{0, 1}};
+    g.F = Eigen::Matrix3d::Identity();
+    g.H = Eigen::Matrix3d::Identity();
+    db.WriteTwoViewGeometry(1, 2, g);
+    db.Close();
+  }
+  SeedFile("colmap_database", "seed.db", path);
+}
+
+void HomographySeeds() {
+  cv::Mat H = (cv::Mat_<double>(3, 3) << 0.9, 0.1, 5, -0.1, 0.95, 3, 1e-5, 2e-5, 1);
+  for (const char* ext : {".xml", ".yml"}) {
+    cv::FileStorage fs(ext, cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+    fs << "H1to2" << H;
+    Seed("homography", std::string("H") + ext, fs.releaseAndGetString());
+  }
+  Seed("homography", "H1to2p", "0.9 0.1 5\n-0.1 0.95 3\n1e-5 2e-5 1\n");
+}
+
+void ImageSeeds() {
+  cv::Mat gray(24, 32, CV_8U), color(20, 20, CV_8UC3), rgba(18, 18, CV_8UC4), deep(17, 19, CV_16U);
+  cv::randu(gray, 0, 255);
+  cv::randu(color, 0, 255);
+  cv::randu(rgba, 0, 255);
+  cv::randu(deep, 0, 65535);
+  struct S { const char* name; const char* ext; cv::Mat m; };
+  for (const S& s : {S{"gray.png", ".png", gray}, S{"color.png", ".png", color}, S{"rgba.png", ".png", rgba},
+                     S{"deep.png", ".png", deep}, S{"gray.jpg", ".jpg", gray}, S{"color.jpg", ".jpg", color},
+                     S{"gray.bmp", ".bmp", gray}, S{"gray.pgm", ".pgm", gray}, S{"color.ppm", ".ppm", color},
+                     S{"deep.tif", ".tif", deep}, S{"color.webp", ".webp", color}, S{"tiny.png", ".png", gray(cv::Rect(0, 0, 1, 1))}}) {
+    std::vector<uint8_t> buf;
+    if (!cv::imencode(s.ext, s.m, buf)) continue;  // a codec this OpenCV lacks
+    Seed("image_decode", s.name, std::string(buf.begin(), buf.end()));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_seed_corpora OUT_DIR\n";
+    return 2;
+  }
+  out_root = argv[1];
+  const std::string tmp = fuzz::ScratchDir();
+  try {
+    ModelSeeds(tmp);
+    FeatureSeeds(tmp);
+    SceneSeeds(tmp);
+    SparseSeeds(tmp);
+    DatabaseSeeds(tmp);
+    HomographySeeds();
+    ImageSeeds();
+  } catch (const std::exception& e) {
+    std::cerr << "make_seed_corpora: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,232 @@
+#!/usr/bin/env bash
+# Kill tests (docs/RELIABILITY.md): geodesc prepare, train and colmap-export
+# are killed with SIGKILL at random points, RUNS times each; after every kill
+#   - nothing corrupt or partial is visible under a final name (every output
+#     that exists equals the uninterrupted run's, or is a complete checkpoint),
+#   - the same command run again (train: with --resume) completes,
+#   - its outputs are identical to an uninterrupted run's: bit-identical
+#     database contents, dataset files and model weights at the same step.
+# Inputs are made by the project itself (the synthetic room-corner scene).
+#
+#   scripts/kill_tests.sh [RUNS] [WORK_DIR]      (default 10, a fresh /tmp dir)
+#   KILL_COMMANDS="export prepare train" selects the commands.
+#
+# The whole process group is killed (SIGKILL to -PGID), as a job scheduler or a
+# terminal closing would: COLMAP child processes die with geodesc. Writes a
+# Markdown table to WORK_DIR/kill_results.md; exit status 1 if any run failed.
+set -uo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+runs=${1:-10}
+work=${2:-$(mktemp -d /tmp/geodesc-kill.XXXXXX)}
+mkdir -p "$work"
+cli=$root/build/geodesc
+scene_tool=$root/build/tests/make_synthetic_scene
+[ -x "$cli" ] && [ -x "$scene_tool" ] || { echo "build first (build/geodesc, build/tests/make_synthetic_scene)" >&2; exit 1; }
+commands=${KILL_COMMANDS:-export prepare train}
+RANDOM=${KILL_SEED:-20261213}
+results=$work/kill_results.md
+failures=0
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
+
+log() { echo "[kill] $*" >&2; }
+
+# Runs "$@" in its own process group; kills the group after $delay seconds
+# unless it finished first. Prints "killed" or "finished:<rc>".
+run_killed() {
+  local delay=$1; shift
+  setsid "$@" >"$work/last.out" 2>&1 &
+  local pid=$! t=0
+  while kill -0 "$pid" 2>/dev/null; do
+    if awk -v t="$t" -v d="$delay" 'BEGIN { exit !(t >= d) }'; then
+      kill -KILL -- "-$pid" 2>/dev/null
+      wait "$pid" 2>/dev/null
+      echo killed
+      return
+    fi
+    sleep 0.05
+    t=$(awk -v t="$t" 'BEGIN { print t + 0.05 }')
+  done
+  wait "$pid"
+  echo "finished:$?"
+}
+
+random_delay() {  # uniform in (0, $1) seconds
+  awk -v r="$RANDOM" -v m="$1" 'BEGIN { printf "%.2f", (r + 0.5) / 32768 * m }'
+}
+
+# Canonical dump of a COLMAP database: every row of every table, in key order.
+db_dump() {
+  python3 - "$1" <<'PY'
+import hashlib, sqlite3, sys
+con = sqlite3.connect("file:" + sys.argv[1] + "?mode=ro", uri=True)
+h = hashlib.sha256()
+for (t,) in con.execute("SELECT name FROM sqlite_master WHERE type='table' ORDER BY name"):
+    for row in con.execute(f"SELECT * FROM {t} ORDER BY 1, 2"):
+        h.update(repr((t, row)).encode())
+print(h.hexdigest())
+PY
+}
+
+# The tensor data of a .gdm (everything after the JSON header, whose card
+# holds wall-clock timings).
+gdm_weights() {
+  python3 - "$1" <<'PY'
+import hashlib, struct, sys
+b = open(sys.argv[1], "rb").read()
+(j,) = struct.unpack_from("<I", b, 12)
+start = (16 + j + 63) // 64 * 64
+print(hashlib.sha256(b[start:-8]).hexdigest())
+PY
+}
+
+json_without_seconds() {
+  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("seconds",None); print(json.dumps(d,sort_keys=True))' "$1"
+}
+
+echo "| command | run | killed after (s) | killed? | state seen after the kill | rerun | identical to uninterrupted |" >"$results"
+echo "|---|---|---|---|---|---|---|" >>"$results"
+row() { echo "| $* |" >>"$results"; }
+
+# --- inputs --------------------------------------------------------------
+scene=$work/scene
+[ -d "$scene" ] || "$scene_tool" "$scene" 6 480 360
+log "scene: $(ls "$scene" | wc -l) images in $scene"
+
+# --- colmap-export ---------------------------------------------------------
+kill_export() {
+  local ref=$work/export_ref args
+  mkdir -p "$ref"
+  args=(colmap-export --descriptor sift --overwrite --images "$scene")
+  local t0=$SECONDS
+  "$cli" "${args[@]}" --database "$ref/db.db" >/dev/null 2>&1 || { log "reference export failed"; return 1; }
+  local dur=$((SECONDS - t0 + 1)) want pairs_want
+  want=$(db_dump "$ref/db.db"); pairs_want=$(sha256sum <"$ref/db.db.pairs.txt")
+  log "export reference: ${dur}s"
+  for i in $(seq 1 "$runs"); do
+    local d=$work/export_$i delay state="nothing" ok=yes
+    rm -rf "$d"; mkdir -p "$d"
+    delay=$(random_delay "$dur")
+    local what; what=$(run_killed "$delay" "$cli" "${args[@]}" --database "$d/db.db")
+    if [ -f "$d/db.db" ]; then
+      if [ "$(db_dump "$d/db.db")" = "$want" ]; then state="complete db.db"; else state="PARTIAL db.db"; ok=no; fi
+    fi
+    local temps; temps=$(ls -a "$d" | grep -c '\.tmp' || true)
+    [ "$temps" -gt 0 ] && state="$state, $temps temp file(s)"
+    "$cli" "${args[@]}" --database "$d/db.db" >"$d/rerun.log" 2>&1; local rc=$?
+    local same=no
+    if [ $rc = 0 ] && [ "$(db_dump "$d/db.db")" = "$want" ] && [ "$(sha256sum <"$d/db.db.pairs.txt")" = "$pairs_want" ]; then same=yes; fi
+    [ "$same" = yes ] && [ "$ok" = yes ] || failures=$((failures + 1))
+    row "colmap-export | $i | $delay | $what | $state | exit $rc | $same"
+  done
+}
+
+# --- prepare ---------------------------------------------------------------
+kill_prepare() {
+  local ref=$work/prepare_ref args
+  args=(prepare --images "$scene" --name synthetic --max-keypoints 2000)
+  local t0=$SECONDS
+  "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare failed (see $work/prepare_ref.log)"; return 1; }
+  local dur=$((SECONDS - t0 + 1))
+  log "prepare reference: ${dur}s"
+  # A second uninterrupted run tells whether the full pipeline (COLMAP's
+  # multi-threaded mapper) is reproducible; if not, bit-identity is checked
+  # on the deterministic part, prepare --sparse with the reference's model.
+  local ref2=$work/prepare_ref2
+  "$cli" "${args[@]}" --work "$ref2" >/dev/null 2>&1
+  if cmp -s "$ref/dataset/index.bin" "$ref2/dataset/index.bin" && cmp -s "$ref/dataset/patches.bin" "$ref2/dataset/patches.bin"; then
+    log "prepare: two uninterrupted runs agree bit for bit"
+    prepare_mode="full pipeline"
+  else
+    log "prepare: two uninterrupted runs differ (COLMAP mapper); kill runs use --sparse"
+    cp -r "$ref/sparse/best" "$work/fixed_sparse"
+    args+=(--sparse "$work/fixed_sparse")
+    rm -rf "$ref"; t0=$SECONDS
+    "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare --sparse failed"; return 1; }
+    dur=$((SECONDS - t0 + 1))
+    prepare_mode="--sparse"
+  fi
+  local f
+  for i in $(seq 1 "$runs"); do
+    local d=$work/prepare_$i delay state="" ok=yes
+    rm -rf "$d"
+    delay=$(random_delay "$dur")
+    local what; what=$(run_killed "$delay" "$cli" "${args[@]}" --work "$d")
+    for f in index.bin patches.bin match_sets.png visibility.png; do
+      if [ -f "$d/dataset/$f" ]; then
+        if cmp -s "$d/dataset/$f" "$ref/dataset/$f"; then state="$state $f"; else state="$state PARTIAL:$f"; ok=no; fi
+      fi
+    done
+    if [ -f "$d/dataset/summary.json" ]; then
+      state="$state summary.json"
+      for f in index.bin patches.bin match_sets.png visibility.png; do
+        [ -f "$d/dataset/$f" ] || { state="$state (summary.json without $f)"; ok=no; }
+      done
+    fi
+    [ -f "$d/database.db" ] && state="$state database.db"
+    [ -d "$d/sparse" ] && state="$state sparse/"
+    "$cli" "${args[@]}" --work "$d" >"$d.rerun.log" 2>&1; local rc=$?
+    local same=yes
+    for f in index.bin patches.bin match_sets.png visibility.png; do cmp -s "$d/dataset/$f" "$ref/dataset/$f" || same=no; done
+    [ "$(json_without_seconds "$d/dataset/summary.json" 2>/dev/null)" = "$(json_without_seconds "$ref/dataset/summary.json")" ] || same=no
+    [ $rc = 0 ] || same=no
+    [ "$same" = yes ] && [ "$ok" = yes ] || failures=$((failures + 1))
+    row "prepare ($prepare_mode) | $i | $delay | $what | ${state:-nothing} | exit $rc | $same"
+  done
+}
+
+# --- train -----------------------------------------------------------------
+kill_train() {
+  local data=$work/prepare_ref/dataset
+  [ -f "$data/index.bin" ] || { kill_prepare_ref_only || return 1; }
+  local steps=${KILL_TRAIN_STEPS:-30}
+  cat >"$work/tiny.json" <<JSON
+{"name": "kill-test", "match_sets": 4, "set_size": 8, "steps": $steps, "seed": 3,
+ "validate_every": 10, "checkpoint_every_s": 0.5, "threads": 1, "validation_scenes": []}
+JSON
+  local args=(train --data "$data" --config "$work/tiny.json" --resume)
+  local ref=$work/train_ref t0=$SECONDS
+  rm -rf "$ref"
+  "$cli" "${args[@]}" --out "$ref" >"$work/train_ref.log" 2>&1 || { log "reference training failed (see $work/train_ref.log)"; return 1; }
+  local dur=$((SECONDS - t0 + 1)) want
+  want=$(gdm_weights "$ref/last.gdm")
+  log "train reference: ${dur}s for $steps steps"
+  for i in $(seq 1 "$runs"); do
+    local d=$work/train_$i delay state="" ok=yes
+    rm -rf "$d"
+    delay=$(random_delay "$dur")
+    local what; what=$(run_killed "$delay" "$cli" "${args[@]}" --out "$d")
+    if [ -f "$d/last.gdm" ]; then
+      if "$cli" info "$d/last.gdm" >/dev/null 2>&1; then
+        state="last.gdm at step $(python3 -c 'import json,struct,sys; b=open(sys.argv[1],"rb").read(); j=struct.unpack_from("<I",b,12)[0]; print(json.loads(b[16:16+j])["card"]["steps"])' "$d/last.gdm")"
+      else state="CORRUPT last.gdm"; ok=no; fi
+    fi
+    [ -f "$d/checkpoint.pt" ] && state="$state, checkpoint.pt"
+    "$cli" "${args[@]}" --out "$d" >"$d.rerun.log" 2>&1; local rc=$?
+    local same=no
+    [ $rc = 0 ] && [ "$(gdm_weights "$d/last.gdm")" = "$want" ] && same=yes
+    # The loss log holds each step once, with the uninterrupted run's values.
+    if [ "$same" = yes ] && ! diff -q <(cut -d, -f1-5 "$d/log.csv") <(cut -d, -f1-5 "$ref/log.csv") >/dev/null; then
+      same="no (log.csv differs)"
+    fi
+    [ "$same" = yes ] && [ "$ok" = yes ] || failures=$((failures + 1))
+    row "train | $i | $delay | $what | ${state:-nothing} | exit $rc | $same"
+  done
+}
+
+kill_prepare_ref_only() {
+  "$cli" prepare --images "$scene" --name synthetic --max-keypoints 2000 --work "$work/prepare_ref" \
+    >"$work/prepare_ref.log" 2>&1 || { log "prepare for training data failed"; return 1; }
+}
+
+for c in $commands; do
+  case $c in
+    export) kill_export || failures=$((failures + 1)) ;;
+    prepare) kill_prepare || failures=$((failures + 1)) ;;
+    train) kill_train || failures=$((failures + 1)) ;;
+    *) echo "unknown command $c" >&2; exit 2 ;;
+  esac
+done
+cat "$results"
+echo "kill tests: $failures failure(s); work dir $work"
+[ "$failures" = 0 ]

@@ -1,0 +1,257 @@
+// The bad-input table (docs/RELIABILITY.md): one test per row. A bad input
+// gives a one-line "geodesc: <file>: <problem>" error, an exit code in
+// [1, 127] and no output file (nor temporary file) left behind; the last rows
+// are inputs that are not errors and give empty, valid output.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "colmap/database.h"
+#include "colmap/sparse_model.h"
+#include "features/feature_file.h"
+#include "network/l2net.h"
+#include "network/model_file.h"
+#include "support/run_cli.h"
+#include "support/test_images.h"
+#include "util/atomic_file.h"
+#include "util/checksum.h"
+
+namespace geodesc {
+namespace {
+namespace fs = std::filesystem;
+using testing::RunCli;
+using testing::RunResult;
+
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("bad_input");
+    gray_ = testing::TexturedImage(320, 240, 5);
+    cv::imwrite(dir_ + "/a.png", gray_);
+    WriteModelFile(dir_ + "/random.gdm", RandomL2NetModel(1, 12.0), true);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string P(const std::string& name) const { return dir_ + "/" + name; }
+
+  // Runs `args`, expects a one-line error mentioning every string in `expect`,
+  // and none of `outputs` (nor any temporary file) left behind.
+  void ExpectError(const std::string& args, const std::vector<std::string>& expect,
+                   const std::vector<std::string>& outputs, const std::string& prefix = "") {
+    RunResult r = RunCli(args, prefix);
+    EXPECT_GE(r.code, 1) << args << "\n" << r.output;
+    EXPECT_LT(r.code, 128) << "killed by a signal: " << args << "\n" << r.output;
+    EXPECT_EQ(r.output.rfind("geodesc: ", 0), 0u) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    for (const std::string& e : expect) EXPECT_NE(r.output.find(e), std::string::npos) << "'" << e << "' in " << r.output;
+    for (const std::string& o : outputs) EXPECT_FALSE(fs::exists(o)) << o;
+    for (const auto& e : fs::recursive_directory_iterator(dir_))
+      EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  std::string Extract(const std::string& image, const std::string& out = "out") {
+    return "extract --descriptor sift --out " + P(out) + " " + image;
+  }
+
+  std::string dir_;
+  cv::Mat gray_;
+};
+
+TEST_F(BadInput, MissingFile) {
+  ExpectError(Extract(P("missing.png")), {"missing.png", "no such file"}, {P("out/missing.png.gdf")});
+  ExpectError("match --descriptor sift --json " + P("o.json") + " " + P("missing.png") + " " + P("a.png"),
+              {"missing.png", "no such file"}, {P("o.json")});
+}
+
+TEST_F(BadInput, EmptyFile) {
+  WriteFileAtomic(P("empty.png"), std::string());
+  ExpectError(Extract(P("empty.png")), {"empty.png", "empty file"}, {P("out/empty.png.gdf")});
+}
+
+TEST_F(BadInput, TruncatedImage) {
+  std::vector<uint8_t> png = ReadFileBytes(P("a.png"));
+  WriteFileAtomic(P("truncated.png"), png.data(), png.size() / 3);
+  ExpectError(Extract(P("truncated.png")), {"truncated.png", "not a readable image"}, {P("out/truncated.png.gdf")});
+  ExpectError("match --descriptor sift --viz " + P("o.png") + " " + P("truncated.png") + " " + P("a.png"),
+              {"truncated.png"}, {P("o.png")});
+}
+
+TEST_F(BadInput, OnePixelImage) {
+  cv::imwrite(P("dot.png"), cv::Mat(1, 1, CV_8U, cv::Scalar(7)));
+  ExpectError(Extract(P("dot.png")), {"dot.png", "1x1 pixels"}, {P("out/dot.png.gdf")});
+}
+
+TEST_F(BadInput, OneRowImage) {
+  cv::Mat row(1, 100000, CV_8U);
+  cv::randu(row, 0, 255);
+  cv::imwrite(P("row.png"), row);
+  ExpectError(Extract(P("row.png")), {"row.png", "100000x1 pixels"}, {P("out/row.png.gdf")});
+}
+
+// Not errors: 16-bit and 4-channel images are converted to 8-bit grey, giving
+// exactly the features of the 8-bit image they were made from.
+TEST_F(BadInput, SixteenBitAndFourChannelImagesAreConverted) {
+  cv::Mat deep, bgra;
+  gray_.convertTo(deep, CV_16U, 257.0);  // 255 -> 65535
+  cv::cvtColor(gray_, bgra, cv::COLOR_GRAY2BGRA);
+  cv::imwrite(P("deep.png"), deep);
+  cv::imwrite(P("bgra.png"), bgra);
+  ASSERT_EQ(cv::imread(P("deep.png"), cv::IMREAD_UNCHANGED).depth(), CV_16U);
+  ASSERT_EQ(cv::imread(P("bgra.png"), cv::IMREAD_UNCHANGED).channels(), 4);
+  RunResult r = RunCli(Extract(P("a.png") + " " + P("deep.png") + " " + P("bgra.png")));
+  ASSERT_EQ(r.code, 0) << r.output;
+  FeatureSet a = ReadFeatureFile(P("out/a.png.gdf"));
+  ASSERT_GT(a.size(), 100u);
+  for (const char* other : {"out/deep.png.gdf", "out/bgra.png.gdf"}) {
+    FeatureSet b = ReadFeatureFile(P(other));
+    ASSERT_EQ(b.size(), a.size()) << other;
+    EXPECT_EQ(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), 0) << other;
+  }
+}
+
+TEST_F(BadInput, DirectoryWithoutImages) {
+  fs::create_directories(P("empty_dir"));
+  WriteFileAtomic(P("empty_dir/notes.txt"), std::string("not an image\n"));
+  ExpectError("extract --descriptor sift --out " + P("out") + " --images " + P("empty_dir"),
+              {"empty_dir", "no images found"}, {P("out")});
+  ExpectError("colmap-export --descriptor sift --database " + P("db.db") + " --images " + P("empty_dir"),
+              {"empty_dir", "no images found"}, {P("db.db")});
+}
+
+TEST_F(BadInput, NonImageWithImageExtension) {
+  WriteFileAtomic(P("fake.jpg"), std::string("this is not an image, whatever the name says\n"));
+  ExpectError(Extract(P("fake.jpg")), {"fake.jpg", "not a readable image"}, {P("out/fake.jpg.gdf")});
+  ExpectError("info " + P("fake.jpg"), {"fake.jpg"}, {});
+}
+
+TEST_F(BadInput, ModelFileOfAnotherVersion) {
+  std::vector<uint8_t> bytes = ReadFileBytes(P("random.gdm"));
+  const uint32_t version = 2;
+  std::memcpy(bytes.data() + 8, &version, 4);
+  const uint64_t sum = Fnv1a64(bytes.data(), bytes.size() - 8);  // a well-formed v2 file
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  WriteFileAtomic(P("v2.gdm"), bytes.data(), bytes.size());
+  ExpectError("extract --model " + P("v2.gdm") + " --out " + P("out") + " " + P("a.png"),
+              {"v2.gdm", "version 2", "reads version 1"}, {P("out/a.png.gdf")});
+}
+
+TEST_F(BadInput, ModelWithNaNWeights) {
+  ModelFile m = RandomL2NetModel(1, 12.0);
+  m.tensors.at("conv3.weight").values[17] = std::numeric_limits<float>::quiet_NaN();
+  WriteModelFile(P("nan.gdm"), m, false);
+  ExpectError("extract --model " + P("nan.gdm") + " --out " + P("out") + " " + P("a.png"),
+              {"nan.gdm", "conv3.weight", "NaN"}, {P("out/a.png.gdf")});
+}
+
+TEST_F(BadInput, FeatureFileOfAnotherModel) {
+  WriteModelFile(P("other.gdm"), RandomL2NetModel(2, 12.0), true);
+  ASSERT_EQ(RunCli("extract --model " + P("random.gdm") + " --max-keypoints 50 --out " + P("r") + " " + P("a.png")).code, 0);
+  ASSERT_EQ(RunCli("extract --model " + P("other.gdm") + " --max-keypoints 50 --out " + P("o") + " " + P("a.png")).code, 0);
+  ExpectError("match --json " + P("m.json") + " " + P("r/a.png.gdf") + " " + P("o/a.png.gdf"),
+              {"r/a.png.gdf", "different models"}, {P("m.json")});
+  // A feature file against an image described with another model.
+  ExpectError("match --model " + P("other.gdm") + " --json " + P("m.json") + " " + P("r/a.png.gdf") + " " + P("a.png"),
+              {"r/a.png.gdf", "other.gdm"}, {P("m.json")});
+  // Both files from one model, but --model names another.
+  ExpectError("match --model " + P("other.gdm") + " --json " + P("m.json") + " " + P("r/a.png.gdf") + " " +
+                  P("r/a.png.gdf"),
+              {"r/a.png.gdf", "not by --model"}, {P("m.json")});
+}
+
+// Another process holds COLMAP's write lock (as a running COLMAP does):
+// colmap-export --overwrite refuses to replace the database under it.
+TEST_F(BadInput, ColmapDatabaseLockedByAnotherProcess) {
+  const std::string db_path = P("db.db");
+  colmap::Database::Create(db_path).Close();
+  int ready[2], release[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(release), 0);
+  pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(ready[0]);
+    ::close(release[1]);
+    sqlite3* db = nullptr;
+    char ok = sqlite3_open(db_path.c_str(), &db) == SQLITE_OK &&
+                      sqlite3_exec(db, "BEGIN EXCLUSIVE; INSERT INTO cameras(model, width, height, params, "
+                                       "prior_focal_length) VALUES(0, 10, 10, NULL, 0)",
+                                   nullptr, nullptr, nullptr) == SQLITE_OK
+                  ? 'y' : 'n';
+    if (::write(ready[1], &ok, 1) != 1) ::_exit(1);
+    char c;
+    while (::read(release[0], &c, 1) > 0) {
+    }
+    ::_exit(0);  // the lock dies with the process
+  }
+  ::close(ready[1]);
+  ::close(release[0]);
+  char ok = 0;
+  ASSERT_EQ(::read(ready[0], &ok, 1), 1);
+  ASSERT_EQ(ok, 'y');
+  const auto size_before = fs::file_size(db_path);
+  ExpectError("colmap-export --descriptor sift --overwrite --database " + db_path + " --images " + dir_,
+              {"db.db", "database is locked by another process"}, {db_path + ".pairs.txt"});
+  EXPECT_EQ(fs::file_size(db_path), size_before);  // untouched
+  ::close(release[1]);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  // Unlocked, the same command replaces it.
+  RunResult r = RunCli("colmap-export --descriptor sift --overwrite --database " + db_path + " --images " + dir_);
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
+TEST_F(BadInput, SparseModelWhoseImagesAreMissing) {
+  colmap::SparseModel m;
+  colmap::Camera c = colmap::DefaultSimpleRadialCamera(320, 240);
+  c.camera_id = 1;
+  m.cameras[1] = c;
+  colmap::Image im;
+  im.image_id = 1;
+  im.camera_id = 1;
+  im.name = "gone.png";
+  m.images[1] = im;
+  colmap::WriteSparseModel(m, P("sparse"), colmap::ModelFormat::kBinary);
+  fs::create_directories(P("images"));
+  fs::copy_file(P("a.png"), P("images/a.png"));
+  ExpectError("prepare --images " + P("images") + " --work " + P("work") + " --sparse " + P("sparse"),
+              {"gone.png", "missing"}, {P("work/dataset/index.bin"), P("work/dataset/patches.bin")});
+}
+
+// A disk that fills up during the write: a file-size limit (ulimit -f, in
+// 512-byte blocks for /bin/sh) far below the feature file's size.
+TEST_F(BadInput, DiskFullDuringWrite) {
+  ExpectError("extract --model " + P("random.gdm") + " --max-keypoints 300 --out " + P("out") + " " + P("a.png"),
+              {"a.png.gdf", "write failed"}, {P("out/a.png.gdf")}, "ulimit -f 40;");
+  ExpectError("match --descriptor sift --viz " + P("viz.png") + " " + P("a.png") + " " + P("a.png"), {"viz.png"},
+              {P("viz.png")}, "ulimit -f 40;");
+}
+
+TEST_F(BadInput, MaxKeypointsZeroGivesAnEmptyFile) {
+  RunResult r = RunCli("extract --model " + P("random.gdm") + " --max-keypoints 0 --out " + P("z") + " " + P("a.png"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  FeatureSet f = ReadFeatureFile(P("z/a.png.gdf"));
+  EXPECT_EQ(f.size(), 0u);
+  EXPECT_EQ(f.kind, DescriptorKind::kGeoDesc);
+  r = RunCli("match --json " + P("z.json") + " " + P("z/a.png.gdf") + " " + P("z/a.png.gdf"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(ReadFileText(P("z.json")))["putative"], 0);
+}
+
+TEST_F(BadInput, UniformGreyImageGivesAnEmptyFile) {
+  cv::imwrite(P("grey.png"), cv::Mat(200, 200, CV_8U, cv::Scalar(128)));
+  RunResult r = RunCli(Extract(P("grey.png"), "e"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ReadFeatureFile(P("e/grey.png.gdf")).size(), 0u);
+  r = RunCli("extract --model " + P("random.gdm") + " --out " + P("g") + " " + P("grey.png"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ReadFeatureFile(P("g/grey.png.gdf")).size(), 0u);
+  r = RunCli("match --descriptor sift --json " + P("g.json") + " " + P("grey.png") + " " + P("a.png"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(ReadFileText(P("g.json")))["putative"], 0);
+}
+
+}  // namespace
+}  // namespace geodesc

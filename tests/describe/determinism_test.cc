@@ -1,0 +1,82 @@
+// Determinism (docs/RELIABILITY.md): the same image, model and precision give
+// bit-identical descriptors on the CPU across runs, network thread counts,
+// OpenMP thread counts (patch cropping) and batch sizes.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <filesystem>
+
+#include "describe/feature_extractor.h"
+#include "network/l2net.h"
+#include "network/model_file.h"
+#include "support/test_images.h"
+
+namespace geodesc {
+namespace {
+
+class Determinism : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = testing::MakeTempDir("determinism");
+    WriteModelFile(dir_ + "/m.gdm", RandomL2NetModel(4, 12.0), true);
+    image_ = testing::TexturedImage(320, 240, 9);
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+
+  static FeatureSet Run(int threads, int omp_threads, int batch, bool quantize = false) {
+    ExtractionOptions o;
+    o.model_path = dir_ + "/m.gdm";
+    o.detector.max_keypoints = 300;
+    o.network.threads = threads;
+    o.network.batch_size = batch;
+    o.network.device = Device::kCpu;
+    o.quantize = quantize;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(omp_threads);
+    FeatureSet f = FeatureExtractor(o).Extract(image_);
+    omp_set_num_threads(saved);
+    return f;
+  }
+  static bool BitIdentical(const FeatureSet& a, const FeatureSet& b) {
+    if (a.size() != b.size() || a.descriptors.size() != b.descriptors.size() ||
+        a.descriptors.type() != b.descriptors.type())
+      return false;
+    const size_t bytes = a.descriptors.total() * a.descriptors.elemSize();
+    return std::memcmp(a.descriptors.data, b.descriptors.data, bytes) == 0 &&
+           std::memcmp(a.keypoints.data(), b.keypoints.data(), a.size() * sizeof(Keypoint)) == 0;
+  }
+
+  static std::string dir_;
+  static cv::Mat image_;
+};
+std::string Determinism::dir_;
+cv::Mat Determinism::image_;
+
+TEST_F(Determinism, SameRunTwiceIsBitIdentical) {
+  FeatureSet a = Run(1, 1, 512), b = Run(1, 1, 512);
+  ASSERT_EQ(a.size(), 300u);
+  EXPECT_TRUE(BitIdentical(a, b));
+}
+
+TEST_F(Determinism, ThreadCountsDoNotChangeDescriptors) {
+  FeatureSet one = Run(1, 1, 512);
+  for (int threads : {2, 4}) {
+    EXPECT_TRUE(BitIdentical(one, Run(threads, 1, 512))) << threads << " network threads";
+    EXPECT_TRUE(BitIdentical(one, Run(1, threads, 512))) << threads << " OpenMP threads";
+    EXPECT_TRUE(BitIdentical(one, Run(threads, threads, 512))) << threads << " threads each";
+  }
+}
+
+TEST_F(Determinism, BatchSizeDoesNotChangeDescriptors) {
+  FeatureSet whole = Run(2, 2, 512);
+  for (int batch : {1, 7, 64}) EXPECT_TRUE(BitIdentical(whole, Run(2, 2, batch))) << "batch " << batch;
+}
+
+TEST_F(Determinism, QuantizedDescriptorsToo) {
+  FeatureSet a = Run(1, 1, 512, true), b = Run(4, 4, 33, true);
+  ASSERT_TRUE(a.quantized());
+  EXPECT_TRUE(BitIdentical(a, b));
+}
+
+}  // namespace
+}  // namespace geodesc
