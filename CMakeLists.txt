@@ -16,7 +16,8 @@ if(GEODESC_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(GEODESC_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: a UBSan report fails the test instead of scrolling by.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -30,6 +31,10 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 find_library(TCMALLOC_LIB NAMES tcmalloc_minimal tcmalloc REQUIRED)
+if(GEODESC_SANITIZE)
+  # AddressSanitizer brings its own allocator; tcmalloc on top of it aborts.
+  set(TCMALLOC_LIB "")
+endif()
 
 # --- geodesc_core: everything that does not need LibTorch (fast to compile) ---
 file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS

@@ -20,6 +20,8 @@ PKGS=(
   libgoogle-perftools-dev # tcmalloc: LibTorch is 5-10x slower with glibc malloc here
   libhdf5-dev             # hloc-style feature files
   python3-numpy           # docs examples read our feature files from NumPy (tests check it)
+  clang libclang-rt-14-dev  # fuzz targets: clang with libFuzzer + ASan/UBSan runtimes (scripts/fuzz.sh)
+  clang-tidy              # static analysis (scripts/tidy.sh, .clang-tidy)
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -14,6 +14,7 @@
 #include "util/binary_io.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/json_number.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -170,7 +171,7 @@ SceneDataset ReadSceneDataset(const std::string& dir, bool verify_checksum) {
   nlohmann::json header = scene.summary;
   scene.patches = PatchArray::Open((fs::path(dir) / "patches.bin").string(), verify_checksum);
   Check(scene.patches->size() == scene.records.size() &&
-            scene.patches->checksum() == header.at("patch_checksum").get<uint64_t>(),
+            scene.patches->checksum() == JsonInteger<uint64_t>(header["patch_checksum"], index_path + ": patch_checksum"),
         dir + ": patches.bin does not belong to index.bin (count or checksum differs)");
   std::error_code ec;
   std::string summary_path = (fs::path(dir) / "summary.json").string();

@@ -1,5 +1,6 @@
-// Ground-truth homography files: OpenCV FileStorage XML/YAML (the Oxford copies
-// here, node "H1N"), or the original Oxford plain-text 3x3 layout.
+// Ground-truth homography files: OpenCV FileStorage XML (the Oxford copies
+// here, node "H1N") or YAML (read by our own small parser), or the original
+// Oxford plain-text 3x3 layout.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -11,6 +11,7 @@
 #include "util/binary_io.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/json_number.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -173,16 +174,18 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
   ModelFile model;
   try {
     model.architecture = header.at("architecture").get<std::string>();
-    model.patch_size = header.at("patch_size").get<int>();
+    model.patch_size = JsonInteger<int>(header.at("patch_size"), name + ": patch_size");
     model.window_k = header.at("window_k").get<double>();
     model.standardization = header.value("standardization", model.standardization);
-    model.descriptor_dim = header.at("descriptor_dim").get<int>();
+    model.descriptor_dim = JsonInteger<int>(header.at("descriptor_dim"), name + ": descriptor_dim");
     model.card = header.value("card", nlohmann::json::object());
     for (const auto& t : header.at("tensors")) {
       TensorData td;
-      td.shape = t.at("shape").get<std::vector<int64_t>>();
+      Check(t.at("shape").is_array(), name + ": tensor shape must be an array");
+      for (const auto& s : t.at("shape")) td.shape.push_back(JsonInteger<int64_t>(s, name + ": tensor shape"));
       std::string dtype = t.at("dtype").get<std::string>();
-      size_t offset = t.at("offset").get<size_t>(), bytes = t.at("bytes").get<size_t>();
+      const size_t offset = JsonInteger<size_t>(t.at("offset"), name + ": tensor offset");
+      const size_t bytes = JsonInteger<size_t>(t.at("bytes"), name + ": tensor bytes");
       Check(dtype == "f32" || dtype == "f16", name + ": unknown tensor dtype " + dtype);
       int64_t n = 1;
       for (int64_t s : td.shape) {

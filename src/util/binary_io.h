@@ -39,7 +39,9 @@ class ByteReader {
   }
   void Read(void* out, size_t bytes) {
     Require(bytes);
-    std::memcpy(out, data_ + pos_, bytes);
+    // memcpy from/to nullptr is undefined even for 0 bytes (an empty
+    // vector's data(); found by fuzzing the scene index).
+    if (bytes) std::memcpy(out, data_ + pos_, bytes);
     pos_ += bytes;
   }
   const uint8_t* Skip(size_t bytes) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 
@@ -12,6 +13,7 @@
 #include "network/l2net.h"
 #include "support/test_images.h"
 #include "util/atomic_file.h"
+#include "util/checksum.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -90,6 +92,36 @@ TEST_F(ModelFileTest, BadFilesAreClearErrors) {
   EXPECT_THROW(LoadModel(dir_ + "/missing.gdm"), Error);
   EXPECT_THROW(LoadModel(dir_ + "/nothing.gdm"), Error);
   EXPECT_THROW(LoadModel(""), Error);
+}
+
+// Found by fuzzing (fuzz/regressions/model_file): numbers in the header that
+// do not fit their field (9e9 or 1e300 as an int, -1 as an offset) were
+// converted with undefined behaviour; now they are clear errors.
+TEST_F(ModelFileTest, OutOfRangeHeaderNumbersAreClearErrors) {
+  WriteModelFile(dir_ + "/m.gdm", TestModel(), true);
+  const std::vector<uint8_t> bytes = ReadFileBytes(dir_ + "/m.gdm");
+  uint32_t json_bytes;
+  std::memcpy(&json_bytes, bytes.data() + 12, 4);
+  const std::string json(bytes.begin() + 16, bytes.begin() + 16 + json_bytes);
+  // Same-length edits keep the layout; the checksum is recomputed.
+  auto error_of = [&](const std::string& from, const std::string& to) -> std::string {
+    const size_t at = json.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    EXPECT_EQ(from.size(), to.size());
+    std::vector<uint8_t> v = bytes;
+    std::memcpy(v.data() + 16 + at, to.data(), to.size());
+    const uint64_t sum = Fnv1a64(v.data(), v.size() - 8);
+    std::memcpy(v.data() + v.size() - 8, &sum, 8);
+    try {
+      ParseModelFile(v.data(), v.size(), "edited.gdm");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error_of("\"patch_size\": 32", "\"patch_size\":9e9").find("edited.gdm: patch_size"), std::string::npos);
+  EXPECT_NE(error_of("\"descriptor_dim\": 128", "\"descriptor_dim\":1e300").find("descriptor_dim"), std::string::npos);
+  EXPECT_NE(error_of("\"offset\": 0", "\"offset\":-1").find("tensor offset"), std::string::npos);
 }
 
 // The inference path (BatchNorm folded into the convolutions) computes what

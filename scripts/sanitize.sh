@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer
+# (CMake option GEODESC_SANITIZE, build dir build-asan/).
+#   scripts/sanitize.sh          the core (LibTorch-free) stages: what CI runs
+#   scripts/sanitize.sh all      every stage, LibTorch ones included (slow to build)
+# Any sanitizer report fails the run (UBSan does not recover; ASan aborts).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+stages=(util colmap features matching sfm)
+[ "${1:-}" = all ] && stages+=(network describe training cli)
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGEODESC_SANITIZE=ON >/dev/null
+targets=()
+for s in "${stages[@]}"; do targets+=("${s}_tests"); done
+cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
+# LeakSanitizer needs ptrace-like access that some containers deny; leaks are
+# checked where it works (GEODESC_ASAN_LEAKS=1).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=${GEODESC_ASAN_LEAKS:-0}:abort_on_error=1:strict_string_checks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+failed=0
+for s in "${stages[@]}"; do
+  bin=$(find build-asan/tests -name "${s}_tests" -type f -perm -u+x | head -1)
+  if "$bin" --gtest_brief=1 >"build-asan/${s}_tests.log" 2>&1; then
+    echo "asan+ubsan ${s}_tests: $(grep -o '[0-9]* tests\? from [0-9]* test suites\? ran' "build-asan/${s}_tests.log" | head -1), passed"
+  else
+    echo "asan+ubsan ${s}_tests: FAILED (build-asan/${s}_tests.log)"; tail -30 "build-asan/${s}_tests.log"; failed=1
+  fi
+done
+exit $failed
