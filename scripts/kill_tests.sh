@@ -35,20 +35,26 @@ log() { echo "[kill] $*" >&2; }
 # unless it finished first. Prints "killed" or "finished:<rc>".
 run_killed() {
   local delay=$1; shift
+  local start deadline
+  start=$(date +%s%N)
+  deadline=$(awk -v s="$start" -v d="$delay" 'BEGIN { printf "%.0f", s + d * 1e9 }')
   setsid "$@" >"$work/last.out" 2>&1 &
-  local pid=$! t=0
+  local pid=$!
   while kill -0 "$pid" 2>/dev/null; do
-    if awk -v t="$t" -v d="$delay" 'BEGIN { exit !(t >= d) }'; then
+    if [ "$(date +%s%N)" -ge "$deadline" ]; then
       kill -KILL -- "-$pid" 2>/dev/null
       wait "$pid" 2>/dev/null
       echo killed
       return
     fi
-    sleep 0.05
-    t=$(awk -v t="$t" 'BEGIN { print t + 0.05 }')
+    sleep 0.02
   done
   wait "$pid"
   echo "finished:$?"
+}
+
+elapsed() {  # seconds since $1 (date +%s%N)
+  awk -v s="$1" -v n="$(date +%s%N)" 'BEGIN { printf "%.1f", (n - s) / 1e9 }'
 }
 
 random_delay() {  # uniform in (0, $1) seconds
@@ -98,9 +104,9 @@ kill_export() {
   local ref=$work/export_ref args
   mkdir -p "$ref"
   args=(colmap-export --descriptor sift --overwrite --images "$scene")
-  local t0=$SECONDS
+  local t0; t0=$(date +%s%N)
   "$cli" "${args[@]}" --database "$ref/db.db" >/dev/null 2>&1 || { log "reference export failed"; return 1; }
-  local dur=$((SECONDS - t0 + 1)) want pairs_want
+  local dur want pairs_want; dur=$(elapsed "$t0")
   want=$(db_dump "$ref/db.db"); pairs_want=$(sha256sum <"$ref/db.db.pairs.txt")
   log "export reference: ${dur}s"
   for i in $(seq 1 "$runs"); do
@@ -125,9 +131,9 @@ kill_export() {
 kill_prepare() {
   local ref=$work/prepare_ref args
   args=(prepare --images "$scene" --name synthetic --max-keypoints 2000)
-  local t0=$SECONDS
+  local t0; t0=$(date +%s%N)
   "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare failed (see $work/prepare_ref.log)"; return 1; }
-  local dur=$((SECONDS - t0 + 1))
+  local dur; dur=$(elapsed "$t0")
   log "prepare reference: ${dur}s"
   # A second uninterrupted run tells whether the full pipeline (COLMAP's
   # multi-threaded mapper) is reproducible; if not, bit-identity is checked
@@ -141,9 +147,9 @@ kill_prepare() {
     log "prepare: two uninterrupted runs differ (COLMAP mapper); kill runs use --sparse"
     cp -r "$ref/sparse/best" "$work/fixed_sparse"
     args+=(--sparse "$work/fixed_sparse")
-    rm -rf "$ref"; t0=$SECONDS
+    rm -rf "$ref"; t0=$(date +%s%N)
     "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare --sparse failed"; return 1; }
-    dur=$((SECONDS - t0 + 1))
+    dur=$(elapsed "$t0")
     prepare_mode="--sparse"
   fi
   local f
@@ -185,10 +191,10 @@ kill_train() {
  "validate_every": 10, "checkpoint_every_s": 0.5, "threads": 1, "validation_scenes": []}
 JSON
   local args=(train --data "$data" --config "$work/tiny.json" --resume)
-  local ref=$work/train_ref t0=$SECONDS
+  local ref=$work/train_ref t0; t0=$(date +%s%N)
   rm -rf "$ref"
   "$cli" "${args[@]}" --out "$ref" >"$work/train_ref.log" 2>&1 || { log "reference training failed (see $work/train_ref.log)"; return 1; }
-  local dur=$((SECONDS - t0 + 1)) want
+  local dur want; dur=$(elapsed "$t0")
   want=$(gdm_weights "$ref/last.gdm")
   log "train reference: ${dur}s for $steps steps"
   for i in $(seq 1 "$runs"); do

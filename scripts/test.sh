@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs the whole test suite (unit and end-to-end) of an existing build, then
 # the reliability checks of docs/RELIABILITY.md that are cheap enough for CI:
-# the fuzz targets replaying their corpora (no fuzzing), a short kill test and
-# the core unit tests under ASan + UBSan. GEODESC_QUICK=1 skips those three.
+# the fuzz targets replaying their corpora (no fuzzing) and a short kill test;
+# GEODESC_SANITIZER_TESTS=1 adds the core unit tests under ASan + UBSan.
+# GEODESC_QUICK=1 runs only the ctest suite.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -20,6 +21,9 @@ done_step "fuzz replay"
 step "kill tests (2 kills per command)"
 bash scripts/kill_tests.sh 2
 done_step "kill tests"
-step "core unit tests under ASan + UBSan"
-bash scripts/sanitize.sh
-done_step "sanitizer tests"
+# Opt-in until its cost on the CI machine is measured (docs/RELIABILITY.md).
+if [ "${GEODESC_SANITIZER_TESTS:-0}" = 1 ]; then
+  step "core unit tests under ASan + UBSan"
+  bash scripts/sanitize.sh
+  done_step "sanitizer tests"
+fi

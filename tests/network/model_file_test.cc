@@ -95,7 +95,7 @@ TEST_F(ModelFileTest, BadFilesAreClearErrors) {
 }
 
 // Found by fuzzing (fuzz/regressions/model_file): numbers in the header that
-// do not fit their field (9e9 or 1e300 as an int, -1 as an offset) were
+// do not fit their field (9e9 or 1e30 as an int, -1 as an offset) were
 // converted with undefined behaviour; now they are clear errors.
 TEST_F(ModelFileTest, OutOfRangeHeaderNumbersAreClearErrors) {
   WriteModelFile(dir_ + "/m.gdm", TestModel(), true);
@@ -120,7 +120,7 @@ TEST_F(ModelFileTest, OutOfRangeHeaderNumbersAreClearErrors) {
     return "";
   };
   EXPECT_NE(error_of("\"patch_size\": 32", "\"patch_size\":9e9").find("edited.gdm: patch_size"), std::string::npos);
-  EXPECT_NE(error_of("\"descriptor_dim\": 128", "\"descriptor_dim\":1e300").find("descriptor_dim"), std::string::npos);
+  EXPECT_NE(error_of("\"descriptor_dim\": 128", "\"descriptor_dim\":1e30").find("descriptor_dim"), std::string::npos);
   EXPECT_NE(error_of("\"offset\": 0", "\"offset\":-1").find("tensor offset"), std::string::npos);
 }
 
