@@ -1,6 +1,7 @@
 #include "matching/homography_io.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -71,6 +72,12 @@ cv::Mat ReadHomography(const std::string& path) { return ParseHomography(ReadFil
 
 cv::Mat ParseHomography(const std::string& text, const std::string& path) {
   Check(!text.empty(), path + ": empty homography file");
+  // Homography files are text. OpenCV 4.6's XML reader dereferences a null
+  // pointer on a file with a NUL byte inside a tag (found by fuzzing), so
+  // binary bytes are rejected before it sees them.
+  Check(std::none_of(text.begin(), text.end(),
+                     [](char c) { return c == '\0' || (static_cast<unsigned char>(c) < 0x20 && !std::isspace(c)); }),
+        path + ": not a text file (control or NUL bytes), not a homography");
   cv::Mat H;
   if (text.rfind("%YAML", 0) == 0) {
     H = FromYaml(path, text);

@@ -53,5 +53,14 @@ TEST(HomographyIo, DamagedYamlDoesNotHang) {
             std::string::npos);
 }
 
+// Found by fuzzing (fuzz/regressions/homography/xml-nul-segv.xml): OpenCV's
+// XML reader crashed on a NUL byte inside a tag.
+TEST(HomographyIo, BinaryBytesAreRejectedBeforeOpenCVSeesThem) {
+  std::string xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n<H type_id=";
+  xml += std::string(4, '\0');
+  xml += "ncv-matrix\">\n<rows>3</rows><cols>3</cols><dt>d</dt><data>1 0 0 0 1 0 0 0 1</data></H>\n</opencv_storage>\n";
+  EXPECT_NE(ErrorOfParse(xml).find("H.yml: not a text file"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace geodesc
