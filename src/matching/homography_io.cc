@@ -14,28 +14,7 @@ namespace geodesc {
 
 namespace {
 
-cv::Mat FromFileStorage(const std::string& path, const std::string& text) {
-  cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-  Check(fs.isOpened(), path + ": not a readable homography file");
-  cv::Mat H;
-  for (cv::FileNodeIterator it = fs.root().begin(); it != fs.root().end(); ++it) {
-    cv::FileNode node = *it;
-    if (!node.isMap()) continue;
-    // Check the declared shape before OpenCV allocates it: a damaged file may
-    // claim billions of columns (found by fuzzing).
-    cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-    if (rows.empty() || cols.empty() || data.empty()) continue;  // not a matrix
-    Check(rows.isInt() && cols.isInt() && static_cast<int>(rows) == 3 && static_cast<int>(cols) == 3 &&
-              data.isSeq() && data.size() == 9,
-          path + ": homography must be a 3x3 matrix");
-    node >> H;
-    if (!H.empty()) break;
-  }
-  Check(!H.empty(), path + ": no matrix found in homography file");
-  return H;
-}
-
-// The value after the first "key:" as an integer, or -1.
+// The integer after the first `key`, or -1.
 long YamlInteger(const std::string& text, const char* key) {
   const size_t at = text.find(key);
   if (at == std::string::npos) return -1;
@@ -45,24 +24,27 @@ long YamlInteger(const std::string& text, const char* key) {
   return end == begin ? -1 : v;
 }
 
-// OpenCV 4.6's YAML reader loops forever on some damaged files (found by
-// fuzzing: fuzz/regressions/homography/yaml-hang.yml), so the one YAML layout
-// a homography has is read here: rows: 3, cols: 3, data: [ 9 numbers ].
-cv::Mat FromYaml(const std::string& path, const std::string& text) {
-  Check(YamlInteger(text, "rows:") == 3 && YamlInteger(text, "cols:") == 3,
-        path + ": homography must be a 3x3 matrix (rows: 3, cols: 3)");
-  const size_t data = text.find("data:");
-  const size_t open = data == std::string::npos ? data : text.find('[', data);
-  const size_t close = open == std::string::npos ? open : text.find(']', open);
-  Check(close != std::string::npos, path + ": no 'data: [ ... ]' in the YAML homography");
+// OpenCV 4.6's FileStorage readers fail on damaged files: the YAML one loops
+// forever, the XML one dereferences NULL (found by fuzzing:
+// fuzz/regressions/homography/). So the one layout a homography file has is
+// read here, in both syntaxes: rows 3, cols 3 and 9 numbers, the first matrix
+// of the file.
+cv::Mat FromStorage(const std::string& path, const std::string& text, bool xml) {
+  Check(YamlInteger(text, xml ? "<rows>" : "rows:") == 3 && YamlInteger(text, xml ? "<cols>" : "cols:") == 3,
+        path + ": homography must be a 3x3 matrix (rows 3, cols 3)");
+  const size_t data = text.find(xml ? "<data>" : "data:");
+  const size_t open = data == std::string::npos ? data : xml ? data + 5 : text.find('[', data);
+  const size_t close = open == std::string::npos ? open : text.find(xml ? "</data>" : "]", open);
+  Check(close != std::string::npos, path + (xml ? ": no <data>...</data>" : ": no 'data: [ ... ]'") +
+                                        " in the homography file");
   std::string numbers = text.substr(open + 1, close - open - 1);
   std::replace(numbers.begin(), numbers.end(), ',', ' ');
   std::istringstream in(numbers);
   cv::Mat H(3, 3, CV_64F);
   for (int i = 0; i < 9; ++i)
-    Check(static_cast<bool>(in >> H.at<double>(i / 3, i % 3)), path + ": expected 9 numbers in data: [ ... ]");
+    Check(static_cast<bool>(in >> H.at<double>(i / 3, i % 3)), path + ": expected 9 numbers in the matrix data");
   std::string rest;
-  Check(!(in >> rest), path + ": more than 9 numbers in data: [ ... ]");
+  Check(!(in >> rest), path + ": more than 9 numbers in the matrix data");
   return H;
 }
 
@@ -72,21 +54,16 @@ cv::Mat ReadHomography(const std::string& path) { return ParseHomography(ReadFil
 
 cv::Mat ParseHomography(const std::string& text, const std::string& path) {
   Check(!text.empty(), path + ": empty homography file");
-  // Homography files are text. OpenCV 4.6's XML reader dereferences a null
-  // pointer on a file with a NUL byte inside a tag (found by fuzzing), so
-  // binary bytes are rejected before it sees them.
+  // Homography files are text (OpenCV's XML reader, used here before, crashed
+  // on a NUL byte inside a tag: found by fuzzing).
   Check(std::none_of(text.begin(), text.end(),
                      [](char c) { return c == '\0' || (static_cast<unsigned char>(c) < 0x20 && !std::isspace(c)); }),
         path + ": not a text file (control or NUL bytes), not a homography");
   cv::Mat H;
   if (text.rfind("%YAML", 0) == 0) {
-    H = FromYaml(path, text);
+    H = FromStorage(path, text, false);
   } else if (text.find("opencv_storage") != std::string::npos) {
-    try {
-      H = FromFileStorage(path, text);
-    } catch (const cv::Exception& e) {
-      throw Error(path + ": malformed homography file (" + e.err + ")");
-    }
+    H = FromStorage(path, text, true);
   } else {
     std::istringstream in(text);
     H = cv::Mat(3, 3, CV_64F);

@@ -5,6 +5,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/silence_stderr.h"
 
 namespace geodesc {
 
@@ -45,6 +46,7 @@ void WriteImageAtomic(const std::string& path, const cv::Mat& image) {
   std::string temp = TempPathFor(path);
   bool ok = false;
   try {
+    SilenceStderr quiet;  // libpng prints its own "Write Error" on a full disk
     ok = cv::imwrite(temp, image);
   } catch (const cv::Exception& e) {
     std::remove(temp.c_str());
@@ -52,7 +54,7 @@ void WriteImageAtomic(const std::string& path, const cv::Mat& image) {
   }
   if (!ok) {
     std::remove(temp.c_str());
-    throw Error(path + ": cannot write image (unknown extension or unwritable directory)");
+    throw Error(path + ": cannot write image (disk full, unwritable directory or unknown extension)");
   }
   CommitTempFile(temp, path);
 }

@@ -1,5 +1,6 @@
 // The bad-input table (docs/RELIABILITY.md): one test per row. A bad input
-// gives a one-line "geodesc: <file>: <problem>" error, an exit code in
+// gives a one-line "geodesc: <file>: <problem>" error (the last line of the
+// output), an exit code in
 // [1, 127] and no output file (nor temporary file) left behind; the last rows
 // are inputs that are not errors and give empty, valid output.
 #include <gtest/gtest.h>
@@ -46,8 +47,17 @@ class BadInput : public ::testing::Test {
     RunResult r = RunCli(args, prefix);
     EXPECT_GE(r.code, 1) << args << "\n" << r.output;
     EXPECT_LT(r.code, 128) << "killed by a signal: " << args << "\n" << r.output;
-    EXPECT_EQ(r.output.rfind("geodesc: ", 0), 0u) << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    // The error is the last line and the only "geodesc: " line; lines before
+    // it are the command's progress log (prepare) or results (match).
+    ASSERT_FALSE(r.output.empty());
+    const size_t last = r.output.rfind('\n', r.output.size() - 2);
+    const std::string last_line = r.output.substr(last == std::string::npos ? 0 : last + 1);
+    EXPECT_EQ(last_line.rfind("geodesc: ", 0), 0u) << r.output;
+    EXPECT_EQ(last_line.back(), '\n') << r.output;
+    size_t errors = 0;
+    for (size_t at = 0; (at = r.output.find("geodesc: ", at)) != std::string::npos; ++at) ++errors;
+    EXPECT_EQ(errors, 1u) << r.output;
+    EXPECT_EQ(r.output.find("libpng"), std::string::npos) << r.output;
     for (const std::string& e : expect) EXPECT_NE(r.output.find(e), std::string::npos) << "'" << e << "' in " << r.output;
     for (const std::string& o : outputs) EXPECT_FALSE(fs::exists(o)) << o;
     for (const auto& e : fs::recursive_directory_iterator(dir_))

@@ -62,5 +62,19 @@ TEST(HomographyIo, BinaryBytesAreRejectedBeforeOpenCVSeesThem) {
   EXPECT_NE(ErrorOfParse(xml).find("H.yml: not a text file"), std::string::npos);
 }
 
+// Found by fuzzing (fuzz/regressions/homography/xml-truncated-attribute-segv.xml):
+// OpenCV's XML reader crashed on a file ending inside an attribute; XML is
+// now read by our own reader too. The layout OpenCV writes still reads.
+TEST(HomographyIo, DamagedXmlIsAnErrorAndOpenCVXmlStillReads) {
+  const std::string damaged =
+      "<?xml ?>\n<opencv_storage>\n<H1to2 id=\"o\xf0AMLx\">\n<rows>3</rows>\n  <cols>,3</cols>\n  <dt>d</dt><data>\n"
+      "0.</data></H1to2>\n<orage>\n<H1to2 id=";
+  EXPECT_NE(ErrorOfParse(damaged).find("3x3"), std::string::npos);
+  cv::Mat H = (cv::Mat_<double>(3, 3) << 0.76, -0.3, 225.7, 0.33, 1.01, -77, 3.4e-4, -1.4e-5, 1);
+  cv::FileStorage fs(".xml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "H13" << H;
+  EXPECT_LT(cv::norm(ParseHomography(fs.releaseAndGetString(), "H.xml"), H, cv::NORM_INF), 1e-12);
+}
+
 }  // namespace
 }  // namespace geodesc
