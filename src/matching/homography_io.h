@@ -1,6 +1,7 @@
-// Ground-truth homography files: OpenCV FileStorage XML (the Oxford copies
-// here, node "H1N") or YAML (read by our own small parser), or the original
-// Oxford plain-text 3x3 layout.
+// Ground-truth homography files: the 3x3 matrix of an OpenCV FileStorage XML
+// (the Oxford copies here, node "H1N") or YAML file, read by our own small
+// reader (OpenCV's crashes or hangs on damaged files), or the original Oxford
+// plain-text 3x3 layout.
 #pragma once
 
 #include <opencv2/core.hpp>
