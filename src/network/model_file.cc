@@ -101,14 +101,16 @@ void ValidateL2Net(const ModelFile& model, const std::string& name) {
     auto it = model.tensors.find(tensor);
     Check(it != model.tensors.end(), name + ": missing tensor " + tensor);
     Check(it->second.shape == shape, name + ": tensor " + tensor + " has the wrong shape");
+    // The message is built only on failure: Check() would build it for each
+    // of the 1.3M weights (clang-tidy performance-inefficient-string-concatenation).
     for (float v : it->second.values)
-      Check(std::isfinite(v), name + ": tensor " + tensor + " holds NaN or infinite values");
+      if (!std::isfinite(v)) throw Error(name + ": tensor " + tensor + " holds NaN or infinite values");
   }
   for (const auto& [tensor, data] : model.tensors)
     Check(shapes.count(tensor) == 1, name + ": unexpected tensor " + tensor);
   for (int i = 0; i < 6; ++i) {
     for (float v : model.tensors.at("bn" + std::to_string(i) + ".running_var").values)
-      Check(v >= 0, name + ": negative BatchNorm variance");
+      if (!(v >= 0)) throw Error(name + ": negative BatchNorm variance");
   }
 }
 
