@@ -11,6 +11,7 @@
 #include "util/binary_io.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/json_number.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -100,14 +101,16 @@ void ValidateL2Net(const ModelFile& model, const std::string& name) {
     auto it = model.tensors.find(tensor);
     Check(it != model.tensors.end(), name + ": missing tensor " + tensor);
     Check(it->second.shape == shape, name + ": tensor " + tensor + " has the wrong shape");
+    // The message is built only on failure: Check() would build it for each
+    // of the 1.3M weights (clang-tidy performance-inefficient-string-concatenation).
     for (float v : it->second.values)
-      Check(std::isfinite(v), name + ": tensor " + tensor + " holds NaN or infinite values");
+      if (!std::isfinite(v)) throw Error(name + ": tensor " + tensor + " holds NaN or infinite values");
   }
   for (const auto& [tensor, data] : model.tensors)
     Check(shapes.count(tensor) == 1, name + ": unexpected tensor " + tensor);
   for (int i = 0; i < 6; ++i) {
     for (float v : model.tensors.at("bn" + std::to_string(i) + ".running_var").values)
-      Check(v >= 0, name + ": negative BatchNorm variance");
+      if (!(v >= 0)) throw Error(name + ": negative BatchNorm variance");
   }
 }
 
@@ -173,16 +176,18 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
   ModelFile model;
   try {
     model.architecture = header.at("architecture").get<std::string>();
-    model.patch_size = header.at("patch_size").get<int>();
+    model.patch_size = JsonInteger<int>(header.at("patch_size"), name + ": patch_size");
     model.window_k = header.at("window_k").get<double>();
     model.standardization = header.value("standardization", model.standardization);
-    model.descriptor_dim = header.at("descriptor_dim").get<int>();
+    model.descriptor_dim = JsonInteger<int>(header.at("descriptor_dim"), name + ": descriptor_dim");
     model.card = header.value("card", nlohmann::json::object());
     for (const auto& t : header.at("tensors")) {
       TensorData td;
-      td.shape = t.at("shape").get<std::vector<int64_t>>();
+      Check(t.at("shape").is_array(), name + ": tensor shape must be an array");
+      for (const auto& s : t.at("shape")) td.shape.push_back(JsonInteger<int64_t>(s, name + ": tensor shape"));
       std::string dtype = t.at("dtype").get<std::string>();
-      size_t offset = t.at("offset").get<size_t>(), bytes = t.at("bytes").get<size_t>();
+      const size_t offset = JsonInteger<size_t>(t.at("offset"), name + ": tensor offset");
+      const size_t bytes = JsonInteger<size_t>(t.at("bytes"), name + ": tensor bytes");
       Check(dtype == "f32" || dtype == "f16", name + ": unknown tensor dtype " + dtype);
       int64_t n = 1;
       for (int64_t s : td.shape) {

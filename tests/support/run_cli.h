@@ -1,6 +1,5 @@
-// Runs the geodesc program (GEODESC_CLI_PATH, defined for the CLI test
-// binary) with a shell command line; returns its exit code and its stdout +
-// stderr together.
+// Runs the geodesc program (GEODESC_CLI_PATH, defined per test binary) through
+// /bin/sh and collects its exit code and combined stdout + stderr.
 #pragma once
 
 #include <sys/wait.h>
@@ -11,24 +10,20 @@
 namespace geodesc::testing {
 
 struct RunResult {
-  int code;
+  int code;  // exit status, or 128 + signal number if killed
   std::string output;
 };
 
-inline RunResult RunProgram(const std::string& program, const std::string& args) {
-  const std::string cmd = program + " " + args + " 2>&1";
+// `prefix` runs in the same shell before the program (e.g. "ulimit -f 100;").
+inline RunResult RunCli(const std::string& args, const std::string& prefix = "") {
+  std::string cmd = prefix + " " + std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
   std::string out;
   char buf[4096];
   size_t n;
   while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
-  const int status = ::pclose(pipe);
+  int status = ::pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
-
-#ifdef GEODESC_CLI_PATH
-inline RunResult RunCli(const std::string& args) { return RunProgram(GEODESC_CLI_PATH, args); }
-#endif
 
 }  // namespace geodesc::testing
