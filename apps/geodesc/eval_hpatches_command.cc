@@ -149,7 +149,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
     ProgressBar bar("tasks");
     nlohmann::json r = EvaluateHPatches(described, a->tasks, bar.callback());
     bar.Finish();
-    r["descriptor"] = name;
+    r["benchmark"] = "hpatches";
+    r["descriptor"] = a->descriptor;
+    r["name"] = name;
     r["split"] = a->split;
     r["data"] = a->data;
     r["quantized"] = a->quantize;

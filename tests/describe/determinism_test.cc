@@ -25,12 +25,14 @@ class Determinism : public ::testing::Test {
   }
   static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
 
-  static FeatureSet Run(int threads, int omp_threads, int batch, bool quantize = false) {
+  static FeatureSet Run(int threads, int omp_threads, int batch, bool quantize = false,
+                        Precision precision = Precision::kAuto) {
     ExtractionOptions o;
     o.model_path = dir_ + "/m.gdm";
     o.detector.max_keypoints = 300;
     o.network.threads = threads;
     o.network.batch_size = batch;
+    o.network.precision = precision;
     o.network.device = Device::kCpu;
     o.quantize = quantize;
     const int saved = omp_get_max_threads();
@@ -71,17 +73,22 @@ TEST_F(Determinism, ThreadCountsDoNotChangeDescriptors) {
 
 // The batch size is not bit-neutral: LibTorch picks other convolution kernels
 // (summation orders) for other batch shapes. The documented tolerance: the
-// same keypoints, descriptors within 1e-5 (max abs, unit-norm 128-d), and
-// identical uint8 quantised descriptors but for rare +-1 rounding flips.
+// same keypoints, descriptors within 1e-5 in fp32 and 2e-3 in bf16 (its 8-bit
+// mantissa; measured up to 4.4e-4) (max abs, unit-norm 128-d), and identical
+// uint8 quantised descriptors but for rare +-1 rounding flips.
 TEST_F(Determinism, BatchSizeChangesDescriptorsOnlyWithinTolerance) {
-  FeatureSet whole = Run(2, 2, 512);
-  for (int batch : {1, 7, 64}) {
-    FeatureSet b = Run(2, 2, batch);
-    ASSERT_EQ(b.size(), whole.size());
-    EXPECT_EQ(std::memcmp(b.keypoints.data(), whole.keypoints.data(), b.size() * sizeof(Keypoint)), 0);
-    const double diff = cv::norm(b.descriptors, whole.descriptors, cv::NORM_INF);
-    std::cout << "batch " << batch << " vs 512: max |difference| " << diff << "\n";
-    EXPECT_LT(diff, 1e-5) << "batch " << batch;
+  for (Precision precision : {Precision::kFp32, Precision::kAuto}) {
+    const bool bf16 = ResolvePrecision(precision, false) == Precision::kBf16;
+    const double tolerance = bf16 ? 2e-3 : 1e-5;
+    FeatureSet whole = Run(2, 2, 512, false, precision);
+    for (int batch : {1, 7, 64}) {
+      FeatureSet b = Run(2, 2, batch, false, precision);
+      ASSERT_EQ(b.size(), whole.size());
+      EXPECT_EQ(std::memcmp(b.keypoints.data(), whole.keypoints.data(), b.size() * sizeof(Keypoint)), 0);
+      const double diff = cv::norm(b.descriptors, whole.descriptors, cv::NORM_INF);
+      std::cout << (bf16 ? "bf16" : "fp32") << " batch " << batch << " vs 512: max |difference| " << diff << "\n";
+      EXPECT_LT(diff, tolerance) << "batch " << batch;
+    }
   }
 }
 
