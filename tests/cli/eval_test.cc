@@ -29,22 +29,9 @@ class EvalTest : public ::testing::Test {
   void SetUp() override { dir_ = testing::MakeTempDir("eval"); }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // An Oxford-style sequence: img1 and five rotated / scaled / shifted copies with their homographies.
+  // An Oxford-style sequence: img1 and five rotated / scaled copies with their homographies.
   std::string MakeSequence() {
-    const std::string seq = dir_ + "/oxford/synth";
-    fs::create_directories(seq);
-    cv::Mat a = testing::TexturedImage(360, 280, 5);
-    cv::imwrite(seq + "/img1.png", a);
-    for (int n = 2; n <= 6; ++n) {
-      cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(180, 140), 6.0 * n, 1.0 - 0.04 * n);
-      cv::Mat H = cv::Mat::eye(3, 3, CV_64F);
-      A.copyTo(H.rowRange(0, 2));
-      cv::Mat b;
-      cv::warpPerspective(a, b, H, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-      cv::imwrite(seq + "/img" + std::to_string(n) + ".png", b);
-      cv::FileStorage fs(seq + "/H1to" + std::to_string(n) + "p.xml", cv::FileStorage::WRITE);
-      fs << "H1" + std::to_string(n) << H;
-    }
+    testing::WriteHomographySequence(dir_ + "/oxford/synth", 360, 280, 5, 6.0, 0.04);
     return dir_ + "/oxford";
   }
 

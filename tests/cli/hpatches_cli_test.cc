@@ -1,14 +1,13 @@
 // geodesc eval hpatches-make + eval hpatches end to end on a small generated sequence.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/run_cli.h"
 #include "support/scoped_temp_dir.h"
 #include "support/test_images.h"
 
@@ -17,29 +16,11 @@ namespace {
 namespace fs = std::filesystem;
 
 std::pair<int, std::string> RunGeodesc(const std::string& args) {
-  std::string cmd = std::string(GEODESC_CLI_PATH) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
-  int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+  testing::RunResult r = testing::RunCli(args);
+  return {r.code, r.output};
 }
 
-void WriteSequence(const std::string& dir, uint64_t seed) {
-  fs::create_directories(dir);
-  cv::Mat ref = testing::TexturedImage(320, 240, seed);
-  cv::imwrite(dir + "/img1.png", ref);
-  for (int k = 1; k <= 5; ++k) {
-    cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(160, 120), 3.0 * k, 1.0 - 0.03 * k), H = cv::Mat::eye(3, 3, CV_64F), out;
-    A.copyTo(H.rowRange(0, 2));
-    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    cv::imwrite(dir + "/img" + std::to_string(k + 1) + ".png", out);
-    cv::FileStorage fs(dir + "/H1to" + std::to_string(k + 1) + "p.xml", cv::FileStorage::WRITE);
-    fs << "H1N" << H;
-  }
-}
+void WriteSequence(const std::string& dir, uint64_t seed) { testing::WriteHomographySequence(dir, 320, 240, seed); }
 
 void ExpectFractions(const nlohmann::json& j, const std::string& where) {
   if (j.is_object() || j.is_array()) {

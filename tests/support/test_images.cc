@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -34,6 +36,24 @@ cv::Mat TexturedImage(int width, int height, uint64_t seed) {
   }
   cv::GaussianBlur(img, img, cv::Size(), 0.7);
   return img;
+}
+
+void WriteHomographySequence(const std::string& dir, int width, int height, uint64_t seed, double degrees_step,
+                             double scale_step) {
+  std::filesystem::create_directories(dir);
+  const cv::Mat ref = TexturedImage(width, height, seed);
+  cv::imwrite(dir + "/img1.png", ref);
+  for (int k = 1; k <= 5; ++k) {
+    const cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(width / 2.0f, height / 2.0f), degrees_step * k,
+                                              1.0 - scale_step * k);
+    cv::Mat H = cv::Mat::eye(3, 3, CV_64F), out;
+    A.copyTo(H.rowRange(0, 2));
+    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    const std::string n = std::to_string(k + 1);
+    cv::imwrite(dir + "/img" + n + ".png", out);
+    cv::FileStorage fs(dir + "/H1to" + n + "p.xml", cv::FileStorage::WRITE);
+    fs << "H1" + n << H;
+  }
 }
 
 std::string MakeTempDir(const std::string& prefix) {

@@ -10,6 +10,12 @@ namespace geodesc::testing {
 // bars, rich in SIFT keypoints. Same seed, same image.
 cv::Mat TexturedImage(int width, int height, uint64_t seed);
 
+// An Oxford-style sequence in `dir`: img1.png (TexturedImage) and img2..img6.png,
+// img1 rotated by `degrees_step` * k and scaled by 1 - `scale_step` * k about its
+// centre (k = 1..5), with the homographies H1to<k+1>p.xml (OpenCV XML).
+void WriteHomographySequence(const std::string& dir, int width, int height, uint64_t seed,
+                             double degrees_step = 3.0, double scale_step = 0.03);
+
 // A fresh empty directory under the system temp dir, removed by the caller.
 std::string MakeTempDir(const std::string& prefix);
 
