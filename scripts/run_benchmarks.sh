@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Runs the whole evaluation suite (issue 5) into docs/results/ and regenerates
+# docs/RESULTS.md. Each result that exists already is kept (delete a JSON to
+# re-run it), so an interrupted run continues where it stopped.
+#   usage: scripts/run_benchmarks.sh [MODEL.gdm]   (default: the shipped model)
+#   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval)
+set -uo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+bin=${GEODESC_BIN:-$here/build/geodesc}
+work=${WORK:-$here/work/eval}
+eval_data=$here/../shared/data/eval
+[ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
+model=()
+[ $# -ge 1 ] && model=(--model "$1")
+R=docs/results
+mkdir -p "$work" "$R"
+run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go on
+  local out=$1; shift
+  [ -f "$out" ] && { echo "have $out"; return; }
+  echo "== $*"
+  "$@" || echo "FAILED ($?): $*" >&2
+}
+for d in sift rootsift geodesc; do
+  m=(); [ $d = geodesc ] && m=("${model[@]}")
+  run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json
+  run $R/compactness-$d.json "$bin" eval compactness --descriptor $d "${m[@]}" --json $R/compactness-$d.json \
+    --plot $R/compactness-$d.png
+done
+run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
+run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
+run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
+run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json
+run $R/ratio-geodesc-uint8.json "$bin" eval ratio --quantize "${model[@]}" --json $R/ratio-geodesc-uint8.json
+[ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
+for d in sift rootsift geodesc; do
+  m=(); [ $d = geodesc ] && m=("${model[@]}")
+  run $R/hpatches-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford" --descriptor $d "${m[@]}" \
+    --json $R/hpatches-$d.json --plots $R
+done
+run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --quantize "${model[@]}" \
+  --json $R/hpatches-geodesc-u8.json --plots $R
+for scene in fountain-P11 herzjesu-P8; do
+  for m in colmap sift geodesc; do
+    out=$R/sfm-$scene-$m.json
+    [ -f "$out" ] && continue
+    rm -rf "$work/sfm-$scene-$m"
+    if [ $m = colmap ]; then a=(--colmap-sift); else a=(--descriptor $m); [ $m = geodesc ] && a+=("${model[@]}"); fi
+    run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$m" "${a[@]}" --json "$out"
+  done
+done
+runs=()
+for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done
+"$bin" eval report ${runs[@]+--runs "${runs[@]}"}
