@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "evaluation/homography_benchmark.h"
 
 #include <filesystem>
@@ -33,16 +34,20 @@ HomographyPairResult EvaluatePair(const FeatureSet& a, const FeatureSet& b, cons
     inside[i] = proj[i].x >= 0 && proj[i].y >= 0 && proj[i].x < b.image_width && proj[i].y < b.image_height;
     r.features += inside[i];
   }
-  // True matches: mutual nearest neighbours in position, within the threshold.
+  // True matches: what a one-to-one matching can get right at most, the smaller of
+  // the number of img1 keypoints with an imgN keypoint within the threshold and
+  // the number of imgN keypoints with an img1 projection within it. (Counting
+  // positional mutual nearest neighbours instead undercounts keypoints that SIFT
+  // duplicates at one position with other orientations, and recall exceeded 1.)
   if (!a.keypoints.empty() && !b.keypoints.empty()) {
     cv::Mat pa(static_cast<int>(a.size()), 2, CV_32F), pb(static_cast<int>(b.size()), 2, CV_32F);
     for (size_t i = 0; i < a.size(); ++i) { pa.at<float>(i, 0) = proj[i].x; pa.at<float>(i, 1) = proj[i].y; }
     for (size_t j = 0; j < b.size(); ++j) { pb.at<float>(j, 0) = b.keypoints[j].x; pb.at<float>(j, 1) = b.keypoints[j].y; }
     NeighbourTable t = TwoNearestNeighbours(pa, pb, 1024);
-    for (size_t i = 0; i < a.size(); ++i) {
-      int j = t.a_nn1[i];
-      if (j >= 0 && inside[i] && t.b_nn1[j] == static_cast<int>(i) && t.a_d1[i] <= t2) ++r.true_matches;
-    }
+    size_t a_covered = 0, b_covered = 0;
+    for (size_t i = 0; i < a.size(); ++i) a_covered += inside[i] && t.a_nn1[i] >= 0 && t.a_d1[i] <= t2;
+    for (size_t j = 0; j < b.size(); ++j) b_covered += t.b_nn1[j] >= 0 && inside[t.b_nn1[j]] && t.b_d1[j] <= t2;
+    r.true_matches = std::min(a_covered, b_covered);
   }
   MatchOptions mo;
   mo.ratio = options.ratio;

@@ -4,8 +4,10 @@
 //   matching score = #correct matches / #features of img1 inside img N's frame
 //   recall         = #correct matches / #true matches
 // A match is correct when H maps its img1 keypoint within `threshold_px` of its
-// imgN keypoint; the true matches are the img1 keypoints whose projection has
-// a mutual-nearest imgN keypoint within the threshold.
+// imgN keypoint; the true matches are the most a one-to-one matching can get
+// right: the smaller of the number of img1 keypoints whose projection has an
+// imgN keypoint within the threshold and the number of imgN keypoints with such
+// a projection.
 #pragma once
 
 #include <functional>

@@ -97,7 +97,7 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "`geodesc eval homography --descriptor D [--quantize] --json docs/results/homography-D.json` on the 8 Oxford "
         "sequences (img1 against img2..img6): the same SIFT keypoints for every descriptor, mutual nearest neighbours, "
         "no ratio test; a match is correct within the stated pixel threshold under the ground-truth homography. "
-        "Matching score = correct / keypoints of img1 inside imgN; recall = correct / true matches. "
+        "Matching score = correct / keypoints of img1 inside imgN; recall = correct / true matches (the smaller of the number of img1 keypoints with an imgN keypoint within the threshold and vice versa: the most a one-to-one matching can get right). "
         "Values in %: matching score / recall.\n\n";
   std::vector<std::pair<std::string, const Result*>> cols;
   for (const Result* r : rs) cols.push_back({Label(r->j), r});

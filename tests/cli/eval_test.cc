@@ -117,6 +117,20 @@ TEST_F(EvalTest, RatioCompactnessAndReport) {
   EXPECT_NE(md.find("ratio.png"), std::string::npos);
 }
 
+TEST_F(EvalTest, HomographyOnAGeneratedSequence) {
+  const std::string oxford = MakeSequence();
+  testing::RunResult r = RunCli("eval homography --descriptor sift --max-keypoints 800 --data " + oxford +
+                                " --json " + dir_ + "/h.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json j = ReadJson(dir_ + "/h.json");
+  EXPECT_EQ(j["benchmark"], "homography");
+  EXPECT_EQ(j["overall"]["pairs"], 5);
+  // Rotations of 6-30 degrees with mild scaling of a sharp texture: SIFT matches most keypoints.
+  EXPECT_GT(j["overall"]["matching_score"].get<double>(), 0.3);
+  EXPECT_GT(j["overall"]["recall"].get<double>(), 0.5);
+  EXPECT_LE(j["overall"]["recall"].get<double>(), 1.0);
+}
+
 TEST_F(EvalTest, MissingDataIsAClearError) {
   testing::RunResult r = RunCli("eval ratio --descriptor sift --no-strecha --data " + dir_ + "/nowhere");
   EXPECT_EQ(r.code, 1);
