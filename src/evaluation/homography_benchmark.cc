@@ -1,6 +1,6 @@
-#include <algorithm>
 #include "evaluation/homography_benchmark.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
