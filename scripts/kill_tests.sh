@@ -135,23 +135,16 @@ kill_prepare() {
   "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare failed (see $work/prepare_ref.log)"; return 1; }
   local dur; dur=$(elapsed "$t0")
   log "prepare reference: ${dur}s"
-  # A second uninterrupted run tells whether the full pipeline (COLMAP's
-  # multi-threaded mapper) is reproducible; if not, bit-identity is checked
-  # on the deterministic part, prepare --sparse with the reference's model.
-  local ref2=$work/prepare_ref2
-  "$cli" "${args[@]}" --work "$ref2" >/dev/null 2>&1
-  if cmp -s "$ref/dataset/index.bin" "$ref2/dataset/index.bin" && cmp -s "$ref/dataset/patches.bin" "$ref2/dataset/patches.bin"; then
-    log "prepare: two uninterrupted runs agree bit for bit"
-    prepare_mode="full pipeline"
-  else
-    log "prepare: two uninterrupted runs differ (COLMAP mapper); kill runs use --sparse"
-    cp -r "$ref/sparse/best" "$work/fixed_sparse"
-    args+=(--sparse "$work/fixed_sparse")
-    rm -rf "$ref"; t0=$(date +%s%N)
-    "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare --sparse failed"; return 1; }
-    dur=$(elapsed "$t0")
-    prepare_mode="--sparse"
-  fi
+  # COLMAP's multi-threaded mapper is not reproducible run to run (two
+  # uninterrupted runs sometimes agree and sometimes not), so bit-identity is
+  # checked on the deterministic part: prepare --sparse with the reference's
+  # model (everything after the mapper: projection, visibility, patches).
+  cp -r "$ref/sparse/best" "$work/fixed_sparse"
+  args+=(--sparse "$work/fixed_sparse")
+  rm -rf "$ref"; t0=$(date +%s%N)
+  "$cli" "${args[@]}" --work "$ref" >"$work/prepare_ref.log" 2>&1 || { log "reference prepare --sparse failed"; return 1; }
+  dur=$(elapsed "$t0")
+  prepare_mode="--sparse"
   local f
   for i in $(seq 1 "$runs"); do
     local d=$work/prepare_$i delay state="" ok=yes
