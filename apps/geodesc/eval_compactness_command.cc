@@ -21,12 +21,8 @@ std::vector<std::string> ImagesUnder(const std::string& dir) {
   std::error_code ec;
   Check(fs::is_directory(dir, ec), dir + ": no such image folder");
   std::vector<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".pgm"))
-      out.push_back(e.path().string());
-  }
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && HasImageExtension(e.path().string())) out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   Check(!out.empty(), dir + ": holds no images");
   return out;
