@@ -5,12 +5,14 @@
 # apart from its name and total steps), read at the same step from its log.
 # Safe to re-run after an interruption: every run resumes from its checkpoint.
 #   usage: scripts/train_ablation.sh [STEPS]   (default 1500)
-#   env:   GEODESC_BIN (default build/geodesc), EXCLUDE (scene left out, default lund:
+#   env:   GEODESC_BIN (default build/geodesc), UNTIL (stop every run at this step for
+#          now, default STEPS; the runs keep STEPS as their total), EXCLUDE (scene left out, default lund:
 #          it was prepared after the shipped run began, so the runs stay comparable)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 steps=${1:-1500}
 chunk=${CHUNK:-250}
+until=${UNTIL:-$steps}
 bin=${GEODESC_BIN:-$here/build/geodesc}
 exclude=${EXCLUDE:-lund}
 data=()
@@ -22,8 +24,8 @@ done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
 # Round robin in chunks of one validation interval, so that an interrupted
 # session still leaves all three runs at (nearly) the same step.
-for ((stop = chunk; stop < steps + chunk; stop += chunk)); do
-  [ $stop -gt $steps ] && stop=$steps
+for ((stop = chunk; stop < until + chunk; stop += chunk)); do
+  [ $stop -gt $until ] && stop=$until
   for n in 2 3 4; do
     run=$here/work/runs/ablation-config$n
     echo "== config $n: to step $stop of $steps on ${#data[@]} scenes into $run"

@@ -12,6 +12,7 @@ void RegisterEval(CLI::App& app) {
   RegisterEvalSfm(eval);
   RegisterEvalRatio(eval);
   RegisterEvalCompactness(eval);
+  RegisterEvalPatches(eval);
   RegisterEvalReport(eval);
 }
 

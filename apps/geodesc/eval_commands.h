@@ -11,6 +11,7 @@ void RegisterEvalHPatchesMake(CLI::App* eval);
 void RegisterEvalSfm(CLI::App* eval);
 void RegisterEvalRatio(CLI::App* eval);
 void RegisterEvalCompactness(CLI::App* eval);
+void RegisterEvalPatches(CLI::App* eval);
 void RegisterEvalReport(CLI::App* eval);
 
 }  // namespace geodesc::cli

@@ -21,7 +21,7 @@ PatchDescriber::~PatchDescriber() = default;
 
 namespace {
 
-cv::Mat DescribeSift(const cv::Mat& column, bool root) {
+cv::Mat DescribeSift(const cv::Mat& column, bool root, double patch_sigmas) {
   const int side = column.cols, n = column.rows / side;
   cv::Mat out(n, 128, CV_32F, cv::Scalar(0));
   const float c = (side - 1) / 2.0f;
@@ -29,7 +29,7 @@ cv::Mat DescribeSift(const cv::Mat& column, bool root) {
     cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
     for (int k = range.start; k < range.end; ++k) {
       // octave 0: the descriptor is computed on the (1.6-blurred) patch itself.
-      std::vector<cv::KeyPoint> kp{cv::KeyPoint(c, c, side / 5.303f, 0.0f, 0.0f, 0)};
+      std::vector<cv::KeyPoint> kp{cv::KeyPoint(c, c, static_cast<float>(2.0 * side / patch_sigmas), 0.0f, 0.0f, 0)};
       cv::Mat d;
       sift->compute(column.rowRange(k * side, (k + 1) * side), kp, d);
       Check(d.rows == 1, "SIFT dropped the centre keypoint of a patch");
@@ -69,7 +69,7 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
     out.create(n, 128, CV_32F);
     network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
   } else {
-    out = DescribeSift(column, kind_ == DescriptorKind::kRootSift);
+    out = DescribeSift(column, kind_ == DescriptorKind::kRootSift, sift_patch_sigmas_);
   }
   return quantize_ ? QuantizeDescriptors(out) : out;
 }

@@ -6,6 +6,8 @@
 //    patch centre (pixel 32, 32) with KeyPoint::size = 65 / 5.303, octave 0,
 //    as hpatches-benchmark's extract_opencv_sift.py: the 4x4-cell descriptor
 //    window then spans the patch. RootSIFT: L1-normalised, square-rooted.
+//    Patches cut with another window (the prepared training scenes: k sigma)
+//    set the span with SetSiftPatchSpan(k).
 // All descriptors come back unit-norm CV_32F, or uint8 with `quantize`.
 #pragma once
 
@@ -28,11 +30,16 @@ class PatchDescriber {
   // Returns one row per patch: CV_32F unit rows, or CV_8U when quantising.
   cv::Mat Describe(const cv::Mat& column) const;
 
+  // The patch side in units of the keypoint sigma (OpenCV KeyPoint::size / 2)
+  // that SIFT assumes: 10.606 (HPatches, the default) or a scene's window k.
+  void SetSiftPatchSpan(double sigmas) { sift_patch_sigmas_ = sigmas; }
+
   const DescriptorNetwork* network() const { return network_.get(); }
 
  private:
   DescriptorKind kind_;
   bool quantize_;
+  double sift_patch_sigmas_ = 10.606;
   std::unique_ptr<DescriptorNetwork> network_;
 };
 

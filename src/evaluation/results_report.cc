@@ -56,6 +56,9 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   std::string label = Pretty(d);
   if (d == "geodesc" && j.contains("model") && j["model"].is_string() && !j["model"].get<std::string>().empty())
     label += " " + j["model"].get<std::string>().substr(0, 8);
+  // Models other than the shipped one (the ablation runs) carry their config name.
+  const std::string name = j.value("model_name", std::string());
+  if (d == "geodesc" && !name.empty()) label += " (" + name + ")";
   if (j.value("quantized", false)) label += " uint8";
   return label;
 }
@@ -272,6 +275,34 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "\n" << Sources(rs);
 }
 
+void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
+  md << "## Held-out validation pairs (training scenes held out from every run)\n\n"
+        "`geodesc eval patches --data work/scenes/{entry-P10,bundler_kermit}/dataset --match-sets 256 --descriptor D "
+        "[--model M]`: the prepared patches of the validation scenes (never `eval/`). Positives: two observations of "
+        "one SfM track; random negatives: patches of two different tracks; match-set negatives: every other pairing "
+        "inside a match set of 64 correspondences of one image pair (the hard, nearby, repetitive negatives GeoDesc "
+        "trains on). Tracks exist because SIFT matched them, so these positives are biased towards SIFT-matchable "
+        "pairs. FPR95 in % (lower is better), AP and top-1 in % (higher is better).\n\n";
+  const std::vector<std::string> header = {"descriptor", "steps", "FPR95 random", "FPR95 S_patch >= 0.5", "AP random",
+                                           "FPR95 within match sets", "top-1 within match sets"};
+  md << Row(header) << Rule(header.size());
+  std::vector<std::pair<std::string, const Result*>> rows;
+  for (const Result* r : rs) rows.push_back({Label(r->j), r});
+  SortByDescriptor(&rows);
+  for (const auto& [label, r] : rows) {
+    const json& m = r->j.at("metrics");
+    auto pct = [&](const char* key, int digits) { return Fixed(100 * m.at(key).get<double>(), digits); };
+    md << Row({label, r->j.contains("model_steps") ? Thousands(r->j["model_steps"].get<double>()) : "",
+               pct("fpr95", 2), pct("fpr95_similar", 2), pct("average_precision", 2), pct("fpr95_matchset", 2),
+               pct("matchset_accuracy", 2)});
+  }
+  const json& first = rows.front().second->j;
+  md << "\n" << first.at("metrics").value("positives", 0) << " positives and " << first.at("metrics").value("negatives", 0)
+     << " random negatives; " << first.at("metrics").value("matchset_negatives", 0) << " match-set negatives from "
+     << first.value("match_sets", 0) << " match sets.\n\n"
+     << Sources(rs);
+}
+
 // step -> (FPR95, match-set top-1) from a run's log.csv rows that carry validation.
 std::map<int, std::pair<double, double>> ValidationRows(const std::string& csv_path) {
   std::ifstream in(csv_path);
@@ -318,20 +349,22 @@ void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
   for (const auto& [step, n] : reached)
     if (n == rs.size()) common.push_back(step);
   md << "## Ablation (paper Table 2, validation on held-out training scenes)\n\n"
-        "Validation metrics logged by `geodesc train` (scripts/train_ablation.sh) on the held-out scenes named in each "
-        "config: FPR95 (lower is better) and match-set top-1 accuracy within an image pair (higher is better), at "
-        "each step that every run reached. Equal budget, same data, same seed.\n\n";
+        "Match-set top-1 accuracy within an image pair (in %, higher is better) logged by `geodesc train` "
+        "(scripts/train_ablation.sh) on the held-out scenes named in each config, at each step that every run "
+        "reached. Equal budget, same data, same seed. (The logs' FPR95 column is not shown: until 2026-12-13 its "
+        "negatives were drawn with a biased order that made about a tenth of them real matches; the corrected "
+        "figures of each run's final model are in the held-out validation table.)\n\n";
   if (common.empty()) {
     md << "No validation step is common to all runs yet.\n\n";
     return;
   }
   std::vector<std::string> header = {"config", "batches", "loss"};
-  for (int step : common) header.push_back("step " + std::to_string(step) + ": FPR95 / top-1");
+  for (int step : common) header.push_back("step " + std::to_string(step));
   md << Row(header) << Rule(header.size());
   for (const Run& r : rs) {
     std::vector<std::string> row = {r.name, r.batch, r.loss};
     for (int step : common)
-      row.push_back(Fixed(100 * r.val.at(step).first, 2) + " / " + Fixed(100 * r.val.at(step).second, 2));
+      row.push_back(Fixed(100 * r.val.at(step).second, 2));
     md << Row(row);
   }
   md << "\nValues in %. The paper's Table 2 (HPatches mAP) orders the configurations 3 < 2 < 4 < 5.\n\n";
@@ -375,7 +408,8 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
   using Section = void (*)(const std::vector<const Result*>&, std::ostringstream&);
   const std::vector<std::pair<std::string, Section>> sections = {
       {"hpatches", Hpatches}, {"homography", Homography}, {"match", Match},
-      {"sfm", Sfm},           {"ratio", Ratio},           {"compactness", Compactness}};
+      {"sfm", Sfm},           {"ratio", Ratio},           {"compactness", Compactness},
+      {"patches", Patches}};
   for (const auto& [kind, section] : sections) {
     auto it = by_kind.find(kind);
     if (it == by_kind.end()) continue;

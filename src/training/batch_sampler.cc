@@ -77,6 +77,9 @@ PairBatch BatchSampler::Random(int count, std::mt19937_64& rng) const {
     taken[t] = true;
     chosen.push_back(t);
   }
+  // Floyd's subset is uniform but its order is not (late slots often hold j
+  // itself): shuffle, so that position carries no information.
+  std::shuffle(chosen.begin(), chosen.end(), rng);
   for (size_t t : chosen) {
     const std::vector<PatchRef>& track = tracks_[t];
     size_t i = std::uniform_int_distribution<size_t>(0, track.size() - 1)(rng);

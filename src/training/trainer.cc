@@ -8,11 +8,11 @@
 #include <thread>
 
 #include "dataset/scene_dataset.h"
-#include "evaluation/metrics.h"
 #include "matching/match_visualization.h"
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
 #include "training/losses.h"
+#include "training/validation.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/line_plot.h"
@@ -23,11 +23,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct ValidationSet {
-  std::vector<SceneDataset>* scenes = nullptr;
-  PairBatch sets;                       // match sets for top-1 accuracy
-  PairBatch positives, negatives;       // pairs for FPR95
-};
 
 // Standardised patches for `refs`, augmented when `rng` is given.
 torch::Tensor GatherPatches(const std::vector<SceneDataset>& scenes, const std::vector<PatchRef>& refs,
@@ -54,26 +49,17 @@ torch::Tensor Describe(L2Net& net, const torch::Tensor& patches) {
   return torch::cat(parts);
 }
 
-nlohmann::json Validate(L2Net& net, const ValidationSet& val) {
+// The held-out figures of the network in its current state (eval mode).
+nlohmann::json ValidateNetwork(L2Net& net, const std::vector<SceneDataset>& scenes, const ValidationSet& val) {
   torch::NoGradGuard no_grad;
   net->eval();
-  const std::vector<SceneDataset>& scenes = *val.scenes;
   AugmentationOptions none;
-  torch::Tensor fa = Describe(net, GatherPatches(scenes, val.sets.a, nullptr, none, nullptr));
-  torch::Tensor fb = Describe(net, GatherPatches(scenes, val.sets.b, nullptr, none, nullptr));
-  const int64_t m = val.sets.num_sets, n = val.sets.set_size;
-  torch::Tensor s = torch::bmm(fa.view({m, n, -1}), fb.view({m, n, -1}).transpose(1, 2));
-  torch::Tensor hits = (std::get<1>(s.max(2)) == torch::arange(n).unsqueeze(0)).to(torch::kFloat32);
-  double accuracy = hits.mean().item<double>();
-  auto distances = [&](const PairBatch& pairs) {
-    torch::Tensor a = Describe(net, GatherPatches(scenes, pairs.a, nullptr, none, nullptr));
-    torch::Tensor b = Describe(net, GatherPatches(scenes, pairs.b, nullptr, none, nullptr));
-    torch::Tensor d = (a - b).norm(2, 1).contiguous();
-    return std::vector<float>(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
-  };
-  double fpr95 = Fpr95(distances(val.positives), distances(val.negatives));
+  ValidationMetrics metrics = Validate(val, [&](const std::vector<PatchRef>& refs) {
+    torch::Tensor f = Describe(net, GatherPatches(scenes, refs, nullptr, none, nullptr)).contiguous();
+    return cv::Mat(static_cast<int>(f.size(0)), static_cast<int>(f.size(1)), CV_32F, f.data_ptr<float>()).clone();
+  });
   net->train();
-  return {{"fpr95", fpr95}, {"matchset_accuracy", accuracy}};
+  return metrics.ToJson();
 }
 
 std::string RngState(const std::mt19937_64& rng) {
@@ -197,17 +183,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       std::to_string(val_scenes.size()));
 
   ValidationSet val;
-  if (!val_scenes.empty()) {
-    val.scenes = &val_scenes;
-    BatchSampler val_sampler(&val_scenes, true);
-    std::mt19937_64 vrng(config.seed + 7919);
-    val.sets = val_sampler.Geometric(32, std::min(config.set_size, 64), vrng);
-    int pairs = static_cast<int>(std::min<size_t>(4000, val_sampler.num_tracks()));
-    val.positives = val_sampler.Random(pairs, vrng);
-    PairBatch shuffled = val_sampler.Random(pairs, vrng);
-    val.negatives.a = val.positives.a;
-    val.negatives.b = shuffled.b;  // another random track: a non-matching pair (rarely the same)
-  }
+  if (!val_scenes.empty()) val = MakeValidationSet(&val_scenes, config.set_size, config.seed);
 
   torch::manual_seed(config.seed);
   L2Net net;
@@ -280,8 +256,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
 
     std::string val_fpr, val_acc;
     bool validated = false;
-    if (val.scenes && (step % config.validate_every == 0 || step == last_step)) {
-      validation = Validate(net, val);
+    if (!val_scenes.empty() && (step % config.validate_every == 0 || step == last_step)) {
+      validation = ValidateNetwork(net, val_scenes, val);
       validation["step"] = step;
       val_fpr = std::to_string(validation["fpr95"].get<double>());
       val_acc = std::to_string(validation["matchset_accuracy"].get<double>());
