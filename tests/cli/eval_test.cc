@@ -13,6 +13,9 @@
 #include "support/run_cli.h"
 #include "support/synthetic_scene.h"
 #include "support/test_images.h"
+#include "support/tiny_scene.h"
+#include "network/l2net.h"
+#include "network/model_file.h"
 
 namespace geodesc {
 namespace {
@@ -141,6 +144,34 @@ TEST_F(EvalTest, MissingDataIsAClearError) {
   r = RunCli("eval report --results " + dir_ + "/nowhere --out " + dir_ + "/R.md");
   EXPECT_EQ(r.code, 1);
   EXPECT_FALSE(fs::exists(dir_ + "/R.md"));
+}
+
+TEST_F(EvalTest, PatchesOnPreparedScenes) {
+  testing::WriteTinyScene(dir_ + "/scene", "tiny", 40, 3, 1);  // window k = 12
+  auto r = RunCli("eval patches --data " + dir_ + "/scene --descriptor sift --set-size 8 --json " + dir_ +
+                  "/sift.json --plot " + dir_ + "/sift.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json j = ReadJson(dir_ + "/sift.json");
+  EXPECT_EQ(j["benchmark"], "patches");
+  EXPECT_EQ(j["metrics"]["positives"], 40);
+  // The tiny scene's observations are shifted crops of one texture per track: SIFT separates them well.
+  EXPECT_LT(j["metrics"]["fpr95"].get<double>(), 0.5);
+  EXPECT_GT(j["metrics"]["matchset_accuracy"].get<double>(), 0.5);
+  EXPECT_TRUE(fs::exists(dir_ + "/sift.png"));
+
+  WriteModelFile(dir_ + "/random.gdm", RandomL2NetModel(1, 12.0), true);
+  r = RunCli("eval patches --data " + dir_ + "/scene --model " + dir_ + "/random.gdm --set-size 8 --json " + dir_ +
+             "/random.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ReadJson(dir_ + "/random.json")["model_steps"], 0);
+
+  WriteModelFile(dir_ + "/k21.gdm", RandomL2NetModel(1, 21.21), true);
+  r = RunCli("eval patches --data " + dir_ + "/scene --model " + dir_ + "/k21.gdm");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("window k"), std::string::npos) << r.output;
+  r = RunCli("eval patches --data " + dir_ + "/nowhere");
+  EXPECT_NE(r.code, 0);
+  EXPECT_FALSE(r.output.empty());
 }
 
 }  // namespace
