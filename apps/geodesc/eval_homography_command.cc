@@ -1,19 +1,49 @@
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
 
 #include "eval_commands.h"
 #include "evaluation/homography_benchmark.h"
 #include "extraction_flags.h"
 #include "image/image_io.h"
 #include "util/atomic_file.h"
+#include "util/line_plot.h"
 #include "util/progress.h"
 
 namespace geodesc::cli {
+namespace {
+
+// Matching score and recall against the target image (2 = easiest), one line per sequence.
+void WritePairPlot(const std::string& path, const std::vector<HomographyPairResult>& results,
+                   const std::string& descriptor) {
+  std::map<std::string, PlotSeries> ms, recall;
+  for (const HomographyPairResult& r : results) {
+    for (auto* m : {&ms, &recall}) {
+      PlotSeries& s = (*m)[r.sequence];
+      s.label = r.sequence + " (" + OxfordChangeType(r.sequence) + ")";
+      s.x.push_back(r.target);
+      s.y.push_back(100 * (m == &ms ? r.matching_score : r.recall));
+    }
+  }
+  auto values = [](const std::map<std::string, PlotSeries>& m) {
+    std::vector<PlotSeries> v;
+    for (const auto& [name, s] : m) v.push_back(s);
+    return v;
+  };
+  PlotOptions a{"Oxford img1-imgN, " + descriptor + ": matching score", "target image N", "%", 900, 420, false};
+  PlotOptions b{"recall", "target image N", "%", 900, 420, false};
+  std::vector<uchar> png;
+  cv::imencode(".png", StackPlots({DrawLinePlot(values(ms), a), DrawLinePlot(values(recall), b)}), png);
+  WriteFileAtomic(path, png.data(), png.size());
+}
+
+}  // namespace
 
 void RegisterEvalHomography(CLI::App* eval) {
   struct Args {
     ExtractionFlags flags;
-    std::string data = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford", json;
+    std::string data = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford", json, plot;
     HomographyBenchmarkOptions options;
   };
   auto args = std::make_shared<Args>();
@@ -21,6 +51,7 @@ void RegisterEvalHomography(CLI::App* eval) {
   args->flags.Add(h);
   h->add_option("--data", args->data, "folder of sequences with img1..6.png and H1toNp.xml")->capture_default_str();
   h->add_option("--json", args->json, "write all figures as JSON");
+  h->add_option("--plot", args->plot, "write matching score and recall per pair as PNG");
   h->add_option("--threshold", args->options.threshold_px, "pixel error of a correct match")->capture_default_str();
   h->add_option("--ratio", args->options.ratio, "ratio test (default none, as the paper)");
   h->callback([args] {
@@ -45,6 +76,7 @@ void RegisterEvalHomography(CLI::App* eval) {
                   100 * m["recall"].get<double>());
     std::printf("%-25s %8.1f %8.1f\n", "overall", 100 * summary["overall"]["matching_score"].get<double>(),
                 100 * summary["overall"]["recall"].get<double>());
+    if (!args->plot.empty()) WritePairPlot(args->plot, results, args->flags.descriptor);
     if (!args->json.empty()) WriteFileAtomic(args->json, summary.dump(1) + "\n");
   });
 }

@@ -1,6 +1,8 @@
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
+#include "colmap/model_view.h"
 #include "eval_commands.h"
 #include "extraction_flags.h"
 #include "matching/pair_matcher.h"
@@ -15,7 +17,7 @@ namespace fs = std::filesystem;
 void RegisterEvalSfm(CLI::App* eval) {
   struct Args {
     ExtractionFlags flags;
-    std::string images, work, gt, json;
+    std::string images, work, gt, json, plot;
     float ratio = 0;
     bool colmap_sift = false, no_gt = false;
   };
@@ -32,6 +34,7 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_flag("--colmap-sift", args->colmap_sift,
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
   cmd->add_option("--json", args->json, "write all figures as JSON");
+  cmd->add_option("--plot", args->plot, "write a picture of the largest model (points and cameras) as PNG");
   cmd->callback([args] {
     std::error_code ec;
     fs::path images = args->images, scene = fs::path(args->images).parent_path();
@@ -81,6 +84,12 @@ void RegisterEvalSfm(CLI::App* eval) {
                   "rotation error %.3f deg\n",
                   r.accuracy.evaluated_images, r.accuracy.ground_truth_images, r.accuracy.median_position_error,
                   r.accuracy.median_rotation_error_deg);
+    if (!args->plot.empty()) {
+      std::vector<uchar> png;
+      cv::imencode(".png", colmap::DrawModelView(colmap::ReadSparseModel(r.model_dir), 900,
+                                                 scene.filename().string() + ", " + r.method), png);
+      WriteFileAtomic(args->plot, png.data(), png.size());
+    }
     if (!args->json.empty()) WriteFileAtomic(args->json, j.dump(1) + "\n");
   });
 }

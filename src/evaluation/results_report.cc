@@ -236,6 +236,22 @@ void Compactness(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "\n" << Sources(rs);
 }
 
+// The published HPatches figures for a result: the benchmark paper's for the
+// baselines, the GeoDesc paper's Table 2 row for an ablation model (by its
+// config name), Table 3 (= Table 2 config 5) for GeoDesc.
+std::string PublishedHPatches(const json& j) {
+  const std::string d = j.value("descriptor", std::string()), name = j.value("model_name", std::string());
+  if (d == "sift") return "65.0 / 25.4 / 41.8";
+  if (d == "rootsift") return "58.7 / 27.2 / 42.4";
+  if (d != "geodesc") return "";
+  const std::map<std::string, std::string> table2 = {{"config2", "90.1 / 57.0 / 73.2 (Table 2 config 2)"},
+                                                     {"config3", "89.9 / 50.2 / 70.4 (Table 2 config 3)"},
+                                                     {"config4", "90.9 / 58.5 / 74.5 (Table 2 config 4)"}};
+  for (const auto& [prefix, figures] : table2)
+    if (name.rfind(prefix, 0) == 0) return figures;
+  return "91.1 / 59.1 / 74.9";
+}
+
 void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## HPatches protocol (paper §4.1)\n\n"
         "`geodesc eval hpatches-make --sequences ../shared/data/eval/oxford --out HP` builds an HPatches-format patch "
@@ -244,17 +260,14 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "mAP in %. **Our Oxford-made set is not the HPatches release: the published figures are for orientation "
         "only.**\n\n"
      << Row({"descriptor", "data", "verification", "matching", "retrieval", "published (HPatches full)"}) << Rule(6);
-  const std::map<std::string, std::string> paper = {{"sift", "65.0 / 25.4 / 41.8"}, {"rootsift", "58.7 / 27.2 / 42.4"},
-                                                    {"geodesc", "91.1 / 59.1 / 74.9"}};
   std::vector<std::pair<std::string, const Result*>> rows;
   for (const Result* r : rs) rows.push_back({Label(r->j), r});
   SortByDescriptor(&rows);
   auto pct = [](const json& v) { return Fixed(100 * v.get<double>(), 1); };
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
-    const std::string d = j.value("descriptor", std::string());
     md << Row({label, fs::path(j.value("data", std::string())).filename().string(), pct(j["mean"]["verification"]),
-               pct(j["mean"]["matching"]), pct(j["mean"]["retrieval"]), paper.count(d) ? paper.at(d) : ""});
+               pct(j["mean"]["matching"]), pct(j["mean"]["retrieval"]), PublishedHPatches(j)});
   }
   md << "\nPer level (easy / hard / tough):\n\n"
      << Row({"descriptor", "verification inter", "verification intra", "matching view", "matching illum", "retrieval"})

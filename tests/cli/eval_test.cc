@@ -65,7 +65,7 @@ TEST_F(EvalTest, SfmReconstructsASyntheticSceneAndMeasuresItsCameras) {
   if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
   const std::string scene = MakeStrechaScene(6);
   testing::RunResult r = RunCli("eval sfm --descriptor sift --images " + scene + " --work " + dir_ + "/w --json " +
-                                dir_ + "/sfm.json");
+                                dir_ + "/sfm.json --plot " + dir_ + "/sfm.png");
   ASSERT_EQ(r.code, 0) << r.output;
   nlohmann::json j = ReadJson(dir_ + "/sfm.json");
   EXPECT_EQ(j["benchmark"], "sfm");
@@ -76,6 +76,7 @@ TEST_F(EvalTest, SfmReconstructsASyntheticSceneAndMeasuresItsCameras) {
   // Rendered views, exact cameras: the reconstruction agrees to a small fraction of the 3.6 m radius.
   EXPECT_LT(j["camera_accuracy"]["median_position_error"].get<double>(), 0.05);
   EXPECT_LT(j["camera_accuracy"]["median_rotation_error_deg"].get<double>(), 0.5);
+  EXPECT_EQ(cv::imread(dir_ + "/sfm.png").cols, 900);
   // The same work folder is not reused silently.
   r = RunCli("eval sfm --descriptor sift --images " + scene + " --work " + dir_ + "/w");
   EXPECT_EQ(r.code, 1);
@@ -123,7 +124,7 @@ TEST_F(EvalTest, RatioCompactnessAndReport) {
 TEST_F(EvalTest, HomographyOnAGeneratedSequence) {
   const std::string oxford = MakeSequence();
   testing::RunResult r = RunCli("eval homography --descriptor sift --max-keypoints 800 --data " + oxford +
-                                " --json " + dir_ + "/h.json");
+                                " --json " + dir_ + "/h.json --plot " + dir_ + "/h.png");
   ASSERT_EQ(r.code, 0) << r.output;
   nlohmann::json j = ReadJson(dir_ + "/h.json");
   EXPECT_EQ(j["benchmark"], "homography");
@@ -132,6 +133,7 @@ TEST_F(EvalTest, HomographyOnAGeneratedSequence) {
   EXPECT_GT(j["overall"]["matching_score"].get<double>(), 0.3);
   EXPECT_GT(j["overall"]["recall"].get<double>(), 0.5);
   EXPECT_LE(j["overall"]["recall"].get<double>(), 1.0);
+  EXPECT_EQ(cv::imread(dir_ + "/h.png").cols, 900);
 }
 
 TEST_F(EvalTest, MissingDataIsAClearError) {
