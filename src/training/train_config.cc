@@ -1,5 +1,7 @@
 #include "training/train_config.h"
 
+#include <cmath>
+#include <limits>
 #include <set>
 
 #include "util/atomic_file.h"
@@ -32,6 +34,41 @@ nlohmann::json TrainConfig::ToJson() const {
           {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads}};
 }
 
+namespace {
+
+// json::value() converts 1e30 or -1 to an int by a cast (undefined
+// behaviour, or a silent wrap); these insist on an integer in range.
+template <typename T>
+T Integer(const nlohmann::json& j, const std::string& key, T fallback) {
+  if (!j.contains(key)) return fallback;
+  const nlohmann::json& v = j.at(key);
+  const std::string what = "config: '" + key + "' must be an integer from " +
+                           std::to_string(std::numeric_limits<T>::min()) + " to " +
+                           std::to_string(std::numeric_limits<T>::max());
+  geodesc::Check(v.is_number_integer(), what);
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    geodesc::Check(u <= static_cast<uint64_t>(std::numeric_limits<T>::max()), what);
+    return static_cast<T>(u);
+  }
+  const int64_t i = v.get<int64_t>();
+  geodesc::Check(i >= 0 || std::numeric_limits<T>::is_signed, what);
+  geodesc::Check(!std::numeric_limits<T>::is_signed ||
+                     (i >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
+                      i <= static_cast<int64_t>(std::numeric_limits<T>::max())),
+                 what);
+  return static_cast<T>(i);
+}
+
+double Number(const nlohmann::json& j, const std::string& key, double fallback) {
+  if (!j.contains(key)) return fallback;
+  const nlohmann::json& v = j.at(key);
+  geodesc::Check(v.is_number() && std::isfinite(v.get<double>()), "config: '" + key + "' must be a finite number");
+  return v.get<double>();
+}
+
+}  // namespace
+
 TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
   TrainConfig c;
   const std::set<std::string> known = [&] {
@@ -50,28 +87,28 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     std::string loss = j.value("loss", std::string("geodesc"));
     geodesc::Check(loss == "geodesc" || loss == "hardnet", "config: loss must be geodesc or hardnet");
     c.loss = loss == "geodesc" ? LossKind::kGeoDesc : LossKind::kHardNet;
-    c.match_sets = j.value("match_sets", c.match_sets);
-    c.set_size = j.value("set_size", c.set_size);
-    c.random_batch = j.value("random_batch", c.random_batch);
-    c.alpha = j.value("alpha", c.alpha);
-    c.lambda = j.value("lambda", c.lambda);
+    c.match_sets = Integer(j, "match_sets", c.match_sets);
+    c.set_size = Integer(j, "set_size", c.set_size);
+    c.random_batch = Integer(j, "random_batch", c.random_batch);
+    c.alpha = Number(j, "alpha", c.alpha);
+    c.lambda = Number(j, "lambda", c.lambda);
     c.use_e2 = j.value("use_e2", c.use_e2);
-    c.margin = j.value("margin", c.margin);
-    c.lr = j.value("lr", c.lr);
-    c.weight_decay = j.value("weight_decay", c.weight_decay);
-    c.lr_decay = j.value("lr_decay", c.lr_decay);
-    c.lr_decay_every = j.value("lr_decay_every", c.lr_decay_every);
-    c.steps = j.value("steps", c.steps);
-    c.seed = j.value("seed", c.seed);
+    c.margin = Number(j, "margin", c.margin);
+    c.lr = Number(j, "lr", c.lr);
+    c.weight_decay = Number(j, "weight_decay", c.weight_decay);
+    c.lr_decay = Number(j, "lr_decay", c.lr_decay);
+    c.lr_decay_every = Integer(j, "lr_decay_every", c.lr_decay_every);
+    c.steps = Integer(j, "steps", c.steps);
+    c.seed = Integer(j, "seed", c.seed);
     c.include_too_similar = j.value("include_too_similar", c.include_too_similar);
-    c.window_k = j.value("window_k", c.window_k);
+    c.window_k = Number(j, "window_k", c.window_k);
     c.augmentation.flip = j.value("augment_flip", c.augmentation.flip);
     c.augmentation.rotate90 = j.value("augment_rotate90", c.augmentation.rotate90);
     c.augmentation.photometric = j.value("augment_photometric", c.augmentation.photometric);
     c.validation_scenes = j.value("validation_scenes", c.validation_scenes);
-    c.validate_every = j.value("validate_every", c.validate_every);
-    c.checkpoint_every_s = j.value("checkpoint_every_s", c.checkpoint_every_s);
-    c.threads = j.value("threads", c.threads);
+    c.validate_every = Integer(j, "validate_every", c.validate_every);
+    c.checkpoint_every_s = Number(j, "checkpoint_every_s", c.checkpoint_every_s);
+    c.threads = Integer(j, "threads", c.threads);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("config: ") + e.what());
   }
