@@ -65,9 +65,7 @@ HomographyPairResult EvaluatePair(const FeatureSet& a, const FeatureSet& b, cons
 
 }  // namespace
 
-std::vector<HomographyPairResult> RunHomographyBenchmark(
-    const std::string& root, const std::function<FeatureSet(const std::string&)>& describe,
-    const HomographyBenchmarkOptions& options, const ProgressCallback& progress) {
+std::vector<std::string> ListOxfordSequences(const std::string& root) {
   std::error_code ec;
   Check(fs::is_directory(root, ec), root + ": no such directory (expected Oxford sequences, e.g. ../shared/data/eval/oxford)");
   std::vector<std::string> sequences;
@@ -75,6 +73,13 @@ std::vector<HomographyPairResult> RunHomographyBenchmark(
     if (e.is_directory() && fs::exists(e.path() / "img1.png")) sequences.push_back(e.path().filename().string());
   std::sort(sequences.begin(), sequences.end());
   Check(!sequences.empty(), root + ": no sequences (folders with img1.png and H1toNp.xml)");
+  return sequences;
+}
+
+std::vector<HomographyPairResult> RunHomographyBenchmark(
+    const std::string& root, const std::function<FeatureSet(const std::string&)>& describe,
+    const HomographyBenchmarkOptions& options, const ProgressCallback& progress) {
+  const std::vector<std::string> sequences = ListOxfordSequences(root);
   std::vector<HomographyPairResult> results;
   size_t done = 0, total = sequences.size() * 5;
   for (const std::string& seq : sequences) {

@@ -36,6 +36,9 @@ struct HomographyBenchmarkOptions {
 // The change type of an Oxford sequence (blur, JPEG, exposure, viewpoint, zoom+rotation).
 std::string OxfordChangeType(const std::string& sequence);
 
+// The sequence folders (names, sorted) under `root`: those holding img1.png.
+std::vector<std::string> ListOxfordSequences(const std::string& root);
+
 // `describe(image_path)` returns the features of one image (any descriptor).
 std::vector<HomographyPairResult> RunHomographyBenchmark(
     const std::string& root, const std::function<FeatureSet(const std::string&)>& describe,

@@ -5,23 +5,13 @@
 
 #include "evaluation/epipolar_ground_truth.h"
 #include "evaluation/ground_truth_cameras.h"
+#include "evaluation/homography_benchmark.h"
 #include "matching/homography_io.h"
 #include "util/error.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
 namespace {
-
-std::vector<std::string> OxfordSequences(const std::string& root) {
-  std::error_code ec;
-  Check(fs::is_directory(root, ec), root + ": no such directory (expected Oxford sequences)");
-  std::vector<std::string> seqs;
-  for (const auto& e : fs::directory_iterator(root))
-    if (e.is_directory() && fs::exists(e.path() / "img1.png")) seqs.push_back(e.path().string());
-  std::sort(seqs.begin(), seqs.end());
-  Check(!seqs.empty(), root + ": no sequences (folders with img1.png and H1toNp.xml)");
-  return seqs;
-}
 
 void Append(std::vector<RatioSample>* to, const std::vector<RatioSample>& from) {
   to->insert(to->end(), from.begin(), from.end());
@@ -34,7 +24,9 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
                                                                       const ProgressCallback& progress) {
   Check(!options.oxford_root.empty() || !options.strecha_scenes.empty(), "ratio benchmark: no data sets given");
   std::vector<std::string> oxford;
-  if (!options.oxford_root.empty()) oxford = OxfordSequences(options.oxford_root);
+  if (!options.oxford_root.empty())
+    for (const std::string& name : ListOxfordSequences(options.oxford_root))
+      oxford.push_back((fs::path(options.oxford_root) / name).string());
   struct Scene {
     std::string name;
     std::vector<std::string> images;

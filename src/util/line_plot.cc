@@ -52,6 +52,14 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
     cv::putText(img, Format(xv), {x - 14, top + ph + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
+  // The legend sits inside the top-right corner, as wide as its longest label.
+  // Labels too long for the plot are set smaller.
+  int legend_width = 0;
+  for (const PlotSeries& s : series)
+    legend_width = std::max(legend_width, cv::getTextSize(s.label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, nullptr).width);
+  const double legend_scale = 0.45 * std::min(1.0, (pw - 48.0) / std::max(legend_width, 1));
+  legend_width = static_cast<int>(legend_width * legend_scale / 0.45);
+  const int legend_x = std::max(left + 4, left + pw - legend_width - 40);
   for (size_t si = 0; si < series.size(); ++si) {
     const PlotSeries& s = series[si];
     cv::Scalar colour = kColours[si % (sizeof(kColours) / sizeof(kColours[0]))];
@@ -61,11 +69,16 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
     if (pts.size() == 1) cv::circle(img, pts[0], 3, colour, cv::FILLED);
     if (pts.size() > 1) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
     int ly = top + 16 + 18 * static_cast<int>(si);
-    cv::line(img, {left + pw - 200, ly - 4}, {left + pw - 175, ly - 4}, colour, 2);
-    cv::putText(img, s.label, {left + pw - 170, ly}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+    cv::line(img, {legend_x, ly - 4}, {legend_x + 25, ly - 4}, colour, 2);
+    cv::putText(img, s.label, {legend_x + 30, ly}, cv::FONT_HERSHEY_SIMPLEX, legend_scale, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  cv::putText(img, o.title, {left, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // A title wider than the image is set smaller rather than cut off.
+  double title_scale = 0.6;
+  const int title_room = o.width - left - 8;
+  const int title_width = cv::getTextSize(o.title, cv::FONT_HERSHEY_SIMPLEX, title_scale, 1, nullptr).width;
+  if (title_width > title_room) title_scale *= static_cast<double>(title_room) / title_width;
+  cv::putText(img, o.title, {left, 24}, cv::FONT_HERSHEY_SIMPLEX, title_scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(img, o.x_label, {left + pw / 2 - 30, o.height - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!o.y_label.empty())
