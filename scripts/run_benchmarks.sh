@@ -23,7 +23,8 @@ run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go o
 }
 for d in sift rootsift geodesc; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
-  run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json
+  run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json \
+    --plot $R/homography-$d.png
   run $R/compactness-$d.json "$bin" eval compactness --descriptor $d "${m[@]}" --json $R/compactness-$d.json \
     --plot $R/compactness-$d.png
 done
@@ -48,6 +49,25 @@ for scene in fountain-P11 herzjesu-P8; do
     if [ $m = colmap ]; then a=(--colmap-sift); else a=(--descriptor $m); [ $m = geodesc ] && a+=("${model[@]}"); fi
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$m" "${a[@]}" --json "$out"
   done
+done
+# Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
+val=()
+for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done
+if [ ${#val[@]} -gt 0 ]; then
+  for d in sift rootsift geodesc; do
+    m=(); [ $d = geodesc ] && m=("${model[@]}")
+    run $R/patches-$d.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --descriptor $d "${m[@]}" \
+      --json $R/patches-$d.json --plot $R/patches-$d.png
+  done
+fi
+# Ablation (paper Table 2): each run's last exported model; config 5 is the shipped model's run.
+for n in 2 3 4; do
+  gdm=work/runs/ablation-config$n/last.gdm
+  [ -f "$gdm" ] || continue
+  [ ${#val[@]} -gt 0 ] && run $R/patches-config$n.json "$bin" eval patches --data "${val[@]}" --match-sets 256 \
+    --model "$gdm" --json $R/patches-config$n.json --plot $R/patches-config$n.png
+  run $R/hpatches-config$n.json "$bin" eval hpatches --data "$work/hpatches-oxford" --model "$gdm" \
+    --name geodesc-config$n --json $R/hpatches-config$n.json
 done
 runs=()
 for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done
