@@ -1,11 +1,11 @@
 #include "training/train_config.h"
 
 #include <cmath>
-#include <limits>
 #include <set>
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/json_number.h"
 
 namespace geodesc {
 
@@ -36,28 +36,9 @@ nlohmann::json TrainConfig::ToJson() const {
 
 namespace {
 
-// json::value() converts 1e30 or -1 to an int by a cast (undefined
-// behaviour, or a silent wrap); these insist on an integer in range.
 template <typename T>
 T Integer(const nlohmann::json& j, const std::string& key, T fallback) {
-  if (!j.contains(key)) return fallback;
-  const nlohmann::json& v = j.at(key);
-  const std::string what = "config: '" + key + "' must be an integer from " +
-                           std::to_string(std::numeric_limits<T>::min()) + " to " +
-                           std::to_string(std::numeric_limits<T>::max());
-  geodesc::Check(v.is_number_integer(), what);
-  if (v.is_number_unsigned()) {
-    const uint64_t u = v.get<uint64_t>();
-    geodesc::Check(u <= static_cast<uint64_t>(std::numeric_limits<T>::max()), what);
-    return static_cast<T>(u);
-  }
-  const int64_t i = v.get<int64_t>();
-  geodesc::Check(i >= 0 || std::numeric_limits<T>::is_signed, what);
-  geodesc::Check(!std::numeric_limits<T>::is_signed ||
-                     (i >= static_cast<int64_t>(std::numeric_limits<T>::min()) &&
-                      i <= static_cast<int64_t>(std::numeric_limits<T>::max())),
-                 what);
-  return static_cast<T>(i);
+  return j.contains(key) ? JsonInteger<T>(j.at(key), "config: '" + key + "'") : fallback;
 }
 
 double Number(const nlohmann::json& j, const std::string& key, double fallback) {

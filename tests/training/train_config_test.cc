@@ -36,9 +36,9 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
   for (const Case& c : std::vector<Case>{
            {R"({"steps": 1e30})", "'steps' must be an integer"},
            {R"({"steps": 2.5})", "'steps' must be an integer"},
-           {R"({"steps": 4294967296})", "'steps' must be an integer"},
+           {R"({"steps": 4294967296})", "'steps' is out of range"},
            {R"({"set_size": -5})", "batch sizes too small"},
-           {R"({"seed": -1})", "'seed' must be an integer from 0"},
+           {R"({"seed": -1})", "'seed' is out of range"},
            {R"({"threads": "4"})", "'threads' must be an integer"},
            {R"({"lr": "fast"})", "'lr' must be a finite number"},
            {R"({"lr": -1})", "invalid learning-rate schedule"},
