@@ -6,6 +6,7 @@
 
 #include "describe/patch_describer.h"
 #include "eval_commands.h"
+#include "evaluation/compactness.h"
 #include "network/model_file.h"
 #include "training/validation.h"
 #include "util/atomic_file.h"
@@ -66,13 +67,16 @@ void RegisterEvalPatches(CLI::App* eval) {
             "the model was trained on patches of window k = " + std::to_string(n->model().window_k) +
                 ", the scenes hold k = " + std::to_string(scenes[0].window_k));
     const ValidationSet set = MakeValidationSet(&scenes, a->set_size, a->seed, a->match_sets);
+    std::vector<cv::Mat> described;  // every descriptor, for the PCA
     auto describe = [&](const std::vector<PatchRef>& refs) {
       const int side = scenes[0].patches->patch_size();
       cv::Mat column(static_cast<int>(refs.size()) * side, side, CV_8U);
       for (size_t i = 0; i < refs.size(); ++i)
         std::copy_n(scenes[refs[i].scene].patches->patch(refs[i].patch), side * side,
                     column.ptr<uint8_t>(static_cast<int>(i) * side));
-      return describer.Describe(column);
+      cv::Mat d = describer.Describe(column);
+      described.push_back(d);
+      return d;
     };
     ValidationDistances d;
     const ValidationMetrics m = Validate(set, describe, &d);
@@ -86,12 +90,20 @@ void RegisterEvalPatches(CLI::App* eval) {
     }
     for (const SceneDataset& s : scenes) j["scenes"].push_back(s.name);
     j["metrics"] = m.ToJson();
+    // Compact-Dim (paper §5.2) of the validation patches' descriptors: a quick
+    // relative reading (tens of thousands of descriptors, many patches twice).
+    cv::Mat all;
+    cv::vconcat(described, all);
+    const int compact_dim = CompactDim(ExplainedVariance(all), 0.9);
+    j["compact_dim"] = compact_dim;
+    j["compact_dim_descriptors"] = all.rows;
     std::printf("%s on %zu scenes:\n  random negatives: FPR95 %.4f (%d positives, %d negatives), with S_patch >= 0.5 "
                 "%.4f (%d), AP %.4f, positives beyond the median negative %.4f\n"
-                "  within match sets: FPR95 %.4f (%d negatives), top-1 %.4f (%d sets of %d)\n",
+                "  within match sets: FPR95 %.4f (%d negatives), top-1 %.4f (%d sets of %d)\n"
+                "  Compact-Dim (t = 0.9) of the %d descriptors: %d\n",
                 name.c_str(), scenes.size(), m.fpr95, m.positives, m.negatives, m.fpr95_similar, m.similar_positives,
                 m.average_precision, m.far_positives, m.fpr95_matchset, m.matchset_negatives, m.matchset_accuracy,
-                set.sets.num_sets, set.sets.set_size);
+                set.sets.num_sets, set.sets.set_size, all.rows, compact_dim);
     if (!a->plot.empty()) {
       PlotOptions po;
       po.title = "Descriptor distances on held-out pairs (" + name + ")";

@@ -54,8 +54,9 @@ std::string Pretty(const std::string& d) {
 std::string Label(const json& j, const std::string& descriptor_key = "descriptor") {
   const std::string d = j.value(descriptor_key, std::string("?"));
   std::string label = Pretty(d);
-  if (d == "geodesc" && j.contains("model") && j["model"].is_string() && !j["model"].get<std::string>().empty())
-    label += " " + j["model"].get<std::string>().substr(0, 8);
+  const char* key = j.contains("model") ? "model" : "model_id";  // match JSONs say model_id
+  const std::string model = j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+  if (d == "geodesc" && !model.empty()) label += " " + model.substr(0, 8);
   // Models other than the shipped one (the ablation runs) carry their config name.
   const std::string name = j.value("model_name", std::string());
   if (d == "geodesc" && !name.empty()) label += " (" + name + ")";
@@ -295,9 +296,10 @@ void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "one SfM track; random negatives: patches of two different tracks; match-set negatives: every other pairing "
         "inside a match set of 64 correspondences of one image pair (the hard, nearby, repetitive negatives GeoDesc "
         "trains on). Tracks exist because SIFT matched them, so these positives are biased towards SIFT-matchable "
-        "pairs. FPR95 in % (lower is better), AP and top-1 in % (higher is better).\n\n";
+        "pairs. FPR95 in % (lower is better), AP and top-1 in % (higher is better). Compact-Dim (t = 0.9) of the "
+        "descriptors of these patches: a quick relative reading, not the figure of the compactness section.\n\n";
   const std::vector<std::string> header = {"descriptor", "steps", "FPR95 random", "FPR95 S_patch >= 0.5", "AP random",
-                                           "FPR95 within match sets", "top-1 within match sets"};
+                                           "FPR95 within match sets", "top-1 within match sets", "Compact-Dim"};
   md << Row(header) << Rule(header.size());
   std::vector<std::pair<std::string, const Result*>> rows;
   for (const Result* r : rs) rows.push_back({Label(r->j), r});
@@ -307,7 +309,8 @@ void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
     auto pct = [&](const char* key, int digits) { return Fixed(100 * m.at(key).get<double>(), digits); };
     md << Row({label, r->j.contains("model_steps") ? Thousands(r->j["model_steps"].get<double>()) : "",
                pct("fpr95", 2), pct("fpr95_similar", 2), pct("average_precision", 2), pct("fpr95_matchset", 2),
-               pct("matchset_accuracy", 2)});
+               pct("matchset_accuracy", 2),
+               r->j.contains("compact_dim") ? std::to_string(r->j["compact_dim"].get<int>()) : ""});
   }
   const json& first = rows.front().second->j;
   md << "\n" << first.at("metrics").value("positives", 0) << " positives and " << first.at("metrics").value("negatives", 0)

@@ -159,6 +159,8 @@ TEST_F(EvalTest, PatchesOnPreparedScenes) {
   // The tiny scene's observations are shifted crops of one texture per track: SIFT separates them well.
   EXPECT_LT(j["metrics"]["fpr95"].get<double>(), 0.5);
   EXPECT_GT(j["metrics"]["matchset_accuracy"].get<double>(), 0.5);
+  EXPECT_GE(j["compact_dim"].get<int>(), 1);
+  EXPECT_LE(j["compact_dim"].get<int>(), 128);
   EXPECT_TRUE(fs::exists(dir_ + "/sift.png"));
 
   WriteModelFile(dir_ + "/random.gdm", RandomL2NetModel(1, 12.0), true);

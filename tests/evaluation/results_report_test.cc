@@ -27,7 +27,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
         "mean_reprojection_error_px": 0.412, "camera_accuracy": {"median_position_error": 0.0073,
         "median_rotation_error_deg": 0.382}})");
   Write(res + "/p1.json", R"({"benchmark": "patches", "descriptor": "geodesc", "model": "fedcba9876543210",
-        "model_name": "config4-geometric-e1", "model_steps": 1000, "match_sets": 256, "metrics": {"fpr95": 0.0015,
+        "model_name": "config4-geometric-e1", "model_steps": 1000, "match_sets": 256, "compact_dim": 23, "metrics": {"fpr95": 0.0015,
         "fpr95_similar": 0.0, "average_precision": 0.9996, "fpr95_matchset": 0.0055, "matchset_accuracy": 0.97333,
         "positives": 4000, "negatives": 4000, "matchset_negatives": 1032192}})");
   Write(res + "/p2.json", R"({"benchmark": "patches", "descriptor": "sift", "metrics": {"fpr95": 0.0053,
@@ -51,7 +51,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
       << r.markdown;
   EXPECT_NE(r.markdown.find("| paper GeoDesc |  | 11 | 16,687 |"), std::string::npos);
   EXPECT_NE(r.markdown.find("| config-a | geometric | E1 + 0.2 E2 | 75.00 |"), std::string::npos) << r.markdown;
-  EXPECT_NE(r.markdown.find("| GeoDesc fedcba98 (config4-geometric-e1) | 1,000 | 0.15 | 0.00 | 99.96 | 0.55 | 97.33 |"),
+  EXPECT_NE(r.markdown.find("| GeoDesc fedcba98 (config4-geometric-e1) | 1,000 | 0.15 | 0.00 | 99.96 | 0.55 | 97.33 | 23 |"),
             std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| SIFT |  | 0.53 |"), std::string::npos) << r.markdown;
