@@ -10,8 +10,9 @@ namespace geodesc {
 
 namespace {
 
-const cv::Scalar kColours[] = {{200, 90, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160},
-                               {0, 140, 230}, {120, 120, 0}, {90, 90, 90}};
+// Ten distinct colours (BGR): the eight Oxford sequences get one each.
+const cv::Scalar kColours[] = {{200, 90, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160}, {0, 140, 230},
+                               {120, 120, 0}, {90, 90, 90},  {0, 200, 200}, {230, 170, 90}, {60, 30, 120}};
 
 std::string Format(double v) {
   char buf[32];
