@@ -6,6 +6,7 @@
 #include "eval_commands.h"
 #include "extraction_flags.h"
 #include "matching/pair_matcher.h"
+#include "network/descriptor_network.h"
 #include "pipeline/sfm_benchmark.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -71,8 +72,11 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["ratio"] = args->ratio;
     j["max_keypoints"] = args->flags.max_keypoints;
     j["descriptor"] = r.method;
-    if (!args->colmap_sift && args->flags.descriptor == "geodesc")
-      j["model"] = args->flags.model.empty() ? "shipped" : args->flags.model;
+    if (!args->colmap_sift && args->flags.descriptor == "geodesc") {
+      const ModelFile model = LoadModel(args->flags.model.empty() ? DefaultModelPath() : args->flags.model);
+      j["model"] = model.id;
+      j["model_name"] = model.card.value("name", std::string());
+    }
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",
                 "track", "reproj");

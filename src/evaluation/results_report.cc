@@ -55,8 +55,11 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   const std::string d = j.value(descriptor_key, std::string("?"));
   std::string label = Pretty(d);
   const char* key = j.contains("model") ? "model" : "model_id";  // match JSONs say model_id
-  const std::string model = j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
-  if (d == "geodesc" && !model.empty()) label += " " + model.substr(0, 8);
+  std::string model = j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+  // An id is shortened to 8 hex digits; a model given as a path (older sfm JSONs) by its file name.
+  if (model.find_first_of("/.") != std::string::npos) model = fs::path(model).stem().string();
+  else model = model.substr(0, 8);
+  if (d == "geodesc" && !model.empty()) label += " " + model;
   // Models other than the shipped one (the ablation runs) carry their config name.
   const std::string name = j.value("model_name", std::string());
   if (d == "geodesc" && !name.empty()) label += " (" + name + ")";

@@ -32,6 +32,9 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
         "positives": 4000, "negatives": 4000, "matchset_negatives": 1032192}})");
   Write(res + "/p2.json", R"({"benchmark": "patches", "descriptor": "sift", "metrics": {"fpr95": 0.0053,
         "fpr95_similar": 0.0018, "average_precision": 0.9987, "fpr95_matchset": 0.0161, "matchset_accuracy": 0.9701}})");
+  Write(res + "/s2.json", R"({"benchmark": "sfm", "method": "geodesc", "model": "models/other-model.gdm",
+        "scene": "fountain-P11", "images": 11, "registered_images": 10, "sparse_points": 9000, "observations": 40000,
+        "mean_track_length": 4.44, "mean_reprojection_error_px": 0.5})");
   Write(res + "/junk.json", "[1, 2]");
   Write(res + "/untagged.json", R"({"x": 1})");
   for (const char* name : {"a", "b"}) {
@@ -56,7 +59,8 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
       << r.markdown;
   EXPECT_NE(r.markdown.find("| SIFT |  | 0.53 |"), std::string::npos) << r.markdown;
   EXPECT_EQ(r.markdown.find("step 500"), std::string::npos);
-  EXPECT_EQ(r.used.size(), 4u);
+  EXPECT_NE(r.markdown.find("| GeoDesc other-model | 11 | 10 | 9,000 |"), std::string::npos) << r.markdown;
+  EXPECT_EQ(r.used.size(), 5u);
   EXPECT_EQ(r.skipped.size(), 2u);
 }
 
