@@ -67,7 +67,7 @@ TEST(HomographyIo, BinaryBytesAreRejectedBeforeOpenCVSeesThem) {
 // now read by our own reader too. The layout OpenCV writes still reads.
 TEST(HomographyIo, DamagedXmlIsAnErrorAndOpenCVXmlStillReads) {
   const std::string damaged =
-      "<?xml ?>\n<opencv_storage>\n<H1to2 id=\"o\xf0AMLx\">\n<rows>3</rows>\n  <cols>,3</cols>\n  <dt>d</dt><data>\n"
+      "<?xml ?>\n<opencv_storage>\n<H1to2 id=\"o\xf0" "AMLx\">\n<rows>3</rows>\n  <cols>,3</cols>\n  <dt>d</dt><data>\n"
       "0.</data></H1to2>\n<orage>\n<H1to2 id=";
   EXPECT_NE(ErrorOfParse(damaged).find("3x3"), std::string::npos);
   cv::Mat H = (cv::Mat_<double>(3, 3) << 0.76, -0.3, 225.7, 0.33, 1.01, -77, 3.4e-4, -1.4e-5, 1);
