@@ -74,11 +74,21 @@ int DescriptorOrder(const std::string& label) {
   return 3;
 }
 
-void SortByDescriptor(std::vector<std::pair<std::string, const Result*>>* v) {
+using LabelledResults = std::vector<std::pair<std::string, const Result*>>;
+
+void SortByDescriptor(LabelledResults* v) {
   std::stable_sort(v->begin(), v->end(), [](const auto& a, const auto& b) {
     const int oa = DescriptorOrder(a.first), ob = DescriptorOrder(b.first);
     return oa != ob ? oa < ob : a.first < b.first;
   });
+}
+
+// The results with their labels, in descriptor order (COLMAP, SIFT, RootSIFT, learned).
+LabelledResults ByDescriptor(const std::vector<const Result*>& rs) {
+  LabelledResults v;
+  for (const Result* r : rs) v.push_back({Label(r->j), r});
+  SortByDescriptor(&v);
+  return v;
 }
 
 std::string Row(const std::vector<std::string>& cells) {
@@ -106,9 +116,7 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "no ratio test; a match is correct within the stated pixel threshold under the ground-truth homography. "
         "Matching score = correct / keypoints of img1 inside imgN; recall = correct / true matches (the smaller of the number of img1 keypoints with an imgN keypoint within the threshold and vice versa: the most a one-to-one matching can get right). "
         "Values in %: matching score / recall.\n\n";
-  std::vector<std::pair<std::string, const Result*>> cols;
-  for (const Result* r : rs) cols.push_back({Label(r->j), r});
-  SortByDescriptor(&cols);
+  const LabelledResults cols = ByDescriptor(rs);
   // The paper's Table 4 (Heinly's own image sets by change type, not these Oxford pairs).
   const std::map<std::string, std::pair<std::string, std::string>> paper = {
       {"blur", {"12.4 / 41.0", "14.4 / 47.7"}},      {"jpeg", {"31.9 / 60.7", "34.7 / 66.1"}},
@@ -141,9 +149,7 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
 void Match(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## Oxford graf 1 -> 3 through `geodesc match` (ratio test on)\n\n"
      << Row({"descriptor", "ratio", "putative", "inliers", "correct (px)"}) << Rule(5);
-  std::vector<std::pair<std::string, const Result*>> rows;
-  for (const Result* r : rs) rows.push_back({Label(r->j), r});
-  SortByDescriptor(&rows);
+  const LabelledResults rows = ByDescriptor(rs);
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
     md << Row({label, Fixed(j.value("ratio", 0.0), 2), Thousands(j["matches"].size()),
@@ -167,7 +173,7 @@ void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
   const std::map<std::string, std::vector<Published>> paper = {
       {"fountain-P11", {{"paper SIFT", 11, "10,004", "44K", "4.49", "0.30"}, {"paper GeoDesc", 11, "16,687", "83K", "4.99", "0.46"}}},
       {"herzjesu-P8", {{"paper SIFT", 8, "4,916", "19K", "4.00", "0.32"}, {"paper GeoDesc", 8, "8,720", "38K", "4.34", "0.55"}}}};
-  std::map<std::string, std::vector<std::pair<std::string, const Result*>>> by_scene;
+  std::map<std::string, LabelledResults> by_scene;
   for (const Result* r : rs) {
     json j = r->j;
     std::string label = Label(j, "method");
@@ -227,9 +233,7 @@ void Compactness(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "`geodesc eval compactness --descriptor D`: PCA of every descriptor of the evaluation images; Compact-Dim = "
         "the fewest principal directions that keep the stated share of the variance.\n\n"
      << Row({"descriptor", "descriptors", "images", "threshold", "Compact-Dim", "paper (4M descriptors)"}) << Rule(6);
-  std::vector<std::pair<std::string, const Result*>> rows;
-  for (const Result* r : rs) rows.push_back({Label(r->j), r});
-  SortByDescriptor(&rows);
+  const LabelledResults rows = ByDescriptor(rs);
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
     const std::string d = j.value("descriptor", std::string());
@@ -264,9 +268,7 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "mAP in %. **Our Oxford-made set is not the HPatches release: the published figures are for orientation "
         "only.**\n\n"
      << Row({"descriptor", "data", "verification", "matching", "retrieval", "published (HPatches full)"}) << Rule(6);
-  std::vector<std::pair<std::string, const Result*>> rows;
-  for (const Result* r : rs) rows.push_back({Label(r->j), r});
-  SortByDescriptor(&rows);
+  const LabelledResults rows = ByDescriptor(rs);
   auto pct = [](const json& v) { return Fixed(100 * v.get<double>(), 1); };
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
@@ -304,9 +306,7 @@ void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   const std::vector<std::string> header = {"descriptor", "steps", "FPR95 random", "FPR95 S_patch >= 0.5", "AP random",
                                            "FPR95 within match sets", "top-1 within match sets", "Compact-Dim"};
   md << Row(header) << Rule(header.size());
-  std::vector<std::pair<std::string, const Result*>> rows;
-  for (const Result* r : rs) rows.push_back({Label(r->j), r});
-  SortByDescriptor(&rows);
+  const LabelledResults rows = ByDescriptor(rs);
   for (const auto& [label, r] : rows) {
     const json& m = r->j.at("metrics");
     auto pct = [&](const char* key, int digits) { return Fixed(100 * m.at(key).get<double>(), digits); };
