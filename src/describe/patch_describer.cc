@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "describe/quantize.h"
+#include "describe/sift_descriptor.h"
 #include "features/patch_sampler.h"
 #include "util/error.h"
 
@@ -33,16 +34,7 @@ cv::Mat DescribeSift(const cv::Mat& column, bool root, double patch_sigmas) {
       cv::Mat d;
       sift->compute(column.rowRange(k * side, (k + 1) * side), kp, d);
       Check(d.rows == 1, "SIFT dropped the centre keypoint of a patch");
-      cv::Mat dst = out.row(k);
-      if (root) {
-        double l1 = cv::norm(d, cv::NORM_L1);
-        if (l1 > 0) cv::sqrt(d / l1, dst);
-      } else {
-        double l2 = cv::norm(d);
-        if (l2 > 0) dst = d / l2;
-      }
-      double n2 = cv::norm(dst);
-      if (n2 > 0) dst /= n2;
+      NormalizeSiftRow(d, root, out.row(k));
     }
   });
   return out;

@@ -22,19 +22,22 @@ cv::Mat ComputeSiftDescriptors(const cv::Mat& gray, const Keypoints& keypoints, 
   out.setTo(0);
   for (int r = 0; r < desc.rows; ++r) {
     int i = cv_kps[static_cast<size_t>(r)].class_id;
-    cv::Mat src = desc.row(r), dst = out.row(i);
-    if (root) {
-      double l1 = cv::norm(src, cv::NORM_L1);
-      if (l1 > 0) cv::sqrt(src / l1, dst);
-    } else {
-      double l2 = cv::norm(src);
-      if (l2 > 0) dst = src / l2;
-    }
-    // Renormalise: sqrt of an L1-normalised vector already has unit norm.
-    double n2 = cv::norm(dst);
-    if (n2 > 0) dst /= n2;
+    NormalizeSiftRow(desc.row(r), root, out.row(i));
   }
   return out;
+}
+
+void NormalizeSiftRow(const cv::Mat& raw, bool root, cv::Mat dst) {
+  if (root) {
+    double l1 = cv::norm(raw, cv::NORM_L1);
+    if (l1 > 0) cv::sqrt(raw / l1, dst);
+  } else {
+    double l2 = cv::norm(raw);
+    if (l2 > 0) dst = raw / l2;
+  }
+  // Renormalise: sqrt of an L1-normalised vector already has unit norm.
+  double n2 = cv::norm(dst);
+  if (n2 > 0) dst /= n2;
 }
 
 }  // namespace geodesc
