@@ -7,7 +7,8 @@
 #   usage: scripts/train_ablation.sh [STEPS]   (default 1500)
 #   env:   GEODESC_BIN (default build/geodesc), UNTIL (stop every run at this step for
 #          now, default STEPS; the runs keep STEPS as their total), EXCLUDE (scene left out, default lund:
-#          it was prepared after the shipped run began, so the runs stay comparable)
+#          it was prepared after the shipped run began, so the runs stay comparable),
+#          CONFIGS (default "2 3 4"; "5b" trains configs/ablation-config5b.json)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 steps=${1:-1500}
@@ -15,6 +16,7 @@ chunk=${CHUNK:-250}
 until=${UNTIL:-$steps}
 bin=${GEODESC_BIN:-$here/build/geodesc}
 exclude=${EXCLUDE:-lund}
+configs=${CONFIGS:-2 3 4}
 data=()
 for d in "$here"/work/scenes/*/dataset; do
   scene=$(basename "$(dirname "$d")")
@@ -26,7 +28,7 @@ done
 # session still leaves all three runs at (nearly) the same step.
 for ((stop = chunk; stop < until + chunk; stop += chunk)); do
   [ $stop -gt $until ] && stop=$until
-  for n in 2 3 4; do
+  for n in $configs; do
     run=$here/work/runs/ablation-config$n
     echo "== config $n: to step $stop of $steps on ${#data[@]} scenes into $run"
     "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/ablation-config$n.json" \

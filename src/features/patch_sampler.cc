@@ -45,10 +45,22 @@ inline float BilinearInside(const float* data, size_t stride, float x, float y) 
 
 #if defined(__AVX512F__)
 // One row of `size` (a multiple of 16) samples along (x0, y0) + col * (dx, dy),
-// all inside the level: 16 at a time, the four bilinear corners by gathers.
+// all inside the level, 16 at a time. Each bilinear sample needs two adjacent
+// floats from two rows, so one 64-bit gather lane fetches a left/right pair:
+// four 8-lane gathers per 16 samples instead of four 16-lane ones (gathers cost
+// per lane), then the pairs are split into left and right values.
 void SampleRowInside16(const float* data, size_t stride, float x0, float y0, float dx, float dy, int size, float* out) {
   const __m512 iota = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i vstride = _mm512_set1_epi32(static_cast<int>(stride)), one = _mm512_set1_epi32(1);
+  const __m512i vstride = _mm512_set1_epi32(static_cast<int>(stride));
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+  // Left and right neighbours of the 16 samples at flat offsets `i`.
+  auto pairs = [&](__m512i i, __m512* left, __m512* right) {
+    const __m512 lo = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_castsi512_si256(i), data, 4));
+    const __m512 hi = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_extracti64x4_epi64(i, 1), data, 4));
+    *left = _mm512_permutex2var_ps(lo, even, hi);
+    *right = _mm512_permutex2var_ps(lo, odd, hi);
+  };
   for (int col = 0; col < size; col += 16) {
     const __m512 c = _mm512_add_ps(iota, _mm512_set1_ps(static_cast<float>(col)));
     const __m512 x = _mm512_fmadd_ps(c, _mm512_set1_ps(dx), _mm512_set1_ps(x0));
@@ -56,9 +68,9 @@ void SampleRowInside16(const float* data, size_t stride, float x0, float y0, flo
     const __m512i xi = _mm512_cvttps_epi32(x), yi = _mm512_cvttps_epi32(y);  // >= 0 inside: trunc = floor
     const __m512 fx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(xi)), fy = _mm512_sub_ps(y, _mm512_cvtepi32_ps(yi));
     const __m512i i00 = _mm512_add_epi32(_mm512_mullo_epi32(yi, vstride), xi);
-    const __m512i i10 = _mm512_add_epi32(i00, vstride);
-    const __m512 p00 = _mm512_i32gather_ps(i00, data, 4), p01 = _mm512_i32gather_ps(_mm512_add_epi32(i00, one), data, 4);
-    const __m512 p10 = _mm512_i32gather_ps(i10, data, 4), p11 = _mm512_i32gather_ps(_mm512_add_epi32(i10, one), data, 4);
+    __m512 p00, p01, p10, p11;
+    pairs(i00, &p00, &p01);
+    pairs(_mm512_add_epi32(i00, vstride), &p10, &p11);
     const __m512 top = _mm512_fmadd_ps(fx, _mm512_sub_ps(p01, p00), p00);
     const __m512 bottom = _mm512_fmadd_ps(fx, _mm512_sub_ps(p11, p10), p10);
     _mm512_storeu_ps(out + col, _mm512_fmadd_ps(fy, _mm512_sub_ps(bottom, top), top));
@@ -109,13 +121,27 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, boo
 
 }  // namespace
 
+// Sums in 16 float lanes, which the compiler turns into vector adds: one
+// double accumulator is a chain of dependent adds (~4 cycles per pixel, which
+// made standardising cost half as much as sampling). Each lane adds at most
+// area / 16 values of at most 255, far inside float precision.
 void StandardizePatch(float* p, size_t area) {
-  double sum = 0, sum2 = 0;
-  for (size_t j = 0; j < area; ++j) sum += p[j];
-  const double mean = sum / area;
-  for (size_t j = 0; j < area; ++j) sum2 += (p[j] - mean) * (p[j] - mean);
+  constexpr size_t kLanes = 16;
+  const size_t body = area - area % kLanes;
+  float lanes[kLanes] = {};
+  for (size_t j = 0; j < body; j += kLanes)
+    for (size_t l = 0; l < kLanes; ++l) lanes[l] += p[j + l];
+  double sum = 0;
+  for (size_t l = 0; l < kLanes; ++l) sum += lanes[l];
+  for (size_t j = body; j < area; ++j) sum += p[j];
+  const float m = static_cast<float>(sum / area);
+  float squares[kLanes] = {};
+  for (size_t j = 0; j < body; j += kLanes)
+    for (size_t l = 0; l < kLanes; ++l) squares[l] += (p[j + l] - m) * (p[j + l] - m);
+  double sum2 = 0;
+  for (size_t l = 0; l < kLanes; ++l) sum2 += squares[l];
+  for (size_t j = body; j < area; ++j) sum2 += (p[j] - m) * (p[j] - m);
   const float inv = static_cast<float>(1.0 / (std::sqrt(sum2 / area) + 1e-8));
-  const float m = static_cast<float>(mean);
   for (size_t j = 0; j < area; ++j) p[j] = (p[j] - m) * inv;
 }
 

@@ -96,6 +96,25 @@ TEST(PatchSampler, StandardizeGivesZeroMeanUnitStd) {
   }
 }
 
+// The 16-lane float sums against a double reference, on an area that is not a
+// multiple of 16 (the tail loop) and a low-contrast patch on a high mean (where
+// float rounding in the sums would show first).
+TEST(PatchSampler, StandardizeMatchesDoubleReference) {
+  for (size_t area : {size_t{1024}, size_t{1000}, size_t{7}}) {
+    std::vector<float> p(area);
+    for (size_t i = 0; i < area; ++i) p[i] = 250.0f + 0.01f * static_cast<float>((i * 13) % 17);
+    double mean = 0, var = 0;
+    for (float v : p) mean += v;
+    mean /= area;
+    for (float v : p) var += (v - mean) * (v - mean);
+    const double inv = 1.0 / (std::sqrt(var / area) + 1e-8);
+    std::vector<float> expected(area);
+    for (size_t i = 0; i < area; ++i) expected[i] = static_cast<float>((p[i] - mean) * inv);
+    StandardizePatch(p.data(), area);
+    for (size_t i = 0; i < area; ++i) ASSERT_NEAR(p[i], expected[i], 2e-3) << "area " << area << " pixel " << i;
+  }
+}
+
 TEST(PatchSampler, ConstantPatchStaysFinite) {
   std::vector<float> p(1024, 77.0f);
   StandardizePatches(p.data(), 1, 32);
