@@ -14,6 +14,10 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_option("--max-keypoints", max_keypoints, "keypoint budget, largest first (0: none, -1: all)")
       ->capture_default_str();
   cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");
+  cmd->add_option("--tile-detection", tile_detection_mp,
+                  "detect keypoints in tiles on images above this many megapixels, to bound memory "
+                  "(0: never; see docs/PERFORMANCE.md)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   if (with_quantize) cmd->add_flag("--quantize", quantize, "store uint8 descriptors");
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
@@ -31,6 +35,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.model_path = model;
   o.detector.max_keypoints = max_keypoints;
   o.detector.upright = upright;
+  o.detector.tile_above_megapixels = tile_detection_mp;
   o.quantize = quantize;
   o.network.batch_size = batch_size;
   o.network.device = ParseDevice(device);

@@ -13,6 +13,7 @@ struct ExtractionFlags {
   std::string model;
   int max_keypoints = 8192;
   bool upright = false;
+  double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;
   int batch_size = 512;
   std::string device = "auto";

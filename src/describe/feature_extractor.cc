@@ -28,7 +28,7 @@ double FeatureExtractor::window_k() const { return network_ ? network_->model().
 std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints& keypoints, double window_k,
                                            double* pyramid_seconds, double* crop_seconds, bool simd) {
   Timer timer;
-  ScaleSpace scale_space(gray, MaxScale(keypoints));
+  ScaleSpace scale_space(gray, MinScale(keypoints), MaxScale(keypoints));
   if (pyramid_seconds) *pyramid_seconds = timer.Seconds();
   timer.Restart();
   PatchSamplerOptions sampler;

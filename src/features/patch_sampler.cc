@@ -4,6 +4,9 @@
 #include <cmath>
 #if defined(__AVX512F__)
 #include <immintrin.h>
+// GCC 12 reports the deliberately undefined pass-through operand inside its own
+// AVX-512 intrinsics (_mm512_undefined_epi32) as maybe-uninitialized.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
 #include "util/error.h"
@@ -179,6 +182,13 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
 double MaxScale(const Keypoints& keypoints) {
   double m = 0;
   for (const Keypoint& kp : keypoints) m = std::max(m, static_cast<double>(kp.scale));
+  return m;
+}
+
+double MinScale(const Keypoints& keypoints) {
+  if (keypoints.empty()) return 0;
+  double m = keypoints.front().scale;
+  for (const Keypoint& kp : keypoints) m = std::min(m, static_cast<double>(kp.scale));
   return m;
 }
 

@@ -38,8 +38,9 @@ struct PatchSamplerOptions {
 void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
                    const PatchSamplerOptions& options, float* out);
 
-// The largest keypoint scale, to size the scale space (0 for none).
+// The largest and smallest keypoint scales, to size the scale space (0 for none).
 double MaxScale(const Keypoints& keypoints);
+double MinScale(const Keypoints& keypoints);
 
 // One patch of `area` floats, in place.
 void StandardizePatch(float* patch, size_t area);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "util/error.h"
 
@@ -12,6 +13,8 @@ void SiftDetectorOptions::Check() const {
   geodesc::Check(octave_layers >= 1 && octave_layers <= 10, "SIFT octave layers must be in [1, 10]");
   geodesc::Check(contrast_threshold >= 0 && edge_threshold > 0 && sigma > 0,
                  "SIFT thresholds must be positive");
+  geodesc::Check(tile_above_megapixels >= 0 && std::isfinite(tile_above_megapixels) && tile_size >= 64,
+                 "SIFT tiling: tile_above_megapixels >= 0 and tile_size >= 64 required");
 }
 
 int SiftOctave(float scale, int octave_layers) {
@@ -66,14 +69,65 @@ void SortAndDeduplicate(Keypoints* keypoints, bool upright) {
   });
 }
 
+namespace {
+
+std::vector<cv::KeyPoint> DetectWhole(const cv::Ptr<cv::SIFT>& sift, const cv::Mat& gray) {
+  std::vector<cv::KeyPoint> keypoints;
+  sift->detect(gray, keypoints);
+  return keypoints;
+}
+
+// See DetectSiftKeypoints for the layout and why it finds the same keypoints.
+std::vector<cv::KeyPoint> DetectTiled(const cv::Ptr<cv::SIFT>& sift, const cv::Mat& gray,
+                                      const SiftDetectorOptions& options) {
+  const int w = gray.cols, h = gray.rows, tile = options.tile_size;
+  int factor = 2;
+  while (std::max(w, h) > 2 * tile * factor) factor *= 2;
+  const double split = options.sigma * factor;  // scale at which the downscaled image takes over
+  const int margin = 16 * factor;
+  std::vector<cv::KeyPoint> out;
+  for (int ty = 0; ty < h; ty += tile) {
+    for (int tx = 0; tx < w; tx += tile) {
+      const cv::Rect own(tx, ty, std::min(tile, w - tx), std::min(tile, h - ty));
+      const cv::Rect roi = cv::Rect(tx - margin, ty - margin, own.width + 2 * margin, own.height + 2 * margin) &
+                           cv::Rect(0, 0, w, h);
+      for (cv::KeyPoint kp : DetectWhole(sift, gray(roi))) {
+        kp.pt.x += static_cast<float>(roi.x);
+        kp.pt.y += static_cast<float>(roi.y);
+        if (kp.size / 2 >= split || kp.pt.x < own.x || kp.pt.x >= own.x + own.width || kp.pt.y < own.y ||
+            kp.pt.y >= own.y + own.height)
+          continue;
+        out.push_back(kp);
+      }
+    }
+  }
+  cv::Mat small;
+  const cv::Size small_size(std::max(1, (w + factor / 2) / factor), std::max(1, (h + factor / 2) / factor));
+  cv::resize(gray, small, small_size, 0, 0, cv::INTER_AREA);
+  const float sx = static_cast<float>(w) / small.cols, sy = static_cast<float>(h) / small.rows;
+  for (cv::KeyPoint kp : DetectWhole(sift, small)) {
+    // Pixel centres: small pixel i covers image pixels [i * s, (i + 1) * s).
+    kp.pt.x = (kp.pt.x + 0.5f) * sx - 0.5f;
+    kp.pt.y = (kp.pt.y + 0.5f) * sy - 0.5f;
+    kp.size *= 0.5f * (sx + sy);
+    if (kp.size / 2 < split) continue;
+    kp.octave = SiftOctave(kp.size / 2, options.octave_layers);  // the octave in the full image
+    out.push_back(kp);
+  }
+  return out;
+}
+
+}  // namespace
+
 Keypoints DetectSiftKeypoints(const cv::Mat& gray, const SiftDetectorOptions& options) {
   options.Check();
   Check(!gray.empty() && gray.type() == CV_8UC1, "SIFT detection needs an 8-bit grayscale image");
   if (options.max_keypoints == 0) return {};
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, options.octave_layers, options.contrast_threshold,
                                             options.edge_threshold, options.sigma);
-  std::vector<cv::KeyPoint> cv_keypoints;
-  sift->detect(gray, cv_keypoints);
+  const bool tiled = options.tile_above_megapixels > 0 &&
+                     static_cast<double>(gray.cols) * gray.rows > options.tile_above_megapixels * 1e6;
+  const std::vector<cv::KeyPoint> cv_keypoints = tiled ? DetectTiled(sift, gray, options) : DetectWhole(sift, gray);
   Keypoints keypoints;
   keypoints.reserve(cv_keypoints.size());
   for (const cv::KeyPoint& kp : cv_keypoints) {

@@ -18,10 +18,26 @@ struct SiftDetectorOptions {
   double contrast_threshold = 0.0067;
   double edge_threshold = 10;
   double sigma = 1.6;
+  // Images of more than this many megapixels are detected in tiles (0: never).
+  // OpenCV SIFT keeps about eleven float copies of the 2x-upsampled image: ~1.5 GB
+  // for 6 MP, ~6 GB for 24 MP. See DetectSiftKeypoints.
+  double tile_above_megapixels = 12;
+  int tile_size = 1024;  // side of a tile's own area, pixels
   void Check() const;
 };
 
 // Detects keypoints in an 8-bit grayscale image, sorted by scale, largest first.
+//
+// Tiled detection (images above tile_above_megapixels) bounds memory by the tile
+// size. Keypoints with scale below sigma * D come from tiles of tile_size pixels,
+// each detected with a margin of 16 D pixels around it and keeping the keypoints
+// that fall in its own area; larger ones come from the whole image downscaled by
+// D (the smallest power of two >= 2 that brings its long side to <= 2 tile_size),
+// where they are the downscaled image's octaves >= 0 and fit in memory. The
+// margin covers what SIFT looks at for the tiles' scales (its 5-pixel border and
+// 4.5-sigma orientation window at the largest of them), so away from the
+// image border the tiles find the keypoints the whole image does; the large
+// scales are re-detected at lower resolution and agree less exactly.
 Keypoints DetectSiftKeypoints(const cv::Mat& gray, const SiftDetectorOptions& options);
 
 // Sorts by scale (largest first, ties by response) and removes duplicates:

@@ -40,33 +40,46 @@ cv::Mat Decimate(const cv::Mat& src) {
 }  // namespace
 
 ScaleSpace::ScaleSpace(const cv::Mat& gray, double max_sigma, const ScaleSpaceOptions& options)
+    : ScaleSpace(gray, 0.0, max_sigma, options) {}
+
+ScaleSpace::ScaleSpace(const cv::Mat& gray, double min_sigma, double max_sigma, const ScaleSpaceOptions& options)
     : options_(options), width_(gray.cols), height_(gray.rows) {
   options.Check();
   Check(!gray.empty() && gray.channels() == 1, "scale space needs a one-channel image");
+  Check(!(min_sigma > max_sigma), "scale space: min_sigma must not exceed max_sigma");
+  first_level_ = std::max(0, ChainLevel(min_sigma));
   cv::Mat base;
   gray.convertTo(base, CV_32F);
   const int n = options.levels_per_octave;
-  // Level 0 at full resolution.
-  levels_.push_back({BlurTo(base, options.assumed_blur, options.min_sigma, 1), options.min_sigma, 1});
-  for (int l = 1;; ++l) {
-    const ScaleLevel& prev = levels_.back();
+  // Level 0 at full resolution; `prev` walks the chain, kept levels are copies of it.
+  ScaleLevel prev{BlurTo(base, options.assumed_blur, options.min_sigma, 1), options.min_sigma, 1};
+  base.release();
+  int l = 0;
+  for (;; ++l) {
+    if (l >= first_level_) levels_.push_back(prev);  // shares the pixels (cv::Mat is counted)
     if (prev.sigma >= max_sigma) break;
     if (std::min(prev.image.cols, prev.image.rows) < 8) break;
-    double sigma = options.min_sigma * std::pow(2.0, static_cast<double>(l) / n);
+    double sigma = options.min_sigma * std::pow(2.0, static_cast<double>(l + 1) / n);
     // SIFT's octave for this blur; octaves <= 0 stay at full resolution.
     int octave = static_cast<int>(std::floor(std::log2(sigma / options.base_sigma) + 1e-9));
     int step = octave <= 0 ? 1 : (1 << octave);
     cv::Mat blurred = BlurTo(prev.image, prev.sigma, sigma, prev.step);
     if (step > prev.step) blurred = Decimate(blurred);
-    levels_.push_back({blurred, sigma, step});
+    prev = {blurred, sigma, step};
+  }
+  if (levels_.empty()) {  // the image ran out of size below min_sigma: keep the coarsest
+    levels_.push_back(prev);
+    first_level_ = l;
   }
 }
 
+int ScaleSpace::ChainLevel(double sigma) const {
+  if (!(sigma > options_.min_sigma)) return 0;
+  return static_cast<int>(std::lround(std::log2(sigma / options_.min_sigma) * options_.levels_per_octave));
+}
+
 int ScaleSpace::NearestLevel(double sigma) const {
-  if (sigma <= levels_.front().sigma) return 0;
-  double t = std::log2(sigma / options_.min_sigma) * options_.levels_per_octave;
-  int l = static_cast<int>(std::lround(t));
-  return std::min(std::max(l, 0), num_levels() - 1);
+  return std::min(std::max(ChainLevel(sigma) - first_level_, 0), num_levels() - 1);
 }
 
 }  // namespace geodesc

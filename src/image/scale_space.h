@@ -34,16 +34,27 @@ class ScaleSpace {
   // Builds levels up to the first whose blur reaches `max_sigma` (or until the
   // image is smaller than 8 pixels). `gray` is CV_8U or CV_32F, one channel.
   ScaleSpace(const cv::Mat& gray, double max_sigma, const ScaleSpaceOptions& options = {});
+  // Keeps only the levels from the one nearest to `min_sigma` up: the ones below
+  // are still computed (each level is blurred from the one before, so the kept
+  // levels are the same either way) but not stored. Keypoint budgets keep the
+  // largest scales, so the full-resolution levels are often all unused, and on a
+  // 24 MP image they are 96 MB each.
+  ScaleSpace(const cv::Mat& gray, double min_sigma, double max_sigma, const ScaleSpaceOptions& options = {});
 
+  // The kept levels; level(0) is the first kept one.
   int num_levels() const { return static_cast<int>(levels_.size()); }
   const ScaleLevel& level(int i) const { return levels_[static_cast<size_t>(i)]; }
-  // The level whose blur is nearest to `sigma` in log scale (clamped).
+  // The kept level whose blur is nearest to `sigma` in log scale (clamped).
   int NearestLevel(double sigma) const;
   int image_width() const { return width_; }
   int image_height() const { return height_; }
 
  private:
+  // The level nearest to sigma in the whole chain, unclamped.
+  int ChainLevel(double sigma) const;
+
   std::vector<ScaleLevel> levels_;
+  int first_level_ = 0;  // chain index of levels_[0]
   ScaleSpaceOptions options_;
   int width_ = 0, height_ = 0;
 };

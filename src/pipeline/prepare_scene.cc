@@ -266,7 +266,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
     cv::Mat gray = LoadGrayImage((fs::path(options.images) / model.images.at(image_ids[i]).name).string());
     Keypoints kps;
     for (auto [p, t] : per_image[i]) kps.push_back(keypoints.by_image.at(image_ids[i]).at(scene.points[p].track[t].keypoint));
-    ScaleSpace ss(gray, MaxScale(kps));
+    ScaleSpace ss(gray, MinScale(kps), MaxScale(kps));
     std::vector<float> raw(kps.size() * 1024);
     SamplePatches(ss, kps, sampler, raw.data());
     std::vector<uint8_t> u8 = PatchesToU8(raw.data(), kps.size(), 32);
