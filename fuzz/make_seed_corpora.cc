@@ -9,6 +9,7 @@
 #include "colmap/database.h"
 #include "colmap/sparse_model.h"
 #include "dataset/scene_dataset.h"
+#include "evaluation/hpatches_csv.h"
 #include "features/feature_file.h"
 #include "fuzz_support.h"
 #include "network/model_file.h"
@@ -184,6 +185,21 @@ void ImageSeeds() {
   }
 }
 
+// A descriptor CSV (float and integer), then a two-patch 65-pixel stack.
+void HPatchesSeeds(const std::string& tmp) {
+  cv::Mat f = (cv::Mat_<float>(2, 3) << 0.5f, -0.25f, 1e-3f, 3.0f, 0.0f, -7.5f);
+  cv::Mat u = (cv::Mat_<uint8_t>(2, 3) << 0, 128, 255, 1, 2, 3);
+  cv::Mat stack(130, 65, CV_8U);
+  cv::randu(stack, 0, 255);
+  std::vector<uint8_t> png;
+  cv::imencode(".png", stack, png);
+  const std::string image(png.begin(), png.end());
+  for (const auto& [name, m] : {std::pair<std::string, cv::Mat>{"float", f}, {"uint8", u}}) {
+    WriteDescriptorCsv(tmp + "/" + name + ".csv", m);
+    Seed("hpatches", name, ReadFileText(tmp + "/" + name + ".csv") + fuzz::kPartSeparator + image);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -201,6 +217,7 @@ int main(int argc, char** argv) {
     DatabaseSeeds(tmp);
     HomographySeeds();
     ImageSeeds();
+    HPatchesSeeds(tmp);
   } catch (const std::exception& e) {
     std::cerr << "make_seed_corpora: " << e.what() << "\n";
     return 1;

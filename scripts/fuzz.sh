@@ -4,7 +4,8 @@
 #   scripts/fuzz.sh build            build the libFuzzer targets (clang) into build-fuzz/
 #   scripts/fuzz.sh seeds            write the seed corpora with our own writers
 #   scripts/fuzz.sh replay           run every target once over its corpus, no fuzzing (CI)
-#   scripts/fuzz.sh run SECONDS [T]  fuzz each target (or only T) for SECONDS, one at a time
+#   scripts/fuzz.sh run SECONDS [T]  fuzz each target (or only T) for SECONDS, one at a time;
+#                                    RUNS=N stops a target earlier, after N executions
 #
 # Corpora: fuzz/corpus/<target>/ (generated seeds) plus fuzz/regressions/<target>/
 # (committed inputs that once crashed). Fuzzing writes new inputs to
@@ -13,7 +14,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 build=build-fuzz
-targets=(model_file feature_file scene_index patch_file sparse_binary sparse_text colmap_database homography image_decode)
+targets=(model_file feature_file scene_index patch_file sparse_binary sparse_text colmap_database homography image_decode hpatches)
 # Our own allocations are bounded by the input size; 2 GB catches runaways.
 common=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=20)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}
@@ -62,6 +63,7 @@ do_run() {
     local log="$build/fuzz_$t.log" extra=()
     # The full-size model seed (2.6 MB) is replayed, but mutating it is slow.
     [ "$t" = model_file ] && extra=(-max_len=65536)
+    [ -n "${RUNS:-}" ] && extra+=(-runs="$RUNS")
     echo "fuzzing $t for ${seconds}s (log $log)"
     nice -n 10 "$build/fuzz_$t" "${common[@]}" "${extra[@]}" -max_total_time="$seconds" -print_final_stats=1 \
       -artifact_prefix="$build/findings/$t/" "$build/corpus/$t" $(corpora_of "$t") >"$log" 2>&1 || true

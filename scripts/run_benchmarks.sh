@@ -59,15 +59,23 @@ if [ ${#val[@]} -gt 0 ]; then
     run $R/patches-$d.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --descriptor $d "${m[@]}" \
       --json $R/patches-$d.json --plot $R/patches-$d.png
   done
+  run $R/patches-geodesc-uint8.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --quantize "${model[@]}" \
+    --json $R/patches-geodesc-uint8.json
 fi
-# Ablation (paper Table 2): each run's last exported model; config 5 is the shipped model's run.
-for n in 2 3 4; do
+# Ablation (paper Table 2): each run's last exported model; config 5 is the shipped model's run
+# (5b: config 5 with E2 averaged over the match set, configs/ablation-config5b.json).
+graf=$eval_data/oxford/graf
+for n in 2 3 4 5b; do
   gdm=work/runs/ablation-config$n/last.gdm
   [ -f "$gdm" ] || continue
   [ ${#val[@]} -gt 0 ] && run $R/patches-config$n.json "$bin" eval patches --data "${val[@]}" --match-sets 256 \
     --model "$gdm" --json $R/patches-config$n.json --plot $R/patches-config$n.png
   run $R/hpatches-config$n.json "$bin" eval hpatches --data "$work/hpatches-oxford" --model "$gdm" \
     --name geodesc-config$n --json $R/hpatches-config$n.json
+  run $R/homography-config$n.json "$bin" eval homography --model "$gdm" --json $R/homography-config$n.json \
+    --plot $R/homography-config$n.png
+  run $R/graf1-3-config$n.json "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$gdm" --geometry homography \
+    --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-config$n.json
 done
 runs=()
 for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done

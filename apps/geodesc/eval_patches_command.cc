@@ -37,6 +37,7 @@ void RegisterEvalPatches(CLI::App* eval) {
     int set_size = 64, match_sets = 32;
     uint64_t seed = 1;
     int batch_size = 512;
+    bool quantize = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand(
@@ -51,6 +52,7 @@ void RegisterEvalPatches(CLI::App* eval) {
       ->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--seed", a->seed, "the run's config seed (same seed = the trainer's pairs)")->capture_default_str();
   cmd->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
+  cmd->add_flag("--quantize", a->quantize, "uint8 descriptors (measured de-quantised, as the matcher uses them)");
   cmd->add_option("--json", a->json, "write all figures as JSON");
   cmd->add_option("--plot", a->plot, "write the distance histograms as PNG");
   cmd->callback([a] {
@@ -60,7 +62,7 @@ void RegisterEvalPatches(CLI::App* eval) {
       Check(std::abs(s.window_k - scenes[0].window_k) < 1e-6, s.name + ": prepared with another window k");
     NetworkOptions net;
     net.batch_size = a->batch_size;
-    PatchDescriber describer(ParseDescriptorKind(a->descriptor), a->model, net, false);
+    PatchDescriber describer(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize);
     describer.SetSiftPatchSpan(scenes[0].window_k);
     if (const DescriptorNetwork* n = describer.network())
       Check(std::abs(n->model().window_k - scenes[0].window_k) < 1e-3,
@@ -74,14 +76,16 @@ void RegisterEvalPatches(CLI::App* eval) {
       for (size_t i = 0; i < refs.size(); ++i)
         std::copy_n(scenes[refs[i].scene].patches->patch(refs[i].patch), side * side,
                     column.ptr<uint8_t>(static_cast<int>(i) * side));
-      cv::Mat d = describer.Describe(column);
+      // uint8 descriptors are measured as the matcher sees them: de-quantised, unit norm.
+      cv::Mat d = FloatDescriptors(describer.Describe(column));
       described.push_back(d);
       return d;
     };
     ValidationDistances d;
     const ValidationMetrics m = Validate(set, describe, &d);
-    std::string name = a->descriptor;
-    nlohmann::json j = {{"benchmark", "patches"}, {"descriptor", a->descriptor}, {"seed", a->seed}, {"match_sets", a->match_sets}};
+    std::string name = a->descriptor + (a->quantize ? " uint8" : "");
+    nlohmann::json j = {{"benchmark", "patches"}, {"descriptor", a->descriptor}, {"quantized", a->quantize},
+                        {"seed", a->seed}, {"match_sets", a->match_sets}};
     if (const DescriptorNetwork* n = describer.network()) {
       j["model"] = n->model().id;
       j["model_steps"] = n->model().card.value("steps", 0);

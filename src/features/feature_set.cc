@@ -20,12 +20,15 @@ DescriptorKind ParseDescriptorKind(const std::string& name) {
   throw Error("unknown descriptor '" + name + "' (expected geodesc, sift or rootsift)");
 }
 
-cv::Mat FloatDescriptors(const FeatureSet& features) {
+cv::Mat FloatDescriptors(const FeatureSet& features) { return FloatDescriptors(features.descriptors); }
+
+cv::Mat FloatDescriptors(const cv::Mat& descriptors) {
   cv::Mat out;
-  if (features.descriptors.empty()) return cv::Mat(0, 128, CV_32F);
-  if (features.descriptors.type() == CV_32F) return features.descriptors;
+  if (descriptors.empty()) return cv::Mat(0, 128, CV_32F);
+  if (descriptors.type() == CV_32F) return descriptors;
+  Check(descriptors.type() == CV_8U, "descriptors must be CV_32F or CV_8U");
   // q = floor(128 f + 128): the bin centre is (q + 0.5 - 128) / 128.
-  features.descriptors.convertTo(out, CV_32F, 1.0 / 128.0, (0.5 - 128.0) / 128.0);
+  descriptors.convertTo(out, CV_32F, 1.0 / 128.0, (0.5 - 128.0) / 128.0);
   for (int i = 0; i < out.rows; ++i) {
     cv::Mat row = out.row(i);
     double n = cv::norm(row);

@@ -33,5 +33,6 @@ struct FeatureSet {
 // Float descriptors with unit-norm rows, whatever the stored type (uint8 is
 // de-quantised: (q + 0.5 - 128) / 128, then renormalised).
 cv::Mat FloatDescriptors(const FeatureSet& features);
+cv::Mat FloatDescriptors(const cv::Mat& descriptors);  // CV_32F (returned as is) or CV_8U rows
 
 }  // namespace geodesc

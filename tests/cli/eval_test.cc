@@ -162,6 +162,15 @@ TEST_F(EvalTest, PatchesOnPreparedScenes) {
   EXPECT_GE(j["compact_dim"].get<int>(), 1);
   EXPECT_LE(j["compact_dim"].get<int>(), 128);
   EXPECT_TRUE(fs::exists(dir_ + "/sift.png"));
+  // uint8 descriptors: the same pairs, figures within a quantisation step of the float ones.
+  r = RunCli("eval patches --data " + dir_ + "/scene --descriptor sift --set-size 8 --quantize --json " + dir_ +
+             "/sift-u8.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json u = ReadJson(dir_ + "/sift-u8.json");
+  EXPECT_TRUE(u["quantized"].get<bool>());
+  EXPECT_FALSE(j["quantized"].get<bool>());
+  EXPECT_EQ(u["metrics"]["positives"], 40);
+  EXPECT_NEAR(u["metrics"]["average_precision"].get<double>(), j["metrics"]["average_precision"].get<double>(), 0.05);
 
   WriteModelFile(dir_ + "/random.gdm", RandomL2NetModel(1, 12.0), true);
   r = RunCli("eval patches --data " + dir_ + "/scene --model " + dir_ + "/random.gdm --set-size 8 --json " + dir_ +
