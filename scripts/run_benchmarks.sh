@@ -65,7 +65,7 @@ fi
 # Ablation (paper Table 2): each run's last exported model; config 5 is the shipped model's run
 # (5b: config 5 with E2 averaged over the match set, configs/ablation-config5b.json).
 graf=$eval_data/oxford/graf
-for n in 2 3 4 5b; do
+for n in 5b 4 3 2; do
   gdm=work/runs/ablation-config$n/last.gdm
   [ -f "$gdm" ] || continue
   [ ${#val[@]} -gt 0 ] && run $R/patches-config$n.json "$bin" eval patches --data "${val[@]}" --match-sets 256 \
@@ -76,6 +76,11 @@ for n in 2 3 4 5b; do
     --plot $R/homography-config$n.png
   run $R/graf1-3-config$n.json "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$gdm" --geometry homography \
     --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-config$n.json
+  run $R/ratio-config$n.json "$bin" eval ratio --model "$gdm" --json $R/ratio-config$n.json --plot $R/ratio-config$n.png
+  out=$R/sfm-herzjesu-P8-config$n.json
+  [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-config$n"
+  run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-config$n" \
+    --model "$gdm" --json "$out" --plot $R/sfm-herzjesu-P8-config$n.png
 done
 runs=()
 for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done

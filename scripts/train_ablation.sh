@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Paper Table 2 ablation: trains configs 2, 3 and 4 (configs/ablation-config*.json)
-# with one equal budget on the same scenes as the shipped run. Config 5 is the
-# shipped run itself (configs/geodesc.json is identical to ablation-config5.json
-# apart from its name and total steps), read at the same step from its log.
+# with one equal budget on the same scenes as work/runs/geodesc. Config 5 is that
+# run itself (configs/ablation-config5.json: E2 summed, models/l2net-geodesc-e2sum.gdm),
+# read at the same step from its log; config 5b (E2 averaged) is the shipped model.
 # Safe to re-run after an interruption: every run resumes from its checkpoint.
 #   usage: scripts/train_ablation.sh [STEPS]   (default 1500)
 #   env:   GEODESC_BIN (default build/geodesc), UNTIL (stop every run at this step for

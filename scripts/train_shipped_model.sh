@@ -5,7 +5,8 @@
 #   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-run=${1:-$here/work/runs/geodesc}
+# (work/runs/geodesc is the earlier run with E2 summed: models/l2net-geodesc-e2sum.gdm.)
+run=${1:-$here/work/runs/geodesc-e2mean}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
 data=()

@@ -14,5 +14,6 @@ void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app);
 void RegisterPrepare(CLI::App& app);
 void RegisterEval(CLI::App& app);
+void RegisterModelView(CLI::App& app);
 
 }  // namespace geodesc::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterTrain(app);
   geodesc::cli::RegisterPrepare(app);
   geodesc::cli::RegisterEval(app);
+  geodesc::cli::RegisterModelView(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -359,7 +359,11 @@ void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
     Check(!c.is_discarded(), dir + "/config.json: not JSON");
     Run r{c.value("name", fs::path(dir).filename().string()), c.value("batch", std::string()),
           c.value("loss", std::string()), ValidationRows((fs::path(dir) / "log.csv").string())};
-    if (r.loss == "geodesc") r.loss = c.value("use_e2", false) ? "E1 + " + Fixed(c.value("lambda", 0.0), 1) + " E2" : "E1";
+    if (r.loss == "geodesc") {
+      std::ostringstream lambda;  // shortest form: 0.2, and config 5b's 0.2 / 64 = 0.003125
+      lambda << c.value("lambda", 0.0);
+      r.loss = c.value("use_e2", false) ? "E1 + " + lambda.str() + " E2" : "E1";
+    }
     else if (r.loss == "hardnet") r.loss = "HardNet, margin " + Fixed(c.value("margin", 1.0), 1);
     for (const auto& [step, v] : r.val) ++reached[step];
     rs.push_back(std::move(r));
