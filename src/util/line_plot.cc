@@ -14,9 +14,13 @@ namespace {
 const cv::Scalar kColours[] = {{200, 90, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160}, {0, 140, 230},
                                {120, 120, 0}, {90, 90, 90},  {0, 200, 200}, {230, 170, 90}, {60, 30, 120}};
 
+// Tick labels: whole numbers up to a million as they are (training steps: 1000,
+// not 1e+03), very large or small values in exponent form.
 std::string Format(double v) {
   char buf[32];
-  if (std::abs(v) >= 1000 || (std::abs(v) < 0.01 && v != 0)) std::snprintf(buf, sizeof(buf), "%.2g", v);
+  const double a = std::abs(v);
+  if (a >= 1000 && a < 1e6) std::snprintf(buf, sizeof(buf), "%.0f", v);
+  else if (a >= 1e6 || (a < 0.01 && v != 0)) std::snprintf(buf, sizeof(buf), "%.2g", v);
   else std::snprintf(buf, sizeof(buf), "%.3g", v);
   return buf;
 }
@@ -50,28 +54,66 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
     cv::line(img, {left, y}, {left + pw, y}, cv::Scalar(225, 225, 225), 1);
     cv::putText(img, Format(o.log_y ? std::pow(10.0, yv) : yv), {4, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, Format(xv), {x - 14, top + ph + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
+    // x labels centred on their tick, but kept inside the picture.
+    const std::string xl = Format(xv);
+    const int xw = cv::getTextSize(xl, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, nullptr).width;
+    cv::putText(img, xl, {std::clamp(x - xw / 2, 2, o.width - xw - 2), top + ph + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  // The legend sits inside the top-right corner, as wide as its longest label.
-  // Labels too long for the plot are set smaller.
+  // The legend: as wide as its longest label (labels too long for the plot are
+  // set smaller), in the corner of the plot with the fewest data points under it
+  // (top-right on ties), on a white box drawn over the curves.
   int legend_width = 0;
   for (const PlotSeries& s : series)
     legend_width = std::max(legend_width, cv::getTextSize(s.label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, nullptr).width);
   const double legend_scale = 0.45 * std::min(1.0, (pw - 48.0) / std::max(legend_width, 1));
   legend_width = static_cast<int>(legend_width * legend_scale / 0.45);
-  const int legend_x = std::max(left + 4, left + pw - legend_width - 40);
-  for (size_t si = 0; si < series.size(); ++si) {
-    const PlotSeries& s = series[si];
-    cv::Scalar colour = kColours[si % (sizeof(kColours) / sizeof(kColours[0]))];
+  std::vector<std::vector<cv::Point>> curves;
+  for (const PlotSeries& s : series) {
     std::vector<cv::Point> pts;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
       if (std::isfinite(s.y[i])) pts.emplace_back(px(s.x[i]), py(s.y[i]));
+    curves.push_back(std::move(pts));
+  }
+  const int box_w = std::min(pw - 8, legend_width + 40), box_h = 18 * static_cast<int>(series.size()) + 6;
+  const int x_right = std::max(left + 4, left + pw - box_w - 4), x_left = left + 4;
+  const int y_top = top + 4, y_bottom = std::max(top + 4, top + ph - box_h - 4);
+  const int y_middle = (y_top + y_bottom) / 2;
+  // Candidates in order of preference; the score is the number of curve
+  // segments crossing the box (vertices alone miss lines between sparse points).
+  cv::Rect legend(x_right, y_top, box_w, box_h);
+  size_t fewest = std::numeric_limits<size_t>::max();
+  for (int y : {y_top, y_bottom, y_middle}) {
+    for (int x : {x_right, x_left}) {
+      const cv::Rect r(x, y, box_w, box_h);
+      size_t crossing = 0;
+      for (const auto& pts : curves) {
+        for (size_t i = 0; i < pts.size(); ++i) {
+          cv::Point a = pts[i], b = i + 1 < pts.size() ? pts[i + 1] : pts[i];
+          crossing += cv::clipLine(r, a, b) ? 1 : 0;
+        }
+      }
+      if (crossing < fewest) {
+        fewest = crossing;
+        legend = r;
+      }
+    }
+  }
+  for (size_t si = 0; si < series.size(); ++si) {
+    const cv::Scalar colour = kColours[si % (sizeof(kColours) / sizeof(kColours[0]))];
+    const std::vector<cv::Point>& pts = curves[si];
     if (pts.size() == 1) cv::circle(img, pts[0], 3, colour, cv::FILLED);
     if (pts.size() > 1) cv::polylines(img, pts, false, colour, 2, cv::LINE_AA);
-    int ly = top + 16 + 18 * static_cast<int>(si);
-    cv::line(img, {legend_x, ly - 4}, {legend_x + 25, ly - 4}, colour, 2);
-    cv::putText(img, s.label, {legend_x + 30, ly}, cv::FONT_HERSHEY_SIMPLEX, legend_scale, cv::Scalar(0, 0, 0), 1,
+  }
+  if (!series.empty()) {
+    cv::rectangle(img, legend, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, legend, cv::Scalar(200, 200, 200), 1);
+  }
+  for (size_t si = 0; si < series.size(); ++si) {
+    const cv::Scalar colour = kColours[si % (sizeof(kColours) / sizeof(kColours[0]))];
+    const int lx = legend.x + 6, ly = legend.y + 16 + 18 * static_cast<int>(si);
+    cv::line(img, {lx, ly - 4}, {lx + 25, ly - 4}, colour, 2);
+    cv::putText(img, series[si].label, {lx + 30, ly}, cv::FONT_HERSHEY_SIMPLEX, legend_scale, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
   // A title wider than the image is set smaller rather than cut off.
