@@ -1,16 +1,21 @@
 #!/usr/bin/env bash
 # Trains (or resumes) the shipped model: configs/geodesc.json on every
-# prepared scene under work/scenes (validation scenes are named in the config).
-# Safe to re-run after an interruption: it resumes from the last checkpoint.
+# prepared scene under work/scenes but EXCLUDE (validation scenes are named in
+# the config). Safe to re-run after an interruption: it resumes from the last
+# checkpoint.
 #   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
+#   env:   GEODESC_BIN, EXCLUDE (default lund: the run continues the ablation's
+#          config-5b run, which was trained without it; work/runs/geodesc-e2mean/ORIGIN.txt)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 # (work/runs/geodesc is the earlier run with E2 summed: models/l2net-geodesc-e2sum.gdm.)
 run=${1:-$here/work/runs/geodesc-e2mean}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
+exclude=${EXCLUDE:-lund}
 data=()
 for d in "$here"/work/scenes/*/dataset; do
+  [ "$(basename "$(dirname "$d")")" = "$exclude" ] && continue
   [ -f "$d/index.bin" ] && data+=("$d")
 done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
