@@ -77,10 +77,14 @@ for n in 5b 4 3 2; do
   run $R/graf1-3-config$n.json "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$gdm" --geometry homography \
     --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-config$n.json
   run $R/ratio-config$n.json "$bin" eval ratio --model "$gdm" --json $R/ratio-config$n.json --plot $R/ratio-config$n.png
-  out=$R/sfm-herzjesu-P8-config$n.json
-  [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-config$n"
-  run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-config$n" \
-    --model "$gdm" --json "$out" --plot $R/sfm-herzjesu-P8-config$n.png
+  scenes=(herzjesu-P8)
+  [ $n = 5b ] && scenes+=(fountain-P11)  # the default model: both scenes
+  for scene in "${scenes[@]}"; do
+    out=$R/sfm-$scene-config$n.json
+    [ -f "$out" ] || rm -rf "$work/sfm-$scene-config$n"
+    run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-config$n" \
+      --model "$gdm" --json "$out" --plot $R/sfm-$scene-config$n.png
+  done
 done
 runs=()
 for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done
