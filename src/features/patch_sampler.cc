@@ -170,9 +170,10 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
     float* dst = out + i * size * size;
     if (options.standardize) {
       float local[256 * 256];  // the patch while it is still in cache
+      const size_t area = static_cast<size_t>(size) * size;
       SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, local);
-      StandardizePatch(local, size * size);
-      std::copy(local, local + size * size, dst);
+      StandardizePatch(local, area);
+      std::copy(local, local + area, dst);
     } else {
       SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, dst);
     }

@@ -32,7 +32,7 @@ cv::Mat Decimate(const cv::Mat& src) {
   for (int y = 0; y < dst.rows; ++y) {
     const float* s = src.ptr<float>(2 * y);
     float* d = dst.ptr<float>(y);
-    for (int x = 0; x < dst.cols; ++x) d[x] = s[2 * x];
+    for (int x = 0; x < dst.cols; ++x) d[x] = s[2 * static_cast<size_t>(x)];
   }
   return dst;
 }
