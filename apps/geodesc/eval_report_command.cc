@@ -1,7 +1,10 @@
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include "eval_commands.h"
 #include "evaluation/results_report.h"
+#include "network/model_file.h"
 #include "util/atomic_file.h"
 
 namespace geodesc::cli {
@@ -11,14 +14,32 @@ void RegisterEvalReport(CLI::App* eval) {
     std::string results = std::string(GEODESC_SOURCE_DIR) + "/docs/results";
     std::string out = std::string(GEODESC_SOURCE_DIR) + "/docs/RESULTS.md";
     std::vector<std::string> runs;
+    std::string models = std::filesystem::path(DefaultModelPath()).parent_path().string();
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand("report", "Collect the benchmarks' JSON files into docs/RESULTS.md");
   cmd->add_option("--results", args->results, "folder of benchmark JSON files (and PNG plots)")->capture_default_str();
   cmd->add_option("--out", args->out, "Markdown file to write")->capture_default_str();
   cmd->add_option("--runs", args->runs, "training run folders for the ablation table (config.json + log.csv)");
+  cmd->add_option("--models", args->models, "folder of .gdm model files to list (the default model's folder)")
+      ->capture_default_str();
   cmd->callback([args] {
-    ResultsReport report = BuildResultsReport(args->results, args->runs);
+    namespace fs = std::filesystem;
+    std::vector<ReportedModel> models;
+    std::error_code ec;
+    const std::string default_id = fs::exists(DefaultModelPath(), ec) ? ReadModelFile(DefaultModelPath()).id : "";
+    if (fs::is_directory(args->models, ec)) {
+      for (const auto& e : fs::directory_iterator(args->models)) {
+        if (e.path().extension() != ".gdm") continue;
+        const ModelFile m = ReadModelFile(e.path().string());
+        models.push_back({e.path().filename().string(), m.id, m.card.value("name", std::string()),
+                          m.card.value("steps", 0), m.id == default_id});
+      }
+      std::sort(models.begin(), models.end(), [](const ReportedModel& a, const ReportedModel& b) {
+        return a.is_default != b.is_default ? a.is_default : a.file < b.file;
+      });
+    }
+    ResultsReport report = BuildResultsReport(args->results, args->runs, models);
     WriteFileAtomic(args->out, report.markdown);
     std::cout << args->out << ": " << report.used.size() << " result files\n";
     for (const std::string& s : report.skipped) std::cerr << "skipped " << s << "\n";

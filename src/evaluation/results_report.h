@@ -15,10 +15,19 @@ struct ResultsReport {
   std::vector<std::string> used, skipped;  // JSON files read / not understood
 };
 
+// A model file in the repository, listed at the top of the report so that the
+// short ids in the tables can be told apart.
+struct ReportedModel {
+  std::string file, id, name;  // file name, model id, card name
+  int steps = 0;
+  bool is_default = false;
+};
+
 // Reads every *.json in `results_dir`; `runs` are training run folders
 // (config.json + log.csv, see training/trainer.h) whose validation metrics
 // make the ablation table (paper Table 2), compared at every validation step
 // that all of them reached.
-ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {});
+ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {},
+                                 const std::vector<ReportedModel>& models = {});
 
 }  // namespace geodesc

@@ -46,7 +46,12 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
                                 "1,0.5,0.5,0,0.001,900,,\n250,0.4,0.4,0,0.001,900,0.125,0.75\n" +
                                 (name[0] == 'a' ? "500,0.3,0.3,0,0.001,900,0.1,0.8\n" : ""));
   }
-  ResultsReport r = BuildResultsReport(res, {dir.path() + "/runs/a", dir.path() + "/runs/b"});
+  const std::vector<ReportedModel> models = {{"geodesc.gdm", "4b9eeef96d9b443d", "config5b", 1000, true},
+                                             {"old.gdm", "ca7dc266246eb436", "config5", 1850, false}};
+  ResultsReport r = BuildResultsReport(res, {dir.path() + "/runs/a", dir.path() + "/runs/b"}, models);
+  EXPECT_NE(r.markdown.find("| `geodesc.gdm` | 4b9eeef9 | config5b | 1,000 | **the default model** |"), std::string::npos)
+      << r.markdown;
+  EXPECT_NE(r.markdown.find("| `old.gdm` | ca7dc266 | config5 | 1,850 |  |"), std::string::npos) << r.markdown;
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 uint8 | 123,456 | 67 | 0.90 | 97 | 100 |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| fountain-P11 | COLMAP SIFT | 11 | 11 | 14,796 | 70,348 | 4.75 | 0.41 | 0.0073 | 0.382 |"),
@@ -54,6 +59,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
       << r.markdown;
   EXPECT_NE(r.markdown.find("| paper GeoDesc |  | 11 | 16,687 |"), std::string::npos);
   EXPECT_NE(r.markdown.find("| config-a | geometric | E1 + 0.2 E2 | 75.00 |"), std::string::npos) << r.markdown;
+  EXPECT_EQ(BuildResultsReport(res).markdown.find("Models in the repository"), std::string::npos);
   EXPECT_NE(r.markdown.find("| GeoDesc fedcba98 (config4-geometric-e1) | 1,000 | 0.15 | 0.00 | 99.96 | 0.55 | 97.33 | 23 |"),
             std::string::npos)
       << r.markdown;
