@@ -50,6 +50,11 @@ for scene in fountain-P11 herzjesu-P8; do
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$m" "${a[@]}" --json "$out"
   done
 done
+# uint8 descriptors through SfM (the default model; the float run is the config-5b one below).
+out=$R/sfm-herzjesu-P8-config5b-uint8.json
+[ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-config5b-uint8"
+run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-config5b-uint8" \
+  --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-config5b-uint8.png
 # Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
 val=()
 for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done

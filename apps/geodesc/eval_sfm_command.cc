@@ -25,7 +25,7 @@ void RegisterEvalSfm(CLI::App* eval) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand(
       "sfm", "ETH SfM benchmark (paper §4.3): match, colmap mapper, model statistics and camera accuracy");
-  args->flags.Add(cmd, false);
+  args->flags.Add(cmd);  // --quantize: match the uint8 descriptors (de-quantised) that go into the database
   cmd->add_option("--images", args->images,
                   "image folder, or a scene folder holding images/ (and gt_dense_cameras/)")->required();
   cmd->add_option("--work", args->work, "working folder: database.db, sparse/, logs/ (must be new)")->required();
@@ -49,7 +49,6 @@ void RegisterEvalSfm(CLI::App* eval) {
 
     SfmBenchmarkOptions options;
     options.export_options.extraction = args->flags.ToOptions();
-    options.export_options.extraction.quantize = false;
     options.export_options.matching.ratio = args->ratio;
     options.colmap_sift = args->colmap_sift;
     options.colmap_max_features = args->flags.max_keypoints;
@@ -71,6 +70,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["scene"] = scene.filename().string();
     j["ratio"] = args->ratio;
     j["max_keypoints"] = args->flags.max_keypoints;
+    j["quantized"] = args->flags.quantize && !args->colmap_sift;
     j["descriptor"] = r.method;
     if (!args->colmap_sift && args->flags.descriptor == "geodesc") {
       const ModelFile model = LoadModel(args->flags.model.empty() ? DefaultModelPath() : args->flags.model);

@@ -70,6 +70,7 @@ TEST_F(EvalTest, SfmReconstructsASyntheticSceneAndMeasuresItsCameras) {
   nlohmann::json j = ReadJson(dir_ + "/sfm.json");
   EXPECT_EQ(j["benchmark"], "sfm");
   EXPECT_EQ(j["images"], 6);
+  EXPECT_FALSE(j["quantized"].get<bool>());
   EXPECT_GE(j["registered_images"].get<int>(), 5);
   EXPECT_GT(j["sparse_points"].get<int>(), 200);
   ASSERT_TRUE(j.contains("camera_accuracy"));
