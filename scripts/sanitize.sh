@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer
 # (CMake option GEODESC_SANITIZE, build dir build-asan/).
-#   scripts/sanitize.sh          the core (LibTorch-free) stages: what CI runs
+#   scripts/sanitize.sh          the core (LibTorch-free) stages
 #   scripts/sanitize.sh all      every stage, LibTorch ones included (slow to build)
 # Any sanitizer report fails the run (UBSan does not recover; ASan aborts).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-stages=(util colmap features matching sfm)
+stages=(util image colmap features matching sfm dataset evaluation)
 [ "${1:-}" = all ] && stages+=(network describe training cli)
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGEODESC_SANITIZE=ON >/dev/null
 targets=()
