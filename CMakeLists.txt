@@ -41,6 +41,14 @@ file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
   src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc
   src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
 add_library(geodesc_core STATIC ${GEODESC_CORE_SOURCES})
+if(GEODESC_SANITIZE)
+  # CGAL 5.5's segment traverser (Triangulation_segment_traverser_3_impl.h)
+  # negates orientations it has not computed ("they were not calculated yet, or
+  # they will no longer be used"), an invalid enum load that UBSan reports on
+  # every visibility test. The enum check is off in the one file that
+  # instantiates it; every other check stays on there.
+  set_source_files_properties(src/sfm/visibility_filter.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
+endif()
 target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(geodesc_core PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen CGAL::CGAL SQLite::SQLite3

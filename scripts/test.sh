@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs the whole test suite (unit and end-to-end) of an existing build, then
 # the reliability checks of docs/RELIABILITY.md that are cheap enough for CI:
-# the fuzz targets replaying their corpora (no fuzzing) and a short kill test;
-# GEODESC_SANITIZER_TESTS=1 adds the core unit tests under ASan + UBSan.
+# the fuzz targets replaying their corpora (no fuzzing), a short kill test,
+# and the core unit tests under ASan + UBSan (GEODESC_SANITIZER_TESTS=0 skips them).
 # GEODESC_QUICK=1 runs only the ctest suite.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,8 +21,8 @@ done_step "fuzz replay"
 step "kill tests (2 kills per command)"
 bash scripts/kill_tests.sh 2
 done_step "kill tests"
-# Opt-in until its cost on the CI machine is measured (docs/RELIABILITY.md).
-if [ "${GEODESC_SANITIZER_TESTS:-0}" = 1 ]; then
+# On by default since session 4, when they found an undefined shift (docs/RELIABILITY.md).
+if [ "${GEODESC_SANITIZER_TESTS:-1}" = 1 ]; then
   step "core unit tests under ASan + UBSan"
   bash scripts/sanitize.sh
   done_step "sanitizer tests"

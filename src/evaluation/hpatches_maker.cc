@@ -148,8 +148,12 @@ class DuplicateGrid {
  private:
   static constexpr double kCell = 16;  // > 0.5 * the largest sigma (16)
   static int Cell(double v) { return static_cast<int>(std::floor(v / kCell)); }
-  static int64_t Key(int x, int y) { return (static_cast<int64_t>(x) << 32) ^ static_cast<uint32_t>(y); }
-  std::unordered_map<int64_t, std::vector<DetectedRegion>> cells_;
+  // Cells left of or above the image are negative: the shift is done on the
+  // unsigned bit pattern (a negative value shifted left is undefined before C++20).
+  static uint64_t Key(int x, int y) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) | static_cast<uint32_t>(y);
+  }
+  std::unordered_map<uint64_t, std::vector<DetectedRegion>> cells_;
 };
 
 }  // namespace

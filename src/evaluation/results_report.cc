@@ -20,7 +20,7 @@ struct Result {
 };
 
 std::string Kind(const Result& r) {
-  if (r.j.contains("benchmark")) return r.j["benchmark"].get<std::string>();
+  if (r.j.contains("benchmark")) return r.j.at("benchmark").get<std::string>();
   // Files written before the benchmarks tagged themselves.
   if (r.j.contains("change_types")) return "homography";
   if (r.j.contains("correct_inliers")) return "match";
@@ -128,14 +128,14 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
   header.push_back("paper GeoDesc");
   md << Row(header) << Rule(header.size());
   auto cell = [](const json& m) {
-    return Fixed(100 * m["matching_score"].get<double>(), 1) + " / " + Fixed(100 * m["recall"].get<double>(), 1);
+    return Fixed(100 * m.at("matching_score").get<double>(), 1) + " / " + Fixed(100 * m.at("recall").get<double>(), 1);
   };
   for (const std::string type : {"blur", "jpeg", "exposure", "viewpoint", "zoom+rotation", "overall"}) {
     std::vector<std::string> row = {type};
     for (const auto& c : cols) {
       const json& j = c.second->j;
-      if (type == "overall") row.push_back(cell(j["overall"]));
-      else row.push_back(j["change_types"].contains(type) ? cell(j["change_types"][type]) : "");
+      if (type == "overall") row.push_back(cell(j.at("overall")));
+      else row.push_back(j.at("change_types").contains(type) ? cell(j.at("change_types").at(type)) : "");
     }
     row.push_back(paper.count(type) ? paper.at(type).first : "");
     row.push_back(paper.count(type) ? paper.at(type).second : "");
@@ -152,7 +152,7 @@ void Match(const std::vector<const Result*>& rs, std::ostringstream& md) {
   const LabelledResults rows = ByDescriptor(rs);
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
-    md << Row({label, Fixed(j.value("ratio", 0.0), 2), Thousands(j["matches"].size()),
+    md << Row({label, Fixed(j.value("ratio", 0.0), 2), Thousands(j.at("matches").size()),
                Thousands(j.value("inliers", 0)),
                Thousands(j.value("correct", 0)) + " (" + Fixed(j.value("gt_threshold_px", 0.0), 0) + ")"});
   }
@@ -177,7 +177,7 @@ void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
   for (const Result* r : rs) {
     json j = r->j;
     std::string label = Label(j, "method");
-    if (j.value("ratio", 0.0) > 0) label += " ratio " + Fixed(j["ratio"].get<double>(), 2);
+    if (j.value("ratio", 0.0) > 0) label += " ratio " + Fixed(j.at("ratio").get<double>(), 2);
     by_scene[j.value("scene", std::string("?"))].push_back({label, r});
   }
   md << Row({"scene", "method", "images", "registered", "sparse points", "observations", "track length",
@@ -190,8 +190,8 @@ void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
       const json& j = r->j;
       std::string pos, rot;
       if (j.contains("camera_accuracy")) {
-        pos = Fixed(j["camera_accuracy"]["median_position_error"].get<double>(), 4);
-        rot = Fixed(j["camera_accuracy"]["median_rotation_error_deg"].get<double>(), 3);
+        pos = Fixed(j.at("camera_accuracy").at("median_position_error").get<double>(), 4);
+        rot = Fixed(j.at("camera_accuracy").at("median_rotation_error_deg").get<double>(), 3);
       }
       md << Row({first ? scene : "", label, std::to_string(j.value("images", 0)),
                  std::to_string(j.value("registered_images", 0)), Thousands(j.value("sparse_points", 0)),
@@ -216,13 +216,13 @@ void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
   for (const Result* r : rs) {
     const json& j = r->j;
     std::string d;
-    for (auto& [name, v] : j["descriptors"].items())
-      if (name != j["baseline"].get<std::string>()) d = name;
-    if (d.empty()) d = j["baseline"].get<std::string>();
+    for (auto& [name, v] : j.at("descriptors").items())
+      if (name != j.at("baseline").get<std::string>()) d = name;
+    if (d.empty()) d = j.at("baseline").get<std::string>();
     json lj = {{"descriptor", d}, {"model", j.value("model", std::string())}, {"quantized", j.value("quantized", false)}};
-    md << Row({Label(lj), Thousands(j["descriptors"][d]["samples"].get<double>()),
-               Pretty(j["baseline"].get<std::string>()) + " at " + Fixed(j["baseline_ratio"].get<double>(), 2),
-               Fixed(j["baseline_precision"].get<double>(), 3), Fixed(j["matching_ratio"].get<double>(), 3),
+    md << Row({Label(lj), Thousands(j.at("descriptors").at(d).at("samples").get<double>()),
+               Pretty(j.at("baseline").get<std::string>()) + " at " + Fixed(j.at("baseline_ratio").get<double>(), 2),
+               Fixed(j.at("baseline_precision").get<double>(), 3), Fixed(j.at("matching_ratio").get<double>(), 3),
                d == "geodesc" ? "0.89 (precision 0.70 vs SIFT 0.69)" : ""});
   }
   md << "\n" << Sources(rs);
@@ -237,8 +237,8 @@ void Compactness(const std::vector<const Result*>& rs, std::ostringstream& md) {
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
     const std::string d = j.value("descriptor", std::string());
-    md << Row({label, Thousands(j["descriptors"].get<double>()), std::to_string(j.value("images", 0)),
-               Fixed(j.value("threshold", 0.9), 2), std::to_string(j["compact_dim"].get<int>()),
+    md << Row({label, Thousands(j.at("descriptors").get<double>()), std::to_string(j.value("images", 0)),
+               Fixed(j.value("threshold", 0.9), 2), std::to_string(j.at("compact_dim").get<int>()),
                d == "sift" ? "56" : d == "geodesc" ? "100" : ""});
   }
   md << "\n" << Sources(rs);
@@ -272,8 +272,8 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   auto pct = [](const json& v) { return Fixed(100 * v.get<double>(), 1); };
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
-    md << Row({label, fs::path(j.value("data", std::string())).filename().string(), pct(j["mean"]["verification"]),
-               pct(j["mean"]["matching"]), pct(j["mean"]["retrieval"]), PublishedHPatches(j)});
+    md << Row({label, fs::path(j.value("data", std::string())).filename().string(), pct(j.at("mean").at("verification")),
+               pct(j.at("mean").at("matching")), pct(j.at("mean").at("retrieval")), PublishedHPatches(j)});
   }
   md << "\nPer level (easy / hard / tough):\n\n"
      << Row({"descriptor", "verification inter", "verification intra", "matching view", "matching illum", "retrieval"})
@@ -285,11 +285,11 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
       for (const char* l : {"e", "h", "t"}) s += (s.empty() ? "" : " / ") + get(l);
       return s;
     };
-    md << Row({label, levels([&](const char* l) { return pct(j["verification"][l]["inter"]["ap"]); }),
-               levels([&](const char* l) { return pct(j["verification"][l]["intra"]["ap"]); }),
-               levels([&](const char* l) { return pct(j["matching"][l]["view"]); }),
-               levels([&](const char* l) { return pct(j["matching"][l]["illum"]); }),
-               levels([&](const char* l) { return pct(j["retrieval"][l]["mean"]); })});
+    md << Row({label, levels([&](const char* l) { return pct(j.at("verification").at(l).at("inter").at("ap")); }),
+               levels([&](const char* l) { return pct(j.at("verification").at(l).at("intra").at("ap")); }),
+               levels([&](const char* l) { return pct(j.at("matching").at(l).at("view")); }),
+               levels([&](const char* l) { return pct(j.at("matching").at(l).at("illum")); }),
+               levels([&](const char* l) { return pct(j.at("retrieval").at(l).at("mean")); })});
   }
   md << "\n" << Sources(rs);
 }
@@ -310,10 +310,10 @@ void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   for (const auto& [label, r] : rows) {
     const json& m = r->j.at("metrics");
     auto pct = [&](const char* key, int digits) { return Fixed(100 * m.at(key).get<double>(), digits); };
-    md << Row({label, r->j.contains("model_steps") ? Thousands(r->j["model_steps"].get<double>()) : "",
+    md << Row({label, r->j.contains("model_steps") ? Thousands(r->j.at("model_steps").get<double>()) : "",
                pct("fpr95", 2), pct("fpr95_similar", 2), pct("average_precision", 2), pct("fpr95_matchset", 2),
                pct("matchset_accuracy", 2),
-               r->j.contains("compact_dim") ? std::to_string(r->j["compact_dim"].get<int>()) : ""});
+               r->j.contains("compact_dim") ? std::to_string(r->j.at("compact_dim").get<int>()) : ""});
   }
   const json& first = rows.front().second->j;
   md << "\n" << first.at("metrics").value("positives", 0) << " positives and " << first.at("metrics").value("negatives", 0)
