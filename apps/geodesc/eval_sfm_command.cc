@@ -6,7 +6,7 @@
 #include "eval_commands.h"
 #include "extraction_flags.h"
 #include "matching/pair_matcher.h"
-#include "network/descriptor_network.h"
+#include "network/model_file.h"
 #include "pipeline/sfm_benchmark.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -73,7 +73,8 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
     j["descriptor"] = r.method;
     if (!args->colmap_sift && args->flags.descriptor == "geodesc") {
-      const ModelFile model = LoadModel(args->flags.model.empty() ? DefaultModelPath() : args->flags.model);
+      // The benchmark has loaded and validated the model already: only its id and name are needed here.
+      const ModelFile model = ReadModelFile(args->flags.model.empty() ? DefaultModelPath() : args->flags.model);
       j["model"] = model.id;
       j["model_name"] = model.card.value("name", std::string());
     }
