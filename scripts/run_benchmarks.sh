@@ -55,6 +55,8 @@ out=$R/sfm-herzjesu-P8-config5b-uint8.json
 [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-config5b-uint8"
 run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-config5b-uint8" \
   --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-config5b-uint8.png
+run $R/compactness-config5b-uint8.json "$bin" eval compactness --quantize "${model[@]}" \
+  --json $R/compactness-config5b-uint8.json
 # Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
 val=()
 for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done
@@ -82,9 +84,9 @@ for n in 5b 4 3 2; do
   run $R/graf1-3-config$n.json "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$gdm" --geometry homography \
     --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-config$n.json
   run $R/ratio-config$n.json "$bin" eval ratio --model "$gdm" --json $R/ratio-config$n.json --plot $R/ratio-config$n.png
-  scenes=(herzjesu-P8)
-  [ $n = 5b ] && scenes+=(fountain-P11)  # the default model: both scenes
-  for scene in "${scenes[@]}"; do
+  run $R/compactness-config$n.json "$bin" eval compactness --model "$gdm" --json $R/compactness-config$n.json \
+    --plot $R/compactness-config$n.png
+  for scene in herzjesu-P8 fountain-P11; do
     out=$R/sfm-$scene-config$n.json
     [ -f "$out" ] || rm -rf "$work/sfm-$scene-config$n"
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-config$n" \

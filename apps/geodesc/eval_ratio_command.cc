@@ -77,7 +77,10 @@ void RegisterEvalRatio(CLI::App* eval) {
       overall[descriptor] = PrecisionCurve(all, grid);
       if (descriptor == args->baseline) baseline_samples = all;
       j["descriptors"][descriptor] = {{"data_sets", sets}, {"samples", all.size()}, {"curve", ToJson(overall[descriptor])}};
-      if (descriptor == "geodesc" && extractor.network()) j["model"] = extractor.network()->model().id;
+      if (descriptor == "geodesc" && extractor.network()) {
+        j["model"] = extractor.network()->model().id;
+        j["model_name"] = extractor.network()->model().card.value("name", std::string());
+      }
     }
     const auto& base = overall[args->baseline];
     const auto& ours = overall[args->flags.descriptor];

@@ -219,7 +219,10 @@ void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
     for (auto& [name, v] : j.at("descriptors").items())
       if (name != j.at("baseline").get<std::string>()) d = name;
     if (d.empty()) d = j.at("baseline").get<std::string>();
-    json lj = {{"descriptor", d}, {"model", j.value("model", std::string())}, {"quantized", j.value("quantized", false)}};
+    json lj = {{"descriptor", d},
+               {"model", j.value("model", std::string())},
+               {"model_name", j.value("model_name", std::string())},
+               {"quantized", j.value("quantized", false)}};
     md << Row({Label(lj), Thousands(j.at("descriptors").at(d).at("samples").get<double>()),
                Pretty(j.at("baseline").get<std::string>()) + " at " + Fixed(j.at("baseline_ratio").get<double>(), 2),
                Fixed(j.at("baseline_precision").get<double>(), 3), Fixed(j.at("matching_ratio").get<double>(), 3),
