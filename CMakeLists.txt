@@ -60,7 +60,7 @@ target_compile_options(geodesc_core PRIVATE -Wall -Wextra)
 
 # --- geodesc: the LibTorch parts (network, describe, training) ---
 file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
-  src/network/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc)
+  src/network/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc src/matching/torch/*.cc)
 add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
 target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})
 target_compile_options(geodesc PRIVATE -Wall)

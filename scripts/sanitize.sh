@@ -8,7 +8,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 stages=(util image colmap features matching sfm evaluation)
-[ "${1:-}" = all ] && stages+=(network describe training cli)
+[ "${1:-}" = all ] && stages+=(network describe training matching_torch cli)
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGEODESC_SANITIZE=ON >/dev/null
 targets=()
 for s in "${stages[@]}"; do targets+=("${s}_tests"); done

@@ -9,22 +9,23 @@ target_link_libraries(geodesc_test_support PUBLIC geodesc_core GTest::gtest)
 
 # One test binary per pipeline stage: tests/<stage>/*_test.cc.
 set(CORE_STAGES util image features matching colmap sfm dataset evaluation)
-set(TORCH_STAGES network describe training cli)
+set(TORCH_STAGES network describe training matching/torch cli)
 foreach(stage IN LISTS CORE_STAGES TORCH_STAGES)
   file(GLOB stage_sources CONFIGURE_DEPENDS ${stage}/*_test.cc)
   if(NOT stage_sources)
     continue()
   endif()
-  add_executable(${stage}_tests ${stage_sources})
+  string(REPLACE "/" "_" tests ${stage}_tests)  # matching/torch -> matching_torch_tests
+  add_executable(${tests} ${stage_sources})
   if(stage IN_LIST TORCH_STAGES)
-    target_link_libraries(${stage}_tests PRIVATE geodesc geodesc_test_support GTest::gtest_main ${TCMALLOC_LIB})
+    target_link_libraries(${tests} PRIVATE geodesc geodesc_test_support GTest::gtest_main ${TCMALLOC_LIB})
   else()
-    target_link_libraries(${stage}_tests PRIVATE geodesc_core geodesc_test_support GTest::gtest_main)
+    target_link_libraries(${tests} PRIVATE geodesc_core geodesc_test_support GTest::gtest_main)
   endif()
-  target_compile_definitions(${stage}_tests PRIVATE
+  target_compile_definitions(${tests} PRIVATE
     GEODESC_CLI_PATH="$<TARGET_FILE:geodesc_cli>"
     GEODESC_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
-  gtest_discover_tests(${stage}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${tests} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 if(TARGET cli_tests)
   add_dependencies(cli_tests geodesc_cli)

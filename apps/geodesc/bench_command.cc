@@ -18,6 +18,7 @@
 #include "features/feature_file.h"
 #include "image/image_io.h"
 #include "matching/matcher.h"
+#include "matching/torch/device_neighbours.h"
 #include "network/descriptor_network.h"
 #include "util/error.h"
 #include "util/timer.h"
@@ -249,6 +250,7 @@ void RegisterMatchBench(CLI::App* bench) {
     int count = 10000, repeat = 5;
     float ratio = 0.89f;
     bool opencv = true;
+    std::string device = "auto";
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = bench->add_subcommand("match", "N x N mutual + ratio matching against OpenCV BFMatcher and "
@@ -257,13 +259,22 @@ void RegisterMatchBench(CLI::App* bench) {
   cmd->add_option("--repeat", args->repeat, "repeats (median reported)")->capture_default_str();
   cmd->add_option("--ratio", args->ratio, "ratio test")->capture_default_str();
   cmd->add_flag("!--no-opencv", args->opencv, "skip the OpenCV baseline");
+  cmd->add_option("--device", args->device,
+                  "where the LibTorch tensor search runs (auto: a CUDA GPU if there is one)")
+      ->check(CLI::IsMember({"auto", "cpu", "cuda"}))->capture_default_str();
   cmd->callback([args] {
     Check(args->count >= 2, "--count must be >= 2");
+    const Device device = ParseDevice(args->device);
     auto [a, b] = SyntheticDescriptorPair(args->count, 1);
     MatchOptions o;
     o.ratio = args->ratio;
-    std::vector<double> t_ours, t_gemm, t_cv;
-    std::vector<Match> ours, theirs;
+    std::vector<double> t_ours, t_gemm, t_cv, t_dev;
+    std::vector<Match> ours, theirs, on_device;
+    MatchOptions od = o;
+    od.neighbour_search = [device](const cv::Mat& x, const cv::Mat& y) {
+      return TwoNearestNeighboursOnDevice(x, y, device);
+    };
+    on_device = MatchDescriptors(a, b, od);  // warm-up: CUDA context, allocator
     double checksum = 0;
     for (int r = 0; r < std::max(1, args->repeat); ++r) {
       Timer timer;
@@ -272,6 +283,9 @@ void RegisterMatchBench(CLI::App* bench) {
       timer.Restart();
       checksum += BlockedProductChecksum(a, b, o.block_size);
       t_gemm.push_back(timer.Seconds());
+      timer.Restart();
+      on_device = MatchDescriptors(a, b, od);
+      t_dev.push_back(timer.Seconds());
       if (args->opencv && (r < 3)) {  // the baseline is slow: three runs are enough for its median
         timer.Restart();
         theirs = OpenCvMutualRatio(a, b, args->ratio);
@@ -285,6 +299,16 @@ void RegisterMatchBench(CLI::App* bench) {
     std::printf("  ours (blocked GEMM + fused top-2)   %8.1f ms  -> %zu matches\n", ours_t * 1e3, ours.size());
     std::printf("  the GEMM alone (same blocks)        %8.1f ms  = %.0f GFLOP/s -> ours / GEMM = %.2fx\n",
                 gemm_t * 1e3, flop / gemm_t / 1e9, ours_t / gemm_t);
+    {
+      size_t same = 0;
+      std::vector<int64_t> want(static_cast<size_t>(args->count), -1);
+      for (const Match& m : on_device) want[m.a] = m.b;
+      for (const Match& m : ours) same += want[m.a] == static_cast<int64_t>(m.b);
+      const double dev_t = Median(t_dev);
+      std::printf("  LibTorch tensor search on %-4s     %8.1f ms  -> %zu matches (%zu identical to ours) -> "
+                  "tensor / ours = %.2fx\n", MatchingDeviceName(device).c_str(), dev_t * 1e3, on_device.size(), same,
+                  dev_t / ours_t);
+    }
     if (!t_cv.empty()) {
       size_t same = 0;
       std::vector<int64_t> want(static_cast<size_t>(args->count), -1);

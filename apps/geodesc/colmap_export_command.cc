@@ -45,6 +45,7 @@ void RegisterColmapExport(CLI::App& app) {
     options.extraction.quantize = false;
     options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio
                                                                        : DefaultRatio(options.extraction.kind));
+    options.matching.neighbour_search = args->flags.MatchingSearch();
     options.pairs = args->pairs;
     options.single_camera = args->single_camera;
     options.min_matches = args->min_matches;

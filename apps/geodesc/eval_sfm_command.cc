@@ -50,6 +50,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     SfmBenchmarkOptions options;
     options.export_options.extraction = args->flags.ToOptions();
     options.export_options.matching.ratio = args->ratio;
+    options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
     options.colmap_sift = args->colmap_sift;
     options.colmap_max_features = args->flags.max_keypoints;
     if (!args->no_gt && !gt.empty()) options.ground_truth = ReadStrechaCameras(gt);

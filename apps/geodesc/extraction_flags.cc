@@ -2,6 +2,7 @@
 
 #include "features/feature_file.h"
 #include "image/image_io.h"
+#include "matching/torch/device_neighbours.h"
 #include "network/model_file.h"
 #include "util/error.h"
 
@@ -21,7 +22,8 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   if (with_quantize) cmd->add_flag("--quantize", quantize, "store uint8 descriptors");
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
-  cmd->add_option("--device", device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
+  cmd->add_option("--device", device,
+                  "where the network and matching run: auto | cpu | cuda (auto: a CUDA GPU if there is one)")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
       ->capture_default_str();
   cmd->add_option("--precision", precision,
                   "network arithmetic: auto | fp32 | bf16 (auto: bf16 on a CPU with AVX512_BF16, else fp32; "
@@ -42,6 +44,8 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   if (!precision.empty()) o.network.precision = ParsePrecision(precision);
   return o;
 }
+
+NeighbourSearch ExtractionFlags::MatchingSearch() const { return NeighbourSearchFor(ParseDevice(device)); }
 
 FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
                          std::unique_ptr<FeatureExtractor>* extractor) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "describe/feature_extractor.h"
+#include "matching/matcher.h"
 
 namespace geodesc::cli {
 
@@ -21,6 +22,8 @@ struct ExtractionFlags {
 
   void Add(CLI::App* cmd, bool with_quantize = true);
   ExtractionOptions ToOptions() const;
+  // The matcher's neighbour search on --device (empty: the CPU search).
+  NeighbourSearch MatchingSearch() const;
 };
 
 // Features of `path`: read if it is a .gdf feature file, else extracted from

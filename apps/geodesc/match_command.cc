@@ -45,6 +45,7 @@ void RegisterMatch(CLI::App& app) {
     PairMatchOptions options;
     options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(a.kind));
     options.matching.mutual = !args->no_mutual;
+    options.matching.neighbour_search = args->flags.MatchingSearch();
     options.verification.model = ParseGeometryModel(args->geometry);
     options.verification.threshold_px = args->threshold;
     PairMatchResult result = MatchFeatureSets(a, b, options);

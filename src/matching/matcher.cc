@@ -197,6 +197,7 @@ std::vector<Match> MatchFromTable(const NeighbourTable& t, const MatchOptions& o
 
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options) {
   options.Check();
+  if (options.neighbour_search) return MatchFromTable(options.neighbour_search(a, b), options);
   return MatchFromTable(TwoNearestNeighbours(a, b, options.block_size), options);
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -16,20 +17,26 @@ struct Match {
   float distance;  // L2 distance
 };
 
+// The two nearest neighbours of every row of A among the rows of B and of
+// every row of B among the rows of A (squared L2 distances).
+struct NeighbourTable {
+  std::vector<int32_t> a_nn1, a_nn2, b_nn1, b_nn2;
+  std::vector<float> a_d1, a_d2, b_d1, b_d2;
+};
+
+// Computes the table for descriptor sets A and B (the GPU search of
+// matching/torch/device_neighbours.h is one).
+using NeighbourSearch = std::function<NeighbourTable(const cv::Mat& a, const cv::Mat& b)>;
+
 struct MatchOptions {
   // Lowe's ratio test on the first set's side: d1 <= ratio * d2. <= 0 or >= 1
   // switches it off.
   float ratio = 0.89f;
   bool mutual = true;  // keep (a, b) only if a is also b's nearest neighbour
   int block_size = 1024;
+  // Empty: TwoNearestNeighbours() below, on the CPU.
+  NeighbourSearch neighbour_search;
   void Check() const;
-};
-
-// The two nearest neighbours of every row of A among the rows of B and of
-// every row of B among the rows of A (squared L2 distances).
-struct NeighbourTable {
-  std::vector<int32_t> a_nn1, a_nn2, b_nn1, b_nn2;
-  std::vector<float> a_d1, a_d2, b_d1, b_d2;
 };
 
 // A and B are N x D CV_32F.

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <torch/cuda.h>
 
 #include "colmap/colmap_runner.h"
 #include "colmap/database.h"
@@ -84,6 +85,25 @@ TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {
   r = RunCli("match " + dir_ + "/feat/a.png.gdf " + dir_ + "/sift/b.png.gdf");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("sift"), std::string::npos) << r.output;
+}
+
+// --device picks where matching runs: cpu gives the default's matches; cuda
+// without a GPU is a one-line error, not a silent fallback.
+TEST_F(CliTest, MatchDeviceFlag) {
+  ASSERT_EQ(RunCli("extract --descriptor sift --out " + dir_ + "/f " + dir_ + "/a.png " + dir_ + "/b.png").code, 0);
+  const std::string pair = " " + dir_ + "/f/a.png.gdf " + dir_ + "/f/b.png.gdf";
+  ASSERT_EQ(RunCli("match --json " + dir_ + "/auto.json" + pair).code, 0);
+  RunResult r = RunCli("match --device cpu --json " + dir_ + "/cpu.json" + pair);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto a = nlohmann::json::parse(ReadFileText(dir_ + "/auto.json"));
+  const auto c = nlohmann::json::parse(ReadFileText(dir_ + "/cpu.json"));
+  EXPECT_GT(c["putative"].get<int>(), 100);
+  EXPECT_EQ(a["putative"], c["putative"]);
+  if (!torch::cuda::is_available()) {
+    r = RunCli("match --device cuda" + pair);
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.output.find("no CUDA device available"), std::string::npos) << r.output;
+  }
 }
 
 // Bad inputs (missing, empty, truncated, wrong files; zero keypoints) are in
