@@ -7,7 +7,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 [ -f build/compile_commands.json ] || { echo "configure build/ first (cmake -S . -B build)" >&2; exit 1; }
 files=("$@")
-[ ${#files[@]} -gt 0 ] || mapfile -t files < <(ls src/*/*.cc apps/geodesc/*.cc)
+[ ${#files[@]} -gt 0 ] || mapfile -t files < <(ls src/*/*.cc src/*/*/*.cc apps/geodesc/*.cc)
 out=$(mktemp)
 for f in "${files[@]}"; do
   clang-tidy -p build --quiet "$f" 2>/dev/null | grep -v "^[0-9]* warnings\? generated" >>"$out"
