@@ -206,6 +206,21 @@ void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "\n" << Sources(rs);
 }
 
+// The descriptor a ratio study is about (the one that is not its baseline).
+std::string RatioDescriptor(const json& j) {
+  std::string d;
+  for (auto& [name, v] : j.at("descriptors").items())
+    if (name != j.at("baseline").get<std::string>()) d = name;
+  return d.empty() ? j.at("baseline").get<std::string>() : d;
+}
+
+std::string RatioLabel(const json& j) {
+  return Label(json{{"descriptor", RatioDescriptor(j)},
+                    {"model", j.value("model", std::string())},
+                    {"model_name", j.value("model_name", std::string())},
+                    {"quantized", j.value("quantized", false)}});
+}
+
 void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## Ratio criterion (paper §5.1)\n\n"
         "`geodesc eval ratio --descriptor D --json ... --plot ...`: nearest-neighbour matches on Oxford img1-imgN "
@@ -215,15 +230,8 @@ void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
      << Row({"descriptor", "samples", "baseline", "baseline precision", "matching ratio", "paper"}) << Rule(6);
   for (const Result* r : rs) {
     const json& j = r->j;
-    std::string d;
-    for (auto& [name, v] : j.at("descriptors").items())
-      if (name != j.at("baseline").get<std::string>()) d = name;
-    if (d.empty()) d = j.at("baseline").get<std::string>();
-    json lj = {{"descriptor", d},
-               {"model", j.value("model", std::string())},
-               {"model_name", j.value("model_name", std::string())},
-               {"quantized", j.value("quantized", false)}};
-    md << Row({Label(lj), Thousands(j.at("descriptors").at(d).at("samples").get<double>()),
+    const std::string d = RatioDescriptor(j);
+    md << Row({RatioLabel(j), Thousands(j.at("descriptors").at(d).at("samples").get<double>()),
                Pretty(j.at("baseline").get<std::string>()) + " at " + Fixed(j.at("baseline_ratio").get<double>(), 2),
                Fixed(j.at("baseline_precision").get<double>(), 3), Fixed(j.at("matching_ratio").get<double>(), 3),
                d == "geodesc" ? "0.89 (precision 0.70 vs SIFT 0.69)" : ""});
@@ -323,6 +331,80 @@ void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
      << " random negatives; " << first.at("metrics").value("matchset_negatives", 0) << " match-set negatives from "
      << first.value("match_sets", 0) << " match sets.\n\n"
      << Sources(rs);
+}
+
+// One row per descriptor (and model) with its headline figure of every
+// benchmark: the ablation beside the paper's Table 2. Float descriptors only,
+// SfM without a ratio test (the sections hold the uint8 and ratio variants).
+void SideBySide(const std::map<std::string, std::vector<const Result*>>& by_kind, std::ostringstream& md) {
+  enum Column { kHp, kPaper, kOxford, kGraf, kHerzjesu, kFountain, kCompact, kTop1, kRatio, kColumns };
+  struct Line {
+    std::string name;  // the model's configuration name: the order of the learned rows
+    std::vector<std::string> cells = std::vector<std::string>(kColumns);
+  };
+  std::map<std::string, Line> lines;
+  auto put = [&](const std::string& label, const json& j, Column c, const std::string& value) {
+    if (label.rfind("COLMAP", 0) == 0 || j.value("quantized", false)) return;
+    Line& l = lines[label];
+    l.name = j.value("model_name", std::string());
+    l.cells[c] = value;
+  };
+  auto each = [&](const char* kind, auto f) {
+    auto it = by_kind.find(kind);
+    if (it != by_kind.end())
+      for (const Result* r : it->second) f(r->j);
+  };
+  auto pct = [](const json& v, int digits) { return Fixed(100 * v.get<double>(), digits); };
+  each("hpatches", [&](const json& j) {
+    const json& m = j.at("mean");
+    put(Label(j), j, kHp, pct(m.at("verification"), 1) + " / " + pct(m.at("matching"), 1) + " / " +
+                              pct(m.at("retrieval"), 1));
+    put(Label(j), j, kPaper, PublishedHPatches(j));
+  });
+  each("homography", [&](const json& j) {
+    const json& o = j.at("overall");
+    put(Label(j), j, kOxford, pct(o.at("matching_score"), 1) + " / " + pct(o.at("recall"), 1));
+  });
+  each("match", [&](const json& j) { put(Label(j), j, kGraf, Thousands(j.value("correct", 0))); });
+  each("sfm", [&](const json& j) {
+    const std::string scene = j.value("scene", std::string());
+    if (j.value("ratio", 0.0) > 0 || (scene != "herzjesu-P8" && scene != "fountain-P11")) return;
+    put(Label(j, "method"), j, scene == "herzjesu-P8" ? kHerzjesu : kFountain,
+        Thousands(j.value("sparse_points", 0)) + " (" + std::to_string(j.value("registered_images", 0)) + "/" +
+            std::to_string(j.value("images", 0)) + ")");
+  });
+  each("compactness", [&](const json& j) { put(Label(j), j, kCompact, std::to_string(j.at("compact_dim").get<int>())); });
+  each("patches", [&](const json& j) { put(Label(j), j, kTop1, pct(j.at("metrics").at("matchset_accuracy"), 1)); });
+  each("ratio", [&](const json& j) {
+    if (RatioDescriptor(j) != j.at("baseline").get<std::string>())
+      put(RatioLabel(j), j, kRatio, Fixed(j.at("matching_ratio").get<double>(), 2));
+  });
+  if (lines.empty()) return;
+  std::vector<std::pair<std::string, const Line*>> order;
+  for (const auto& [label, line] : lines) order.push_back({label, &line});
+  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+    const int oa = DescriptorOrder(a.first), ob = DescriptorOrder(b.first);
+    if (oa != ob) return oa < ob;
+    return a.second->name != b.second->name ? a.second->name < b.second->name : a.first < b.first;
+  });
+  md << "## Every descriptor on every benchmark (the ablation beside the paper's Table 2)\n\n"
+        "One row per descriptor and model, float descriptors, from the sections below (which also hold the uint8 "
+        "and ratio-test variants): HPatches-format mAP in % (verification / matching / retrieval) on our Oxford-made "
+        "set beside the published HPatches figures; Oxford matching score / recall in %; correct matches of graf "
+        "1 -> 3 through `geodesc match`; SfM sparse points (registered / images) without a ratio test; Compact-Dim "
+        "(t = 0.9) on the evaluation images; match-set top-1 in % on the held-out training scenes; the ratio that "
+        "gives SIFT's precision at 0.8.\n\n";
+  const std::vector<std::string> header = {"descriptor", "HPatches-format V / M / R", "published HPatches",
+                                           "Oxford MS / recall", "graf 1-3 correct", "Herzjesu points",
+                                           "Fountain points", "Compact-Dim", "held-out top-1", "matching ratio"};
+  md << Row(header) << Rule(header.size());
+  for (const auto& [label, line] : order) {
+    std::vector<std::string> row = {label};
+    row.insert(row.end(), line->cells.begin(), line->cells.end());
+    md << Row(row);
+  }
+  md << "\nThe paper's Table 2 orders the configurations 3 < 2 < 4 < 5 on HPatches (the training steps of "
+        "each model: the models table above, the ablation section and models/README.md).\n\n";
 }
 
 // step -> (FPR95, match-set top-1) from a run's log.csv rows that carry validation.
@@ -440,6 +522,11 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
       md << Row({"`" + m.file + "`", m.id.substr(0, 8), m.name, Thousands(m.steps),
                  m.is_default ? "**the default model**" : ""});
     md << "\n";
+  }
+  try {
+    SideBySide(by_kind, md);
+  } catch (const json::exception& e) {
+    throw Error(std::string("eval report: a result lacks a field (") + e.what() + ")");
   }
   using Section = void (*)(const std::vector<const Result*>&, std::ostringstream&);
   const std::vector<std::pair<std::string, Section>> sections = {

@@ -66,6 +66,19 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   EXPECT_NE(r.markdown.find("| SIFT |  | 0.53 |"), std::string::npos) << r.markdown;
   EXPECT_EQ(r.markdown.find("step 500"), std::string::npos);
   EXPECT_NE(r.markdown.find("| GeoDesc other-model | 11 | 10 | 9,000 |"), std::string::npos) << r.markdown;
+  // The side-by-side table: one row per descriptor and model, SIFT first; COLMAP's
+  // pipeline and uint8 results stay in their sections.
+  const size_t side = r.markdown.find("## Every descriptor on every benchmark");
+  ASSERT_NE(side, std::string::npos) << r.markdown;
+  const std::string table = r.markdown.substr(side, r.markdown.find("\n## ", side + 1) - side);
+  const size_t sift = table.find("| SIFT |  |  |  |  |  |  |  | 97.0 |  |");
+  const size_t config4 = table.find("| GeoDesc fedcba98 (config4-geometric-e1) |  |  |  |  |  |  |  | 97.3 |  |");
+  EXPECT_NE(sift, std::string::npos) << table;
+  EXPECT_NE(config4, std::string::npos) << table;
+  EXPECT_LT(sift, config4);
+  EXPECT_NE(table.find("| GeoDesc other-model |  |  |  |  |  | 9,000 (10/11) |  |  |  |"), std::string::npos) << table;
+  EXPECT_EQ(table.find("COLMAP"), std::string::npos) << table;
+  EXPECT_EQ(table.find("01234567"), std::string::npos) << table;  // the uint8 compactness result
   EXPECT_EQ(r.used.size(), 5u);
   EXPECT_EQ(r.skipped.size(), 2u);
 }
