@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(geodesc VERSION 0.1.0 LANGUAGES CXX)
+project(geodesc VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,6 +28,7 @@ find_package(CGAL REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 find_library(TCMALLOC_LIB NAMES tcmalloc_minimal tcmalloc REQUIRED)
@@ -50,9 +51,10 @@ if(GEODESC_SANITIZE)
   set_source_files_properties(src/sfm/visibility_filter.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
 endif()
 target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(geodesc_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(geodesc_core PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen CGAL::CGAL SQLite::SQLite3
-  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads)
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 target_compile_definitions(geodesc_core PUBLIC
   GEODESC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   GEODESC_VERSION="${PROJECT_VERSION}")

@@ -238,6 +238,8 @@ TEST_F(BadInput, DiskFullDuringWrite) {
               {"a.png.gdf", "write failed"}, {P("out/a.png.gdf")}, "ulimit -f 40;");
   ExpectError("match --descriptor sift --viz " + P("viz.png") + " " + P("a.png") + " " + P("a.png"), {"viz.png"},
               {P("viz.png")}, "ulimit -f 40;");
+  ExpectError("extract --descriptor sift --hloc " + P("f.h5") + " " + P("a.png"), {"f.h5", "disk full"}, {P("f.h5")},
+              "ulimit -f 40;");
 }
 
 TEST_F(BadInput, MaxKeypointsZeroGivesAnEmptyFile) {

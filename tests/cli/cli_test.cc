@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <torch/cuda.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
 
 #include "colmap/colmap_runner.h"
 #include "colmap/database.h"
@@ -85,6 +87,31 @@ TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {
   r = RunCli("match " + dir_ + "/feat/a.png.gdf " + dir_ + "/sift/b.png.gdf");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("sift"), std::string::npos) << r.output;
+}
+
+// extract --hloc: one HDF5 file in hloc's layout, names relative to --images.
+TEST_F(CliTest, ExtractWritesAnHlocFeatureFile) {
+  fs::create_directories(dir_ + "/imgs");
+  fs::copy_file(dir_ + "/a.png", dir_ + "/imgs/a.png");
+  fs::copy_file(dir_ + "/b.png", dir_ + "/imgs/b.png");
+  RunResult r = RunCli("extract --descriptor sift --max-keypoints 200 --images " + dir_ + "/imgs --hloc " + dir_ +
+                       "/features.h5 --out " + dir_ + "/gdf");
+  ASSERT_EQ(r.code, 0) << r.output;
+  hid_t file = H5Fopen((dir_ + "/features.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  for (const char* name : {"a.png", "b.png"}) {
+    hsize_t dims[2] = {0, 0};
+    H5T_class_t cls;
+    size_t size;
+    ASSERT_GE(H5LTget_dataset_info(file, (std::string(name) + "/descriptors").c_str(), dims, &cls, &size), 0) << name;
+    EXPECT_EQ(dims[0], 128u);
+    EXPECT_EQ(dims[1], ReadFeatureFile(dir_ + "/gdf/" + name + ".gdf").size());
+    EXPECT_EQ(dims[1], 200u);
+  }
+  H5Fclose(file);
+  r = RunCli("extract --descriptor sift " + dir_ + "/a.png");  // neither --out nor --hloc
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("--hloc"), std::string::npos) << r.output;
 }
 
 // --device picks where matching runs: cpu gives the default's matches; cuda
