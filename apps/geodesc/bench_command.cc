@@ -299,21 +299,23 @@ void RegisterMatchBench(CLI::App* bench) {
     std::printf("  ours (blocked GEMM + fused top-2)   %8.1f ms  -> %zu matches\n", ours_t * 1e3, ours.size());
     std::printf("  the GEMM alone (same blocks)        %8.1f ms  = %.0f GFLOP/s -> ours / GEMM = %.2fx\n",
                 gemm_t * 1e3, flop / gemm_t / 1e9, ours_t / gemm_t);
-    {
+    // How many of our matches another matcher also made.
+    auto same_as_ours = [&](const std::vector<Match>& other) {
       size_t same = 0;
       std::vector<int64_t> want(static_cast<size_t>(args->count), -1);
-      for (const Match& m : on_device) want[m.a] = m.b;
+      for (const Match& m : other) want[m.a] = m.b;
       for (const Match& m : ours) same += want[m.a] == static_cast<int64_t>(m.b);
+      return same;
+    };
+    {
+      const size_t same = same_as_ours(on_device);
       const double dev_t = Median(t_dev);
       std::printf("  LibTorch tensor search on %-4s     %8.1f ms  -> %zu matches (%zu identical to ours) -> "
                   "tensor / ours = %.2fx\n", MatchingDeviceName(device).c_str(), dev_t * 1e3, on_device.size(), same,
                   dev_t / ours_t);
     }
     if (!t_cv.empty()) {
-      size_t same = 0;
-      std::vector<int64_t> want(static_cast<size_t>(args->count), -1);
-      for (const Match& m : theirs) want[m.a] = m.b;
-      for (const Match& m : ours) same += want[m.a] == static_cast<int64_t>(m.b);
+      const size_t same = same_as_ours(theirs);
       const double cv_t = Median(t_cv);
       std::printf("  OpenCV BFMatcher knnMatch k=2 x2    %8.1f ms  -> %zu matches (%zu identical to ours) -> "
                   "OpenCV / ours = %.1fx\n", cv_t * 1e3, theirs.size(), same, cv_t / ours_t);

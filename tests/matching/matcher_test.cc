@@ -6,16 +6,12 @@
 #include <random>
 #include <tuple>
 
+#include "support/random_descriptors.h"
+
 namespace geodesc {
 namespace {
 
-cv::Mat RandomUnit(int n, int d, uint64_t seed) {
-  cv::Mat m(n, d, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(m, cv::RNG::NORMAL, 0, 1);
-  for (int i = 0; i < n; ++i) m.row(i) /= cv::norm(m.row(i));
-  return m;
-}
+using testing::RandomUnitRows;
 
 // The naive reference: full distance matrix, mutual check, ratio on A's side.
 std::vector<Match> Naive(const cv::Mat& a, const cv::Mat& b, const MatchOptions& o) {
@@ -37,9 +33,9 @@ std::vector<Match> Naive(const cv::Mat& a, const cv::Mat& b, const MatchOptions&
 }
 
 TEST(Matcher, BlockedEqualsNaive) {
-  cv::Mat a = RandomUnit(300, 16, 1), b = RandomUnit(250, 16, 2);
+  cv::Mat a = RandomUnitRows(300, 16, 1), b = RandomUnitRows(250, 16, 2);
   // Make some true matches: b's first 100 rows are noisy copies of a's rows 50..149.
-  cv::Mat noise = RandomUnit(100, 16, 3) * 0.1;
+  cv::Mat noise = RandomUnitRows(100, 16, 3) * 0.1;
   for (int i = 0; i < 100; ++i) {
     cv::Mat r = a.row(50 + i) + noise.row(i);
     r /= cv::norm(r);
@@ -66,7 +62,7 @@ TEST(Matcher, BlockedEqualsNaive) {
 }
 
 TEST(Matcher, EmptyAndSingleInputs) {
-  cv::Mat a = RandomUnit(5, 8, 4), none(0, 8, CV_32F);
+  cv::Mat a = RandomUnitRows(5, 8, 4), none(0, 8, CV_32F);
   EXPECT_TRUE(MatchDescriptors(a, none, MatchOptions{}).empty());
   EXPECT_TRUE(MatchDescriptors(none, a, MatchOptions{}).empty());
   // One candidate: no second neighbour, the ratio test cannot reject.
@@ -74,7 +70,7 @@ TEST(Matcher, EmptyAndSingleInputs) {
 }
 
 TEST(Matcher, NeighbourTableBothDirections) {
-  cv::Mat a = RandomUnit(40, 8, 5), b = RandomUnit(30, 8, 6);
+  cv::Mat a = RandomUnitRows(40, 8, 5), b = RandomUnitRows(30, 8, 6);
   NeighbourTable t = TwoNearestNeighbours(a, b, 16);
   for (int j = 0; j < b.rows; ++j) {
     int best = -1; double bd = 1e9;
@@ -90,7 +86,7 @@ TEST(Matcher, NeighbourTableBothDirections) {
 // multiple of 4 (the vectorised scan's tails).
 TEST(Matcher, TwoNeighboursWithRaggedSizes) {
   for (auto [na, nb, block] : {std::tuple{37, 29, 16}, std::tuple{5, 70, 32}, std::tuple{130, 3, 1024}}) {
-    cv::Mat a = RandomUnit(na, 24, 7 + na), b = RandomUnit(nb, 24, 8 + nb);
+    cv::Mat a = RandomUnitRows(na, 24, 7 + na), b = RandomUnitRows(nb, 24, 8 + nb);
     NeighbourTable t = TwoNearestNeighbours(a, b, block);
     auto check = [](const cv::Mat& q, const cv::Mat& r, const std::vector<int32_t>& n1, const std::vector<int32_t>& n2,
                     const std::vector<float>& d1, const std::vector<float>& d2) {
@@ -114,7 +110,7 @@ TEST(Matcher, TwoNeighboursWithRaggedSizes) {
 }
 
 TEST(Matcher, ProductChecksumIsTheFirstEntryOfEachBlock) {
-  cv::Mat a = RandomUnit(40, 8, 9), b = RandomUnit(20, 8, 10);
+  cv::Mat a = RandomUnitRows(40, 8, 9), b = RandomUnitRows(20, 8, 10);
   double want = 0;
   for (int i = 0; i < 40; i += 16)
     for (int j = 0; j < 20; j += 16) want += a.row(i).dot(b.row(j));

@@ -6,18 +6,13 @@
 #include <limits>
 #include <torch/cuda.h>
 
+#include "support/random_descriptors.h"
 #include "util/error.h"
 
 namespace geodesc {
 namespace {
 
-cv::Mat RandomUnit(int n, int d, uint64_t seed) {
-  cv::Mat m(n, d, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(m, cv::RNG::NORMAL, 0, 1);
-  for (int i = 0; i < n; ++i) m.row(i) /= cv::norm(m.row(i));
-  return m;
-}
+using testing::RandomUnitRows;
 
 // Equal within 1e-4, or both infinite (no such neighbour).
 void ExpectNear(float got, float want) {
@@ -45,7 +40,7 @@ void ExpectSameTable(const NeighbourTable& got, const NeighbourTable& want) {
 // The tensor search (here on the CPU device) gives the blocked CPU search's
 // table, for blocks of one row, of a few rows and of everything.
 TEST(DeviceNeighbours, EqualsTheCpuSearch) {
-  const cv::Mat a = RandomUnit(301, 32, 1), b = RandomUnit(257, 32, 2);
+  const cv::Mat a = RandomUnitRows(301, 32, 1), b = RandomUnitRows(257, 32, 2);
   const NeighbourTable want = TwoNearestNeighbours(a, b, 64);
   for (int64_t elements : {int64_t{1}, int64_t{257 * 7}, int64_t{1} << 26}) {
     SCOPED_TRACE(elements);
@@ -54,7 +49,7 @@ TEST(DeviceNeighbours, EqualsTheCpuSearch) {
 }
 
 TEST(DeviceNeighbours, SingleCandidateHasNoSecondNeighbour) {
-  const cv::Mat a = RandomUnit(5, 8, 3), b = RandomUnit(1, 8, 4);
+  const cv::Mat a = RandomUnitRows(5, 8, 3), b = RandomUnitRows(1, 8, 4);
   const NeighbourTable got = TwoNearestNeighboursOnDevice(a, b, Device::kCpu, 2);
   ExpectSameTable(got, TwoNearestNeighbours(a, b, 16));
   for (int i = 0; i < 5; ++i) {
@@ -65,7 +60,7 @@ TEST(DeviceNeighbours, SingleCandidateHasNoSecondNeighbour) {
 }
 
 TEST(DeviceNeighbours, EmptySetsGiveAnEmptyTable) {
-  const cv::Mat a = RandomUnit(4, 8, 5), none(0, 8, CV_32F);
+  const cv::Mat a = RandomUnitRows(4, 8, 5), none(0, 8, CV_32F);
   const NeighbourTable t = TwoNearestNeighboursOnDevice(a, none, Device::kCpu);
   ASSERT_EQ(t.a_nn1.size(), 4u);
   EXPECT_EQ(t.a_nn1[0], -1);
@@ -74,10 +69,10 @@ TEST(DeviceNeighbours, EmptySetsGiveAnEmptyTable) {
 
 // Through MatchDescriptors: the hook replaces the CPU search, same matches.
 TEST(DeviceNeighbours, MatchesThroughTheHookEqualTheCpuMatches) {
-  const cv::Mat a = RandomUnit(200, 16, 6);
-  cv::Mat b = RandomUnit(180, 16, 7);
+  const cv::Mat a = RandomUnitRows(200, 16, 6);
+  cv::Mat b = RandomUnitRows(180, 16, 7);
   for (int i = 0; i < 80; ++i) {  // noisy copies: true matches
-    cv::Mat r = a.row(i) + 0.1 * RandomUnit(1, 16, 100 + i);
+    cv::Mat r = a.row(i) + 0.1 * RandomUnitRows(1, 16, 100 + i);
     r /= cv::norm(r);
     r.copyTo(b.row(i));
   }
