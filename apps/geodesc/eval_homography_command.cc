@@ -28,6 +28,7 @@ void WritePairPlot(const std::string& path, const std::vector<HomographyPairResu
   }
   auto values = [](const std::map<std::string, PlotSeries>& m) {
     std::vector<PlotSeries> v;
+    v.reserve(m.size());
     for (const auto& [name, s] : m) v.push_back(s);
     return v;
   };

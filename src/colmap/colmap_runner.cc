@@ -40,7 +40,7 @@ void CheckPairName(const std::string& name, const std::string& path) {
 std::string FindColmapOrEmpty() { return FindExecutable("colmap"); }
 
 std::string FindColmap() {
-  const std::string path = FindColmapOrEmpty();
+  std::string path = FindColmapOrEmpty();
   Check(!path.empty(),
         "colmap: executable not found on PATH (install COLMAP 3.8, e.g. apt install colmap)");
   return path;
@@ -52,7 +52,7 @@ void WritePairsFile(const std::string& path,
   for (const auto& [a, b] : pairs) {
     CheckPairName(a, path);
     CheckPairName(b, path);
-    Check(a != b, path + ": image '" + a + "' paired with itself");
+    if (a == b) throw Error(path + ": image '" + a + "' paired with itself");  // message built only on failure
     out << a << " " << b << "\n";
   }
   WriteFileAtomic(path, out.str());
@@ -90,11 +90,12 @@ std::vector<std::string> ListSubModels(const std::string& output_dir) {
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> dirs;
+  dirs.reserve(found.size());
   for (auto& [number, dir] : found) dirs.push_back(std::move(dir));
   return dirs;
 }
 
-ColmapRunner::ColmapRunner(std::string log_dir, std::string binary)
+ColmapRunner::ColmapRunner(std::string log_dir, const std::string& binary)
     : log_dir_(std::move(log_dir)),
       binary_(binary.empty() ? FindColmap() : FindExecutable(binary)) {
   // A bare name is resolved on PATH: the process is started by path.
@@ -107,7 +108,7 @@ ColmapRunner::ColmapRunner(std::string log_dir, std::string binary)
 std::string ColmapRunner::Run(const std::string& subcommand, const Args& args) {
   Check(!subcommand.empty() && subcommand.find('/') == std::string::npos,
         "colmap: invalid subcommand '" + subcommand + "'");
-  const std::string log_path = (fs::path(log_dir_) / (subcommand + ".log")).string();
+  std::string log_path = (fs::path(log_dir_) / (subcommand + ".log")).string();
   std::vector<std::string> argv = {binary_, subcommand};
   argv.insert(argv.end(), args.begin(), args.end());
   ProcessOptions options;

@@ -35,7 +35,7 @@ class ColmapRunner {
 
   // `binary`: a path, or a name looked up on PATH; empty: FindColmap().
   // Creates `log_dir` if needed.
-  explicit ColmapRunner(std::string log_dir, std::string binary = "");
+  explicit ColmapRunner(std::string log_dir, const std::string& binary = "");
 
   const std::string& binary() const { return binary_; }
   const std::string& log_dir() const { return log_dir_; }

@@ -32,7 +32,9 @@ std::vector<std::string> ChildEnvironment(
     const std::string entry = *e;
     bool replaced = false;
     for (const auto& [key, value] : overrides) {
-      if (entry.compare(0, key.size() + 1, key + "=") == 0) replaced = true;
+      // "KEY=..." without building "KEY=" for every variable.
+      if (entry.size() > key.size() && entry.compare(0, key.size(), key) == 0 && entry[key.size()] == '=')
+        replaced = true;
     }
     if (!replaced) env.push_back(entry);
   }
@@ -42,6 +44,7 @@ std::vector<std::string> ChildEnvironment(
 
 std::vector<char*> CStrings(std::vector<std::string>& strings) {
   std::vector<char*> pointers;
+  pointers.reserve(strings.size() + 1);
   for (std::string& s : strings) pointers.push_back(s.data());
   pointers.push_back(nullptr);
   return pointers;
@@ -97,7 +100,7 @@ std::string FindExecutable(const std::string& name) {
     size_t end = dirs.find(':', start);
     if (end == std::string::npos) end = dirs.size();
     const std::string dir = dirs.substr(start, end - start);
-    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
     if (IsExecutableFile(candidate)) return candidate;
     start = end + 1;
   }

@@ -55,7 +55,7 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
         cv::Mat small, f(kSize, kSize, CV_32F, patches.data() + static_cast<size_t>(k) * kSize * kSize);
         cv::resize(column.rowRange(k * side, (k + 1) * side), small, cv::Size(kSize, kSize), 0, 0, cv::INTER_LINEAR);
         small.convertTo(f, CV_32F);
-        StandardizePatch(f.ptr<float>(), kSize * kSize);
+        StandardizePatch(f.ptr<float>(), static_cast<size_t>(kSize) * kSize);
       }
     });
     out.create(n, 128, CV_32F);
