@@ -45,7 +45,7 @@ std::map<std::string, GroundTruthCamera> ReadStrechaCameras(const std::string& d
   Check(fs::is_directory(dir, ec), dir + ": no such ground-truth camera folder");
   std::map<std::string, GroundTruthCamera> cameras;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    const fs::path p = entry.path();
+    const fs::path& p = entry.path();
     if (p.extension() != ".camera") continue;
     cameras[p.stem().string()] = ReadStrechaCamera(p.string());
   }

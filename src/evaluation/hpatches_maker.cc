@@ -200,8 +200,8 @@ HPatchesSequence MakeHPatchesSequence(const std::string& name, const std::vector
             Jitter j = DrawJitter(*levels[l], rng);
             cv::Point2d c(r.x + j.t.x * s * kCentre, r.y + j.t.y * s * kCentre);
             const cv::Mat& H = homographies[static_cast<size_t>(t)];
-            f[static_cast<size_t>(1 + 5 * l + t)] = {HomographyJacobian(H, c) * (j.J * s), ApplyHomography(H, c.x, c.y)};
-            inside = f[static_cast<size_t>(1 + 5 * l + t)].Inside(images[static_cast<size_t>(t + 1)].size());
+            f[1 + 5 * static_cast<size_t>(l) + static_cast<size_t>(t)] = {HomographyJacobian(H, c) * (j.J * s), ApplyHomography(H, c.x, c.y)};
+            inside = f[1 + 5 * static_cast<size_t>(l) + static_cast<size_t>(t)].Inside(images[static_cast<size_t>(t) + 1].size());
             jitters.push_back(j);
           }
         if (!inside) continue;
@@ -218,6 +218,7 @@ HPatchesSequence MakeHPatchesSequence(const std::string& name, const std::vector
   HPatchesSequence seq;
   seq.name = name;
   std::vector<std::vector<cv::Mat>> pyramids;
+  pyramids.reserve(images.size());
   for (const cv::Mat& im : images) pyramids.push_back(Pyramid(im));
   for (int type = 0; type < kHPatchesImageCount; ++type) {
     const int source = type == 0 ? 0 : 1 + (type - 1) % 5;

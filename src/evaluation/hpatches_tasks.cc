@@ -186,8 +186,8 @@ nlohmann::json EvaluateMatching(const std::vector<HPatchesDescribed>& seqs) {
             int best = 0;  // first minimum, as np.argmin
             for (int c = 1; c < n; ++c)
               if (d(r, c) < d(r, best)) best = c;
-            scores[static_cast<size_t>(b + r)] = -std::sqrt(d(r, best));
-            labels[static_cast<size_t>(b + r)] = best == b + r;
+            scores[static_cast<size_t>(b) + static_cast<size_t>(r)] = -std::sqrt(d(r, best));
+            labels[static_cast<size_t>(b) + static_cast<size_t>(r)] = best == b + r;
           }
         }
         size_t correct = 0;
@@ -279,7 +279,7 @@ nlohmann::json EvaluateRetrieval(const std::vector<HPatchesDescribed>& seqs, con
     RowMatrix dist = SquaredDistances(q, b, e, d);
 #pragma omp parallel for schedule(dynamic)
     for (int r = 0; r < e - b; ++r) {
-      const Id& query = queries[static_cast<size_t>(b + r)];
+      const Id& query = queries[static_cast<size_t>(b) + static_cast<size_t>(r)];
       // Distractors of other sequences, in drawing order.
       std::vector<float> pool;
       pool.reserve(distractors.size());
