@@ -1,6 +1,7 @@
 #include "evaluation/results_report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -37,7 +38,7 @@ std::string Fixed(double v, int digits) {
 }
 
 std::string Thousands(double v) {
-  std::string s = std::to_string(static_cast<long long>(v + 0.5));
+  std::string s = std::to_string(std::llround(v));
   for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(i, ",");
   return s;
 }
@@ -381,6 +382,7 @@ void SideBySide(const std::map<std::string, std::vector<const Result*>>& by_kind
   });
   if (lines.empty()) return;
   std::vector<std::pair<std::string, const Line*>> order;
+  order.reserve(lines.size());
   for (const auto& [label, line] : lines) order.push_back({label, &line});
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
     const int oa = DescriptorOrder(a.first), ob = DescriptorOrder(b.first);

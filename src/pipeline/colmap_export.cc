@@ -97,6 +97,7 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
     transaction.Commit();
     db.Close();
     std::vector<std::pair<std::string, std::string>> names;
+    names.reserve(matched.size());
     for (const auto& [pair, fm] : matched) names.emplace_back(result.images[pair.first], result.images[pair.second]);
     result.pairs_path = database_path + ".pairs.txt";
     std::string pairs_temp = TempPathFor(result.pairs_path);
