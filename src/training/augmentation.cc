@@ -41,7 +41,7 @@ void AugmentPatch(const uint8_t* src, int transform, const AugmentationOptions& 
       dst[r * n + c] = lut[src[sr * n + sc]];
     }
   }
-  StandardizePatch(dst, n * n);
+  StandardizePatch(dst, static_cast<size_t>(n) * n);
 }
 
 }  // namespace geodesc

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 
 namespace geodesc {
@@ -40,7 +41,7 @@ void ProgressBar::Draw(size_t done, size_t total, bool final) {
   double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   double frac = static_cast<double>(done) / static_cast<double>(total);
   const int width = 30;
-  int filled = static_cast<int>(frac * width + 0.5);
+  int filled = static_cast<int>(std::lround(frac * width));
   std::string bar(static_cast<size_t>(filled), '#');
   bar.resize(width, '.');
   double rate = elapsed > 0 ? done / elapsed : 0.0;
