@@ -3,6 +3,11 @@
 
 namespace geodesc::cli {
 
+void TagModel(const ModelFile& model, nlohmann::json* j) {
+  (*j)["model"] = model.id;
+  (*j)["model_name"] = model.card.value("name", std::string());
+}
+
 void RegisterEval(CLI::App& app) {
   CLI::App* eval = app.add_subcommand("eval", "Benchmarks (paper §4, §5); each writes --json and plots");
   eval->require_subcommand(1);

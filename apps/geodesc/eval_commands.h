@@ -2,8 +2,15 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "network/model_file.h"
 
 namespace geodesc::cli {
+
+// Writes the model's id and configuration name into a benchmark's JSON
+// ("model", "model_name"): eval report labels and groups rows by them.
+void TagModel(const ModelFile& model, nlohmann::json* j);
 
 void RegisterEvalHomography(CLI::App* eval);
 void RegisterEvalHPatches(CLI::App* eval);

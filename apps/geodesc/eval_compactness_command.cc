@@ -73,10 +73,7 @@ void RegisterEvalCompactness(CLI::App* eval) {
                         {"quantized", args->flags.quantize}, {"images", images.size()},
                         {"descriptors", all.rows}, {"dimensions", all.cols}, {"threshold", args->threshold},
                         {"compact_dim", dim}, {"explained_variance", ev}, {"cumulative_share", share}};
-    if (extractor.network()) {
-      j["model"] = extractor.network()->model().id;
-      j["model_name"] = extractor.network()->model().card.value("name", std::string());
-    }
+    if (extractor.network()) TagModel(extractor.network()->model(), &j);
     if (!args->plot.empty()) {
       PlotSeries s{args->flags.descriptor, {}, share};
       for (size_t k = 0; k < share.size(); ++k) s.x.push_back(static_cast<double>(k + 1));

@@ -65,8 +65,8 @@ void RegisterEvalHomography(CLI::App* eval) {
     summary["benchmark"] = "homography";
     summary["descriptor"] = args->flags.descriptor;
     summary["quantized"] = args->flags.quantize;
-    summary["model"] = extractor.network() ? extractor.network()->model().id : "";
-    if (extractor.network()) summary["model_name"] = extractor.network()->model().card.value("name", std::string());
+    summary["model"] = "";
+    if (extractor.network()) TagModel(extractor.network()->model(), &summary);
     summary["threshold_px"] = args->options.threshold_px;
     std::printf("%-10s %-14s %8s %8s\n", "sequence", "change", "MS %", "recall %");
     for (auto& [seq, m] : summary["sequences"].items())

@@ -156,9 +156,8 @@ void RegisterEvalHPatches(CLI::App* eval) {
     r["data"] = a->data;
     r["quantized"] = a->quantize;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
-    r["model"] = describer && describer->network() ? describer->network()->model().id : "";
-    if (describer && describer->network())
-      r["model_name"] = describer->network()->model().card.value("name", std::string());
+    r["model"] = "";
+    if (describer && describer->network()) TagModel(describer->network()->model(), &r);
     std::printf("HPatches, split %s: %zu sequences, %zu patches per image; descriptor %s\n", a->split.c_str(),
                 seqs.size(), r["patches_per_image"].get<size_t>(), name.c_str());
     PrintTable(r);

@@ -87,9 +87,8 @@ void RegisterEvalPatches(CLI::App* eval) {
     nlohmann::json j = {{"benchmark", "patches"}, {"descriptor", a->descriptor}, {"quantized", a->quantize},
                         {"seed", a->seed}, {"match_sets", a->match_sets}};
     if (const DescriptorNetwork* n = describer.network()) {
-      j["model"] = n->model().id;
+      TagModel(n->model(), &j);
       j["model_steps"] = n->model().card.value("steps", 0);
-      j["model_name"] = n->model().card.value("name", std::string());
       name += " " + n->model().id.substr(0, 8);
     }
     for (const SceneDataset& s : scenes) j["scenes"].push_back(s.name);

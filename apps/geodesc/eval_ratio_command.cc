@@ -77,10 +77,7 @@ void RegisterEvalRatio(CLI::App* eval) {
       overall[descriptor] = PrecisionCurve(all, grid);
       if (descriptor == args->baseline) baseline_samples = all;
       j["descriptors"][descriptor] = {{"data_sets", sets}, {"samples", all.size()}, {"curve", ToJson(overall[descriptor])}};
-      if (descriptor == "geodesc" && extractor.network()) {
-        j["model"] = extractor.network()->model().id;
-        j["model_name"] = extractor.network()->model().card.value("name", std::string());
-      }
+      if (descriptor == "geodesc" && extractor.network()) TagModel(extractor.network()->model(), &j);
     }
     const auto& base = overall[args->baseline];
     const auto& ours = overall[args->flags.descriptor];

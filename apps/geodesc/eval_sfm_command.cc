@@ -75,9 +75,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["descriptor"] = r.method;
     if (!args->colmap_sift && args->flags.descriptor == "geodesc") {
       // The benchmark has loaded and validated the model already: only its id and name are needed here.
-      const ModelFile model = ReadModelFile(args->flags.model.empty() ? DefaultModelPath() : args->flags.model);
-      j["model"] = model.id;
-      j["model_name"] = model.card.value("name", std::string());
+      TagModel(ReadModelFile(args->flags.model.empty() ? DefaultModelPath() : args->flags.model), &j);
     }
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",

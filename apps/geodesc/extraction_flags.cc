@@ -23,8 +23,8 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
   cmd->add_option("--device", device,
-                  "where the network and matching run: auto | cpu | cuda (auto: a CUDA GPU if there is one)")->check(CLI::IsMember({"auto", "cpu", "cuda"}))
-      ->capture_default_str();
+                  "where the network and matching run: auto | cpu | cuda (auto: a CUDA GPU if there is one)")
+      ->check(CLI::IsMember({"auto", "cpu", "cuda"}))->capture_default_str();
   cmd->add_option("--precision", precision,
                   "network arithmetic: auto | fp32 | bf16 (auto: bf16 on a CPU with AVX512_BF16, else fp32; "
                   "int8 is not available; see docs/PERFORMANCE.md)")
