@@ -2,7 +2,8 @@
 # Runs the whole test suite (unit and end-to-end) of an existing build, then
 # the reliability checks of docs/RELIABILITY.md that are cheap enough for CI:
 # the fuzz targets replaying their corpora (no fuzzing), a short kill test,
-# and the core unit tests under ASan + UBSan (GEODESC_SANITIZER_TESTS=0 skips them).
+# and every unit test binary under ASan + UBSan (GEODESC_SANITIZER_TESTS=core: only
+# the LibTorch-free stages, 0: none).
 # GEODESC_QUICK=1 runs only the ctest suite.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,9 +22,10 @@ done_step "fuzz replay"
 step "kill tests (2 kills per command)"
 bash scripts/kill_tests.sh 2
 done_step "kill tests"
-# On by default since session 4, when they found an undefined shift (docs/RELIABILITY.md).
-if [ "${GEODESC_SANITIZER_TESTS:-1}" = 1 ]; then
-  step "core unit tests under ASan + UBSan"
-  bash scripts/sanitize.sh
-  done_step "sanitizer tests"
-fi
+# On by default since session 4, when they found an undefined shift; every stage
+# since session 6 (docs/RELIABILITY.md section 4 gives the cost).
+case "${GEODESC_SANITIZER_TESTS:-all}" in
+  0) ;;
+  core) step "core unit tests under ASan + UBSan"; bash scripts/sanitize.sh; done_step "sanitizer tests" ;;
+  *) step "all unit tests under ASan + UBSan"; bash scripts/sanitize.sh all; done_step "sanitizer tests" ;;
+esac
