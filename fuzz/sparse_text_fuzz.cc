@@ -1,28 +1,8 @@
 // COLMAP sparse model reader, text format: the input is cameras.txt,
 // images.txt and points3D.txt joined by kPartSeparator.
-#include "colmap/sparse_model.h"
-#include "fuzz_support.h"
+#include "sparse_model_fuzz.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string dir = geodesc::fuzz::ScratchDir();
-  std::vector<std::string> parts = geodesc::fuzz::SplitParts(data, size, 3);
-  const char* names[3] = {"cameras.txt", "images.txt", "points3D.txt"};
-  for (int i = 0; i < 3; ++i) {
-    geodesc::fuzz::WriteBytes(dir + "/" + names[i], reinterpret_cast<const uint8_t*>(parts[i].data()),
-                              parts[i].size());
-  }
-  try {
-    geodesc::colmap::SparseModel m = geodesc::colmap::ReadSparseModel(dir, geodesc::colmap::ModelFormat::kText);
-    // What prepare does with a model: camera centres and reprojections.
-    for (const auto& [id, image] : m.images) {
-      (void)geodesc::colmap::CameraCenter(image);
-      const auto& camera = m.cameras.at(image.camera_id);
-      if (!geodesc::colmap::CanProjectCameraModel(camera.model_id)) continue;
-      for (const auto& p2 : image.points2D) {
-        if (p2.point3D_id >= 0) (void)geodesc::colmap::ProjectPoint(camera, image, m.points3D.at(p2.point3D_id).xyz);
-      }
-    }
-  } catch (const geodesc::Error&) {
-  }
+  geodesc::fuzz::FuzzSparseModel(data, size, geodesc::colmap::ModelFormat::kText);
   return 0;
 }
