@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# A short benchmark of one training checkpoint, for following a long run
+# (models/README.md, "The continuation"): held-out validation with 512 match
+# sets, HPatches-format mAP, Oxford matching score, graf 1-3 through `geodesc
+# match`, and both Strecha SfM scenes. About 5 minutes on 2 cores. Results go
+# to OUT_DIR/<benchmark>-step<N>.json (N read from the model file); existing
+# ones are kept, so it can be re-run after an interruption.
+#   usage: scripts/eval_checkpoint.sh MODEL.gdm [OUT_DIR]   (default docs/results/continuation)
+#   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+[ $# -ge 1 ] || { echo "usage: $0 MODEL.gdm [OUT_DIR]" >&2; exit 2; }
+model=$1
+out=${2:-docs/results/continuation}
+bin=${GEODESC_BIN:-$here/build/geodesc}
+work=${WORK:-$here/work/eval}
+eval_data=$here/../shared/data/eval
+graf=/usr/share/doc/opencv-doc/examples/data
+[ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
+[ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
+# The model's own step count: the card's top-level "steps" (the config's is indented deeper).
+step=$("$bin" info "$model" | grep -o '^  "steps": [0-9]*' | grep -o '[0-9]*$')
+[ -n "$step" ] || { echo "$model: no step count in its card" >&2; exit 1; }
+mkdir -p "$out"
+val=()
+for s in entry-P10 bundler_kermit; do val+=("$here/work/scenes/$s/dataset"); done
+run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
+  local json=$out/$1-step$step.json; shift
+  [ -f "$json" ] && { echo "have $json"; return; }
+  echo "== $json"
+  "$@" --json "$json"
+}
+run patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
+run hpatches "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford"
+run homography "$bin" eval homography --model "$model"
+run graf1-3 "$bin" match "$graf/graf1.png" "$graf/graf3.png" --model "$model" --geometry homography \
+  --gt-homography "$graf/H1to3p.xml"
+for scene in herzjesu-P8 fountain-P11; do
+  [ -f "$out/sfm-$scene-step$step.json" ] || rm -rf "$work/continuation-sfm-$scene"
+  run sfm-$scene "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/continuation-sfm-$scene" \
+    --model "$model"
+done
+echo "step $step: results in $out"
