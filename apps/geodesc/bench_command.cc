@@ -20,6 +20,7 @@
 #include "matching/matcher.h"
 #include "matching/torch/device_neighbours.h"
 #include "network/descriptor_network.h"
+#include "training/step_benchmark.h"
 #include "util/error.h"
 #include "util/timer.h"
 
@@ -388,6 +389,34 @@ void RegisterExtractBench(CLI::App* bench) {
   });
 }
 
+void RegisterTrainBench(CLI::App* bench) {
+  struct Args {
+    std::string config;
+    int repeats = 5, threads = 0;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = bench->add_subcommand("train", "Training steps in fp32 against bf16 autocast (same batch, same "
+                                                 "starting weights, interleaved), and the bf16 drift");
+  cmd->add_option("--config", args->config, "training configuration (batch shape, loss); default: paper settings");
+  cmd->add_option("--repeats", args->repeats, "timed steps per precision (median reported)")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "CPU threads (0: all cores)")->capture_default_str();
+  cmd->callback([args] {
+    StepBenchmarkOptions options;
+    if (!args->config.empty()) options.config = ReadTrainConfig(args->config);
+    if (args->threads > 0) options.config.threads = args->threads;
+    options.config.precision = Precision::kFp32;
+    options.repeats = args->repeats;
+    StepBenchmarkResult r = BenchmarkTrainSteps(options);
+    std::printf("training step, %d patches, %d repeats (median), AVX512-BF16: %s\n", r.patches_per_step,
+                args->repeats, r.native_bf16 ? "yes" : "no (bf16 is emulated)");
+    std::printf("  fp32            %8.3f s/step  %7.0f patches/s\n", r.fp32_seconds, r.patches_per_step / r.fp32_seconds);
+    std::printf("  bf16 autocast   %8.3f s/step  %7.0f patches/s  -> x%.2f vs fp32\n", r.bf16_seconds,
+                r.patches_per_step / r.bf16_seconds, r.fp32_seconds / r.bf16_seconds);
+    std::printf("  bf16 vs fp32, same weights: loss differs by %.3f%%, descriptor cosine min %.5f mean %.6f\n",
+                100 * r.loss_relative_difference, r.descriptor_cosine_min, r.descriptor_cosine_mean);
+  });
+}
+
 }  // namespace
 
 void RegisterBench(CLI::App& app) {
@@ -396,6 +425,7 @@ void RegisterBench(CLI::App& app) {
   RegisterSpeed(bench);
   RegisterMatchBench(bench);
   RegisterExtractBench(bench);
+  RegisterTrainBench(bench);
 }
 
 }  // namespace geodesc::cli

@@ -12,6 +12,7 @@ void RegisterTrain(CLI::App& app) {
     std::string out, config;
     bool resume = false;
     int steps = 0, stop_at = 0;
+    std::string precision;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("train", "Train the descriptor network on prepared scenes");
@@ -21,9 +22,14 @@ void RegisterTrain(CLI::App& app) {
   cmd->add_flag("--resume", args->resume, "continue from the run directory's checkpoint");
   cmd->add_option("--steps", args->steps, "override the configuration's total steps");
   cmd->add_option("--stop-at", args->stop_at, "stop (with a checkpoint) at this step; resume later");
+  cmd->add_option("--precision", args->precision,
+                  "convolution arithmetic, overriding the configuration: fp32, or bf16 (about 1.8x faster on "
+                  "CPUs with AVX512-BF16; `geodesc bench train` measures it). A run may switch on --resume.")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->callback([args] {
     TrainConfig config = args->config.empty() ? TrainConfig{} : ReadTrainConfig(args->config);
     if (args->steps > 0) config.steps = args->steps;
+    if (!args->precision.empty()) config.precision = ParsePrecision(args->precision);
     TrainOptions options;
     options.data_dirs = args->data;
     options.out_dir = args->out;

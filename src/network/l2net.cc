@@ -25,7 +25,9 @@ L2NetImpl::L2NetImpl() {
 
 torch::Tensor L2NetImpl::forward(torch::Tensor x) {
   for (int i = 0; i < 6; ++i) x = torch::relu(bns[i]->forward(convs[i]->forward(x)));
-  x = convs[6]->forward(x).flatten(1);
+  // Normalised in fp32 also under bf16 autocast (training/autocast.h): bf16's
+  // rounding (~4e-3) is larger than the losses' margins between similarities.
+  x = convs[6]->forward(x).flatten(1).to(torch::kFloat32);
   return torch::nn::functional::normalize(x, torch::nn::functional::NormalizeFuncOptions().dim(1).eps(1e-10));
 }
 

@@ -18,6 +18,7 @@ void TrainConfig::Check() const {
   geodesc::Check(steps >= 1, "config: steps must be >= 1");
   geodesc::Check(validate_every >= 1 && checkpoint_every_s > 0, "config: invalid validation/checkpoint interval");
   geodesc::Check(window_k >= 0, "config: window_k must be >= 0");
+  geodesc::Check(precision != Precision::kAuto, "config: precision must be fp32 or bf16");
 }
 
 nlohmann::json TrainConfig::ToJson() const {
@@ -31,7 +32,8 @@ nlohmann::json TrainConfig::ToJson() const {
           {"augment_flip", augmentation.flip}, {"augment_rotate90", augmentation.rotate90},
           {"augment_photometric", augmentation.photometric},
           {"validation_scenes", validation_scenes}, {"validate_every", validate_every},
-          {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads}};
+          {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads},
+          {"precision", PrecisionName(precision)}};
 }
 
 namespace {
@@ -90,6 +92,9 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.validate_every = Integer(j, "validate_every", c.validate_every);
     c.checkpoint_every_s = Number(j, "checkpoint_every_s", c.checkpoint_every_s);
     c.threads = Integer(j, "threads", c.threads);
+    std::string precision = j.value("precision", PrecisionName(c.precision));
+    geodesc::Check(precision == "fp32" || precision == "bf16", "config: precision must be fp32 or bf16");
+    c.precision = ParsePrecision(precision);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("config: ") + e.what());
   }

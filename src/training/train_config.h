@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "training/augmentation.h"
+#include "network/descriptor_network.h"
 
 namespace geodesc {
 
@@ -36,6 +37,10 @@ struct TrainConfig {
   int validate_every = 500;
   double checkpoint_every_s = 180;
   int threads = 0;
+  // Convolution arithmetic of the steps, fp32 or bf16 (training/autocast.h).
+  // An execution setting: a run may switch it on --resume, and the run
+  // records from which step each precision was used.
+  Precision precision = Precision::kFp32;
 
   void Check() const;
   nlohmann::json ToJson() const;

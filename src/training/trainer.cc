@@ -11,7 +11,7 @@
 #include "matching/match_visualization.h"
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
-#include "training/losses.h"
+#include "training/batch_losses.h"
 #include "training/validation.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -69,7 +69,8 @@ std::string RngState(const std::mt19937_64& rng) {
 }
 
 void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& optimizer, int step,
-                     const std::mt19937_64& rng, double seconds, const nlohmann::json& best) {
+                     const std::mt19937_64& rng, double seconds, const nlohmann::json& best,
+                     const nlohmann::json& precision_log) {
   torch::serialize::OutputArchive archive, model_archive, optim_archive;
   net->save(model_archive);
   optimizer.save(optim_archive);
@@ -79,17 +80,20 @@ void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& op
   archive.write("rng", c10::IValue(RngState(rng)));
   archive.write("seconds", c10::IValue(seconds));
   archive.write("best", c10::IValue(best.dump()));
+  archive.write("precision_log", c10::IValue(precision_log.dump()));
   std::string temp = TempPathFor(path);
   archive.save_to(temp);
   CommitTempFile(temp, path);
 }
 
 void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, int step,
-                 double seconds, const nlohmann::json& validation, const nlohmann::json& data) {
+                 double seconds, const nlohmann::json& validation, const nlohmann::json& data,
+                 const nlohmann::json& precision_log) {
   ModelFile model;
   model.window_k = window_k;
   model.card = {{"name", config.name}, {"trained", true}, {"steps", step}, {"train_seconds", seconds},
-                {"config", config.ToJson()}, {"validation", validation}, {"data", data}};
+                {"config", config.ToJson()}, {"validation", validation}, {"data", data},
+                {"precision_log", precision_log}};
   StoreL2Net(net, &model);
   WriteModelFile(path, model, true);
 }
@@ -152,9 +156,15 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   const bool have_checkpoint = fs::exists(checkpoint_path, ec);
   Check(!have_checkpoint || options.resume,
         options.out_dir + ": holds a checkpoint already; pass --resume to continue it or choose another --out");
+  Precision stored_precision = config.precision;
   if (have_checkpoint) {
     nlohmann::json stored = nlohmann::json::parse(ReadFileText(config_path), nullptr, false);
-    Check(stored == config.ToJson(), config_path + ": the run was started with a different configuration");
+    Check(!stored.is_discarded() && stored.is_object(), config_path + ": not a JSON object");
+    TrainConfig before = TrainConfig::FromJson(stored);  // defaults for keys added since the run began
+    stored_precision = before.precision;
+    before.precision = config.precision;  // an execution setting, free to change (recorded below)
+    Check(before.ToJson() == config.ToJson(), config_path + ": the run was started with a different configuration");
+    if (stored_precision != config.precision) WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
   } else {
     WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
   }
@@ -193,6 +203,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   int step = 0;
   double seconds_before = 0;
   nlohmann::json best = {{"matchset_accuracy", -1.0}};
+  // From which step each precision was used: [{"from_step", "precision"}, ...].
+  nlohmann::json precision_log = nlohmann::json::array();
   if (have_checkpoint) {
     torch::serialize::InputArchive archive, model_archive, optim_archive;
     try {
@@ -209,11 +221,21 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     archive.read("rng", v); { std::istringstream s(v.toStringRef()); s >> rng; }
     archive.read("seconds", v); seconds_before = v.toDouble();
     archive.read("best", v); best = nlohmann::json::parse(v.toStringRef());
+    if (archive.try_read("precision_log", v)) precision_log = nlohmann::json::parse(v.toStringRef());
+    else precision_log.push_back({{"from_step", 0}, {"precision", PrecisionName(stored_precision)}});
     TrimLog(csv_path, step);
     log("resumed at step " + std::to_string(step));
   } else {
     TrimLog(csv_path, 0);  // rows of a run killed before its first checkpoint
   }
+  if (precision_log.empty() || precision_log.back()["precision"] != PrecisionName(config.precision)) {
+    if (!precision_log.empty())
+      log("precision " + PrecisionName(stored_precision) + " -> " + PrecisionName(config.precision) +
+          " from step " + std::to_string(step));
+    precision_log.push_back({{"from_step", step}, {"precision", PrecisionName(config.precision)}});
+  }
+  if (config.precision == Precision::kBf16 && ResolvePrecision(Precision::kAuto, false) != Precision::kBf16)
+    log("warning: this CPU has no AVX512-BF16; bf16 is emulated and may be slower than fp32 (geodesc bench train)");
   if (!fs::exists(csv_path, ec)) WriteFileAtomic(csv_path, "step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n");
   std::ofstream csv(csv_path, std::ios::app);
 
@@ -234,20 +256,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     torch::Tensor xa = GatherPatches(train_scenes, batch.a, &transforms, config.augmentation, &rng);
     torch::Tensor xb = GatherPatches(train_scenes, batch.b, &transforms, config.augmentation, &rng);
     const int64_t b = xa.size(0);
-    torch::Tensor f = net->forward(torch::cat({xa, xb}));
-    torch::Tensor fa = f.slice(0, 0, b), fb = f.slice(0, b, 2 * b);
-    torch::Tensor e1, e2 = torch::zeros({});
-    if (config.loss == LossKind::kGeoDesc) {
-      const int64_t m = batch.num_sets, n = batch.set_size;
-      e1 = StructuredLossE1(fa.view({m, n, -1}), fb.view({m, n, -1}), config.alpha);
-      if (config.use_e2) {
-        torch::Tensor sp = torch::from_blob(batch.s_patch.data(), {m, n}, torch::kFloat32).clone();
-        e2 = GeometricLossE2(fa.view({m, n, -1}), fb.view({m, n, -1}), sp);
-      }
-    } else {
-      e1 = HardNetLoss(fa, fb, config.margin);
-    }
-    torch::Tensor loss = e1 + config.lambda * e2;
+    BatchLosses losses = ComputeBatchLosses(net, config, xa, xb, batch.s_patch, batch.num_sets, batch.set_size);
+    torch::Tensor loss = losses.loss, e1 = losses.e1, e2 = losses.e2;
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
@@ -265,7 +275,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       if (validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>()) {
         best = validation;
         ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, step,
-                    seconds_before + run_timer.Seconds(), validation, data);
+                    seconds_before + run_timer.Seconds(), validation, data, precision_log);
       }
     }
     csv << step << ',' << loss.item<double>() << ',' << e1.item<double>() << ',' << e2.item<double>() << ',' << lr
@@ -277,9 +287,10 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     }
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
       csv.flush();
-      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best);
+      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best,
+                      precision_log);
       ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step,
-                  seconds_before + run_timer.Seconds(), validation, data);
+                  seconds_before + run_timer.Seconds(), validation, data, precision_log);
       checkpoint_timer.Restart();
     }
     if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));

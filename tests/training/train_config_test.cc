@@ -15,7 +15,11 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.steps = 1234;
   c.seed = 18446744073709551615ull;  // the largest seed survives
   c.validation_scenes = {"x"};
+  c.precision = Precision::kBf16;
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
+  EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).precision, Precision::kBf16);
+  // Configurations written before the key existed train in fp32.
+  EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).precision, Precision::kFp32);
 }
 
 TEST(TrainConfig, ShippedConfigurationsParse) {
@@ -44,7 +48,9 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
            {R"({"lr": -1})", "invalid learning-rate schedule"},
            {R"({"alpha": 1.5})", "alpha must be in (0, 1)"},
            {R"({"stepz": 10})", "unknown key 'stepz'"},
-           {R"({"batch": "tiny"})", "batch must be geometric or random"}}) {
+           {R"({"batch": "tiny"})", "batch must be geometric or random"},
+           {R"({"precision": "fp16"})", "precision must be fp32 or bf16"},
+           {R"({"precision": "auto"})", "precision must be fp32 or bf16"}}) {
     const std::string err =
         testing::ErrorOf([&] { TrainConfig::FromJson(nlohmann::json::parse(c.json)); });
     EXPECT_NE(err.find(c.message), std::string::npos) << c.json << " -> " << err;

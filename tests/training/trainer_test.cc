@@ -11,6 +11,7 @@
 #include "support/test_images.h"
 #include "support/tiny_scene.h"
 #include "training/batch_sampler.h"
+#include "training/train_config.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -57,10 +58,18 @@ class TrainerTest : public ::testing::Test {
 };
 
 TEST_F(TrainerTest, ResumeIsBitIdenticalToAnUninterruptedRun) {
-  for (BatchKind batch : {BatchKind::kGeometric, BatchKind::kRandom}) {
-    config_.batch = batch;
-    config_.loss = batch == BatchKind::kGeometric ? LossKind::kGeoDesc : LossKind::kHardNet;
-    std::string tag = batch == BatchKind::kGeometric ? "geo" : "rand";
+  struct Case {
+    BatchKind batch;
+    Precision precision;
+    std::string tag;
+  };
+  for (const Case& c : {Case{BatchKind::kGeometric, Precision::kFp32, "geo"},
+                        Case{BatchKind::kRandom, Precision::kFp32, "rand"},
+                        Case{BatchKind::kGeometric, Precision::kBf16, "geo_bf16"}}) {
+    config_.batch = c.batch;
+    config_.loss = c.batch == BatchKind::kGeometric ? LossKind::kGeoDesc : LossKind::kHardNet;
+    config_.precision = c.precision;
+    const std::string& tag = c.tag;
     TrainResult straight = Train(config_, Options(dir_ + "/straight_" + tag));
     EXPECT_EQ(straight.step, 6);
     TrainOptions first = Options(dir_ + "/split_" + tag);
@@ -109,6 +118,33 @@ TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
   other.alpha = 0.3;
   o.resume = true;
   EXPECT_THROW(Train(other, o), Error);
+}
+
+// Precision is an execution setting: a run may switch it on resume, and its
+// model cards say from which step each one was used.
+TEST_F(TrainerTest, PrecisionMaySwitchOnResumeAndIsRecorded) {
+  TrainOptions o = Options(dir_ + "/switch");
+  o.stop_at_step = 2;
+  Train(config_, o);
+  // A run begun before the precision key existed: its config.json lacks it.
+  nlohmann::json stored = nlohmann::json::parse(ReadFileText(dir_ + "/switch/config.json"));
+  stored.erase("precision");
+  WriteFileAtomic(dir_ + "/switch/config.json", stored.dump(2));
+  TrainConfig bf16 = config_;
+  bf16.precision = Precision::kBf16;
+  o.resume = true;
+  o.stop_at_step = 0;
+  EXPECT_EQ(Train(bf16, o).step, 6);
+  ModelFile last = ReadModelFile(dir_ + "/switch/last.gdm");
+  const nlohmann::json expected = nlohmann::json::parse(
+      R"([{"from_step": 0, "precision": "fp32"}, {"from_step": 2, "precision": "bf16"}])");
+  EXPECT_EQ(last.card["precision_log"], expected) << last.card.dump();
+  EXPECT_EQ(ReadTrainConfig(dir_ + "/switch/config.json").precision, Precision::kBf16);
+  for (const auto& p : last.tensors) {
+    torch::Tensor t = torch::from_blob(const_cast<float*>(p.second.values.data()),
+                                       {static_cast<int64_t>(p.second.values.size())});
+    EXPECT_TRUE(torch::isfinite(t).all().item<bool>()) << p.first;
+  }
 }
 
 TEST_F(TrainerTest, LossDecreasesOnAnEasyScene) {

@@ -1,0 +1,56 @@
+#include "training/autocast.h"
+
+#include <ATen/autocast_mode.h>
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "training/step_benchmark.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace {
+
+torch::ScalarType ConvOutputType() {
+  torch::Tensor x = torch::randn({1, 1, 8, 8}), w = torch::randn({2, 1, 3, 3});
+  return torch::conv2d(x, w).scalar_type();
+}
+
+TEST(ScopedAutocast, Bf16RunsConvolutionsInBf16AndRestoresTheState) {
+  EXPECT_EQ(ConvOutputType(), torch::kFloat32);
+  {
+    ScopedAutocast fp32(Precision::kFp32);
+    EXPECT_EQ(ConvOutputType(), torch::kFloat32);
+  }
+  {
+    ScopedAutocast bf16(Precision::kBf16);
+    EXPECT_EQ(ConvOutputType(), torch::kBFloat16);
+    {
+      ScopedAutocast nested(Precision::kBf16);
+      EXPECT_EQ(ConvOutputType(), torch::kBFloat16);
+    }
+    EXPECT_TRUE(at::autocast::is_cpu_enabled());  // the inner guard leaves the outer one on
+  }
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());
+  EXPECT_EQ(ConvOutputType(), torch::kFloat32);
+  EXPECT_THROW(ScopedAutocast(Precision::kAuto), Error);
+}
+
+TEST(StepBenchmark, TimesBothPrecisionsAndBf16StaysCloseToFp32) {
+  StepBenchmarkOptions o;
+  o.config.match_sets = 2;
+  o.config.set_size = 8;
+  o.repeats = 1;
+  StepBenchmarkResult r = BenchmarkTrainSteps(o);
+  EXPECT_EQ(r.patches_per_step, 32);
+  EXPECT_GT(r.fp32_seconds, 0);
+  EXPECT_GT(r.bf16_seconds, 0);
+  // bf16 keeps about 3 significant digits: the losses and the unit
+  // descriptors of the same weights agree to about that.
+  EXPECT_LT(r.loss_relative_difference, 0.05);
+  EXPECT_GT(r.descriptor_cosine_min, 0.98);
+  EXPECT_GT(r.descriptor_cosine_mean, 0.999);
+  EXPECT_LE(r.descriptor_cosine_mean, 1.0 + 1e-5);  // unit vectors: normalised in fp32 under autocast too
+}
+
+}  // namespace
+}  // namespace geodesc
