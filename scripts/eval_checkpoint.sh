@@ -19,12 +19,12 @@ eval_data=$here/../shared/data/eval
 graf=/usr/share/doc/opencv-doc/examples/data
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
-# The model's own step count: the card's top-level "steps" (the config's is indented deeper).
-step=$("$bin" info "$model" | grep -o '^  "steps": [0-9]*' | grep -o '[0-9]*$')
-[ -n "$step" ] || { echo "$model: no step count in its card" >&2; exit 1; }
-mkdir -p "$out"
+step=$("$bin" info "$model" --get /steps)
+# Held out by the model's own training run (its card's configuration).
 val=()
-for s in entry-P10 bundler_kermit; do val+=("$here/work/scenes/$s/dataset"); done
+while read -r s; do val+=("$here/work/scenes/$s/dataset"); done < <("$bin" info "$model" --get /config/validation_scenes)
+[ ${#val[@]} -gt 0 ] || { echo "$model: its card names no validation scenes" >&2; exit 1; }
+mkdir -p "$out"
 run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
   local json=$out/$1-step$step.json; shift
   [ -f "$json" ] && { echo "have $json"; return; }

@@ -1,17 +1,45 @@
+#include <algorithm>
 #include <iostream>
 
 #include "commands.h"
 #include "network/descriptor_network.h"
+#include "util/error.h"
 
 namespace geodesc::cli {
 
+namespace {
+
+// One card value for scripts: a string or number as is, an array of them one
+// per line, anything else as JSON.
+void PrintCardValue(const nlohmann::json& card, const std::string& pointer, const std::string& path) {
+  nlohmann::json::json_pointer p;
+  try {
+    p = nlohmann::json::json_pointer(pointer);
+  } catch (const nlohmann::json::exception&) {
+    throw Error("--get '" + pointer + "': not a JSON pointer (e.g. /steps or /config/validation_scenes)");
+  }
+  Check(card.contains(p), path + ": its card has no '" + pointer + "'");
+  const nlohmann::json& v = card.at(p);
+  auto scalar = [](const nlohmann::json& x) { return x.is_string() ? x.get<std::string>() : x.dump(); };
+  if (v.is_array() && std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_primitive(); })) {
+    for (const auto& x : v) std::cout << scalar(x) << "\n";
+  } else {
+    std::cout << (v.is_primitive() ? scalar(v) : v.dump(2)) << "\n";
+  }
+}
+
+}  // namespace
+
 void RegisterInfo(CLI::App& app) {
   auto model = std::make_shared<std::string>();
+  auto get = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("info", "Print a model file's metadata (default: the shipped model)");
   cmd->add_option("MODEL", *model, "model file (.gdm)");
-  cmd->callback([model] {
+  cmd->add_option("--get", *get, "print only this card value, a JSON pointer (/steps, /config/validation_scenes)");
+  cmd->callback([model, get] {
     std::string path = model->empty() ? DefaultModelPath() : *model;
     ModelFile m = LoadModel(path);
+    if (!get->empty()) return PrintCardValue(m.card, *get, path);
     size_t weights = 0;
     for (const auto& [name, t] : m.tensors)
       if (name.find("weight") != std::string::npos) weights += t.values.size();

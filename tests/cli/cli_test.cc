@@ -141,6 +141,18 @@ TEST_F(CliTest, InfoPrintsTheCard) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("l2net-v1"), std::string::npos);
   EXPECT_NE(r.output.find("\"steps\": 0"), std::string::npos) << r.output;
+  // One value for scripts (scripts/eval_checkpoint.sh reads the step count this way).
+  r = RunCli("info " + dir_ + "/random.gdm --get /steps");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output, "0\n");
+  r = RunCli("info " + dir_ + "/random.gdm --get /name");
+  EXPECT_EQ(r.output, "random\n");
+  r = RunCli("info " + dir_ + "/random.gdm --get /no/such/key");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("has no '/no/such/key'"), std::string::npos) << r.output;
+  r = RunCli("info " + dir_ + "/random.gdm --get steps");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("not a JSON pointer"), std::string::npos) << r.output;
 }
 
 // colmap-export writes a database that COLMAP's own mapper reconstructs from.
