@@ -391,13 +391,16 @@ void RegisterExtractBench(CLI::App* bench) {
 
 void RegisterTrainBench(CLI::App* bench) {
   struct Args {
-    std::string config;
+    std::string config, model;
+    std::vector<std::string> data;
     int repeats = 5, threads = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = bench->add_subcommand("train", "Training steps in fp32 against bf16 autocast (same batch, same "
-                                                 "starting weights, interleaved), and the bf16 drift");
+                                                 "starting weights, interleaved), and how far bf16 is from fp32");
   cmd->add_option("--config", args->config, "training configuration (batch shape, loss); default: paper settings");
+  cmd->add_option("--model", args->model, "start from these weights (default: random)");
+  cmd->add_option("--data", args->data, "prepared scenes to draw the batch from (default: synthetic patches)");
   cmd->add_option("--repeats", args->repeats, "timed steps per precision (median reported)")->capture_default_str();
   cmd->add_option("--threads", args->threads, "CPU threads (0: all cores)")->capture_default_str();
   cmd->callback([args] {
@@ -406,14 +409,19 @@ void RegisterTrainBench(CLI::App* bench) {
     if (args->threads > 0) options.config.threads = args->threads;
     options.config.precision = Precision::kFp32;
     options.repeats = args->repeats;
+    options.model_path = args->model;
+    options.data_dirs = args->data;
     StepBenchmarkResult r = BenchmarkTrainSteps(options);
-    std::printf("training step, %d patches, %d repeats (median), AVX512-BF16: %s\n", r.patches_per_step,
+    std::printf("training step, %d patches (%s), %s weights, %d repeats (median), AVX512-BF16: %s\n",
+                r.patches_per_step, r.batch_source.c_str(), args->model.empty() ? "random" : args->model.c_str(),
                 args->repeats, r.native_bf16 ? "yes" : "no (bf16 is emulated)");
     std::printf("  fp32            %8.3f s/step  %7.0f patches/s\n", r.fp32_seconds, r.patches_per_step / r.fp32_seconds);
     std::printf("  bf16 autocast   %8.3f s/step  %7.0f patches/s  -> x%.2f vs fp32\n", r.bf16_seconds,
                 r.patches_per_step / r.bf16_seconds, r.fp32_seconds / r.bf16_seconds);
-    std::printf("  bf16 vs fp32, same weights: loss differs by %.3f%%, descriptor cosine min %.5f mean %.6f\n",
-                100 * r.loss_relative_difference, r.descriptor_cosine_min, r.descriptor_cosine_mean);
+    std::printf("  bf16 vs fp32, same weights and batch: loss %.6g vs %.6g (%+.3f%%), gradient cosine %.5f, "
+                "norm ratio %.4f, descriptor cosine min %.5f mean %.6f\n",
+                r.bf16_loss, r.fp32_loss, 100 * (r.bf16_loss - r.fp32_loss) / r.fp32_loss, r.gradient_cosine,
+                r.gradient_norm_ratio, r.descriptor_cosine_min, r.descriptor_cosine_mean);
   });
 }
 

@@ -2,6 +2,7 @@
 
 #include "commands.h"
 #include "training/trainer.h"
+#include "training/training_curves.h"
 #include "util/progress.h"
 
 namespace geodesc::cli {
@@ -42,6 +43,23 @@ void RegisterTrain(CLI::App& app) {
     bar.Finish();
     std::cout << "trained to step " << r.step << " in " << r.seconds << " s; best validation " << r.best.dump()
               << std::endl;
+  });
+
+  // The trainer redraws curves.png at every validation; this redraws it now
+  // (a run in progress or killed, another smoothing window).
+  struct CurveArgs {
+    std::string run, out;
+    int window = 100;
+  };
+  auto curves = std::make_shared<CurveArgs>();
+  CLI::App* plot = app.add_subcommand("train-curves", "Draw a training run's curves (PNG) from its log.csv");
+  plot->add_option("RUN", curves->run, "run directory (geodesc train --out)")->required();
+  plot->add_option("--out", curves->out, "PNG to write (default: RUN/curves.png)");
+  plot->add_option("--window", curves->window, "steps per trailing mean of the losses")->capture_default_str();
+  plot->callback([curves] {
+    const std::string png = curves->out.empty() ? curves->run + "/curves.png" : curves->out;
+    DrawTrainingCurves(curves->run + "/log.csv", png, curves->window);
+    std::cout << "wrote " << png << std::endl;
   });
 }
 

@@ -12,10 +12,11 @@
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
 #include "training/batch_losses.h"
+#include "training/patch_gather.h"
+#include "training/training_curves.h"
 #include "training/validation.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
-#include "util/line_plot.h"
 #include "util/timer.h"
 
 namespace geodesc {
@@ -23,24 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-
-// Standardised patches for `refs`, augmented when `rng` is given.
-torch::Tensor GatherPatches(const std::vector<SceneDataset>& scenes, const std::vector<PatchRef>& refs,
-                            const std::vector<int>* transforms, const AugmentationOptions& aug, std::mt19937_64* rng) {
-  torch::Tensor out = torch::empty({static_cast<int64_t>(refs.size()), 1, 32, 32});
-  float* dst = out.data_ptr<float>();
-  for (size_t i = 0; i < refs.size(); ++i) {
-    const uint8_t* src = scenes[refs[i].scene].patches->patch(refs[i].patch);
-    if (rng) {
-      AugmentPatch(src, (*transforms)[i], aug, true, *rng, dst + i * 1024);
-    } else {
-      AugmentationOptions none;
-      std::mt19937_64 unused;
-      AugmentPatch(src, 0, none, false, unused, dst + i * 1024);
-    }
-  }
-  return out;
-}
 
 torch::Tensor Describe(L2Net& net, const torch::Tensor& patches) {
   std::vector<torch::Tensor> parts;
@@ -115,30 +98,6 @@ void TrimLog(const std::string& path, int step) {
       kept += line + "\n";
   }
   WriteFileAtomic(path, kept);
-}
-
-void DrawCurves(const std::string& csv, const std::string& png) {
-  std::istringstream in(ReadFileText(csv));
-  std::string line;
-  std::getline(in, line);
-  PlotSeries loss{"loss", {}, {}}, e1{"E1 / structured", {}, {}}, e2{"E2", {}, {}};
-  PlotSeries fpr{"val FPR95", {}, {}}, acc{"val match-set top-1", {}, {}};
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::istringstream fields(line);
-    std::string f;
-    while (std::getline(fields, f, ',')) v.push_back(f.empty() ? NAN : std::atof(f.c_str()));
-    while (line.back() == ',' && v.size() < 8) v.push_back(NAN);  // getline drops a trailing empty field
-    if (v.size() < 8) continue;
-    loss.x.push_back(v[0]); loss.y.push_back(v[1]);
-    e1.x.push_back(v[0]); e1.y.push_back(v[2]);
-    e2.x.push_back(v[0]); e2.y.push_back(v[3]);
-    if (std::isfinite(v[6])) { fpr.x.push_back(v[0]); fpr.y.push_back(v[6]); }
-    if (std::isfinite(v[7])) { acc.x.push_back(v[0]); acc.y.push_back(v[7]); }
-  }
-  PlotOptions a{"training loss", "step", "", 900, 360, false};
-  PlotOptions b{"validation (held-out scenes)", "step", "", 900, 360, false};
-  WriteImageAtomic(png, StackPlots({DrawLinePlot({loss, e1, e2}, a), DrawLinePlot({fpr, acc}, b)}));
 }
 
 }  // namespace
@@ -282,7 +241,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
         << ',' << patches_per_s << ',' << val_fpr << ',' << val_acc << '\n';
     if (validated) {
       csv.flush();
-      DrawCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
+      DrawTrainingCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
       log("step " + std::to_string(step) + ": val FPR95 " + val_fpr + ", match-set top-1 " + val_acc);
     }
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
@@ -296,7 +255,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));
   }
   csv.flush();
-  if (fs::exists(csv_path, ec)) DrawCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
+  if (fs::exists(csv_path, ec)) DrawTrainingCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
   result.step = step;
   result.seconds = seconds_before + run_timer.Seconds();
   result.validation = validation;

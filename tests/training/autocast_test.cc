@@ -1,9 +1,14 @@
 #include "training/autocast.h"
 
 #include <ATen/autocast_mode.h>
+#include <filesystem>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "network/l2net.h"
+#include "network/model_file.h"
+#include "support/test_images.h"
+#include "support/tiny_scene.h"
 #include "training/step_benchmark.h"
 #include "util/error.h"
 
@@ -46,10 +51,34 @@ TEST(StepBenchmark, TimesBothPrecisionsAndBf16StaysCloseToFp32) {
   EXPECT_GT(r.bf16_seconds, 0);
   // bf16 keeps about 3 significant digits: the losses and the unit
   // descriptors of the same weights agree to about that.
-  EXPECT_LT(r.loss_relative_difference, 0.05);
+  EXPECT_EQ(r.batch_source, "synthetic");
+  EXPECT_NEAR(r.bf16_loss, r.fp32_loss, 0.05 * r.fp32_loss);
+  EXPECT_GT(r.gradient_cosine, 0.98);
+  EXPECT_NEAR(r.gradient_norm_ratio, 1.0, 0.1);
   EXPECT_GT(r.descriptor_cosine_min, 0.98);
   EXPECT_GT(r.descriptor_cosine_mean, 0.999);
   EXPECT_LE(r.descriptor_cosine_mean, 1.0 + 1e-5);  // unit vectors: normalised in fp32 under autocast too
+}
+
+// Trained weights on a real batch: the mode that checks a run's bf16 steps.
+TEST(StepBenchmark, TakesItsBatchFromPreparedScenesAndItsWeightsFromAModel) {
+  const std::string dir = testing::MakeTempDir("step_bench");
+  testing::WriteTinyScene(dir + "/a", "a", 40, 3, 1);
+  WriteModelFile(dir + "/m.gdm", RandomL2NetModel(3, 5.0), true);
+  StepBenchmarkOptions o;
+  o.config.match_sets = 2;
+  o.config.set_size = 8;
+  o.repeats = 1;
+  o.model_path = dir + "/m.gdm";
+  o.data_dirs = {dir + "/a"};
+  StepBenchmarkResult r = BenchmarkTrainSteps(o);
+  EXPECT_EQ(r.batch_source, "a");
+  EXPECT_EQ(r.patches_per_step, 32);
+  EXPECT_NEAR(r.bf16_loss, r.fp32_loss, 0.05 * r.fp32_loss);
+  EXPECT_GT(r.gradient_cosine, 0.98);
+  o.model_path = dir + "/missing.gdm";
+  EXPECT_THROW(BenchmarkTrainSteps(o), Error);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
