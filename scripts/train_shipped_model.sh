@@ -6,10 +6,9 @@
 #   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
 #   env:   GEODESC_BIN, EXCLUDE (default lund: the run continues the ablation's
 #          config-5b run, which was trained without it; work/runs/geodesc-e2mean/ORIGIN.txt),
-#          PRECISION (fp32 | bf16; default fp32. bf16 is ~1.7x faster per step on a
-#          CPU with AVX512-BF16 (`geodesc bench train`), but the run's training loss
-#          crept up while it ran in bf16 (models/README.md): check with
-#          scripts/precision_ab.sh before using it again)
+#          PRECISION (fp32 | bf16; default bf16 on a CPU with AVX512-BF16, ~1.7x
+#          faster per step there (`geodesc bench train`), else fp32; the paired
+#          check scripts/precision_ab.sh found no loss penalty: models/README.md)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 # (work/runs/geodesc is the earlier run with E2 summed: models/l2net-geodesc-e2sum.gdm.)
@@ -23,7 +22,7 @@ for d in "$here"/work/scenes/*/dataset; do
   [ -f "$d/index.bin" ] && data+=("$d")
 done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
-precision=${PRECISION:-fp32}
+precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo bf16 || echo fp32)}
 echo "training on ${#data[@]} prepared scenes into $run, precision $precision"
 exec "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/geodesc.json" --resume \
   --precision "$precision" "$@"
