@@ -3,6 +3,7 @@
 # filter, match sets, patches) into work/scenes/<scene>. Resumable: re-run it
 # after an interruption and finished steps are skipped.
 #   usage: scripts/prepare_training_data.sh [DATA_ROOT] [WORK_ROOT]
+#   env:   SKIP (scene names to leave out, e.g. "lund", which no shipped run uses), FORCE, WINDOW_K
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 data=${1:-$here/../shared/data/train}
@@ -16,6 +17,7 @@ mkdir -p "$work"
 for scene_dir in "$data"/*/; do
   scene=$(basename "$scene_dir")
   [ -d "$scene_dir/images" ] || continue
+  case " ${SKIP:-} " in *" $scene "*) echo "=== $scene skipped (SKIP)"; continue ;; esac
   echo "=== $scene $(date +%T)"
   "$bin" prepare --images "$scene_dir/images" --work "$work/$scene" --name "$scene" \
     --window-k "$window_k" ${FORCE:+--force} > "$work/$scene.summary.json" 2> >(tee "$work/$scene.log" >&2) \

@@ -2,27 +2,38 @@
 # Trains (or resumes) the shipped model: configs/geodesc.json on every
 # prepared scene under work/scenes but EXCLUDE (validation scenes are named in
 # the config). Safe to re-run after an interruption: it resumes from the last
-# checkpoint.
+# checkpoint. On a new machine (work/ empty) it first restores the run's state
+# that scripts/save_training_state.sh committed; with no state at all, a new
+# run starts from INIT's weights and step (geodesc train --init).
 #   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
 #   env:   GEODESC_BIN, EXCLUDE (default lund: the run continues the ablation's
-#          config-5b run, which was trained without it; work/runs/geodesc-e2mean/ORIGIN.txt),
+#          config-5b run, which was trained without it; models/README.md),
 #          PRECISION (fp32 | bf16; default bf16 on a CPU with AVX512-BF16, ~1.7x
 #          faster per step there (`geodesc bench train`), else fp32; the paired
-#          check scripts/precision_ab.sh found no loss penalty: models/README.md)
+#          check scripts/precision_ab.sh found no loss penalty: models/README.md),
+#          INIT (default models/geodesc.gdm, the config-5b run's step 1,000)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-# (work/runs/geodesc is the earlier run with E2 summed: models/l2net-geodesc-e2sum.gdm.)
-run=${1:-$here/work/runs/geodesc-e2mean}
+# work/runs/geodesc-e2mean reached step 7,096 and was lost with its machine
+# (2026-12-15); geodesc-e2mean-2 is its restart from the shipped step-1,000 model.
+run=${1:-$here/work/runs/geodesc-e2mean-2}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
 exclude=${EXCLUDE:-lund}
+init=${INIT:-$here/models/geodesc.gdm}
+state=$here/models/training-state/$(basename "$run")
 data=()
 for d in "$here"/work/scenes/*/dataset; do
   [ "$(basename "$(dirname "$d")")" = "$exclude" ] && continue
   [ -f "$d/index.bin" ] && data+=("$d")
 done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
+if [ ! -f "$run/checkpoint.pt" ] && [ -f "$state/checkpoint.pt" ]; then
+  mkdir -p "$run"
+  cp "$state/checkpoint.pt" "$state/config.json" "$state/log.csv" "$run/"
+  echo "restored $run from $state (step $(cat "$state/STEP" 2>/dev/null || echo ?))"
+fi
 precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo bf16 || echo fp32)}
 echo "training on ${#data[@]} prepared scenes into $run, precision $precision"
 exec "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/geodesc.json" --resume \
-  --precision "$precision" "$@"
+  --init "$init" --precision "$precision" "$@"

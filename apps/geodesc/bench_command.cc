@@ -23,16 +23,12 @@
 #include "training/step_benchmark.h"
 #include "util/error.h"
 #include "util/timer.h"
+#include "util/statistics.h"
 
 namespace geodesc::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 // Unit descriptors and a noisy copy of them (a known nearest neighbour each).
 std::pair<cv::Mat, cv::Mat> SyntheticDescriptorPair(int n, uint64_t seed) {

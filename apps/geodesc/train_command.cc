@@ -10,7 +10,7 @@ namespace geodesc::cli {
 void RegisterTrain(CLI::App& app) {
   struct Args {
     std::vector<std::string> data;
-    std::string out, config;
+    std::string out, config, init;
     bool resume = false;
     int steps = 0, stop_at = 0;
     std::string precision;
@@ -21,6 +21,10 @@ void RegisterTrain(CLI::App& app) {
   cmd->add_option("--out", args->out, "run directory (checkpoints, logs, models)")->required();
   cmd->add_option("--config", args->config, "configuration JSON (configs/*.json); default: GeoDesc, paper settings");
   cmd->add_flag("--resume", args->resume, "continue from the run directory's checkpoint");
+  cmd->add_option("--init", args->init,
+                  "a new run starts from this model file's weights and step (fresh optimizer state); "
+                  "ignored when --resume finds a checkpoint")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--steps", args->steps, "override the configuration's total steps");
   cmd->add_option("--stop-at", args->stop_at, "stop (with a checkpoint) at this step; resume later");
   cmd->add_option("--precision", args->precision,
@@ -35,6 +39,7 @@ void RegisterTrain(CLI::App& app) {
     options.data_dirs = args->data;
     options.out_dir = args->out;
     options.resume = args->resume;
+    options.init_model = args->init;
     options.stop_at_step = args->stop_at;
     ProgressBar bar("train");
     options.progress = bar.callback();

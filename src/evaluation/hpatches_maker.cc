@@ -15,6 +15,7 @@
 #include "util/atomic_file.h"
 #include "util/checksum.h"
 #include "util/error.h"
+#include "util/statistics.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -117,12 +118,6 @@ void Sample(const std::vector<cv::Mat>& pyramid, const Frame& f, cv::Mat out) {
   cv::Matx23d M = f.ToAffine() * (1.0 / std::exp2(level));
   cv::warpAffine(pyramid[static_cast<size_t>(level)], out, cv::Mat(M), cv::Size(kSide, kSide),
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
 }
 
 // Whether a kept region already covers this one (centre within half its

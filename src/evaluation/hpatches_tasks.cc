@@ -8,6 +8,7 @@
 
 #include "evaluation/metrics.h"
 #include "util/error.h"
+#include "util/statistics.h"
 
 namespace geodesc {
 namespace {
@@ -59,12 +60,6 @@ void CheckSequences(const std::vector<HPatchesDescribed>& seqs) {
     }
     Check(s.ref_patch_std.size() == static_cast<size_t>(n), s.name + ": one ref patch std per patch needed");
   }
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 }  // namespace

@@ -14,15 +14,11 @@
 #include "training/patch_gather.h"
 #include "util/error.h"
 #include "util/timer.h"
+#include "util/statistics.h"
 
 namespace geodesc {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 struct Learner {
   L2Net net;

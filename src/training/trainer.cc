@@ -4,11 +4,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "dataset/scene_dataset.h"
-#include "matching/match_visualization.h"
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
 #include "training/batch_losses.h"
@@ -53,7 +53,7 @@ std::string RngState(const std::mt19937_64& rng) {
 
 void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& optimizer, int step,
                      const std::mt19937_64& rng, double seconds, const nlohmann::json& best,
-                     const nlohmann::json& precision_log) {
+                     const nlohmann::json& precision_log, const nlohmann::json& init) {
   torch::serialize::OutputArchive archive, model_archive, optim_archive;
   net->save(model_archive);
   optimizer.save(optim_archive);
@@ -64,6 +64,7 @@ void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& op
   archive.write("seconds", c10::IValue(seconds));
   archive.write("best", c10::IValue(best.dump()));
   archive.write("precision_log", c10::IValue(precision_log.dump()));
+  archive.write("init", c10::IValue(init.dump()));
   std::string temp = TempPathFor(path);
   archive.save_to(temp);
   CommitTempFile(temp, path);
@@ -71,12 +72,13 @@ void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& op
 
 void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, int step,
                  double seconds, const nlohmann::json& validation, const nlohmann::json& data,
-                 const nlohmann::json& precision_log) {
+                 const nlohmann::json& precision_log, const nlohmann::json& init) {
   ModelFile model;
   model.window_k = window_k;
   model.card = {{"name", config.name}, {"trained", true}, {"steps", step}, {"train_seconds", seconds},
                 {"config", config.ToJson()}, {"validation", validation}, {"data", data},
                 {"precision_log", precision_log}};
+  if (!init.is_null()) model.card["init"] = init;
   StoreL2Net(net, &model);
   WriteModelFile(path, model, true);
 }
@@ -164,6 +166,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   nlohmann::json best = {{"matchset_accuracy", -1.0}};
   // From which step each precision was used: [{"from_step", "precision"}, ...].
   nlohmann::json precision_log = nlohmann::json::array();
+  nlohmann::json init;  // null, or the model file the run started from
   if (have_checkpoint) {
     torch::serialize::InputArchive archive, model_archive, optim_archive;
     try {
@@ -182,8 +185,31 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     archive.read("best", v); best = nlohmann::json::parse(v.toStringRef());
     if (archive.try_read("precision_log", v)) precision_log = nlohmann::json::parse(v.toStringRef());
     else precision_log.push_back({{"from_step", 0}, {"precision", PrecisionName(stored_precision)}});
+    if (archive.try_read("init", v)) init = nlohmann::json::parse(v.toStringRef());
     TrimLog(csv_path, step);
     log("resumed at step " + std::to_string(step));
+    if (!options.init_model.empty()) log("--init ignored: the run continues from its own checkpoint");
+  } else if (!options.init_model.empty()) {
+    ModelFile start = ReadModelFile(options.init_model);
+    Check(std::abs(start.window_k - window_k) < 1e-6,
+          options.init_model + ": trained with window k = " + std::to_string(start.window_k) + ", the data has " +
+              std::to_string(window_k));
+    LoadL2Net(start, net);
+    const nlohmann::json& card = start.card;
+    step = card.value("steps", 0);
+    Check(step >= 0 && step < config.steps, options.init_model + ": its card says step " + std::to_string(step) +
+                                                ", not below the configuration's " + std::to_string(config.steps));
+    seconds_before = card.value("train_seconds", 0.0);
+    if (card.contains("precision_log") && card["precision_log"].is_array()) precision_log = card["precision_log"];
+    else if (step > 0) precision_log.push_back({{"from_step", 0}, {"precision", "fp32"}});
+    // Batches must not replay the ones the run began with from step 0.
+    std::seed_seq seq{static_cast<uint64_t>(config.seed), static_cast<uint64_t>(step)};
+    rng.seed(seq);
+    init = {{"model", fs::path(options.init_model).filename().string()}, {"id", start.id}, {"step", step},
+            {"optimizer", "fresh Adam state from this step"}};
+    TrimLog(csv_path, 0);
+    log("starting at step " + std::to_string(step) + " from " + options.init_model + " (id " + start.id +
+        "), with a fresh optimizer state");
   } else {
     TrimLog(csv_path, 0);  // rows of a run killed before its first checkpoint
   }
@@ -234,7 +260,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       if (validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>()) {
         best = validation;
         ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, step,
-                    seconds_before + run_timer.Seconds(), validation, data, precision_log);
+                    seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
       }
     }
     csv << step << ',' << loss.item<double>() << ',' << e1.item<double>() << ',' << e2.item<double>() << ',' << lr
@@ -247,9 +273,9 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
       csv.flush();
       WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best,
-                      precision_log);
+                      precision_log, init);
       ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step,
-                  seconds_before + run_timer.Seconds(), validation, data, precision_log);
+                  seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
       checkpoint_timer.Restart();
     }
     if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));

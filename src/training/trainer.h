@@ -3,6 +3,9 @@
 // top-1 accuracy) keeping the best model; checkpoints written atomically so
 // that --resume continues bit for bit where the last one left off.
 //
+// A run may start from a trained model file (TrainOptions::init_model); its
+// checkpoint and model cards then record where it came from ("init").
+//
 // Run directory: config.json, checkpoint.pt, log.csv, curves.png, best.gdm,
 // last.gdm.
 #pragma once
@@ -22,6 +25,10 @@ struct TrainOptions {
   std::string out_dir;
   bool resume = false;                 // continue from out_dir/checkpoint.pt if present
   int stop_at_step = 0;                // > 0: stop (with a checkpoint) at this step, before config.steps
+  // A new run only (ignored when resuming a checkpoint): start from this model
+  // file's weights, at the step its card records, with a fresh Adam state.
+  // How a run continues when only the model file survived, not the checkpoint.
+  std::string init_model;
   ProgressCallback progress;
   std::function<void(const std::string&)> log;  // one-line messages
 };

@@ -147,6 +147,58 @@ TEST_F(TrainerTest, PrecisionMaySwitchOnResumeAndIsRecorded) {
   }
 }
 
+// Only the model file survived (a new machine): a run started from it
+// continues at its step with its weights, and says so in its cards.
+TEST_F(TrainerTest, InitStartsANewRunFromAModelFilesWeightsAndStep) {
+  TrainOptions o = Options(dir_ + "/first");
+  o.stop_at_step = 3;
+  Train(config_, o);
+  const std::string start_path = dir_ + "/first/last.gdm";
+  ModelFile start = ReadModelFile(start_path);
+  ASSERT_EQ(start.card["steps"], 3);
+
+  // lr 1e-12: Adam moves each weight by about 1e-12 a step, far below the fp16
+  // rounding of the model file, so the convolutions must stay the model file's.
+  TrainConfig frozen = config_;
+  frozen.lr = 1e-12;
+  TrainOptions cont = Options(dir_ + "/cont");
+  cont.init_model = start_path;
+  cont.stop_at_step = 5;
+  EXPECT_EQ(Train(frozen, cont).step, 5);
+  // Resuming the continued run ignores the repeated --init and keeps its origin.
+  cont.resume = true;
+  cont.stop_at_step = 0;
+  EXPECT_EQ(Train(frozen, cont).step, 6);
+  ModelFile last = ReadModelFile(dir_ + "/cont/last.gdm");
+  EXPECT_EQ(last.card["steps"], 6);
+  EXPECT_EQ(last.card["init"]["id"], start.id);
+  EXPECT_EQ(last.card["init"]["step"], 3);
+  for (const auto& t : start.tensors)
+    if (t.first.rfind("conv", 0) == 0) EXPECT_EQ(last.tensors.at(t.first).values, t.second.values) << t.first;
+  // Without --init the same frozen run keeps its random initialisation instead.
+  Train(frozen, Options(dir_ + "/fresh"));
+  EXPECT_NE(ReadModelFile(dir_ + "/fresh/last.gdm").tensors.at("conv0.weight").values,
+            start.tensors.at("conv0.weight").values);
+  // The log holds only the steps this run made.
+  std::string log = ReadFileText(dir_ + "/cont/log.csv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 4) << log;  // header + steps 4-6
+  EXPECT_EQ(log.find("\n1,"), std::string::npos) << log;
+}
+
+TEST_F(TrainerTest, InitRefusesAModelAtOrPastTheRunsLastStepOrWithAnotherWindow) {
+  TrainOptions o = Options(dir_ + "/done");
+  Train(config_, o);  // step 6 = config_.steps
+  TrainOptions cont = Options(dir_ + "/cont");
+  cont.init_model = dir_ + "/done/last.gdm";
+  EXPECT_THROW(Train(config_, cont), Error);
+  ModelFile other = ReadModelFile(dir_ + "/done/last.gdm");
+  other.window_k += 1;
+  other.card["steps"] = 1;
+  WriteModelFile(dir_ + "/other.gdm", other, true);
+  cont.init_model = dir_ + "/other.gdm";
+  EXPECT_THROW(Train(config_, cont), Error);
+}
+
 TEST_F(TrainerTest, LossDecreasesOnAnEasyScene) {
   config_.steps = 40;
   config_.validate_every = 40;
