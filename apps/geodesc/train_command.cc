@@ -12,7 +12,7 @@ void RegisterTrain(CLI::App& app) {
     std::vector<std::string> data;
     std::string out, config, init;
     bool resume = false;
-    int steps = 0, stop_at = 0;
+    int steps = 0, stop_at = 0, init_warmup = 100;
     std::string precision;
   };
   auto args = std::make_shared<Args>();
@@ -25,6 +25,11 @@ void RegisterTrain(CLI::App& app) {
                   "a new run starts from this model file's weights and step (fresh optimizer state); "
                   "ignored when --resume finds a checkpoint")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--init-warmup", args->init_warmup,
+                  "with --init: steps over which the learning rate ramps up linearly (the fresh optimizer "
+                  "state would otherwise jolt the trained weights)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--steps", args->steps, "override the configuration's total steps");
   cmd->add_option("--stop-at", args->stop_at, "stop (with a checkpoint) at this step; resume later");
   cmd->add_option("--precision", args->precision,
@@ -40,6 +45,7 @@ void RegisterTrain(CLI::App& app) {
     options.out_dir = args->out;
     options.resume = args->resume;
     options.init_model = args->init;
+    options.init_warmup_steps = args->init_warmup;
     options.stop_at_step = args->stop_at;
     ProgressBar bar("train");
     options.progress = bar.callback();

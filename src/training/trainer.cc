@@ -205,17 +205,19 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     // Batches must not replay the ones the run began with from step 0.
     std::seed_seq seq{static_cast<uint64_t>(config.seed), static_cast<uint64_t>(step)};
     rng.seed(seq);
+    Check(options.init_warmup_steps >= 0, "train: negative --init-warmup");
     init = {{"model", fs::path(options.init_model).filename().string()}, {"id", start.id}, {"step", step},
-            {"optimizer", "fresh Adam state from this step"}};
+            {"optimizer", "fresh Adam state from this step"}, {"lr_warmup_steps", options.init_warmup_steps}};
     TrimLog(csv_path, 0);
     log("starting at step " + std::to_string(step) + " from " + options.init_model + " (id " + start.id +
-        "), with a fresh optimizer state");
+        "), with a fresh optimizer state and the lr ramped up over " + std::to_string(options.init_warmup_steps) +
+        " steps");
   } else {
     TrimLog(csv_path, 0);  // rows of a run killed before its first checkpoint
   }
   if (precision_log.empty() || precision_log.back()["precision"] != PrecisionName(config.precision)) {
     if (!precision_log.empty())
-      log("precision " + PrecisionName(stored_precision) + " -> " + PrecisionName(config.precision) +
+      log("precision " + precision_log.back()["precision"].get<std::string>() + " -> " + PrecisionName(config.precision) +
           " from step " + std::to_string(step));
     precision_log.push_back({{"from_step", step}, {"precision", PrecisionName(config.precision)}});
   }
@@ -232,6 +234,10 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   while (step < last_step) {
     Timer step_timer;
     double lr = config.lr * std::pow(config.lr_decay, step / config.lr_decay_every);
+    if (!init.is_null()) {  // ramp up after a start from a model file (TrainOptions::init_warmup_steps)
+      const int since = step - init["step"].get<int>(), warmup = init.value("lr_warmup_steps", 0);
+      if (since < warmup) lr *= static_cast<double>(since + 1) / (warmup + 1);
+    }
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     PairBatch batch = config.batch == BatchKind::kGeometric
                           ? sampler.Geometric(config.match_sets, config.set_size, rng)

@@ -29,6 +29,10 @@ struct TrainOptions {
   // file's weights, at the step its card records, with a fresh Adam state.
   // How a run continues when only the model file survived, not the checkpoint.
   std::string init_model;
+  // With init_model: the learning rate ramps up linearly over this many steps.
+  // A fresh Adam state makes its first steps about lr in every weight (m/sqrt(v)
+  // is +-1 after one gradient): at full lr that undoes the trained model.
+  int init_warmup_steps = 100;
   ProgressCallback progress;
   std::function<void(const std::string&)> log;  // one-line messages
 };

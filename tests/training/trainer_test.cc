@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <random>
+#include <sstream>
 
 #include "dataset/scene_dataset.h"
 #include "network/l2net.h"
@@ -163,6 +164,7 @@ TEST_F(TrainerTest, InitStartsANewRunFromAModelFilesWeightsAndStep) {
   frozen.lr = 1e-12;
   TrainOptions cont = Options(dir_ + "/cont");
   cont.init_model = start_path;
+  cont.init_warmup_steps = 2;
   cont.stop_at_step = 5;
   EXPECT_EQ(Train(frozen, cont).step, 5);
   // Resuming the continued run ignores the repeated --init and keeps its origin.
@@ -183,6 +185,22 @@ TEST_F(TrainerTest, InitStartsANewRunFromAModelFilesWeightsAndStep) {
   std::string log = ReadFileText(dir_ + "/cont/log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 4) << log;  // header + steps 4-6
   EXPECT_EQ(log.find("\n1,"), std::string::npos) << log;
+  // The learning rate ramps up over the 2 warm-up steps, also across the resume.
+  std::istringstream rows(log);
+  std::string row;
+  std::getline(rows, row);  // header
+  std::vector<double> lr;
+  while (std::getline(rows, row)) {
+    std::istringstream fields(row);
+    std::string field;
+    for (int i = 0; i <= 4; ++i) std::getline(fields, field, ',');
+    lr.push_back(std::stod(field));
+  }
+  ASSERT_EQ(lr.size(), 3u);
+  EXPECT_NEAR(lr[0] / lr[2], 1.0 / 3, 1e-4);
+  EXPECT_NEAR(lr[1] / lr[2], 2.0 / 3, 1e-4);
+  EXPECT_NEAR(lr[2], frozen.lr, 1e-18);
+  EXPECT_EQ(last.card["init"]["lr_warmup_steps"], 2);
 }
 
 TEST_F(TrainerTest, InitRefusesAModelAtOrPastTheRunsLastStepOrWithAnotherWindow) {
