@@ -30,7 +30,9 @@ done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
 if [ ! -f "$run/checkpoint.pt" ] && [ -f "$state/checkpoint.pt" ]; then
   mkdir -p "$run"
-  cp "$state/checkpoint.pt" "$state/config.json" "$state/log.csv" "$run/"
+  for f in checkpoint.pt config.json log.csv best.gdm ORIGIN.txt; do
+    [ -f "$state/$f" ] && cp "$state/$f" "$run/"
+  done
   echo "restored $run from $state (step $(cat "$state/STEP" 2>/dev/null || echo ?))"
 fi
 precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo bf16 || echo fp32)}

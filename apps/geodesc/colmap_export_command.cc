@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 void RegisterColmapExport(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
-    std::string database, images, pairs = "exhaustive", reconstruct;
+    std::string database, images, pairs = "exhaustive", reconstruct, hloc_features, hloc_matches;
     float ratio = -1;
     bool no_ratio = false, single_camera = false, overwrite = false;
     int min_matches = 15;
@@ -34,6 +34,11 @@ void RegisterColmapExport(CLI::App& app) {
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
   cmd->add_flag("--overwrite", args->overwrite, "replace an existing database");
+  cmd->add_option("--hloc-features", args->hloc_features,
+                  "also write the features into this hloc-layout HDF5 file (features.h5)");
+  cmd->add_option("--hloc-matches", args->hloc_matches,
+                  "also write the database's matches into this hloc-layout HDF5 file (matches.h5; its pairs are "
+                  "<database>.pairs.txt)");
   cmd->add_option("--reconstruct", args->reconstruct,
                   "then run colmap matches_importer + mapper, writing sparse models into this directory");
   cmd->callback([args] {
@@ -49,6 +54,8 @@ void RegisterColmapExport(CLI::App& app) {
     options.pairs = args->pairs;
     options.single_camera = args->single_camera;
     options.min_matches = args->min_matches;
+    options.hloc_features = args->hloc_features;
+    options.hloc_matches = args->hloc_matches;
     ProgressBar extract_bar("extract"), match_bar("match  ");
     options.extract_progress = extract_bar.callback();
     options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };

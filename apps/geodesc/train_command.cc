@@ -12,7 +12,7 @@ void RegisterTrain(CLI::App& app) {
     std::vector<std::string> data;
     std::string out, config, init;
     bool resume = false;
-    int steps = 0, stop_at = 0, init_warmup = 100;
+    int steps = 0, stop_at = 0, init_warmup = 1000;
     std::string precision;
   };
   auto args = std::make_shared<Args>();

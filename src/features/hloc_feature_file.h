@@ -14,31 +14,28 @@
 // failed or interrupted export never leaves a partial file under its name.
 #pragma once
 
-#include <memory>
 #include <set>
 #include <string>
 
 #include "features/feature_set.h"
+#include "util/hdf5_writer.h"
 
 namespace geodesc {
 
 class HlocFeatureWriter {
  public:
-  explicit HlocFeatureWriter(const std::string& path);  // throws Error if it cannot create the file
-  ~HlocFeatureWriter();                                 // removes the temporary file unless committed
+  explicit HlocFeatureWriter(const std::string& path) : file_(path) {}  // throws Error if it cannot create the file
   HlocFeatureWriter(const HlocFeatureWriter&) = delete;
   HlocFeatureWriter& operator=(const HlocFeatureWriter&) = delete;
 
   // Adds image `name` (e.g. "sub/img1.jpg"); a name given twice is an Error.
   void Add(const std::string& name, const FeatureSet& features);
   // Closes the file and renames it onto its path; throws Error on failure (a full disk).
-  void Commit();
+  void Commit() { file_.Commit(); }
 
  private:
-  std::string path_, temp_path_;
-  int64_t file_ = -1;  // hid_t
+  Hdf5Writer file_;
   std::set<std::string> names_;
-  bool committed_ = false;
 };
 
 }  // namespace geodesc

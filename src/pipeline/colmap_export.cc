@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 
 #include "colmap/colmap_runner.h"
 #include "colmap/database.h"
 #include "describe/quantize.h"
+#include "features/hloc_feature_file.h"
 #include "image/image_io.h"
+#include "matching/hloc_match_file.h"
 #include "pipeline/image_pairs.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -54,22 +57,32 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   std::vector<std::pair<int, int>> pairs = SelectImagePairs(result.images, options.pairs);
   std::vector<cv::Mat> descriptors;
   for (const FeatureSet& f : result.features) descriptors.push_back(FloatDescriptors(f));
-  std::vector<std::pair<std::pair<int, int>, colmap::FeatureMatches>> matched;
+  std::vector<std::pair<std::pair<int, int>, std::vector<Match>>> matched;
   for (size_t k = 0; k < pairs.size(); ++k) {
     auto [i, j] = pairs[k];
     std::vector<Match> m = MatchDescriptors(descriptors[i], descriptors[j], options.matching);
     if (static_cast<int>(m.size()) >= options.min_matches) {
-      colmap::FeatureMatches fm;
-      fm.reserve(m.size());
-      for (const Match& x : m) fm.push_back({x.a, x.b});
-      result.matches += fm.size();
-      matched.emplace_back(pairs[k], std::move(fm));
+      result.matches += m.size();
+      matched.emplace_back(pairs[k], std::move(m));
     }
     if (options.match_progress) options.match_progress(k + 1, pairs.size());
   }
   result.pairs_tried = pairs.size();
   result.pairs_written = matched.size();
   result.match_seconds = timer.Seconds();
+
+  // The hloc files are filled first and committed after the database.
+  std::unique_ptr<HlocFeatureWriter> hloc_features;
+  std::unique_ptr<HlocMatchWriter> hloc_matches;
+  if (!options.hloc_features.empty()) {
+    hloc_features = std::make_unique<HlocFeatureWriter>(options.hloc_features);
+    for (size_t i = 0; i < result.images.size(); ++i) hloc_features->Add(result.images[i], result.features[i]);
+  }
+  if (!options.hloc_matches.empty()) {
+    hloc_matches = std::make_unique<HlocMatchWriter>(options.hloc_matches);
+    for (const auto& [pair, m] : matched)
+      hloc_matches->Add(result.images[pair.first], result.images[pair.second], result.features[pair.first].size(), m);
+  }
 
   // Write everything into a temporary database, then rename it into place.
   std::string temp = TempPathFor(database_path);
@@ -92,13 +105,17 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
       std::vector<uint8_t> d = DatabaseDescriptors(f);
       db.WriteDescriptors(image_id, d.data(), static_cast<int>(f.size()), 128);
     }
-    for (const auto& [pair, fm] : matched)
+    for (const auto& [pair, m] : matched) {
+      colmap::FeatureMatches fm;
+      fm.reserve(m.size());
+      for (const Match& x : m) fm.push_back({x.a, x.b});
       db.WriteMatches(static_cast<uint32_t>(pair.first + 1), static_cast<uint32_t>(pair.second + 1), fm);
+    }
     transaction.Commit();
     db.Close();
     std::vector<std::pair<std::string, std::string>> names;
     names.reserve(matched.size());
-    for (const auto& [pair, fm] : matched) names.emplace_back(result.images[pair.first], result.images[pair.second]);
+    for (const auto& [pair, m] : matched) names.emplace_back(result.images[pair.first], result.images[pair.second]);
     result.pairs_path = database_path + ".pairs.txt";
     std::string pairs_temp = TempPathFor(result.pairs_path);
     colmap::WritePairsFile(pairs_temp, names);
@@ -113,6 +130,8 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
     std::remove(temp.c_str());
     throw;
   }
+  if (hloc_features) hloc_features->Commit();
+  if (hloc_matches) hloc_matches->Commit();
   return result;
 }
 

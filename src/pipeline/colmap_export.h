@@ -2,7 +2,8 @@
 // outside COLMAP (its matcher cannot compare GeoDesc descriptors, reference
 // §4), ready for `colmap matches_importer --match_type pairs` and `colmap
 // mapper`. The database is written in one transaction to a temporary file
-// and renamed into place: a failed export leaves nothing behind.
+// and renamed into place: a failed export leaves nothing behind. The same
+// features and matches can also go to hloc's features.h5 and matches.h5.
 #pragma once
 
 #include <string>
@@ -20,6 +21,9 @@ struct ColmapExportOptions {
   std::string pairs = "exhaustive";  // see SelectImagePairs
   bool single_camera = false;     // one shared camera (same size images)
   int min_matches = 15;           // pairs with fewer are dropped (ETH protocol)
+  // Non-empty: also write the features and the database's matches in hloc's
+  // layout (features/hloc_feature_file.h, matching/hloc_match_file.h).
+  std::string hloc_features, hloc_matches;
   ProgressCallback extract_progress, match_progress;
 };
 

@@ -31,8 +31,10 @@ struct TrainOptions {
   std::string init_model;
   // With init_model: the learning rate ramps up linearly over this many steps.
   // A fresh Adam state makes its first steps about lr in every weight (m/sqrt(v)
-  // is +-1 after one gradient): at full lr that undoes the trained model.
-  int init_warmup_steps = 100;
+  // is +-1 after one gradient): at full lr that undoes the trained model. 1000
+  // = 1/(1 - beta2), the horizon of Adam's second-moment average: 100 steps
+  // still raised the loss by half (models/README.md).
+  int init_warmup_steps = 1000;
   ProgressCallback progress;
   std::function<void(const std::string&)> log;  // one-line messages
 };

@@ -155,6 +155,45 @@ TEST_F(CliTest, InfoPrintsTheCard) {
   EXPECT_NE(r.output.find("not a JSON pointer"), std::string::npos) << r.output;
 }
 
+// colmap-export --hloc-features/--hloc-matches: hloc's two files hold the
+// database's keypoints and exactly its matches, pair by pair.
+TEST_F(CliTest, ColmapExportAlsoWritesHlocFiles) {
+  testing::SyntheticScene scene = testing::RenderRoomCorner();
+  WriteSceneImages(scene, dir_ + "/scene");
+  RunResult r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ +
+                       "/scene --hloc-features " + dir_ + "/features.h5 --hloc-matches " + dir_ + "/matches.h5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  colmap::Database db = colmap::Database::Open(dir_ + "/db.db", true);
+  std::vector<colmap::DatabaseImage> images = db.ReadImages();
+  hid_t features = H5Fopen((dir_ + "/features.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t matches = H5Fopen((dir_ + "/matches.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(features, 0);
+  ASSERT_GE(matches, 0);
+  auto name_of = [&](uint32_t id) {
+    for (const auto& im : images)
+      if (im.image_id == id) return im.name;
+    return std::string();
+  };
+  std::vector<colmap::ImagePairInfo> pairs = db.ListMatchedPairs();
+  ASSERT_GT(pairs.size(), 5u);
+  for (const colmap::ImagePairInfo& p : pairs) {
+    const std::string n1 = name_of(p.image_id1), n2 = name_of(p.image_id2);
+    const size_t k1 = db.ReadKeypoints(p.image_id1).size();
+    hsize_t dims[2] = {0, 0};
+    H5T_class_t cls;
+    size_t size;
+    ASSERT_GE(H5LTget_dataset_info(features, (n1 + "/keypoints").c_str(), dims, &cls, &size), 0) << n1;
+    EXPECT_EQ(dims[0], k1);
+    std::vector<int> m0(k1);
+    ASSERT_GE(H5LTread_dataset_int(matches, (n1 + "/" + n2 + "/matches0").c_str(), m0.data()), 0) << n1 << " " << n2;
+    std::vector<int> want(k1, -1);
+    for (const auto& m : db.ReadMatches(p.image_id1, p.image_id2)) want[m[0]] = static_cast<int>(m[1]);
+    EXPECT_EQ(m0, want) << n1 << " " << n2;
+  }
+  H5Fclose(features);
+  H5Fclose(matches);
+}
+
 // colmap-export writes a database that COLMAP's own mapper reconstructs from.
 TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
   if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
