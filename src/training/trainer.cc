@@ -186,7 +186,6 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     if (archive.try_read("precision_log", v)) precision_log = nlohmann::json::parse(v.toStringRef());
     else precision_log.push_back({{"from_step", 0}, {"precision", PrecisionName(stored_precision)}});
     if (archive.try_read("init", v)) init = nlohmann::json::parse(v.toStringRef());
-    TrimLog(csv_path, step);
     log("resumed at step " + std::to_string(step));
     if (!options.init_model.empty()) log("--init ignored: the run continues from its own checkpoint");
   } else if (!options.init_model.empty()) {
@@ -208,13 +207,13 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     Check(options.init_warmup_steps >= 0, "train: negative --init-warmup");
     init = {{"model", fs::path(options.init_model).filename().string()}, {"id", start.id}, {"step", step},
             {"optimizer", "fresh Adam state from this step"}, {"lr_warmup_steps", options.init_warmup_steps}};
-    TrimLog(csv_path, 0);
     log("starting at step " + std::to_string(step) + " from " + options.init_model + " (id " + start.id +
         "), with a fresh optimizer state and the lr ramped up over " + std::to_string(options.init_warmup_steps) +
         " steps");
-  } else {
-    TrimLog(csv_path, 0);  // rows of a run killed before its first checkpoint
   }
+  // A resumed run rewrites the rows after its checkpoint; a new one drops the
+  // rows of a run killed before its first checkpoint.
+  TrimLog(csv_path, have_checkpoint ? step : 0);
   if (precision_log.empty() || precision_log.back()["precision"] != PrecisionName(config.precision)) {
     if (!precision_log.empty())
       log("precision " + precision_log.back()["precision"].get<std::string>() + " -> " + PrecisionName(config.precision) +
@@ -231,13 +230,13 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   TrainResult result;
   nlohmann::json validation;
   net->train();
+  const int init_step = init.is_null() ? 0 : init["step"].get<int>();
+  const int warmup = init.is_null() ? 0 : init.value("lr_warmup_steps", 0);
   while (step < last_step) {
     Timer step_timer;
     double lr = config.lr * std::pow(config.lr_decay, step / config.lr_decay_every);
-    if (!init.is_null()) {  // ramp up after a start from a model file (TrainOptions::init_warmup_steps)
-      const int since = step - init["step"].get<int>(), warmup = init.value("lr_warmup_steps", 0);
-      if (since < warmup) lr *= static_cast<double>(since + 1) / (warmup + 1);
-    }
+    // Ramp up after a start from a model file (TrainOptions::init_warmup_steps).
+    if (step - init_step < warmup) lr *= static_cast<double>(step - init_step + 1) / (warmup + 1);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     PairBatch batch = config.batch == BatchKind::kGeometric
                           ? sampler.Geometric(config.match_sets, config.set_size, rng)
