@@ -3,7 +3,7 @@
 # prepared scene under work/scenes but EXCLUDE (validation scenes are named in
 # the config). Safe to re-run after an interruption: it resumes from the last
 # checkpoint. On a new machine (work/ empty) it first restores the run's state
-# that scripts/save_training_state.sh committed; with no state at all, a new
+# that `scripts/training_state.sh save` committed; with no state at all, a new
 # run starts from INIT's weights and step (geodesc train --init).
 #   usage: scripts/train_shipped_model.sh [RUN_DIR] [extra geodesc train flags]
 #   env:   GEODESC_BIN, EXCLUDE (default lund: the run continues the ablation's
@@ -21,20 +21,13 @@ shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
 exclude=${EXCLUDE:-lund}
 init=${INIT:-$here/models/geodesc.gdm}
-state=$here/models/training-state/$(basename "$run")
 data=()
 for d in "$here"/work/scenes/*/dataset; do
   [ "$(basename "$(dirname "$d")")" = "$exclude" ] && continue
   [ -f "$d/index.bin" ] && data+=("$d")
 done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
-if [ ! -f "$run/checkpoint.pt" ] && [ -f "$state/checkpoint.pt" ]; then
-  mkdir -p "$run"
-  for f in checkpoint.pt config.json log.csv best.gdm ORIGIN.txt; do
-    [ -f "$state/$f" ] && cp "$state/$f" "$run/"
-  done
-  echo "restored $run from $state (step $(cat "$state/STEP" 2>/dev/null || echo ?))"
-fi
+"$here/scripts/training_state.sh" restore "$run"
 precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo bf16 || echo fp32)}
 echo "training on ${#data[@]} prepared scenes into $run, precision $precision"
 exec "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/geodesc.json" --resume \

@@ -33,7 +33,7 @@ void RegisterColmapExport(CLI::App& app) {
   cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only (the paper's ETH setting)");
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
-  cmd->add_flag("--overwrite", args->overwrite, "replace an existing database");
+  cmd->add_flag("--overwrite", args->overwrite, "replace an existing database and hloc files");
   cmd->add_option("--hloc-features", args->hloc_features,
                   "also write the features into this hloc-layout HDF5 file (features.h5)");
   cmd->add_option("--hloc-matches", args->hloc_matches,
@@ -42,9 +42,12 @@ void RegisterColmapExport(CLI::App& app) {
   cmd->add_option("--reconstruct", args->reconstruct,
                   "then run colmap matches_importer + mapper, writing sparse models into this directory");
   cmd->callback([args] {
-    std::error_code ec;
-    Check(args->overwrite || !fs::exists(args->database, ec),
-          args->database + ": exists already (pass --overwrite to replace it)");
+    // Refuse before any work: a finished database or hloc file is not replaced by accident.
+    for (const std::string& out : {args->database, args->hloc_features, args->hloc_matches}) {
+      std::error_code ec;
+      Check(out.empty() || args->overwrite || !fs::exists(out, ec),
+            out + ": exists already (pass --overwrite to replace it)");
+    }
     ColmapExportOptions options;
     options.extraction = args->flags.ToOptions();
     options.extraction.quantize = false;

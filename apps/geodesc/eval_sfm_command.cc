@@ -73,10 +73,6 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
     j["descriptor"] = r.method;
-    if (!args->colmap_sift && args->flags.descriptor == "geodesc") {
-      // The benchmark has loaded and validated the model already: only its id and name are needed here.
-      TagModel(ReadModelFile(args->flags.model.empty() ? DefaultModelPath() : args->flags.model), &j);
-    }
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",
                 "track", "reproj");

@@ -33,6 +33,7 @@ struct ColmapExportResult {
   size_t keypoints = 0;
   size_t pairs_tried = 0, pairs_written = 0, matches = 0;
   std::string pairs_path;              // "<database>.pairs.txt": the pairs that have matches
+  std::string model_id, model_name;    // the GeoDesc model that described them; empty for SIFT
   double extract_seconds = 0, match_seconds = 0;
 };
 

@@ -57,6 +57,8 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     r.keypoints = e.keypoints;
     r.matched_pairs = e.pairs_written;
     r.matches = e.matches;
+    r.model_id = e.model_id;
+    r.model_name = e.model_name;
     r.features_seconds = e.extract_seconds;
     r.matching_seconds = e.match_seconds;
     stage(1);
@@ -98,6 +100,10 @@ nlohmann::json SfmBenchmarkResult::ToJson() const {
     j["keypoints"] = keypoints;
     j["matched_pairs"] = matched_pairs;
     j["matches"] = matches;
+  }
+  if (!model_id.empty()) {
+    j["model"] = model_id;
+    j["model_name"] = model_name;
   }
   if (has_accuracy) j["camera_accuracy"] = accuracy.ToJson();
   return j;

@@ -29,6 +29,7 @@ struct SfmBenchmarkResult {
   std::string method;  // "geodesc", "sift", "rootsift", "colmap-sift"
   size_t images = 0;
   size_t keypoints = 0, matched_pairs = 0, matches = 0;  // ours only (COLMAP's own keeps them in its database)
+  std::string model_id, model_name;  // the GeoDesc model used; empty for SIFT and COLMAP's SIFT
   std::string model_dir;
   colmap::ModelStatistics statistics;
   bool has_accuracy = false;

@@ -16,6 +16,7 @@
 #include "features/feature_file.h"
 #include "network/l2net.h"
 #include "network/model_file.h"
+#include "pipeline/colmap_export.h"
 #include "support/run_cli.h"
 #include "support/synthetic_scene.h"
 #include "support/test_images.h"
@@ -192,6 +193,37 @@ TEST_F(CliTest, ColmapExportAlsoWritesHlocFiles) {
   }
   H5Fclose(features);
   H5Fclose(matches);
+
+  // A second export to a new database must not replace the hloc files unasked.
+  const auto features_time = fs::last_write_time(dir_ + "/features.h5");
+  for (const std::string& flags : {"--hloc-features " + dir_ + "/features.h5", "--hloc-matches " + dir_ + "/matches.h5"}) {
+    r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db2.db --images " + dir_ + "/scene " + flags);
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("exists already (pass --overwrite"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ + "/db2.db"));
+  }
+  EXPECT_EQ(fs::last_write_time(dir_ + "/features.h5"), features_time);
+  r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db2.db --images " + dir_ +
+             "/scene --overwrite --hloc-features " + dir_ + "/features.h5");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
+// The export names the model that described the features (eval sfm tags its
+// JSON with it, without reading the model file a second time).
+TEST_F(CliTest, ColmapExportNamesItsModel) {
+  fs::create_directories(dir_ + "/pair");
+  fs::copy_file(dir_ + "/a.png", dir_ + "/pair/a.png");
+  fs::copy_file(dir_ + "/b.png", dir_ + "/pair/b.png");
+  ColmapExportOptions options;
+  options.extraction.model_path = dir_ + "/random.gdm";
+  options.extraction.detector.max_keypoints = 200;
+  ColmapExportResult r = ExportToColmap(dir_ + "/geodesc.db", dir_ + "/pair", options);
+  EXPECT_EQ(r.model_id, ReadModelFile(dir_ + "/random.gdm").id);
+  EXPECT_FALSE(r.model_id.empty());
+  options.extraction.kind = DescriptorKind::kSift;
+  r = ExportToColmap(dir_ + "/sift.db", dir_ + "/pair", options);
+  EXPECT_TRUE(r.model_id.empty());
+  EXPECT_TRUE(r.model_name.empty());
 }
 
 // colmap-export writes a database that COLMAP's own mapper reconstructs from.

@@ -71,6 +71,7 @@ TEST_F(EvalTest, SfmReconstructsASyntheticSceneAndMeasuresItsCameras) {
   EXPECT_EQ(j["benchmark"], "sfm");
   EXPECT_EQ(j["images"], 6);
   EXPECT_FALSE(j["quantized"].get<bool>());
+  EXPECT_FALSE(j.contains("model"));  // SIFT: no model to name
   EXPECT_GE(j["registered_images"].get<int>(), 5);
   EXPECT_GT(j["sparse_points"].get<int>(), 200);
   ASSERT_TRUE(j.contains("camera_accuracy"));
