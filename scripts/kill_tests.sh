@@ -9,7 +9,8 @@
 # Inputs are made by the project itself (the synthetic room-corner scene).
 #
 #   scripts/kill_tests.sh [RUNS] [WORK_DIR]      (default 10, a fresh /tmp dir)
-#   KILL_COMMANDS="export prepare train" selects the commands.
+#   KILL_COMMANDS="export prepare train train-moved" selects the commands
+#   (train-moved: a killed run saved and restored by scripts/training_state.sh).
 #
 # The whole process group is killed (SIGKILL to -PGID), as a job scheduler or a
 # terminal closing would: COLMAP child processes die with geodesc. Writes a
@@ -23,7 +24,7 @@ mkdir -p "$work"
 cli=$root/build/geodesc
 scene_tool=$root/build/tests/make_synthetic_scene
 [ -x "$cli" ] && [ -x "$scene_tool" ] || { echo "build first (build/geodesc, build/tests/make_synthetic_scene)" >&2; exit 1; }
-commands=${KILL_COMMANDS:-export prepare train}
+commands=${KILL_COMMANDS:-export prepare train train-moved}
 RANDOM=${KILL_SEED:-20261213}
 results=$work/kill_results.md
 failures=0
@@ -56,6 +57,8 @@ run_killed() {
 elapsed() {  # seconds since $1 (date +%s%N)
   awk -v s="$1" -v n="$(date +%s%N)" 'BEGIN { printf "%.1f", (n - s) / 1e9 }'
 }
+
+elapsed_of_ref() { cat "$work/train_ref.seconds"; }
 
 random_delay() {  # uniform in (0, $1) seconds
   awk -v r="$RANDOM" -v m="$1" 'BEGIN { printf "%.2f", (r + 0.5) / 32768 * m }'
@@ -188,6 +191,7 @@ JSON
   rm -rf "$ref"
   "$cli" "${args[@]}" --out "$ref" >"$work/train_ref.log" 2>&1 || { log "reference training failed (see $work/train_ref.log)"; return 1; }
   local dur want; dur=$(elapsed "$t0")
+  echo "$dur" >"$work/train_ref.seconds"
   want=$(gdm_weights "$ref/last.gdm")
   log "train reference: ${dur}s for $steps steps"
   for i in $(seq 1 "$runs"); do
@@ -213,6 +217,34 @@ JSON
   done
 }
 
+# A run moved to a new machine: killed, its state saved (scripts/training_state.sh),
+# the run folder deleted, the state restored, resumed: the same weights as the
+# uninterrupted run (every file the resume needs is in the saved state).
+kill_train_moved() {
+  local ref=$work/train_ref want
+  [ -f "$ref/last.gdm" ] || { log "train moved: needs the train reference (KILL_COMMANDS=train first)"; return 1; }
+  want=$(gdm_weights "$ref/last.gdm")
+  local d=$work/moved/geodesc-moved delay what rc same=no
+  rm -rf "$work/moved" "$work/moved-state"
+  mkdir -p "$work/moved"
+  delay=$(random_delay "$(elapsed_of_ref)")
+  what=$(run_killed "$delay" "$cli" train --data "$work/prepare_ref/dataset" --config "$work/tiny.json" --resume --out "$d")
+  export STATE_ROOT=$work/moved-state GEODESC_BIN=$cli
+  local saved=nothing
+  if [ -f "$d/checkpoint.pt" ]; then
+    bash "$root/scripts/training_state.sh" save "$d" >"$work/moved.log" 2>&1 || { log "training_state.sh save failed"; return 1; }
+    saved="saved at step $(cat "$STATE_ROOT/geodesc-moved/STEP")"
+  fi
+  rm -rf "$d"
+  bash "$root/scripts/training_state.sh" restore "$d" >>"$work/moved.log" 2>&1 || { log "training_state.sh restore failed"; return 1; }
+  unset STATE_ROOT GEODESC_BIN
+  "$cli" train --data "$work/prepare_ref/dataset" --config "$work/tiny.json" --resume --out "$d" >"$d.rerun.log" 2>&1
+  rc=$?
+  [ $rc = 0 ] && [ "$(gdm_weights "$d/last.gdm")" = "$want" ] && same=yes
+  [ "$same" = yes ] || failures=$((failures + 1))
+  row "train, moved (saved, folder deleted, restored) | 1 | $delay | $what | $saved | exit $rc | $same"
+}
+
 kill_prepare_ref_only() {
   "$cli" prepare --images "$scene" --name synthetic --max-keypoints 2000 --work "$work/prepare_ref" \
     >"$work/prepare_ref.log" 2>&1 || { log "prepare for training data failed"; return 1; }
@@ -223,6 +255,7 @@ for c in $commands; do
     export) kill_export || failures=$((failures + 1)) ;;
     prepare) kill_prepare || failures=$((failures + 1)) ;;
     train) kill_train || failures=$((failures + 1)) ;;
+    train-moved) kill_train_moved || failures=$((failures + 1)) ;;
     *) echo "unknown command $c" >&2; exit 2 ;;
   esac
 done

@@ -6,12 +6,14 @@
 #   restore: copies it back into RUN if RUN has no checkpoint of its own
 #            (scripts/train_shipped_model.sh does this before resuming)
 #   usage: scripts/training_state.sh save|restore [RUN_DIR]
+#   env:   STATE_ROOT (default models/training-state; scripts/kill_tests.sh
+#          points it elsewhere), GEODESC_BIN
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 mode=${1:?usage: training_state.sh save|restore [RUN_DIR]}
 run=$(realpath -m "${2:-$here/work/runs/geodesc-e2mean-2}")
 bin=${GEODESC_BIN:-$here/build/geodesc}
-state=$here/models/training-state/$(basename "$run")
+state=${STATE_ROOT:-$here/models/training-state}/$(basename "$run")
 files=(checkpoint.pt config.json log.csv best.gdm ORIGIN.txt)
 
 copy() {  # copy FROM TO: each state file that exists, through a temporary name
@@ -28,7 +30,7 @@ case $mode in
     # Any training into a folder of this name (given as an absolute or a relative path).
     if pgrep -f -- "--out (.*/)?$(basename "$run")/?( |$)" > /dev/null; then echo "$run: still training; stop it first" >&2; exit 1; fi
     copy "$run" "$state"
-    step=$("$bin" info "$run/last.gdm" --get /steps)
+    step=$("$bin" info "$run/last.gdm" --get /steps 2>/dev/null || echo "?")
     echo "$step" > "$state/STEP"
     echo "saved $run at step $step into $state ($(du -sh "$state" | cut -f1))" ;;
   restore)

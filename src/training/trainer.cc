@@ -277,10 +277,14 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     }
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
       csv.flush();
-      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best,
-                      precision_log, init);
+      // The checkpoint is the commit point, so it goes last: killed between the
+      // two writes, a resume redoes these steps and rewrites last.gdm. The other
+      // order could leave a final checkpoint with a stale last.gdm (the kill tests
+      // found one), and resuming at the last step writes nothing.
       ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step,
                   seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
+      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best,
+                      precision_log, init);
       checkpoint_timer.Restart();
     }
     if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));

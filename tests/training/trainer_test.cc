@@ -111,6 +111,33 @@ TEST_F(TrainerTest, RunKilledBeforeItsFirstCheckpointRestartsItsLog) {
   EXPECT_EQ(log.find("\n3,0.7\n"), std::string::npos) << log;
 }
 
+// The checkpoint is the commit point: it is written after last.gdm, so a run
+// stopped between the two (here: last.gdm cannot be written) keeps its older
+// checkpoint and redoes the steps. The other order left a final checkpoint
+// with a stale or missing last.gdm, and resuming at the final step trains
+// nothing, so it stayed stale (found by scripts/kill_tests.sh).
+TEST_F(TrainerTest, CheckpointIsWrittenOnlyAfterTheLastModel) {
+  namespace fs = std::filesystem;
+  Train(config_, Options(dir_ + "/straight"));
+  const std::string out = dir_ + "/stopped";
+  TrainOptions o = Options(out);
+  o.stop_at_step = 4;
+  Train(config_, o);
+  const std::vector<torch::Tensor> at4 = Weights(out);
+  fs::remove(out + "/last.gdm");
+  fs::create_directories(out + "/last.gdm/blocker");  // the rename onto last.gdm fails
+  o.resume = true;
+  o.stop_at_step = 0;
+  EXPECT_THROW(Train(config_, o), Error);
+  const std::vector<torch::Tensor> after = Weights(out);
+  for (size_t i = 0; i < at4.size(); ++i) EXPECT_TRUE(torch::equal(at4[i], after[i])) << "tensor " << i;
+  fs::remove_all(out + "/last.gdm");
+  EXPECT_EQ(Train(config_, o).step, 6);
+  EXPECT_EQ(ReadModelFile(out + "/last.gdm").tensors.at("conv0.weight").values,
+            ReadModelFile(dir_ + "/straight/last.gdm").tensors.at("conv0.weight").values);
+  EXPECT_EQ(ReadModelFile(out + "/last.gdm").card["steps"], 6);
+}
+
 TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
   TrainOptions o = Options(dir_ + "/run");
   o.stop_at_step = 1;
