@@ -5,7 +5,7 @@ namespace geodesc::cli {
 
 void TagModel(const ModelFile& model, nlohmann::json* j) {
   (*j)["model"] = model.id;
-  (*j)["model_name"] = model.card.value("name", std::string());
+  (*j)["model_name"] = model.name();
 }
 
 void RegisterEval(CLI::App& app) {

@@ -88,7 +88,7 @@ void RegisterEvalPatches(CLI::App* eval) {
                         {"seed", a->seed}, {"match_sets", a->match_sets}};
     if (const DescriptorNetwork* n = describer.network()) {
       TagModel(n->model(), &j);
-      j["model_steps"] = n->model().card.value("steps", 0);
+      j["model_steps"] = n->model().steps();
       name += " " + n->model().id.substr(0, 8);
     }
     for (const SceneDataset& s : scenes) j["scenes"].push_back(s.name);

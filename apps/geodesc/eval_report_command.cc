@@ -31,8 +31,8 @@ void RegisterEvalReport(CLI::App* eval) {
       for (const auto& e : fs::directory_iterator(args->models)) {
         if (e.path().extension() != ".gdm") continue;
         const ModelFile m = ReadModelFile(e.path().string());
-        models.push_back({e.path().filename().string(), m.id, m.card.value("name", std::string()),
-                          m.card.value("steps", 0), fs::equivalent(e.path(), DefaultModelPath(), ec)});
+        models.push_back({e.path().filename().string(), m.id, m.name(), m.steps(),
+                          fs::equivalent(e.path(), DefaultModelPath(), ec)});
       }
       std::sort(models.begin(), models.end(), [](const ReportedModel& a, const ReportedModel& b) {
         return a.is_default != b.is_default ? a.is_default : a.file < b.file;

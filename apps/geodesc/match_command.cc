@@ -54,7 +54,7 @@ void RegisterMatch(CLI::App& app) {
     json["mutual"] = options.matching.mutual;
     json["geometry"] = args->geometry;
     if (extractor && extractor->network())
-      json["model_name"] = extractor->network()->model().card.value("name", std::string());
+      json["model_name"] = extractor->network()->model().name();
     std::cout << "keypoints " << a.size() << " / " << b.size() << ", putative " << result.num_putative()
               << ", inliers " << result.num_inliers();
     if (!args->gt_homography.empty()) {

@@ -76,6 +76,10 @@ int64_t TensorData::numel() const {
   return n;
 }
 
+std::string ModelFile::name() const { return card.value("name", std::string()); }
+
+int ModelFile::steps() const { return card.value("steps", 0); }
+
 std::map<std::string, std::vector<int64_t>> L2NetTensorShapes() {
   const int64_t in[6] = {1, 32, 32, 64, 64, 128}, out[6] = {32, 32, 64, 64, 128, 128};
   std::map<std::string, std::vector<int64_t>> shapes;

@@ -41,6 +41,10 @@ struct ModelFile {
   // Checksum of the file it was read from (hex), the model's identity in
   // feature files. Empty for a model not yet written.
   std::string id;
+
+  // The card's fields that other code reads ("" / 0 for a card without them).
+  std::string name() const;
+  int steps() const;
 };
 
 // Writes atomically; `half` stores tensors as float16 (BatchNorm statistics

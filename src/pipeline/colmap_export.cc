@@ -48,7 +48,7 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   FeatureExtractor extractor(options.extraction);
   if (const DescriptorNetwork* network = extractor.network()) {
     result.model_id = network->model().id;
-    result.model_name = network->model().card.value("name", std::string());
+    result.model_name = network->model().name();
   }
   for (size_t i = 0; i < paths.size(); ++i) {
     result.features.push_back(extractor.Extract(LoadGrayImage(paths[i])));

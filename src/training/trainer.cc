@@ -195,7 +195,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
               std::to_string(window_k));
     LoadL2Net(start, net);
     const nlohmann::json& card = start.card;
-    step = card.value("steps", 0);
+    step = start.steps();
     Check(step >= 0 && step < config.steps, options.init_model + ": its card says step " + std::to_string(step) +
                                                 ", not below the configuration's " + std::to_string(config.steps));
     seconds_before = card.value("train_seconds", 0.0);
@@ -281,10 +281,10 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       // two writes, a resume redoes these steps and rewrites last.gdm. The other
       // order could leave a final checkpoint with a stale last.gdm (the kill tests
       // found one), and resuming at the last step writes nothing.
-      ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step,
-                  seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
-      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds_before + run_timer.Seconds(), best,
-                      precision_log, init);
+      const double seconds = seconds_before + run_timer.Seconds();  // one time for both files
+      ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step, seconds, validation,
+                  data, precision_log, init);
+      WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds, best, precision_log, init);
       checkpoint_timer.Restart();
     }
     if (options.progress) options.progress(static_cast<size_t>(step), static_cast<size_t>(last_step));

@@ -40,11 +40,12 @@ ModelFile TestModel() {
 
 TEST_F(ModelFileTest, RoundTripFloatAndHalf) {
   ModelFile m = TestModel();
-  m.card = {{"steps", 123}};
+  m.card = {{"steps", 123}, {"name", "round-trip"}};
   WriteModelFile(dir_ + "/f.gdm", m, false);
   WriteModelFile(dir_ + "/h.gdm", m, true);
   ModelFile f = LoadModel(dir_ + "/f.gdm"), h = LoadModel(dir_ + "/h.gdm");
-  EXPECT_EQ(f.card["steps"], 123);
+  EXPECT_EQ(f.steps(), 123);
+  EXPECT_EQ(h.name(), "round-trip");
   EXPECT_DOUBLE_EQ(f.window_k, kReferenceWindowK);
   EXPECT_FALSE(f.id.empty());
   EXPECT_NE(f.id, h.id);
@@ -54,6 +55,15 @@ TEST_F(ModelFileTest, RoundTripFloatAndHalf) {
       ASSERT_NEAR(h.tensors.at(name).values[i], t.values[i], 1e-3 * std::abs(t.values[i]) + 1e-7) << name;
   }
   EXPECT_LT(std::filesystem::file_size(dir_ + "/h.gdm"), std::filesystem::file_size(dir_ + "/f.gdm") * 0.6);
+}
+
+TEST_F(ModelFileTest, CardWithoutNameOrStepsReadsAsEmpty) {
+  ModelFile m;
+  EXPECT_EQ(m.name(), "");
+  EXPECT_EQ(m.steps(), 0);
+  m.card = {{"name", "x"}, {"steps", 7}};
+  EXPECT_EQ(m.name(), "x");
+  EXPECT_EQ(m.steps(), 7);
 }
 
 TEST_F(ModelFileTest, BadFilesAreClearErrors) {
