@@ -50,13 +50,11 @@ for scene in fountain-P11 herzjesu-P8; do
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$m" "${a[@]}" --json "$out"
   done
 done
-# uint8 descriptors through SfM (the default model; the float run is the config-5b one below).
-out=$R/sfm-herzjesu-P8-config5b-uint8.json
-[ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-config5b-uint8"
-run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-config5b-uint8" \
-  --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-config5b-uint8.png
-run $R/compactness-config5b-uint8.json "$bin" eval compactness --quantize "${model[@]}" \
-  --json $R/compactness-config5b-uint8.json
+# uint8 descriptors through SfM (paper §5.3: quantisation costs nothing).
+out=$R/sfm-herzjesu-P8-geodesc-uint8.json
+[ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-uint8"
+run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-uint8" \
+  --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-geodesc-uint8.png
 # Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
 val=()
 for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done
@@ -69,11 +67,16 @@ if [ ${#val[@]} -gt 0 ]; then
   run $R/patches-geodesc-uint8.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --quantize "${model[@]}" \
     --json $R/patches-geodesc-uint8.json
 fi
-# Ablation (paper Table 2): each run's last exported model; config 5 is the shipped model's run
-# (5b: config 5 with E2 averaged over the match set, configs/ablation-config5b.json).
+# Ablation (paper Table 2): each run's last exported model, or the copy models/ keeps of it
+# (config 5 is work/runs/geodesc, E2 summed; 5b: E2 averaged over the match set). The files
+# of config 5 and 5b were the default model's "-geodesc" files while each was the default.
 graf=$eval_data/oxford/graf
-for n in 5b 4 3 2; do
-  gdm=work/runs/ablation-config$n/last.gdm
+for n in 5b 5 4 3 2; do
+  case $n in
+    5) gdm=models/l2net-geodesc-e2sum.gdm ;;
+    2) gdm=models/l2net-sfm-hardnet.gdm ;;
+    *) gdm=work/runs/ablation-config$n/last.gdm ;;
+  esac
   [ -f "$gdm" ] || continue
   [ ${#val[@]} -gt 0 ] && run $R/patches-config$n.json "$bin" eval patches --data "${val[@]}" --match-sets 256 \
     --model "$gdm" --json $R/patches-config$n.json --plot $R/patches-config$n.png
@@ -93,6 +96,8 @@ for n in 5b 4 3 2; do
       --model "$gdm" --json "$out" --plot $R/sfm-$scene-config$n.png
   done
 done
+# The ablation table reads the runs' records (config.json + log.csv) that docs/results/runs/
+# keeps: the run folders themselves live in work/ and may be gone.
 runs=()
-for r in work/runs/geodesc work/runs/ablation-config*; do [ -f "$r/log.csv" ] && runs+=("$r"); done
+for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
 "$bin" eval report ${runs[@]+--runs "${runs[@]}"}

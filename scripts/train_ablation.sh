@@ -35,3 +35,10 @@ for ((stop = chunk; stop < until + chunk; stop += chunk)); do
       --steps "$steps" --stop-at "$stop" --resume
   done
 done
+# Each run's record (its resolved config and log) for the report's ablation table
+# (scripts/run_benchmarks.sh reads docs/results/runs/): work/ may not survive.
+for n in $configs; do
+  record=$here/docs/results/runs/ablation-config$n
+  mkdir -p "$record"
+  cp "$here/work/runs/ablation-config$n/config.json" "$here/work/runs/ablation-config$n/log.csv" "$record/"
+done
