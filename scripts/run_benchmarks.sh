@@ -28,6 +28,13 @@ for d in sift rootsift geodesc; do
   run $R/compactness-$d.json "$bin" eval compactness --descriptor $d "${m[@]}" --json $R/compactness-$d.json \
     --plot $R/compactness-$d.png
 done
+# Oxford graf 1 -> 3 through `geodesc match` (the issue's acceptance pair), ratio test at each default.
+graf=$eval_data/oxford/graf
+for d in sift rootsift geodesc; do
+  m=(); [ $d = geodesc ] && m=("${model[@]}")
+  run $R/graf1-3-$d.json "$bin" match "$graf/img1.png" "$graf/img3.png" --descriptor $d "${m[@]}" \
+    --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$d.json
+done
 run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
@@ -70,9 +77,9 @@ fi
 # Ablation (paper Table 2): each run's last exported model, or the copy models/ keeps of it
 # (config 5 is work/runs/geodesc, E2 summed; 5b: E2 averaged over the match set). The files
 # of config 5 and 5b were the default model's "-geodesc" files while each was the default.
-graf=$eval_data/oxford/graf
 for n in 5b 5 4 3 2; do
   case $n in
+    5b) gdm=models/l2net-geodesc-e2mean-1k.gdm ;;  # kept there by scripts/ship_model.sh
     5) gdm=models/l2net-geodesc-e2sum.gdm ;;
     2) gdm=models/l2net-sfm-hardnet.gdm ;;
     *) gdm=work/runs/ablation-config$n/last.gdm ;;

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Makes a finished training run's model the default (issue 4; models/README.md):
+#  1. chooses between the run's best.gdm (its best 250-step validation) and last.gdm by
+#     the held-out evaluation of scripts/eval_checkpoint.sh (512 match sets of the
+#     validation scenes: top-1 within match sets, ties to the later step). Only held-out
+#     training scenes decide, never eval/, so the benchmarks below cannot pick the model;
+#  2. keeps the current default as models/$KEEP_AS (unless that file exists);
+#  3. installs the choice as models/geodesc.gdm (copy to a temporary file, then rename);
+#  4. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
+#     result files and regenerates docs/RESULTS.md.
+# The model card (models/README.md) is then written by hand from those files.
+#   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-e2mean-2)
+#   env:   GEODESC_BIN, KEEP_AS (default l2net-geodesc-e2mean-1k.gdm), FORCE=1 (ship an
+#          unfinished run), EVAL_ONLY=1 (stop after step 1)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+run=${1:-work/runs/geodesc-e2mean-2}
+bin=${GEODESC_BIN:-$here/build/geodesc}
+keep=models/${KEEP_AS:-l2net-geodesc-e2mean-1k.gdm}
+out=docs/results/restart
+for f in best.gdm last.gdm config.json; do
+  [ -f "$run/$f" ] || { echo "$run: no $f (not a training run folder)" >&2; exit 1; }
+done
+steps=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["steps"])' "$run/config.json")
+last_step=$("$bin" info "$run/last.gdm" --get /steps)
+if [ "$last_step" -lt "$steps" ] && [ "${FORCE:-0}" != 1 ]; then
+  echo "$run: at step $last_step of $steps (FORCE=1 ships it anyway)" >&2
+  exit 1
+fi
+top1() {  # top1 MODEL: held-out match-set top-1 of MODEL, via eval_checkpoint's patches JSON
+  local s
+  s=$("$bin" info "$1" --get /steps)
+  [ -f "$out/patches-step$s.json" ] || "$bin" eval patches --model "$1" --match-sets 512 \
+    --data $(for v in $("$bin" info "$1" --get /config/validation_scenes); do echo "work/scenes/$v/dataset"; done) \
+    --json "$out/patches-step$s.json" >&2
+  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' \
+    "$out/patches-step$s.json"
+}
+mkdir -p "$out"
+# Copies, so that a run still writing (FORCE=1) cannot change a model between its reads.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cp "$run/best.gdm" "$run/last.gdm" "$tmp/"
+best=$(top1 "$tmp/best.gdm")
+last=$(top1 "$tmp/last.gdm")
+best_step=$("$bin" info "$tmp/best.gdm" --get /steps)
+last_step=$("$bin" info "$tmp/last.gdm" --get /steps)
+echo "held-out top-1 (512 sets): best.gdm (step $best_step) $best, last.gdm (step $last_step) $last"
+choice=$tmp/last.gdm
+python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$best" "$last" &&
+  choice=$tmp/best.gdm
+echo "shipping $(basename "$choice") of $run"
+[ "${EVAL_ONLY:-0}" = 1 ] && exit 0
+[ -f "$keep" ] || cp models/geodesc.gdm "$keep"
+cp "$choice" models/geodesc.gdm.tmp
+mv models/geodesc.gdm.tmp models/geodesc.gdm
+"$bin" info | head -5
+scripts/run_benchmarks.sh
