@@ -6,7 +6,8 @@
 # to OUT_DIR/<benchmark>-step<N>.json (N read from the model file); existing
 # ones are kept, so it can be re-run after an interruption.
 #   usage: scripts/eval_checkpoint.sh MODEL.gdm [OUT_DIR]   (default docs/results/continuation)
-#   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval)
+#   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval),
+#          HELD_OUT_ONLY=1 (only the held-out validation: scripts/ship_model.sh's choice)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -18,7 +19,6 @@ work=${WORK:-$here/work/eval}
 eval_data=$here/../shared/data/eval
 graf=/usr/share/doc/opencv-doc/examples/data
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
-[ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
 step=$("$bin" info "$model" --get /steps)
 # Held out by the model's own training run (its card's configuration).
 val=()
@@ -32,6 +32,8 @@ run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
   "$@" --json "$json"
 }
 run patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
+[ "${HELD_OUT_ONLY:-0}" = 1 ] && exit 0
+[ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
 run hpatches "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford"
 run homography "$bin" eval homography --model "$model"
 run graf1-3 "$bin" match "$graf/graf1.png" "$graf/graf3.png" --model "$model" --geometry homography \

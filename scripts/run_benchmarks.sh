@@ -21,17 +21,14 @@ run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go o
   echo "== $*"
   "$@" || echo "FAILED ($?): $*" >&2
 }
+graf=$eval_data/oxford/graf
 for d in sift rootsift geodesc; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json \
     --plot $R/homography-$d.png
   run $R/compactness-$d.json "$bin" eval compactness --descriptor $d "${m[@]}" --json $R/compactness-$d.json \
     --plot $R/compactness-$d.png
-done
-# Oxford graf 1 -> 3 through `geodesc match` (the issue's acceptance pair), ratio test at each default.
-graf=$eval_data/oxford/graf
-for d in sift rootsift geodesc; do
-  m=(); [ $d = geodesc ] && m=("${model[@]}")
+  # Oxford graf 1 -> 3 through `geodesc match` (the issue's acceptance pair), ratio test at each default.
   run $R/graf1-3-$d.json "$bin" match "$graf/img1.png" "$graf/img3.png" --descriptor $d "${m[@]}" \
     --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$d.json
 done

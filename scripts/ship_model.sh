@@ -19,33 +19,27 @@ run=${1:-work/runs/geodesc-e2mean-2}
 bin=${GEODESC_BIN:-$here/build/geodesc}
 keep=models/${KEEP_AS:-l2net-geodesc-e2mean-1k.gdm}
 out=docs/results/restart
-for f in best.gdm last.gdm config.json; do
+for f in best.gdm last.gdm; do
   [ -f "$run/$f" ] || { echo "$run: no $f (not a training run folder)" >&2; exit 1; }
 done
-steps=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["steps"])' "$run/config.json")
-last_step=$("$bin" info "$run/last.gdm" --get /steps)
-if [ "$last_step" -lt "$steps" ] && [ "${FORCE:-0}" != 1 ]; then
-  echo "$run: at step $last_step of $steps (FORCE=1 ships it anyway)" >&2
-  exit 1
-fi
-top1() {  # top1 MODEL: held-out match-set top-1 of MODEL, via eval_checkpoint's patches JSON
-  local s
-  s=$("$bin" info "$1" --get /steps)
-  [ -f "$out/patches-step$s.json" ] || "$bin" eval patches --model "$1" --match-sets 512 \
-    --data $(for v in $("$bin" info "$1" --get /config/validation_scenes); do echo "work/scenes/$v/dataset"; done) \
-    --json "$out/patches-step$s.json" >&2
-  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' \
-    "$out/patches-step$s.json"
-}
-mkdir -p "$out"
 # Copies, so that a run still writing (FORCE=1) cannot change a model between its reads.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cp "$run/best.gdm" "$run/last.gdm" "$tmp/"
-best=$(top1 "$tmp/best.gdm")
-last=$(top1 "$tmp/last.gdm")
-best_step=$("$bin" info "$tmp/best.gdm" --get /steps)
+steps=$("$bin" info "$tmp/last.gdm" --get /config/steps)
 last_step=$("$bin" info "$tmp/last.gdm" --get /steps)
+best_step=$("$bin" info "$tmp/best.gdm" --get /steps)
+if [ "$last_step" -lt "$steps" ] && [ "${FORCE:-0}" != 1 ]; then
+  echo "$run: at step $last_step of $steps (FORCE=1 ships it anyway)" >&2
+  exit 1
+fi
+top1() {  # top1 MODEL STEP: held-out match-set top-1, from eval_checkpoint.sh's patches JSON
+  HELD_OUT_ONLY=1 scripts/eval_checkpoint.sh "$1" "$out" >&2
+  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' \
+    "$out/patches-step$2.json"
+}
+best=$(top1 "$tmp/best.gdm" "$best_step")
+last=$(top1 "$tmp/last.gdm" "$last_step")
 echo "held-out top-1 (512 sets): best.gdm (step $best_step) $best, last.gdm (step $last_step) $last"
 choice=$tmp/last.gdm
 python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$best" "$last" &&
