@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A training run's resumable state (checkpoint with the Adam state, config,
-# log, the best-so-far model) kept in models/training-state/<run>/ so that it
+# log, the best-so-far and the latest model) kept in models/training-state/<run>/ so that it
 # can be committed: a new machine keeps only the repository.
 #   save:    copies RUN's state there (stop the run first, after a checkpoint)
 #   restore: copies it back into RUN if RUN has no checkpoint of its own
@@ -14,7 +14,9 @@ mode=${1:?usage: training_state.sh save|restore [RUN_DIR]}
 run=$(realpath -m "${2:-$here/work/runs/geodesc-e2mean-2}")
 bin=${GEODESC_BIN:-$here/build/geodesc}
 state=${STATE_ROOT:-$here/models/training-state}/$(basename "$run")
-files=(checkpoint.pt config.json log.csv best.gdm ORIGIN.txt)
+# last.gdm too: resuming a finished run writes nothing, so a run restored at its
+# last step would otherwise have no last.gdm for scripts/ship_model.sh.
+files=(checkpoint.pt config.json log.csv best.gdm last.gdm ORIGIN.txt)
 
 copy() {  # copy FROM TO: each state file that exists, through a temporary name
   mkdir -p "$2"
