@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 
 #include "util/atomic_file.h"
@@ -217,10 +218,15 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
   } catch (const nlohmann::json::exception& e) {
     throw Error(name + ": malformed model header (" + e.what() + ")");
   }
-  std::ostringstream id;
-  id << std::hex << actual;
-  model.id = id.str();
+  model.id = ModelIdFromChecksum(actual);
   return model;
+}
+
+std::string ModelIdFromChecksum(uint64_t checksum) {
+  // Always 16 digits: results and reports name a model by the id's first 8 characters.
+  std::ostringstream id;
+  id << std::hex << std::setw(16) << std::setfill('0') << checksum;
+  return id.str();
 }
 
 ModelFile ReadModelFile(const std::string& path) {

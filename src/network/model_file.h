@@ -52,6 +52,8 @@ struct ModelFile {
 void WriteModelFile(const std::string& path, const ModelFile& model, bool half);
 ModelFile ReadModelFile(const std::string& path);
 ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& name);
+// A model's id: its checksum as 16 hex digits, zero-padded.
+std::string ModelIdFromChecksum(uint64_t checksum);
 
 // The tensors an l2net-v1 model must hold, with their shapes.
 std::map<std::string, std::vector<int64_t>> L2NetTensorShapes();

@@ -57,6 +57,13 @@ TEST_F(ModelFileTest, RoundTripFloatAndHalf) {
   EXPECT_LT(std::filesystem::file_size(dir_ + "/h.gdm"), std::filesystem::file_size(dir_ + "/f.gdm") * 0.6);
 }
 
+TEST(ModelId, IsSixteenHexDigitsWithLeadingZeros) {
+  // The step-12,250 default's checksum starts with a zero digit; it once printed as 15.
+  EXPECT_EQ(ModelIdFromChecksum(0x0269be2538b2c216ULL), "0269be2538b2c216");
+  EXPECT_EQ(ModelIdFromChecksum(0), "0000000000000000");
+  EXPECT_EQ(ModelIdFromChecksum(~0ULL), "ffffffffffffffff");
+}
+
 TEST_F(ModelFileTest, CardWithoutNameOrStepsReadsAsEmpty) {
   ModelFile m;
   EXPECT_EQ(m.name(), "");
