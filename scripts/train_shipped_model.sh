@@ -11,7 +11,9 @@
 #          PRECISION (fp32 | bf16; default bf16 on a CPU with AVX512-BF16, ~1.7x
 #          faster per step there (`geodesc bench train`), else fp32; the paired
 #          check scripts/precision_ab.sh found no loss penalty: models/README.md),
-#          INIT (default models/geodesc.gdm, the config-5b run's step 1,000)
+#          INIT (default models/l2net-geodesc-e2mean-1k.gdm, the config-5b run's
+#          step 1,000, from which geodesc-e2mean-2 started; it was the default until
+#          that run's step 12,250 shipped)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 # work/runs/geodesc-e2mean reached step 7,096 and was lost with its machine
@@ -20,7 +22,7 @@ run=${1:-$here/work/runs/geodesc-e2mean-2}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
 exclude=${EXCLUDE:-lund}
-init=${INIT:-$here/models/geodesc.gdm}
+init=${INIT:-$here/models/l2net-geodesc-e2mean-1k.gdm}
 data=()
 for d in "$here"/work/scenes/*/dataset; do
   [ "$(basename "$(dirname "$d")")" = "$exclude" ] && continue
