@@ -28,6 +28,15 @@ void PrintCardValue(const nlohmann::json& card, const std::string& pointer, cons
   }
 }
 
+// "NAME, STEPS of BUDGET training steps": the card's figures a user asks for first.
+std::string TrainingSummary(const ModelFile& m) {
+  std::string s = (m.name().empty() ? std::string("unnamed") : m.name()) + ", " + std::to_string(m.steps());
+  const auto budget = nlohmann::json::json_pointer("/config/steps");
+  if (m.card.contains(budget) && m.card.at(budget).is_number_integer())
+    s += " of " + std::to_string(m.card.at(budget).get<int64_t>());
+  return s + " training steps";
+}
+
 }  // namespace
 
 void RegisterInfo(CLI::App& app) {
@@ -50,6 +59,7 @@ void RegisterInfo(CLI::App& app) {
               << " sigma\n"
               << "standardization: " << m.standardization << "\n"
               << "descriptor:     " << m.descriptor_dim << "-d float, unit norm\n"
+              << "trained:        " << TrainingSummary(m) << "\n"
               << "card:\n" << m.card.dump(2) << std::endl;
   });
 }

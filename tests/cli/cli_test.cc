@@ -142,6 +142,7 @@ TEST_F(CliTest, InfoPrintsTheCard) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("l2net-v1"), std::string::npos);
   EXPECT_NE(r.output.find("\"steps\": 0"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trained:        random, 0 training steps\n"), std::string::npos) << r.output;
   // One value for scripts (scripts/eval_checkpoint.sh reads the step count this way).
   r = RunCli("info " + dir_ + "/random.gdm --get /steps");
   ASSERT_EQ(r.code, 0) << r.output;
