@@ -8,12 +8,17 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(GEODESC_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+# Off by default: the binary must run on every x86-64-v2 CPU (Zen 2 without
+# AVX-512 as well as Zen 5); the AVX-512 kernels are chosen at run time
+# (util/cpu_features.h). On: for this machine only, not to be copied elsewhere.
+option(GEODESC_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 option(GEODESC_TESTS "Build the unit tests" ON)
 option(GEODESC_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 
 if(GEODESC_NATIVE)
   add_compile_options(-march=native)
+else()
+  add_compile_options(-march=x86-64-v2 -mtune=generic)
 endif()
 if(GEODESC_SANITIZE)
   # -fno-sanitize-recover: a UBSan report fails the test instead of scrolling by.

@@ -21,6 +21,7 @@
 #include "matching/torch/device_neighbours.h"
 #include "network/descriptor_network.h"
 #include "training/step_benchmark.h"
+#include "util/cpu_features.h"
 #include "util/error.h"
 #include "util/timer.h"
 #include "util/statistics.h"
@@ -143,8 +144,11 @@ void RegisterSpeed(CLI::App* bench) {
     };
     add("functional fp32 (reference)", false, Precision::kFp32);
     add("optimised fp32", true, Precision::kFp32);
-    add("bf16", true, Precision::kBf16);
     const DescriptorNetwork& reference = *variants[0].net;
+    // bf16 only where it runs: a CPU without oneDNN's bf16 kernels measures fp32 and says why.
+    const std::string bf16_skipped = reference.on_gpu() ? "" : Bf16Unavailable(HostCpu());
+    if (bf16_skipped.empty()) add("bf16", true, Precision::kBf16);
+    Check(bf16_skipped.empty() || base.precision != Precision::kBf16, bf16_skipped);
     size_t chosen = ResolvePrecision(base.precision, reference.on_gpu()) == Precision::kBf16 ? 2 : 1;
     SiftDetectorOptions detector;
     detector.max_keypoints = args->keypoints;
@@ -171,7 +175,7 @@ void RegisterSpeed(CLI::App* bench) {
         v.net->Describe(patches.data(), n, v.desc.ptr<float>());
         v.seconds.push_back(timer.Seconds());
       }
-      GemmCeiling c = MeasureGemmCeiling(9, args->threads);
+      GemmCeiling c = MeasureGemmCeiling(9, args->threads, bf16_skipped.empty());
       ceiling.push_back(c.onednn_gflops);
       ceiling_blas.push_back(c.blas_gflops);
       ceiling_bf16.push_back(c.onednn_bf16_gflops);
@@ -204,9 +208,13 @@ void RegisterSpeed(CLI::App* bench) {
     std::printf("image %dx%d, %zu keypoints, model window k = %.2f, %d repeats (medians), device %s, %d threads\n",
                 gray.cols, gray.rows, n, model.window_k, args->repeat, reference.device_name().c_str(),
                 args->threads > 0 ? args->threads : static_cast<int>(std::thread::hardware_concurrency()));
+    std::printf("CPU: %s\n", HostCpu().Label().c_str());
     std::printf("ceiling: oneDNN fp32 GEMM (1x1 conv on oneDNN tensors, 16384x256 by 256x256) %.0f GFLOP/s = %.0f patches/s of %.1f MFLOP; "
-                "BLAS sgemm %.0f GFLOP/s; oneDNN bf16 GEMM %.0f GFLOP/s\n",
-                ceil, ceil * 1e9 / (2 * madds), 2 * madds / 1e6, Median(ceiling_blas), Median(ceiling_bf16));
+                "BLAS sgemm %.0f GFLOP/s; ",
+                ceil, ceil * 1e9 / (2 * madds), 2 * madds / 1e6, Median(ceiling_blas));
+    if (bf16_skipped.empty()) std::printf("oneDNN bf16 GEMM %.0f GFLOP/s\n", Median(ceiling_bf16));
+    else std::printf("oneDNN bf16 GEMM skipped\n");
+    if (!bf16_skipped.empty()) std::printf("bf16 skipped: %s\n", bf16_skipped.c_str());
     std::printf("int8: quantised engines in this LibTorch: %s\n", QuantizedEngines().c_str());
     std::printf("  detection (SIFT DoG)     %8.1f ms\n", detect * 1e3);
     std::printf("  scale-space pyramid      %8.1f ms\n", pyramid * 1e3);
@@ -408,10 +416,15 @@ void RegisterTrainBench(CLI::App* bench) {
     options.model_path = args->model;
     options.data_dirs = args->data;
     StepBenchmarkResult r = BenchmarkTrainSteps(options);
-    std::printf("training step, %d patches (%s), %s weights, %d repeats (median), AVX512-BF16: %s\n",
-                r.patches_per_step, r.batch_source.c_str(), args->model.empty() ? "random" : args->model.c_str(),
-                args->repeats, r.native_bf16 ? "yes" : "no (bf16 is emulated)");
+    std::printf("training step, %d patches (%s), %s weights, %d repeats (median)\n", r.patches_per_step,
+                r.batch_source.c_str(), args->model.empty() ? "random" : args->model.c_str(), args->repeats);
+    std::printf("  CPU: %s; AVX512-BF16: %s\n", HostCpu().Label().c_str(),
+                r.native_bf16 ? "yes" : "no (bf16 is emulated where it runs)");
     std::printf("  fp32            %8.3f s/step  %7.0f patches/s\n", r.fp32_seconds, r.patches_per_step / r.fp32_seconds);
+    if (!r.bf16_skipped.empty()) {
+      std::printf("  bf16 autocast   skipped: %s\n", r.bf16_skipped.c_str());
+      return;
+    }
     std::printf("  bf16 autocast   %8.3f s/step  %7.0f patches/s  -> x%.2f vs fp32\n", r.bf16_seconds,
                 r.patches_per_step / r.bf16_seconds, r.fp32_seconds / r.bf16_seconds);
     std::printf("  bf16 vs fp32, same weights and batch: loss %.6g vs %.6g (%+.3f%%), gradient cosine %.5f, "

@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#if defined(__AVX512F__)
 #include <immintrin.h>
 // GCC 12 reports the deliberately undefined pass-through operand inside its own
 // AVX-512 intrinsics (_mm512_undefined_epi32) as maybe-uninitialized.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 
+#include "util/cpu_features.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -46,24 +45,25 @@ inline float BilinearInside(const float* data, size_t stride, float x, float y) 
   return top + fy * (bottom - top);
 }
 
-#if defined(__AVX512F__)
+// Left and right neighbours of the 16 samples at flat offsets `i` of `data`.
+GEODESC_TARGET_AVX512 inline void GatherPairs16(const float* data, __m512i i, __m512* left, __m512* right) {
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
+  const __m512 lo = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_castsi512_si256(i), data, 4));
+  const __m512 hi = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_extracti64x4_epi64(i, 1), data, 4));
+  *left = _mm512_permutex2var_ps(lo, even, hi);
+  *right = _mm512_permutex2var_ps(lo, odd, hi);
+}
+
 // One row of `size` (a multiple of 16) samples along (x0, y0) + col * (dx, dy),
 // all inside the level, 16 at a time. Each bilinear sample needs two adjacent
 // floats from two rows, so one 64-bit gather lane fetches a left/right pair:
 // four 8-lane gathers per 16 samples instead of four 16-lane ones (gathers cost
 // per lane), then the pairs are split into left and right values.
-void SampleRowInside16(const float* data, size_t stride, float x0, float y0, float dx, float dy, int size, float* out) {
+GEODESC_TARGET_AVX512 void SampleRowInside16(const float* data, size_t stride, float x0, float y0, float dx, float dy,
+                                             int size, float* out) {
   const __m512 iota = _mm512_setr_ps(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512i vstride = _mm512_set1_epi32(static_cast<int>(stride));
-  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-  const __m512i odd = _mm512_add_epi32(even, _mm512_set1_epi32(1));
-  // Left and right neighbours of the 16 samples at flat offsets `i`.
-  auto pairs = [&](__m512i i, __m512* left, __m512* right) {
-    const __m512 lo = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_castsi512_si256(i), data, 4));
-    const __m512 hi = _mm512_castsi512_ps(_mm512_i32gather_epi64(_mm512_extracti64x4_epi64(i, 1), data, 4));
-    *left = _mm512_permutex2var_ps(lo, even, hi);
-    *right = _mm512_permutex2var_ps(lo, odd, hi);
-  };
   for (int col = 0; col < size; col += 16) {
     const __m512 c = _mm512_add_ps(iota, _mm512_set1_ps(static_cast<float>(col)));
     const __m512 x = _mm512_fmadd_ps(c, _mm512_set1_ps(dx), _mm512_set1_ps(x0));
@@ -72,14 +72,13 @@ void SampleRowInside16(const float* data, size_t stride, float x0, float y0, flo
     const __m512 fx = _mm512_sub_ps(x, _mm512_cvtepi32_ps(xi)), fy = _mm512_sub_ps(y, _mm512_cvtepi32_ps(yi));
     const __m512i i00 = _mm512_add_epi32(_mm512_mullo_epi32(yi, vstride), xi);
     __m512 p00, p01, p10, p11;
-    pairs(i00, &p00, &p01);
-    pairs(_mm512_add_epi32(i00, vstride), &p10, &p11);
+    GatherPairs16(data, i00, &p00, &p01);
+    GatherPairs16(data, _mm512_add_epi32(i00, vstride), &p10, &p11);
     const __m512 top = _mm512_fmadd_ps(fx, _mm512_sub_ps(p01, p00), p00);
     const __m512 bottom = _mm512_fmadd_ps(fx, _mm512_sub_ps(p11, p10), p10);
     _mm512_storeu_ps(out + col, _mm512_fmadd_ps(fy, _mm512_sub_ps(bottom, top), top));
   }
 }
-#endif
 
 void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, bool simd, float* out) {
   // Callers standardise in place afterwards if asked to: see SamplePatches.
@@ -96,24 +95,18 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, boo
                       cy + reach < level.image.rows - 1;
   const float* data = level.image.ptr<float>();
   const size_t stride = level.image.step1();
-#if defined(__AVX512F__)
   // 32-bit gather offsets: levels up to 2^31 floats (an 8 GB level).
   simd = simd && inside && size % 16 == 0 && level.image.total() < (size_t{1} << 31);
-#else
-  simd = false;
-#endif
   for (int r = 0; r < size; ++r) {
     const float v = -1.0f + du * r;
     // Row start and per-column increment of the rotated grid.
     float x = cx - c + (-s) * v;
     float y = cy - s + c * v;
     float* row = out + static_cast<size_t>(r) * size;
-#if defined(__AVX512F__)
     if (simd) {
       SampleRowInside16(data, stride, x, y, dx, dy, size, row);
       continue;
     }
-#endif
     if (inside) {
       for (int col = 0; col < size; ++col, x += dx, y += dy) row[col] = BilinearInside(data, stride, x, y);
     } else {
@@ -164,6 +157,7 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
     order[i] = {key, static_cast<uint32_t>(i)};
   }
   std::sort(order.begin(), order.end());
+  const bool simd = options.simd && HasAvx512Kernels(HostCpu());
 #pragma omp parallel for schedule(static)
   for (long k = 0; k < n; ++k) {
     const size_t i = order[static_cast<size_t>(k)].second;
@@ -171,11 +165,11 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
     if (options.standardize) {
       float local[256 * 256];  // the patch while it is still in cache
       const size_t area = static_cast<size_t>(size) * size;
-      SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, local);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, simd, local);
       StandardizePatch(local, area);
       std::copy(local, local + area, dst);
     } else {
-      SampleOne(scale_space, keypoints[i], size, options.window_k, options.simd, dst);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, simd, dst);
     }
   }
 }

@@ -26,8 +26,9 @@ struct PatchSamplerOptions {
   // Standardise each patch as it is cropped (one pass over the output, which
   // for 10k patches is 40 MB and far outside the cache).
   bool standardize = false;
-  // AVX-512 gathers for patches inside their level (16 samples at a time);
-  // false: the scalar loop (the reference in tests and benchmarks).
+  // AVX-512 gathers for patches inside their level (16 samples at a time),
+  // where the CPU has AVX-512F (util/cpu_features.h); false, or a CPU without
+  // it: the scalar loop (the reference in tests and benchmarks).
   bool simd = true;
   void Check() const;
 };

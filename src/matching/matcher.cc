@@ -2,14 +2,14 @@
 
 #include <omp.h>
 
-#include <Eigen/Core>
-#if defined(__AVX512F__)
 #include <immintrin.h>
-#endif
+
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "util/cpu_features.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -54,14 +54,13 @@ void ScanBlockScalar(const float* s, int ld, int i0, int ni, int j0, int nj, con
   }
 }
 
-#if defined(__AVX512F__)
 // Top-2 of 16 lanes at once: (v1, n1) the best, (v2, n2) the second, per lane.
 struct Lanes {
   __m512 v1, v2;
   __m512i n1, n2;
 };
 
-inline void OfferLanes(__m512 d, __m512i idx, Lanes* l) {
+GEODESC_TARGET_AVX512 inline void OfferLanes(__m512 d, __m512i idx, Lanes* l) {
   const __mmask16 m1 = _mm512_cmp_ps_mask(d, l->v1, _CMP_LT_OQ);
   const __mmask16 m2 = _mm512_cmp_ps_mask(d, l->v2, _CMP_LT_OQ);
   l->v2 = _mm512_mask_mov_ps(_mm512_mask_mov_ps(l->v2, m2, d), m1, l->v1);
@@ -74,7 +73,7 @@ inline void OfferLanes(__m512 d, __m512i idx, Lanes* l) {
 // row keeps a per-lane top-2 over the block's columns in registers, reduced to
 // its true top-2 at the end (the best two of a row are among the lanes' best two).
 template <int R>
-void ScanRows(const float* s, int ld, int gi0, int j0, int nj, const float* an, const float* bn,
+GEODESC_TARGET_AVX512 void ScanRows(const float* s, int ld, int gi0, int j0, int nj, const float* an, const float* bn,
               NeighbourTable* t, float* td1, float* td2, int32_t* tn1, int32_t* tn2) {
   const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
   const __m512 zero = _mm512_setzero_ps(), two = _mm512_set1_ps(2.0f);
@@ -119,24 +118,20 @@ void ScanRows(const float* s, int ld, int gi0, int j0, int nj, const float* an, 
     t->a_d1[gi] = d1; t->a_d2[gi] = d2; t->a_nn1[gi] = m1; t->a_nn2[gi] = m2;
   }
 }
-#endif
 
-void ScanBlock(const float* s, int ld, int i0, int ni, int j0, int nj, const float* an, const float* bn,
-               NeighbourTable* t, float* td1, float* td2, int32_t* tn1, int32_t* tn2) {
-#if defined(__AVX512F__)
+GEODESC_TARGET_AVX512 void ScanBlockAvx512(const float* s, int ld, int i0, int ni, int j0, int nj, const float* an,
+                                           const float* bn, NeighbourTable* t, float* td1, float* td2, int32_t* tn1,
+                                           int32_t* tn2) {
   int i = 0;
   for (; i + 4 <= ni; i += 4) {
     ScanRows<4>(s + static_cast<size_t>(i) * ld, ld, i0 + i, j0, nj, an, bn, t, td1, td2, tn1, tn2);
   }
   for (; i < ni; ++i) ScanRows<1>(s + static_cast<size_t>(i) * ld, ld, i0 + i, j0, nj, an, bn, t, td1, td2, tn1, tn2);
-#else
-  ScanBlockScalar(s, ld, i0, ni, j0, nj, an, bn, t, td1, td2, tn1, tn2);
-#endif
 }
 
 }  // namespace
 
-NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size) {
+NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size, bool simd) {
   Check(a.type() == CV_32F && b.type() == CV_32F, "matching needs float32 descriptors");
   Check(a.empty() || b.empty() || a.cols == b.cols, "descriptor dimensions differ");
   const int na = a.rows, nb = b.rows;
@@ -150,6 +145,7 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
   ConstMap A(ac.ptr<float>(), na, dim), B(bc.ptr<float>(), nb, dim);
   Eigen::VectorXf an = A.rowwise().squaredNorm(), bn = B.rowwise().squaredNorm();
   const int blocks_a = (na + block_size - 1) / block_size;
+  const auto scan = simd && HasAvx512Kernels(HostCpu()) ? ScanBlockAvx512 : ScanBlockScalar;
   const int threads = omp_get_max_threads();
   // Column (B-side) top-2 per thread, merged at the end.
   std::vector<std::vector<float>> cd1(threads, std::vector<float>(nb, inf)), cd2 = cd1;
@@ -166,7 +162,7 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
       for (int j0 = 0; j0 < nb; j0 += block_size) {
         const int nj = std::min(block_size, nb - j0);
         s.topLeftCorner(ni, nj).noalias() = A.middleRows(i0, ni) * B.middleRows(j0, nj).transpose();
-        ScanBlock(s.data(), block_size, i0, ni, j0, nj, an.data(), bn.data(), &t, td1, td2, tn1, tn2);
+        scan(s.data(), block_size, i0, ni, j0, nj, an.data(), bn.data(), &t, td1, td2, tn1, tn2);
       }
     }
   }

@@ -39,8 +39,9 @@ struct MatchOptions {
   void Check() const;
 };
 
-// A and B are N x D CV_32F.
-NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size = 1024);
+// A and B are N x D CV_32F. `simd`: the AVX-512 top-2 scan where the CPU has
+// AVX-512F (util/cpu_features.h), else the scalar scan; both give the same table.
+NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size = 1024, bool simd = true);
 
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options);
 // The blocked products alone, without the top-2 scan (for benchmarks: the

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "network/l2net.h"
+#include "util/cpu_features.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -64,8 +65,8 @@ Precision ResolvePrecision(Precision precision, bool cuda) {
   if (precision != Precision::kAuto) return precision;
   if (cuda) return Precision::kFp32;  // unmeasured on a GPU: keep the exact path
   // Without native bf16 dot products oneDNN emulates them, slower than fp32.
-  static const bool native_bf16 = __builtin_cpu_supports("avx512bf16");
-  return native_bf16 ? Precision::kBf16 : Precision::kFp32;
+  const CpuFeatures& cpu = HostCpu();
+  return cpu.avx512bf16 && Bf16Unavailable(cpu).empty() ? Precision::kBf16 : Precision::kFp32;
 }
 
 void NetworkOptions::Check() const {
@@ -145,6 +146,11 @@ DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOption
   if (options.device != Device::kCpu && cuda) m.device = torch::Device(torch::kCUDA);
   if (m.device.is_cpu()) SetThreads(options.threads);
   m.options.precision = ResolvePrecision(options.precision, m.device.is_cuda());
+  // LibTorch's own check throws with a stack trace deep inside the first call.
+  if (m.device.is_cpu() && m.options.precision == Precision::kBf16) {
+    const std::string unavailable = Bf16Unavailable(HostCpu());
+    Check(unavailable.empty(), unavailable);
+  }
   if (m.options.precision == Precision::kBf16) m.dtype = torch::kBFloat16;
   auto tensor = [&](const std::string& name) {
     const TensorData& t = model.tensors.at(name);
@@ -230,7 +236,7 @@ std::string QuantizedEngines() {
   return names.empty() ? "none" : names;
 }
 
-GemmCeiling MeasureGemmCeiling(int repeats, int threads) {
+GemmCeiling MeasureGemmCeiling(int repeats, int threads, bool bf16) {
   SetThreads(threads);
   c10::InferenceMode guard;
   auto seconds = [](auto&& f) {
@@ -247,7 +253,8 @@ GemmCeiling MeasureGemmCeiling(int repeats, int threads) {
                                                        {1, 1}, {1, 1}, 1);
     return std::make_pair(x, w);
   };
-  const std::pair<torch::Tensor, torch::Tensor> f32 = gemm_conv(torch::kFloat32), b16 = gemm_conv(torch::kBFloat16);
+  const std::pair<torch::Tensor, torch::Tensor> f32 = gemm_conv(torch::kFloat32),
+                                                b16 = bf16 ? gemm_conv(torch::kBFloat16) : f32;
   const torch::Tensor &x = f32.first, &w = f32.second, &xb = b16.first, &wb = b16.second;
   auto conv = [](const torch::Tensor& in, const torch::Tensor& weight) {
     return at::mkldnn_convolution(in, weight, {}, {0, 0}, {1, 1}, {1, 1}, 1);
@@ -255,21 +262,22 @@ GemmCeiling MeasureGemmCeiling(int repeats, int threads) {
   torch::Tensor a = torch::randn({2048, 1024}), b = torch::randn({1024, 1024});
   const double mm_flop = 2.0 * 2048 * 1024 * 1024;
   conv(x, w);  // create the oneDNN primitives outside the timing
-  conv(xb, wb);
+  if (bf16) conv(xb, wb);
   torch::mm(a, b);
   // Medians of interleaved calls: on a shared machine the best call measures a
   // moment of luck, not the rate the network can expect.
   std::vector<double> t_conv, t_conv_bf16, t_mm;
   for (int r = 0; r < std::max(1, repeats); ++r) {
     t_conv.push_back(seconds([&] { conv(x, w); }));
-    t_conv_bf16.push_back(seconds([&] { conv(xb, wb); }));
+    if (bf16) t_conv_bf16.push_back(seconds([&] { conv(xb, wb); }));
     t_mm.push_back(seconds([&] { torch::mm(a, b); }));
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  return {conv_flop / median(t_conv) / 1e9, mm_flop / median(t_mm) / 1e9, conv_flop / median(t_conv_bf16) / 1e9};
+  return {conv_flop / median(t_conv) / 1e9, mm_flop / median(t_mm) / 1e9,
+          bf16 ? conv_flop / median(t_conv_bf16) / 1e9 : 0.0};
 }
 
 }  // namespace geodesc

@@ -25,7 +25,9 @@ Device ParseDevice(const std::string& name);  // auto | cpu | cuda
 // bfloat16 (oneDNN AVX512_BF16 kernels on the CPU) and accumulates in fp32;
 // descriptors are always returned as fp32 unit vectors. kAuto: bf16 on a CPU
 // with AVX512_BF16 (1.6x faster here at the same Oxford matching score, see
-// docs/PERFORMANCE.md), fp32 otherwise and on the GPU.
+// docs/PERFORMANCE.md), fp32 otherwise and on the GPU. An explicit kBf16 on a
+// CPU without AVX-512 BW/VL/DQ, where oneDNN has no bf16 kernels, is refused
+// when the network is built (util/cpu_features.h: Bf16Unavailable).
 enum class Precision { kAuto, kFp32, kBf16 };
 Precision ParsePrecision(const std::string& name);  // auto | fp32 | bf16
 std::string PrecisionName(Precision precision);
@@ -76,11 +78,12 @@ double L2NetMultiplyAddsPerPatch();
 // The achievable fp32 rate of this machine's convolution library: a large
 // GEMM-shaped (1x1) convolution through the same oneDNN kernels the network
 // uses, and a plain matrix product through LibTorch's BLAS, medians of
-// `repeats` interleaved calls. GFLOP/s (2 flops per multiply-add).
+// `repeats` interleaved calls. GFLOP/s (2 flops per multiply-add). bf16: also
+// the bf16 GEMM (0 when false; pass false where Bf16Unavailable(HostCpu())).
 struct GemmCeiling {
   double onednn_gflops = 0, blas_gflops = 0, onednn_bf16_gflops = 0;
 };
-GemmCeiling MeasureGemmCeiling(int repeats, int threads = 0);
+GemmCeiling MeasureGemmCeiling(int repeats, int threads = 0, bool bf16 = true);
 
 // The quantised (int8) backends this LibTorch was built with ("none", "qnnpack", ...).
 std::string QuantizedEngines();

@@ -12,6 +12,7 @@
 #include "training/batch_losses.h"
 #include "training/batch_sampler.h"
 #include "training/patch_gather.h"
+#include "util/cpu_features.h"
 #include "util/error.h"
 #include "util/timer.h"
 #include "util/statistics.h"
@@ -83,6 +84,8 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
   if (options.data_dirs.empty()) result.batch_source = "synthetic";
   result.patches_per_step = static_cast<int>(batch.xa.size(0) + batch.xb.size(0));
   result.native_bf16 = ResolvePrecision(Precision::kAuto, false) == Precision::kBf16;
+  result.bf16_skipped = Bf16Unavailable(HostCpu());
+  const int measured = result.bf16_skipped.empty() ? 2 : 1;  // fp32 always, bf16 where it runs
 
   // Two learners from the same initial weights.
   ModelFile model;
@@ -104,7 +107,7 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
 
   // Same weights, same batch: losses and gradients of the two precisions.
   torch::Tensor gradient[2];
-  for (int p = 0; p < 2; ++p) {
+  for (int p = 0; p < measured; ++p) {
     learners[0].optimizer->zero_grad();
     BatchLosses l = losses(learners[0], precisions[p]);
     l.loss.backward();
@@ -112,9 +115,11 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
     gradient[p] = FlatGradient(learners[0].net);
   }
   learners[0].optimizer->zero_grad();
-  result.gradient_cosine = torch::cosine_similarity(gradient[0], gradient[1], 0).item<double>();
-  result.gradient_norm_ratio = (gradient[1].norm() / gradient[0].norm()).item<double>();
-  {
+  if (measured == 2) {
+    result.gradient_cosine = torch::cosine_similarity(gradient[0], gradient[1], 0).item<double>();
+    result.gradient_norm_ratio = (gradient[1].norm() / gradient[0].norm()).item<double>();
+  }
+  if (measured == 2) {
     torch::NoGradGuard no_grad;
     learners[0].net->eval();
     torch::Tensor f32 = learners[0].net->forward(batch.xa);
@@ -131,7 +136,7 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
 
   std::vector<double> seconds[2];
   for (int round = 0; round <= options.repeats; ++round) {
-    for (int p = 0; p < 2; ++p) {
+    for (int p = 0; p < measured; ++p) {
       Timer timer;
       BatchLosses l = losses(learners[p], precisions[p]);
       learners[p].optimizer->zero_grad();
@@ -141,7 +146,7 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
     }
   }
   result.fp32_seconds = Median(seconds[0]);
-  result.bf16_seconds = Median(seconds[1]);
+  result.bf16_seconds = measured == 2 ? Median(seconds[1]) : 0.0;
   return result;
 }
 

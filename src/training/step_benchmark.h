@@ -30,6 +30,9 @@ struct StepBenchmarkResult {
   double descriptor_cosine_min = 0, descriptor_cosine_mean = 0;
   double gradient_cosine = 0, gradient_norm_ratio = 0;  // flattened parameter gradients; ratio bf16 / fp32
   bool native_bf16 = false;                             // the CPU has AVX512-BF16
+  // Why bf16 was not measured (a CPU that cannot run oneDNN's bf16 kernels);
+  // empty when it was. The bf16 fields are then 0.
+  std::string bf16_skipped;
   std::string batch_source;                             // "synthetic" or the scenes' names
 };
 

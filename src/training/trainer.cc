@@ -16,6 +16,7 @@
 #include "training/training_curves.h"
 #include "training/validation.h"
 #include "util/atomic_file.h"
+#include "util/cpu_features.h"
 #include "util/error.h"
 #include "util/timer.h"
 
@@ -109,6 +110,10 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   auto log = [&](const std::string& m) { if (options.log) options.log(m); };
   Check(!options.data_dirs.empty(), "train: no --data scene directories given");
   Check(!options.out_dir.empty(), "train: no --out directory given");
+  if (config.precision == Precision::kBf16) {  // before anything is written
+    const std::string unavailable = Bf16Unavailable(HostCpu());
+    Check(unavailable.empty(), "train: " + unavailable);
+  }
   fs::create_directories(options.out_dir);
   const std::string checkpoint_path = (fs::path(options.out_dir) / "checkpoint.pt").string();
   const std::string config_path = (fs::path(options.out_dir) / "config.json").string();

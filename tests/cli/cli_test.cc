@@ -1,6 +1,7 @@
 // End-to-end tests of the geodesc program: what a user types, what comes out.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -132,6 +133,36 @@ TEST_F(CliTest, MatchDeviceFlag) {
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.output.find("no CUDA device available"), std::string::npos) << r.output;
   }
+}
+
+// With AVX-512 hidden (as on a Zen 2 CPU): an explicit bf16 is one line and
+// exit 1, auto runs fp32, and bench speed measures fp32 and says it skipped bf16.
+TEST_F(CliTest, CpuFallbackWithAvx512Hidden) {
+  const std::string hide = "GEODESC_CPU_DISABLE=avx512";
+  const std::string pair = " --model " + dir_ + "/random.gdm --max-keypoints 400 " + dir_ + "/a.png " + dir_ + "/b.png";
+  RunResult r = RunCli("match --precision bf16" + pair, hide);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_EQ(r.output.rfind("geodesc: precision bf16 needs a CPU with AVX-512", 0), 0u) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  r = RunCli("match --json " + dir_ + "/hidden.json" + pair, hide);
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(RunCli("match --precision fp32 --json " + dir_ + "/fast.json" + pair).code, 0);
+  const auto hidden = nlohmann::json::parse(ReadFileText(dir_ + "/hidden.json"));
+  const auto fast = nlohmann::json::parse(ReadFileText(dir_ + "/fast.json"));
+  EXPECT_GT(hidden["putative"].get<int>(), 50);
+  // Scalar and gathered sampling differ by rounding only.
+  EXPECT_NEAR(hidden["putative"].get<double>(), fast["putative"].get<double>(), 0.05 * fast["putative"].get<double>());
+  r = RunCli("bench speed --no-colmap --repeat 1 --keypoints 300 --model " + dir_ + "/random.gdm " + dir_ + "/a.png",
+             hide);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("CPU: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("GEODESC_CPU_DISABLE hides avx512f"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("inference optimised fp32"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("patches/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bf16 skipped: precision bf16 needs"), std::string::npos) << r.output;
+  r = RunCli("match" + pair, "GEODESC_CPU_DISABLE=avx-512");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("unknown CPU feature 'avx-512'"), std::string::npos) << r.output;
 }
 
 // Bad inputs (missing, empty, truncated, wrong files; zero keypoints) are in

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "image/scale_space.h"
+#include "support/cpu_skip.h"
 #include "support/test_images.h"
 
 namespace geodesc {
@@ -155,6 +156,7 @@ TEST(ScaleSpace, LevelsFollowSiftLayout) {
 // The gathered (AVX-512) path and the scalar loop sample the same points:
 // patches inside and across the image border, every level, both standardised.
 TEST(PatchSampler, SimdEqualsScalar) {
+  GEODESC_SKIP_WITHOUT_AVX512();
   cv::Mat img = testing::TexturedImage(300, 220, 17);
   Keypoints kps;
   for (int i = 0; i < 60; ++i) {
@@ -174,6 +176,21 @@ TEST(PatchSampler, SimdEqualsScalar) {
     for (size_t j = 0; j < simd.size(); ++j) max_diff = std::max(max_diff, double(std::abs(simd[j] - scalar[j])));
     EXPECT_LT(max_diff, standardize ? 1e-3 : 1e-2) << "standardize " << standardize;  // 0..255 raw values
   }
+}
+
+// Without AVX-512 (or with it hidden) the fast path is the scalar loop, bit for bit.
+TEST(PatchSampler, CpuFallbackSamplesWithoutAvx512) {
+  if (HasAvx512Kernels(HostCpu())) GTEST_SKIP() << "AVX-512F present: the fallback is tested with GEODESC_CPU_DISABLE";
+  cv::Mat img = testing::TexturedImage(200, 160, 5);
+  Keypoints kps;
+  for (int i = 0; i < 20; ++i) kps.push_back({20.0f + 7 * i, 30.0f + 5 * i, 1.2f + 0.2f * i, 0.3f * i, 0, 0});
+  ScaleSpace ss(img, MaxScale(kps));
+  PatchSamplerOptions o;
+  std::vector<float> fast(kps.size() * 1024), scalar(kps.size() * 1024);
+  SamplePatches(ss, kps, o, fast.data());
+  o.simd = false;
+  SamplePatches(ss, kps, o, scalar.data());
+  EXPECT_EQ(fast, scalar);
 }
 
 }  // namespace

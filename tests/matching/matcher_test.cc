@@ -6,6 +6,7 @@
 #include <random>
 #include <tuple>
 
+#include "support/cpu_skip.h"
 #include "support/random_descriptors.h"
 
 namespace geodesc {
@@ -83,11 +84,13 @@ TEST(Matcher, NeighbourTableBothDirections) {
 
 // Both neighbours of every row and column against brute force, for sizes that
 // leave partial blocks, partial 16-lane vectors and row counts that are not a
-// multiple of 4 (the vectorised scan's tails).
+// multiple of 4 (the vectorised scan's tails); the scalar scan as well.
 TEST(Matcher, TwoNeighboursWithRaggedSizes) {
+  for (bool simd : {true, false})
   for (auto [na, nb, block] : {std::tuple{37, 29, 16}, std::tuple{5, 70, 32}, std::tuple{130, 3, 1024}}) {
+    SCOPED_TRACE(simd ? "simd" : "scalar");
     cv::Mat a = RandomUnitRows(na, 24, 7 + na), b = RandomUnitRows(nb, 24, 8 + nb);
-    NeighbourTable t = TwoNearestNeighbours(a, b, block);
+    NeighbourTable t = TwoNearestNeighbours(a, b, block, simd);
     auto check = [](const cv::Mat& q, const cv::Mat& r, const std::vector<int32_t>& n1, const std::vector<int32_t>& n2,
                     const std::vector<float>& d1, const std::vector<float>& d2) {
       for (int i = 0; i < q.rows; ++i) {
@@ -107,6 +110,26 @@ TEST(Matcher, TwoNeighboursWithRaggedSizes) {
     check(a, b, t.a_nn1, t.a_nn2, t.a_d1, t.a_d2);
     check(b, a, t.b_nn1, t.b_nn2, t.b_d1, t.b_d2);
   }
+}
+
+void ExpectSameTable(const NeighbourTable& x, const NeighbourTable& y) {
+  EXPECT_EQ(x.a_nn1, y.a_nn1); EXPECT_EQ(x.a_nn2, y.a_nn2); EXPECT_EQ(x.a_d1, y.a_d1); EXPECT_EQ(x.a_d2, y.a_d2);
+  EXPECT_EQ(x.b_nn1, y.b_nn1); EXPECT_EQ(x.b_nn2, y.b_nn2); EXPECT_EQ(x.b_d1, y.b_d1); EXPECT_EQ(x.b_d2, y.b_d2);
+}
+
+// The AVX-512 scan and the portable one give the same table bit for bit
+// (2 a.b is exact, so the fused and the separate multiply-add round alike).
+TEST(Matcher, SimdScanEqualsScalarScan) {
+  GEODESC_SKIP_WITHOUT_AVX512();
+  cv::Mat a = RandomUnitRows(300, 128, 21), b = RandomUnitRows(257, 128, 22);
+  ExpectSameTable(TwoNearestNeighbours(a, b, 64, true), TwoNearestNeighbours(a, b, 64, false));
+}
+
+// Without AVX-512 (or with it hidden) asking for the fast path runs the scalar one.
+TEST(Matcher, CpuFallbackScanRunsWithoutAvx512) {
+  if (HasAvx512Kernels(HostCpu())) GTEST_SKIP() << "AVX-512F present: the fallback is tested with GEODESC_CPU_DISABLE";
+  cv::Mat a = RandomUnitRows(70, 32, 23), b = RandomUnitRows(90, 32, 24);
+  ExpectSameTable(TwoNearestNeighbours(a, b, 32, true), TwoNearestNeighbours(a, b, 32, false));
 }
 
 TEST(Matcher, ProductChecksumIsTheFirstEntryOfEachBlock) {

@@ -8,6 +8,7 @@
 
 #include "features/patch_sampler.h"
 #include "network/l2net.h"
+#include "support/cpu_skip.h"
 #include "support/error_of.h"
 
 namespace geodesc {
@@ -69,6 +70,7 @@ TEST_F(BackendTest, FunctionalFp32EqualsModule) {
 
 // bf16 has an 8-bit mantissa: descriptors agree to a cosine of ~0.9999, not to 1e-4.
 TEST_F(BackendTest, Bf16IsCloseToModule) {
+  GEODESC_SKIP_WITHOUT_BF16();
   for (bool optimize : {true, false}) {
     torch::Tensor out = Run(optimize, Precision::kBf16);
     torch::Tensor cosine = (out * expected_).sum(1);
@@ -76,6 +78,21 @@ TEST_F(BackendTest, Bf16IsCloseToModule) {
     EXPECT_LT((out.norm(2, 1) - 1).abs().max().item<float>(), 1e-5);  // still unit vectors (fp32 normalisation)
     EXPECT_GT((out - expected_).abs().max().item<float>(), 0.0f);     // and really computed in bf16
   }
+}
+
+// Where oneDNN has no bf16 kernels an explicit bf16 is refused in one line
+// when the network is built (LibTorch's own check throws deep inside the first
+// call, with a stack trace), and auto resolves to fp32.
+TEST_F(BackendTest, Bf16RefusedWhereTheCpuCannotRunIt) {
+  GEODESC_SKIP_WITH_BF16();
+  EXPECT_EQ(ResolvePrecision(Precision::kAuto, false), Precision::kFp32);
+  for (bool optimize : {true, false}) {
+    const std::string e = testing::ErrorOf([&] { Run(optimize, Precision::kBf16); });
+    EXPECT_NE(e.find("precision bf16 needs a CPU with AVX-512"), std::string::npos) << e;
+    EXPECT_NE(e.find("lacks avx512bw"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  EXPECT_LT((Run(true, Precision::kAuto) - expected_).abs().max().item<float>(), 1e-4);  // fp32
 }
 
 TEST(Precision, Parse) {

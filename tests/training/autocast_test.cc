@@ -7,6 +7,7 @@
 
 #include "network/l2net.h"
 #include "network/model_file.h"
+#include "support/cpu_skip.h"
 #include "support/test_images.h"
 #include "support/tiny_scene.h"
 #include "training/step_benchmark.h"
@@ -48,6 +49,11 @@ TEST(StepBenchmark, TimesBothPrecisionsAndBf16StaysCloseToFp32) {
   StepBenchmarkResult r = BenchmarkTrainSteps(o);
   EXPECT_EQ(r.patches_per_step, 32);
   EXPECT_GT(r.fp32_seconds, 0);
+  EXPECT_EQ(r.bf16_skipped, Bf16Unavailable(HostCpu()));
+  if (!r.bf16_skipped.empty()) {  // fp32 measured, bf16 skipped with its reason
+    EXPECT_EQ(r.bf16_seconds, 0);
+    GTEST_SKIP() << "fp32 measured; bf16 skipped: " << r.bf16_skipped;
+  }
   EXPECT_GT(r.bf16_seconds, 0);
   // bf16 keeps about 3 significant digits: the losses and the unit
   // descriptors of the same weights agree to about that.
@@ -74,8 +80,11 @@ TEST(StepBenchmark, TakesItsBatchFromPreparedScenesAndItsWeightsFromAModel) {
   StepBenchmarkResult r = BenchmarkTrainSteps(o);
   EXPECT_EQ(r.batch_source, "a");
   EXPECT_EQ(r.patches_per_step, 32);
-  EXPECT_NEAR(r.bf16_loss, r.fp32_loss, 0.05 * r.fp32_loss);
-  EXPECT_GT(r.gradient_cosine, 0.98);
+  EXPECT_GT(r.fp32_loss, 0);
+  if (r.bf16_skipped.empty()) {
+    EXPECT_NEAR(r.bf16_loss, r.fp32_loss, 0.05 * r.fp32_loss);
+    EXPECT_GT(r.gradient_cosine, 0.98);
+  }
   o.model_path = dir + "/missing.gdm";
   EXPECT_THROW(BenchmarkTrainSteps(o), Error);
   std::filesystem::remove_all(dir);

@@ -9,6 +9,8 @@
 #include "dataset/scene_dataset.h"
 #include "network/l2net.h"
 #include "network/model_file.h"
+#include "support/cpu_skip.h"
+#include "support/error_of.h"
 #include "support/test_images.h"
 #include "support/tiny_scene.h"
 #include "training/batch_sampler.h"
@@ -67,6 +69,10 @@ TEST_F(TrainerTest, ResumeIsBitIdenticalToAnUninterruptedRun) {
   for (const Case& c : {Case{BatchKind::kGeometric, Precision::kFp32, "geo"},
                         Case{BatchKind::kRandom, Precision::kFp32, "rand"},
                         Case{BatchKind::kGeometric, Precision::kBf16, "geo_bf16"}}) {
+    if (c.precision == Precision::kBf16 && !Bf16Unavailable(HostCpu()).empty()) {
+      std::printf("bf16 case not run: %s\n", Bf16Unavailable(HostCpu()).c_str());
+      continue;
+    }
     config_.batch = c.batch;
     config_.loss = c.batch == BatchKind::kGeometric ? LossKind::kGeoDesc : LossKind::kHardNet;
     config_.precision = c.precision;
@@ -148,9 +154,20 @@ TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
   EXPECT_THROW(Train(other, o), Error);
 }
 
+// Where oneDNN cannot run bf16, a bf16 run is refused before it writes anything.
+TEST_F(TrainerTest, Bf16RefusedBeforeAnythingIsWritten) {
+  GEODESC_SKIP_WITH_BF16();
+  TrainConfig bf16 = config_;
+  bf16.precision = Precision::kBf16;
+  const std::string e = testing::ErrorOf([&] { Train(bf16, Options(dir_ + "/refused")); });
+  EXPECT_NE(e.find("train: precision bf16 needs a CPU with AVX-512"), std::string::npos) << e;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/refused"));
+}
+
 // Precision is an execution setting: a run may switch it on resume, and its
 // model cards say from which step each one was used.
 TEST_F(TrainerTest, PrecisionMaySwitchOnResumeAndIsRecorded) {
+  GEODESC_SKIP_WITHOUT_BF16();
   TrainOptions o = Options(dir_ + "/switch");
   o.stop_at_step = 2;
   Train(config_, o);
