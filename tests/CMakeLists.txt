@@ -29,11 +29,14 @@ foreach(stage IN LISTS CORE_STAGES TORCH_STAGES)
 endforeach()
 # The CPU-specific tests once more with every optional CPU feature hidden
 # from geodesc and oneDNN capped at AVX2, as on a Zen 2 CPU: the fallbacks run
-# in CI on any machine (docs/RELIABILITY.md, "CPU features").
+# in CI on any machine (docs/RELIABILITY.md, "CPU features"). One ctest entry
+# per binary: ctest's ENVIRONMENT property cannot carry two variables through
+# gtest_discover_tests.
 foreach(tests util_tests features_tests matching_tests network_tests training_tests)
-  gtest_discover_tests(${tests} TEST_PREFIX "cpu_fallback." DISCOVERY_TIMEOUT 60
-    TEST_FILTER "CpuFeatures.*:*Simd*:*CpuFallback*:*Bf16*:StepBenchmark.*:BackendTest.*"
-    PROPERTIES TIMEOUT 600 ENVIRONMENT "GEODESC_CPU_DISABLE=all\\;ONEDNN_MAX_CPU_ISA=AVX2")
+  add_test(NAME cpu_fallback.${tests}
+    COMMAND env GEODESC_CPU_DISABLE=all ONEDNN_MAX_CPU_ISA=AVX2 $<TARGET_FILE:${tests}>
+      "--gtest_filter=CpuFeatures.*:*Simd*:*CpuFallback*:*Bf16*:StepBenchmark.*:BackendTest.*")
+  set_tests_properties(cpu_fallback.${tests} PROPERTIES TIMEOUT 600)
 endforeach()
 if(TARGET cli_tests)
   add_dependencies(cli_tests geodesc_cli)

@@ -121,12 +121,17 @@ const CpuFeatures& HostCpu() {
 
 std::string Bf16Unavailable(const CpuFeatures& cpu) {
   std::string missing;
-  if (!cpu.avx512bw) missing += " avx512bw";
-  if (!cpu.avx512vl) missing += " avx512vl";
-  if (!cpu.avx512dq) missing += " avx512dq";
+  bool hidden = false;
+  for (const Feature& f : kFeatures) {
+    const std::string name = f.name;
+    if ((name == "avx512bw" || name == "avx512vl" || name == "avx512dq") && !(cpu.*f.flag)) {
+      missing += " " + name;
+      hidden |= std::find(cpu.disabled.begin(), cpu.disabled.end(), name) != cpu.disabled.end();
+    }
+  }
   if (missing.empty()) return "";
   return "precision bf16 needs a CPU with AVX-512 (avx512bw, avx512vl, avx512dq) for oneDNN's bf16 kernels; "
-         "this one (" + cpu.model + ") lacks" + missing + (cpu.disabled.empty() ? "" : " or has them hidden by GEODESC_CPU_DISABLE") +
+         "this one (" + cpu.model + ") lacks" + missing + (hidden ? " (hidden by GEODESC_CPU_DISABLE)" : "") +
          ": use --precision fp32 or auto";
 }
 

@@ -22,6 +22,7 @@ torch::ScalarType ConvOutputType() {
 }
 
 TEST(ScopedAutocast, Bf16RunsConvolutionsInBf16AndRestoresTheState) {
+  GEODESC_SKIP_WITHOUT_BF16();
   EXPECT_EQ(ConvOutputType(), torch::kFloat32);
   {
     ScopedAutocast fp32(Precision::kFp32);

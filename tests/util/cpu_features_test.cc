@@ -53,7 +53,8 @@ TEST(CpuFeatures, Bf16NeedsAvx512BwVlDqAndSaysWhatIsMissing) {
 // (ctest runs the CPU-dependent tests a second time with it set to "all").
 TEST(CpuFeatures, HostIsConsistent) {
   const CpuFeatures& host = HostCpu();
-  std::printf("host CPU: %s\n", host.Label().c_str());
+  const char* onednn = std::getenv("ONEDNN_MAX_CPU_ISA");
+  std::printf("host CPU: %s; ONEDNN_MAX_CPU_ISA=%s\n", host.Label().c_str(), onednn ? onednn : "(unset)");
   EXPECT_FALSE(host.model.empty());
   if (host.avx512bw || host.avx512vl || host.avx512dq || host.avx512bf16) EXPECT_TRUE(host.avx512f);
   const CpuFeatures detected = DetectCpuFeatures();
