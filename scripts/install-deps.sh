@@ -22,6 +22,7 @@ PKGS=(
   python3-numpy           # docs examples read our feature files from NumPy (tests check it)
   clang libclang-rt-14-dev  # fuzz targets: clang with libFuzzer + ASan/UBSan runtimes (scripts/fuzz.sh)
   clang-tidy              # static analysis (scripts/tidy.sh, .clang-tidy)
+  qemu-user               # an emulated AVX2-only CPU for scripts/zen2_check.sh (CI)
 )
 missing=()
 for p in "${PKGS[@]}"; do

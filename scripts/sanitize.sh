@@ -9,7 +9,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 stages=(util image colmap features matching sfm evaluation)
 [ "${1:-}" = all ] && stages+=(network describe training matching_torch cli)
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGEODESC_SANITIZE=ON >/dev/null
+# -O1 -g1 (line tables only): enough for ASan's file:line reports, and faster
+# to compile than -O2 -g (CGAL and LibTorch templates are heavy on debug info).
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DGEODESC_SANITIZE=ON >/dev/null
 targets=()
 for s in "${stages[@]}"; do targets+=("${s}_tests"); done
 cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"

@@ -5,9 +5,15 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
+SECONDS=0
 bash scripts/install-deps.sh
+echo "== dependencies: ${SECONDS}s"
+SECONDS=0
+# The portable x86-64-v2 build: fast paths (AVX-512, bf16) are chosen at run
+# time; -DGEODESC_NATIVE=ON builds for this machine only.
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
+echo "== build: ${SECONDS}s"
 data=/usr/share/doc/opencv-doc/examples/data
 mkdir -p out
 descriptor=geodesc

@@ -273,8 +273,8 @@ void RegisterMatchBench(CLI::App* bench) {
     auto [a, b] = SyntheticDescriptorPair(args->count, 1);
     MatchOptions o;
     o.ratio = args->ratio;
-    std::vector<double> t_ours, t_gemm, t_cv, t_dev;
-    std::vector<Match> ours, theirs, on_device;
+    std::vector<double> t_ours, t_gemm, t_cv, t_dev, t_scalar;
+    std::vector<Match> ours, theirs, on_device, scalar;
     MatchOptions od = o;
     od.neighbour_search = [device](const cv::Mat& x, const cv::Mat& y) {
       return TwoNearestNeighboursOnDevice(x, y, device);
@@ -289,6 +289,9 @@ void RegisterMatchBench(CLI::App* bench) {
       checksum += BlockedProductChecksum(a, b, o.block_size);
       t_gemm.push_back(timer.Seconds());
       timer.Restart();
+      scalar = MatchFromTable(TwoNearestNeighbours(a, b, o.block_size, false), o);  // the portable scan
+      t_scalar.push_back(timer.Seconds());
+      timer.Restart();
       on_device = MatchDescriptors(a, b, od);
       t_dev.push_back(timer.Seconds());
       if (args->opencv && (r < 3)) {  // the baseline is slow: three runs are enough for its median
@@ -301,7 +304,14 @@ void RegisterMatchBench(CLI::App* bench) {
     const double ours_t = Median(t_ours), gemm_t = Median(t_gemm);
     std::printf("%d x %d descriptors (128-d, synthetic: unit Gaussian + noisy copy), mutual + ratio %.2f, "
                 "%d repeats (medians), checksum %.3g\n", args->count, args->count, args->ratio, args->repeat, checksum);
+    std::printf("CPU: %s; top-2 scan: %s\n", HostCpu().Label().c_str(),
+                HasAvx512Kernels(HostCpu()) ? "AVX-512" : "scalar (no AVX-512F)");
     std::printf("  ours (blocked GEMM + fused top-2)   %8.1f ms  -> %zu matches\n", ours_t * 1e3, ours.size());
+    std::printf("  the same with the scalar top-2 scan %8.1f ms  -> scalar / ours = %.2fx, %s matches\n",
+                Median(t_scalar) * 1e3, Median(t_scalar) / ours_t,
+                scalar.size() == ours.size() && std::equal(scalar.begin(), scalar.end(), ours.begin(),
+                    [](const Match& x, const Match& y) { return x.a == y.a && x.b == y.b && x.distance == y.distance; })
+                    ? "identical" : "DIFFERENT");
     std::printf("  the GEMM alone (same blocks)        %8.1f ms  = %.0f GFLOP/s -> ours / GEMM = %.2fx\n",
                 gemm_t * 1e3, flop / gemm_t / 1e9, ours_t / gemm_t);
     // How many of our matches another matcher also made.
