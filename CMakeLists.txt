@@ -55,6 +55,11 @@ if(GEODESC_SANITIZE)
   # instantiates it; every other check stays on there.
   set_source_files_properties(src/sfm/visibility_filter.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
 endif()
+# The matcher's block product for each instruction set, chosen at run time
+# (src/matching/block_product.h); Eigen's namespace is renamed inside them.
+set_source_files_properties(src/matching/block_product_avx512.cc PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma")
+set_source_files_properties(src/matching/block_product_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(geodesc_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(geodesc_core PUBLIC

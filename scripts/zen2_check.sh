@@ -15,7 +15,20 @@ cpu=${GEODESC_EMULATED_CPU:-EPYC-Rome}
 quiet() { grep -v '^qemu-x86_64: warning: TCG doesn' || true; }  # features TCG lacks, irrelevant here
 emulate() { qemu-x86_64 -cpu "$cpu" "$@" 2>&1 | quiet; return "${PIPESTATUS[0]}"; }
 failed=0
-for t in util_tests:'CpuFeatures.*' features_tests:'PatchSampler.*' matching_tests:'Matcher.*' \
+# The files compiled for AVX2 / AVX-512 as a whole (src/matching/block_product_*.cc) must
+# define nothing the linker could pick for baseline code: no symbol outside
+# their renamed Eigen namespace and their own entry point.
+for isa in avx2 avx512; do
+  obj=build/CMakeFiles/geodesc_core.dir/src/matching/block_product_$isa.cc.o
+  leaked=$(nm -C --defined-only "$obj" | awk '$2 ~ /^[WVuiTDBR]$/' |
+           grep -v -e "geodesc_eigen_$isa::" -e "geodesc::BlockProduct" -e "DW.ref.__gxx_personality_v0" || true)
+  if [ -n "$leaked" ]; then
+    echo "block_product_$isa.cc.o defines symbols baseline code could bind to:"; echo "$leaked" | head; failed=1
+  else
+    echo "block_product_$isa.cc.o: no shared symbols outside geodesc_eigen_$isa"
+  fi
+done
+for t in util_tests:'CpuFeatures.*' features_tests:'PatchSampler.*' matching_tests:'Matcher.*:BlockProduct.*' \
          network_tests:'BackendTest.OptimisedFp32EqualsModule:BackendTest.Bf16*'; do
   bin=build/tests/${t%%:*}
   if out=$(emulate "$bin" --gtest_brief=1 --gtest_filter="${t#*:}"); then

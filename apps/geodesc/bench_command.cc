@@ -17,6 +17,7 @@
 #include "extraction_flags.h"
 #include "features/feature_file.h"
 #include "image/image_io.h"
+#include "matching/block_product.h"
 #include "matching/matcher.h"
 #include "matching/torch/device_neighbours.h"
 #include "network/descriptor_network.h"
@@ -274,6 +275,13 @@ void RegisterMatchBench(CLI::App* bench) {
     MatchOptions o;
     o.ratio = args->ratio;
     std::vector<double> t_ours, t_gemm, t_cv, t_dev, t_scalar;
+    // Every block-product variant this CPU runs, timed in the same rounds.
+    const CpuFeatures& cpu = HostCpu();
+    std::vector<std::pair<const char*, BlockProductFn>> gemms = {{"SSE (x86-64-v2 baseline)", BlockProductSse}};
+    if (cpu.avx2 && cpu.fma) gemms.push_back({"AVX2 + FMA", BlockProductAvx2});
+    if (cpu.avx512f && cpu.avx512bw && cpu.avx512dq && cpu.avx512vl && cpu.fma)
+      gemms.push_back({"AVX-512", BlockProductAvx512});
+    std::vector<std::vector<double>> t_variant(gemms.size());
     std::vector<Match> ours, theirs, on_device, scalar;
     MatchOptions od = o;
     od.neighbour_search = [device](const cv::Mat& x, const cv::Mat& y) {
@@ -291,6 +299,11 @@ void RegisterMatchBench(CLI::App* bench) {
       timer.Restart();
       scalar = MatchFromTable(TwoNearestNeighbours(a, b, o.block_size, false), o);  // the portable scan
       t_scalar.push_back(timer.Seconds());
+      for (size_t v = 0; v < gemms.size(); ++v) {
+        timer.Restart();
+        checksum += BlockedProductChecksum(a, b, o.block_size, gemms[v].second);
+        t_variant[v].push_back(timer.Seconds());
+      }
       timer.Restart();
       on_device = MatchDescriptors(a, b, od);
       t_dev.push_back(timer.Seconds());
@@ -314,6 +327,11 @@ void RegisterMatchBench(CLI::App* bench) {
                     ? "identical" : "DIFFERENT");
     std::printf("  the GEMM alone (same blocks)        %8.1f ms  = %.0f GFLOP/s -> ours / GEMM = %.2fx\n",
                 gemm_t * 1e3, flop / gemm_t / 1e9, ours_t / gemm_t);
+    for (size_t v = 0; v < gemms.size(); ++v) {
+      const double t = Median(t_variant[v]);
+      std::printf("    GEMM variant %-24s %8.1f ms  = %.0f GFLOP/s -> x%.2f vs SSE\n", gemms[v].first, t * 1e3,
+                  flop / t / 1e9, Median(t_variant[0]) / t);
+    }
     // How many of our matches another matcher also made.
     auto same_as_ours = [&](const std::vector<Match>& other) {
       size_t same = 0;

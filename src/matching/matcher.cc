@@ -3,12 +3,16 @@
 #include <omp.h>
 
 #include <immintrin.h>
+// GCC 12 reports the deliberately undefined pass-through operand inside its own
+// AVX-512 intrinsics (_mm512_undefined_*) as maybe-uninitialized.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "matching/block_product.h"
 #include "util/cpu_features.h"
 #include "util/error.h"
 
@@ -146,6 +150,8 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
   Eigen::VectorXf an = A.rowwise().squaredNorm(), bn = B.rowwise().squaredNorm();
   const int blocks_a = (na + block_size - 1) / block_size;
   const auto scan = simd && HasAvx512Kernels(HostCpu()) ? ScanBlockAvx512 : ScanBlockScalar;
+  const BlockProductFn product = BlockProductFor(HostCpu());
+  const float *pa = ac.ptr<float>(), *pb = bc.ptr<float>();
   const int threads = omp_get_max_threads();
   // Column (B-side) top-2 per thread, merged at the end.
   std::vector<std::vector<float>> cd1(threads, std::vector<float>(nb, inf)), cd2 = cd1;
@@ -161,7 +167,8 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
       const int i0 = ib * block_size, ni = std::min(block_size, na - i0);
       for (int j0 = 0; j0 < nb; j0 += block_size) {
         const int nj = std::min(block_size, nb - j0);
-        s.topLeftCorner(ni, nj).noalias() = A.middleRows(i0, ni) * B.middleRows(j0, nj).transpose();
+        product(pa + static_cast<size_t>(i0) * dim, pb + static_cast<size_t>(j0) * dim, ni, nj, dim, s.data(),
+                block_size);
         scan(s.data(), block_size, i0, ni, j0, nj, an.data(), bn.data(), &t, td1, td2, tn1, tn2);
       }
     }
@@ -201,11 +208,12 @@ std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const Ma
 
 namespace geodesc {
 
-double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size) {
+double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size, BlockProductFn chosen) {
   Check(a.type() == CV_32F && b.type() == CV_32F && a.cols == b.cols, "product needs float32 rows of one size");
   cv::Mat ac = a.isContinuous() ? a : a.clone(), bc = b.isContinuous() ? b : b.clone();
-  ConstMap A(ac.ptr<float>(), a.rows, a.cols), B(bc.ptr<float>(), b.rows, b.cols);
-  const int na = a.rows, nb = b.rows, blocks_a = (na + block_size - 1) / block_size;
+  const int na = a.rows, nb = b.rows, dim = a.cols, blocks_a = (na + block_size - 1) / block_size;
+  const BlockProductFn product = chosen ? chosen : BlockProductFor(HostCpu());
+  const float *pa = ac.ptr<float>(), *pb = bc.ptr<float>();
   double sum = 0;
 #pragma omp parallel reduction(+ : sum)
   {
@@ -215,7 +223,8 @@ double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size
       const int i0 = ib * block_size, ni = std::min(block_size, na - i0);
       for (int j0 = 0; j0 < nb; j0 += block_size) {
         const int nj = std::min(block_size, nb - j0);
-        s.topLeftCorner(ni, nj).noalias() = A.middleRows(i0, ni) * B.middleRows(j0, nj).transpose();
+        product(pa + static_cast<size_t>(i0) * dim, pb + static_cast<size_t>(j0) * dim, ni, nj, dim, s.data(),
+                block_size);
         sum += s(0, 0);
       }
     }

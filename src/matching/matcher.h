@@ -46,7 +46,10 @@ NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int bloc
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options);
 // The blocked products alone, without the top-2 scan (for benchmarks: the
 // GEMM-only time of the same product); returns a checksum.
-double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size = 1024);
+// `product`: a block-product variant (matching/block_product.h); null: the
+// one TwoNearestNeighbours() uses on this CPU.
+double BlockedProductChecksum(const cv::Mat& a, const cv::Mat& b, int block_size = 1024,
+                              void (*product)(const float*, const float*, int, int, int, float*, int) = nullptr);
 
 // The same from a precomputed table.
 std::vector<Match> MatchFromTable(const NeighbourTable& table, const MatchOptions& options);

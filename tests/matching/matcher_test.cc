@@ -6,6 +6,7 @@
 #include <random>
 #include <tuple>
 
+#include "matching/block_product.h"
 #include "support/cpu_skip.h"
 #include "support/random_descriptors.h"
 
@@ -130,6 +131,31 @@ TEST(Matcher, CpuFallbackScanRunsWithoutAvx512) {
   if (HasAvx512Kernels(HostCpu())) GTEST_SKIP() << "AVX-512F present: the fallback is tested with GEODESC_CPU_DISABLE";
   cv::Mat a = RandomUnitRows(70, 32, 23), b = RandomUnitRows(90, 32, 24);
   ExpectSameTable(TwoNearestNeighbours(a, b, 32, true), TwoNearestNeighbours(a, b, 32, false));
+}
+
+// Every block-product variant the CPU can run gives a * b^T (to float
+// rounding: the kernels sum in different orders), into a strided output.
+TEST(BlockProduct, SimdVariantsEqualTheNaiveProduct) {
+  const int ni = 37, nj = 53, dim = 128, ld = 64;
+  cv::Mat a = RandomUnitRows(ni, dim, 31), b = RandomUnitRows(nj, dim, 32);
+  const CpuFeatures& cpu = HostCpu();
+  std::vector<std::pair<const char*, BlockProductFn>> variants = {{"sse", BlockProductSse}};
+  if (cpu.avx2 && cpu.fma) variants.push_back({"avx2", BlockProductAvx2});
+  if (cpu.avx512f && cpu.avx512bw && cpu.avx512dq && cpu.avx512vl && cpu.fma)
+    variants.push_back({"avx512", BlockProductAvx512});
+  std::printf("block-product variants run here: %zu; chosen: ", variants.size());
+  const char* chosen = nullptr;
+  BlockProductFor(cpu, &chosen);
+  std::printf("%s\n", chosen);
+  EXPECT_STREQ(chosen, variants.back().first);
+  for (const auto& [name, f] : variants) {
+    std::vector<float> s(static_cast<size_t>(ni) * ld, -7.0f);
+    f(a.ptr<float>(), b.ptr<float>(), ni, nj, dim, s.data(), ld);
+    for (int i = 0; i < ni; ++i) {
+      for (int j = 0; j < nj; ++j) EXPECT_NEAR(s[i * ld + j], a.row(i).dot(b.row(j)), 1e-5) << name << " " << i << "," << j;
+      for (int j = nj; j < ld; ++j) ASSERT_EQ(s[i * ld + j], -7.0f) << name << ": wrote past the block";
+    }
+  }
 }
 
 TEST(Matcher, ProductChecksumIsTheFirstEntryOfEachBlock) {
