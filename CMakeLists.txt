@@ -14,6 +14,18 @@ endif()
 option(GEODESC_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 option(GEODESC_TESTS "Build the unit tests" ON)
 option(GEODESC_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+# On: each target's sources compile in batches (CMake's unity build), so that
+# LibTorch's headers (20-50 s per file with GCC) are parsed once per batch, not
+# once per file: the fresh-clone build is the largest part of CI. Off suits
+# editing one file and rebuilding.
+option(GEODESC_UNITY_BUILD "Compile sources in batches (unity build)" ON)
+set(GEODESC_UNITY_BATCH 8 CACHE STRING "files per unity batch")
+# Called for each target that compiles LibTorch- or OpenCV-heavy sources.
+function(geodesc_unity target)
+  if(GEODESC_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${GEODESC_UNITY_BATCH})
+  endif()
+endfunction()
 
 if(GEODESC_NATIVE)
   add_compile_options(-march=native)
@@ -53,13 +65,16 @@ if(GEODESC_SANITIZE)
   # they will no longer be used"), an invalid enum load that UBSan reports on
   # every visibility test. The enum check is off in the one file that
   # instantiates it; every other check stays on there.
-  set_source_files_properties(src/sfm/visibility_filter.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
+  set_source_files_properties(src/sfm/visibility_filter.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum"
+                              SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 # The matcher's block product for each instruction set, chosen at run time
 # (src/matching/block_product.h); Eigen's namespace is renamed inside them.
+# Each is its own translation unit (never batched: its flags are its own).
 set_source_files_properties(src/matching/block_product_avx512.cc PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma")
-set_source_files_properties(src/matching/block_product_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma" SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(src/matching/block_product_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma"
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(geodesc_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(geodesc_core PUBLIC
@@ -69,6 +84,7 @@ target_compile_definitions(geodesc_core PUBLIC
   GEODESC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   GEODESC_VERSION="${PROJECT_VERSION}")
 target_compile_options(geodesc_core PRIVATE -Wall -Wextra)
+geodesc_unity(geodesc_core)
 
 # --- geodesc: the LibTorch parts (network, describe, training) ---
 file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
@@ -76,11 +92,13 @@ file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
 add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
 target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})
 target_compile_options(geodesc PRIVATE -Wall)
+geodesc_unity(geodesc)
 
 # --- the command-line program ---
 file(GLOB GEODESC_APP_SOURCES CONFIGURE_DEPENDS apps/geodesc/*.cc)
 add_executable(geodesc_cli ${GEODESC_APP_SOURCES})
 set_target_properties(geodesc_cli PROPERTIES OUTPUT_NAME geodesc)
+geodesc_unity(geodesc_cli)
 # tcmalloc last: libtorch re-faults freed activations with glibc malloc (reference §5).
 target_link_libraries(geodesc_cli PRIVATE geodesc CLI11::CLI11 ${TCMALLOC_LIB})
 install(TARGETS geodesc_cli RUNTIME DESTINATION bin)

@@ -21,8 +21,12 @@ run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go o
   echo "== $*"
   "$@" || echo "FAILED ($?): $*" >&2
 }
+# TFeat, the published learned baseline, where its weights are (../shared/models).
+tfeat=()
+[ -f "${GEODESC_TFEAT_WEIGHTS:-$here/../shared/models/tfeat-liberty.params}" ] && tfeat=(tfeat) \
+  || echo "TFeat weights missing: its rows are left out" >&2
 graf=$eval_data/oxford/graf
-for d in sift rootsift geodesc; do
+for d in sift rootsift geodesc "${tfeat[@]}"; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json \
     --plot $R/homography-$d.png
@@ -38,7 +42,7 @@ run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodes
 run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json
 run $R/ratio-geodesc-uint8.json "$bin" eval ratio --quantize "${model[@]}" --json $R/ratio-geodesc-uint8.json
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
-for d in sift rootsift geodesc; do
+for d in sift rootsift geodesc "${tfeat[@]}"; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/hpatches-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford" --descriptor $d "${m[@]}" \
     --json $R/hpatches-$d.json --plots $R
@@ -46,7 +50,7 @@ done
 run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --quantize "${model[@]}" \
   --json $R/hpatches-geodesc-u8.json --plots $R
 for scene in fountain-P11 herzjesu-P8; do
-  for m in colmap sift geodesc; do
+  for m in colmap sift geodesc "${tfeat[@]}"; do
     out=$R/sfm-$scene-$m.json
     [ -f "$out" ] && continue
     rm -rf "$work/sfm-$scene-$m"
@@ -63,7 +67,7 @@ run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$wo
 val=()
 for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done
 if [ ${#val[@]} -gt 0 ]; then
-  for d in sift rootsift geodesc; do
+  for d in sift rootsift geodesc "${tfeat[@]}"; do
     m=(); [ $d = geodesc ] && m=("${model[@]}")
     run $R/patches-$d.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --descriptor $d "${m[@]}" \
       --json $R/patches-$d.json --plot $R/patches-$d.png

@@ -25,6 +25,7 @@ foreach(stage IN LISTS CORE_STAGES TORCH_STAGES)
   target_compile_definitions(${tests} PRIVATE
     GEODESC_CLI_PATH="$<TARGET_FILE:geodesc_cli>"
     GEODESC_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+  geodesc_unity(${tests})
   gtest_discover_tests(${tests} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 # The CPU-specific tests once more with every optional CPU feature hidden

@@ -6,6 +6,7 @@
 
 #include "describe/patch_describer.h"
 #include "eval_commands.h"
+#include "extraction_flags.h"
 #include "evaluation/hpatches_csv.h"
 #include "evaluation/hpatches_maker.h"
 #include "evaluation/hpatches_tasks.h"
@@ -87,7 +88,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
   struct Args {
     std::string data, split = "full", descriptor = "geodesc", model, device = "auto", name, json, plots,
                       descriptors_out, descriptors_in;
-    bool quantize = false;
+    bool quantize = false, raw = false;
     int batch_size = 512;
     HPatchesTaskOptions tasks;
   };
@@ -96,10 +97,11 @@ void RegisterEvalHPatches(CLI::App* eval) {
   h->add_option("--data", a->data, "HPatches root: <seq>/{ref,e1..e5,h1..h5,t1..t5}.png")->required();
   h->add_option("--split", a->split, "full | a | b | c | illum | view")
       ->check(CLI::IsMember({"full", "a", "b", "c", "illum", "view"}))->capture_default_str();
-  h->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift"}))->capture_default_str();
-  h->add_option("--model", a->model, "GeoDesc model file (.gdm); default: the shipped model");
+  h->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  h->add_option("--model", a->model, kModelHelp);
   h->add_flag("--quantize", a->quantize, "uint8 descriptors (distances on the quantised values)");
+  h->add_flag("--raw", a->raw, "TFeat only: its outputs as they are, not unit-normalised (as its authors match them)");
   h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
   h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
   h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised)");
@@ -115,14 +117,17 @@ void RegisterEvalHPatches(CLI::App* eval) {
   h->callback([a] {
     Check(a->descriptors_in.empty() || a->descriptors_out.empty(), "--descriptors-in and --descriptors-out exclude each other");
     a->tasks.Check();
-    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->quantize ? "-u8" : "");
+    Check(!a->raw || a->descriptor == "tfeat", "--raw applies to --descriptor tfeat only");
+    Check(!(a->raw && a->quantize), "--raw and --quantize exclude each other (quantising needs unit rows)");
+    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "");
     std::vector<std::string> seqs = HPatchesSplit(a->split, ListHPatchesSequences(a->data));
     std::unique_ptr<PatchDescriber> describer;
     if (a->descriptors_in.empty()) {
       NetworkOptions net;
       net.batch_size = a->batch_size;
       net.device = ParseDevice(a->device);
-      describer = std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize);
+      describer =
+          std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize, !a->raw);
     }
     std::vector<HPatchesDescribed> described;
     {
@@ -155,6 +160,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     r["split"] = a->split;
     r["data"] = a->data;
     r["quantized"] = a->quantize;
+    r["normalized"] = !a->raw;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
     r["model"] = "";
     if (describer && describer->network()) TagModel(describer->network()->model(), &r);

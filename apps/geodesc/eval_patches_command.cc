@@ -6,6 +6,7 @@
 
 #include "describe/patch_describer.h"
 #include "eval_commands.h"
+#include "extraction_flags.h"
 #include "evaluation/compactness.h"
 #include "network/model_file.h"
 #include "training/validation.h"
@@ -43,9 +44,9 @@ void RegisterEvalPatches(CLI::App* eval) {
   CLI::App* cmd = eval->add_subcommand(
       "patches", "Held-out validation figures (FPR95, match-set top-1, AP) of a model or SIFT on prepared scenes");
   cmd->add_option("--data", a->data, "prepared scene directories (the runs' validation scenes)")->required();
-  cmd->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift"}))->capture_default_str();
-  cmd->add_option("--model", a->model, "GeoDesc model file (.gdm); default: the shipped model");
+  cmd->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  cmd->add_option("--model", a->model, kModelHelp);
   cmd->add_option("--set-size", a->set_size, "match-set size (the trainer uses its config's, at most 64)")
       ->check(CLI::Range(2, 64))->capture_default_str();
   cmd->add_option("--match-sets", a->match_sets, "match sets drawn (32 = the trainer's; more = tighter figures)")
@@ -59,7 +60,8 @@ void RegisterEvalPatches(CLI::App* eval) {
     std::vector<SceneDataset> scenes;
     for (const std::string& dir : a->data) scenes.push_back(ReadSceneDataset(dir, true));
     for (const SceneDataset& s : scenes)
-      Check(std::abs(s.window_k - scenes[0].window_k) < 1e-6, s.name + ": prepared with another window k");
+      Check(std::abs(s.window_k - scenes[0].window_k) < 1e-6 && std::abs(s.level_blur - scenes[0].level_blur) < 1e-9,
+            s.name + ": prepared with another window k or level blur");
     NetworkOptions net;
     net.batch_size = a->batch_size;
     PatchDescriber describer(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize);
@@ -68,6 +70,10 @@ void RegisterEvalPatches(CLI::App* eval) {
       Check(std::abs(n->model().window_k - scenes[0].window_k) < 1e-3,
             "the model was trained on patches of window k = " + std::to_string(n->model().window_k) +
                 ", the scenes hold k = " + std::to_string(scenes[0].window_k));
+    if (const DescriptorNetwork* n = describer.network())
+      Check(std::abs(n->model().level_blur - scenes[0].level_blur) < 1e-9,
+            "the model was trained on patches at level blur " + std::to_string(n->model().level_blur) +
+                ", the scenes hold " + std::to_string(scenes[0].level_blur));
     const ValidationSet set = MakeValidationSet(&scenes, a->set_size, a->seed, a->match_sets);
     std::vector<cv::Mat> described;  // every descriptor, for the PCA
     auto describe = [&](const std::vector<PatchRef>& refs) {

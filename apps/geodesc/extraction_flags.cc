@@ -9,9 +9,9 @@
 namespace geodesc::cli {
 
 void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
-  cmd->add_option("--descriptor", descriptor, "geodesc | sift | rootsift")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift"}))->capture_default_str();
-  cmd->add_option("--model", model, "GeoDesc model file (.gdm); default: the shipped model");
+  cmd->add_option("--descriptor", descriptor, "geodesc | sift | rootsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  cmd->add_option("--model", model, kModelHelp);
   cmd->add_option("--max-keypoints", max_keypoints, "keypoint budget, largest first (0: none, -1: all)")
       ->capture_default_str();
   cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");

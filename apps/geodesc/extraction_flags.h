@@ -9,6 +9,11 @@
 
 namespace geodesc::cli {
 
+// --model's help, the same wherever a descriptor is chosen.
+inline constexpr const char* kModelHelp =
+    "GeoDesc model file (.gdm; default: the shipped model), or with --descriptor tfeat its weights "
+    "(default: GEODESC_TFEAT_WEIGHTS, else ../shared/models/tfeat-liberty.params)";
+
 struct ExtractionFlags {
   std::string descriptor = "geodesc";
   std::string model;

@@ -56,7 +56,7 @@ void RegisterInfo(CLI::App& app) {
               << "id:             " << m.id << "\n"
               << "architecture:   " << m.architecture << " (" << weights << " weights)\n"
               << "patch:          " << m.patch_size << "x" << m.patch_size << ", window k = " << m.window_k
-              << " sigma\n"
+              << " sigma, sampled at blur " << m.level_blur << " sigma\n"
               << "standardization: " << m.standardization << "\n"
               << "descriptor:     " << m.descriptor_dim << "-d float, unit norm\n"
               << "trained:        " << TrainingSummary(m) << "\n"

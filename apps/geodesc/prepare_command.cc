@@ -15,6 +15,10 @@ void RegisterPrepare(CLI::App& app) {
   cmd->add_option("--pairs", o->pairs, "exhaustive | sequential:N | auto | FILE")->capture_default_str();
   cmd->add_option("--max-keypoints", o->detector.max_keypoints, "SIFT keypoint budget")->capture_default_str();
   cmd->add_option("--window-k", o->window_k, "patch window factor k (default 12, the paper's)");
+  cmd->add_option("--level-blur", o->level_blur,
+                  "sample patches from the scale-space level of blur level_blur x sigma (0.5: the reference's "
+                  "half_sigma, sharper)")
+      ->check(CLI::Range(0.01, 4.0))->capture_default_str();
   cmd->add_option("--max-reprojection", o->max_reprojection_px, "drop observations above this error, px")
       ->capture_default_str();
   cmd->add_flag("--force", o->force, "rebuild the dataset files even if present");

@@ -91,7 +91,7 @@ void WriteSceneDataset(const std::string& dir, const SceneDataset& scene, const 
     file.Commit();
   }
   nlohmann::json header = {{"name", scene.name}, {"images", scene.images}, {"window_k", scene.window_k},
-                           {"patch_count", count}, {"patch_checksum", sum}, {"pairs", scene.pairs.size()}};
+                           {"level_blur", scene.level_blur}, {"patch_count", count}, {"patch_checksum", sum}, {"pairs", scene.pairs.size()}};
   std::string json = header.dump();
   ByteWriter w;
   w.Append(kIndexMagic, 8);
@@ -132,6 +132,7 @@ SceneDataset ParseSceneIndex(const uint8_t* data, size_t size, const std::string
     scene.name = header.at("name").get<std::string>();
     scene.images = header.at("images").get<std::vector<std::string>>();
     scene.window_k = header.at("window_k").get<double>();
+    scene.level_blur = header.value("level_blur", 1.0);  // scenes prepared before it was recorded
   } catch (const nlohmann::json::exception& e) {
     throw Error(name + ": malformed scene header (" + e.what() + ")");
   }

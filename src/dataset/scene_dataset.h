@@ -7,7 +7,8 @@
 //                u32 patch size, u64 FNV-1a of the pixel data) then count x
 //                size x size uint8, row-major: memory-mappable.
 //   index.bin    magic "GDINDEX\1", u32 version, u32 JSON bytes, JSON (scene
-//                name, images, patch count and checksum, window k), then the
+//                name, images, patch count and checksum, window k, level
+//                blur), then the
 //                binary tables (observations, pairs, correspondences), then a
 //                u64 FNV-1a of everything before it.
 // The index records the patch file's count and checksum: a mismatched or
@@ -67,6 +68,7 @@ struct SceneDataset {
   std::string name;
   std::vector<std::string> images;
   double window_k = 0;
+  double level_blur = 1.0;            // PatchSamplerOptions::level_blur of the patches (1 if unrecorded)
   std::vector<PatchRecord> records;   // one per patch
   std::vector<ImagePairSet> pairs;
   std::shared_ptr<PatchArray> patches;

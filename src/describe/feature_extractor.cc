@@ -2,6 +2,7 @@
 
 #include "describe/quantize.h"
 #include "describe/sift_descriptor.h"
+#include "network/tfeat.h"
 #include "image/scale_space.h"
 #include "util/error.h"
 #include "util/timer.h"
@@ -18,27 +19,36 @@ FeatureExtractor::FeatureExtractor(const ExtractionOptions& options) : options_(
   if (options.kind == DescriptorKind::kGeoDesc) {
     std::string path = options.model_path.empty() ? DefaultModelPath() : options.model_path;
     network_ = std::make_unique<DescriptorNetwork>(LoadModel(path), options.network);
+  } else if (options.kind == DescriptorKind::kTfeat) {
+    tfeat_ = std::make_unique<TfeatNetwork>(options.model_path, options.network);
   }
 }
 
 FeatureExtractor::~FeatureExtractor() = default;
 
-double FeatureExtractor::window_k() const { return network_ ? network_->model().window_k : 0.0; }
+double FeatureExtractor::window_k() const {
+  return network_ ? network_->model().window_k : tfeat_ ? kTfeatWindowK : 0.0;
+}
+
+std::vector<float> CropPatches(const cv::Mat& gray, const Keypoints& keypoints, const PatchSamplerOptions& sampler,
+                               double* pyramid_seconds, double* crop_seconds) {
+  Timer timer;
+  ScaleSpace scale_space(gray, SampledBlur(MinScale(keypoints), sampler), SampledBlur(MaxScale(keypoints), sampler));
+  if (pyramid_seconds) *pyramid_seconds = timer.Seconds();
+  timer.Restart();
+  std::vector<float> patches(keypoints.size() * sampler.patch_size * sampler.patch_size);
+  SamplePatches(scale_space, keypoints, sampler, patches.data());
+  if (crop_seconds) *crop_seconds = timer.Seconds();
+  return patches;
+}
 
 std::vector<float> CropStandardizedPatches(const cv::Mat& gray, const Keypoints& keypoints, double window_k,
                                            double* pyramid_seconds, double* crop_seconds, bool simd) {
-  Timer timer;
-  ScaleSpace scale_space(gray, MinScale(keypoints), MaxScale(keypoints));
-  if (pyramid_seconds) *pyramid_seconds = timer.Seconds();
-  timer.Restart();
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
   sampler.standardize = true;
   sampler.simd = simd;
-  std::vector<float> patches(keypoints.size() * 32 * 32);
-  SamplePatches(scale_space, keypoints, sampler, patches.data());
-  if (crop_seconds) *crop_seconds = timer.Seconds();
-  return patches;
+  return CropPatches(gray, keypoints, sampler, pyramid_seconds, crop_seconds);
 }
 
 PreparedImage FeatureExtractor::Prepare(const cv::Mat& gray) const {
@@ -57,8 +67,13 @@ PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keyp
   p.gray = gray;
   p.keypoints = keypoints;
   if (options_.kind == DescriptorKind::kGeoDesc && !keypoints.empty()) {
-    p.patches = CropStandardizedPatches(gray, keypoints, network_->model().window_k, &p.timings.pyramid,
-                                        &p.timings.cropping);
+    PatchSamplerOptions sampler;
+    sampler.window_k = network_->model().window_k;
+    sampler.level_blur = network_->model().level_blur;
+    sampler.standardize = true;
+    p.patches = CropPatches(gray, keypoints, sampler, &p.timings.pyramid, &p.timings.cropping);
+  } else if (options_.kind == DescriptorKind::kTfeat && !keypoints.empty()) {
+    p.patches = CropPatches(gray, keypoints, TfeatSamplerOptions(), &p.timings.pyramid, &p.timings.cropping);
   }
   return p;
 }
@@ -74,6 +89,9 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   if (options_.kind == DescriptorKind::kGeoDesc) {
     f.model_id = network_->model().id;
     if (!p.keypoints.empty()) network_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
+  } else if (options_.kind == DescriptorKind::kTfeat) {
+    f.model_id = tfeat_->id();
+    if (!p.keypoints.empty()) tfeat_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
   } else {
     descriptors = ComputeSiftDescriptors(p.gray, p.keypoints, options_.kind == DescriptorKind::kRootSift);
   }

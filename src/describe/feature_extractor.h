@@ -1,6 +1,7 @@
-// Image -> features: SIFT keypoints, then either the GeoDesc network on
-// scale/rotation-normalised patches or the SIFT/RootSIFT baselines, through one
-// interface so that every benchmark compares them on the same keypoints.
+// Image -> features: SIFT keypoints, then the GeoDesc network (or the TFeat
+// baseline) on scale/rotation-normalised patches, or the SIFT/RootSIFT
+// baselines, through one interface so that every benchmark compares them on
+// the same keypoints.
 #pragma once
 
 #include <memory>
@@ -16,7 +17,9 @@ namespace geodesc {
 
 struct ExtractionOptions {
   DescriptorKind kind = DescriptorKind::kGeoDesc;
-  std::string model_path;  // GeoDesc only; empty: the default shipped model
+  // GeoDesc: the model file (empty: the shipped model); TFeat: its weights
+  // (empty: DefaultTfeatWeightsPath()).
+  std::string model_path;
   SiftDetectorOptions detector;
   NetworkOptions network;
   bool quantize = false;   // store uint8 descriptors
@@ -33,9 +36,11 @@ struct ExtractionTimings {
 struct PreparedImage {
   cv::Mat gray;
   Keypoints keypoints;
-  std::vector<float> patches;  // keypoints.size() x 32 x 32, GeoDesc only
+  std::vector<float> patches;  // keypoints.size() x 32 x 32, GeoDesc (standardised) and TFeat (raw)
   ExtractionTimings timings;
 };
+
+class TfeatNetwork;
 
 class FeatureExtractor {
  public:
@@ -56,15 +61,21 @@ class FeatureExtractor {
 
   const ExtractionOptions& options() const { return options_; }
   const ExtractionTimings& timings() const { return timings_; }
-  // Window factor k used for cropping (the model's), 0 for SIFT.
+  // Window factor k used for cropping (the model's, or TFeat's), 0 for SIFT.
   double window_k() const;
   const DescriptorNetwork* network() const { return network_.get(); }
 
  private:
   ExtractionOptions options_;
   std::unique_ptr<DescriptorNetwork> network_;
+  std::unique_ptr<TfeatNetwork> tfeat_;
   ExtractionTimings timings_;
 };
+
+// Patches for `keypoints` (count x size x size floats), cropped from a scale
+// space of `gray` that spans the levels `sampler` reads.
+std::vector<float> CropPatches(const cv::Mat& gray, const Keypoints& keypoints, const PatchSamplerOptions& sampler,
+                               double* pyramid_seconds = nullptr, double* crop_seconds = nullptr);
 
 // Standardised patches for `keypoints` (count x 32 x 32 floats), cropped from a
 // scale space of `gray` with window k. Exposed for benchmarks and tests.

@@ -6,16 +6,19 @@
 #include "describe/quantize.h"
 #include "describe/sift_descriptor.h"
 #include "features/patch_sampler.h"
+#include "network/tfeat.h"
 #include "util/error.h"
 
 namespace geodesc {
 
 PatchDescriber::PatchDescriber(DescriptorKind kind, const std::string& model_path, const NetworkOptions& network,
-                               bool quantize)
+                               bool quantize, bool normalize)
     : kind_(kind), quantize_(quantize) {
+  Check(normalize || kind == DescriptorKind::kTfeat, "only TFeat descriptors can be left unnormalised");
   if (kind == DescriptorKind::kGeoDesc)
     network_ = std::make_unique<DescriptorNetwork>(LoadModel(model_path.empty() ? DefaultModelPath() : model_path),
                                                    network);
+  if (kind == DescriptorKind::kTfeat) tfeat_ = std::make_unique<TfeatNetwork>(model_path, network, normalize);
 }
 
 PatchDescriber::~PatchDescriber() = default;
@@ -47,19 +50,26 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
         "patch description needs 8-bit square patches stacked vertically");
   const int side = column.cols, n = column.rows / side;
   cv::Mat out;
-  if (kind_ == DescriptorKind::kGeoDesc) {
+  if (IsLearned(kind_)) {
+    // Both networks take 32x32 patches: GeoDesc standardised, TFeat raw (its
+    // instance norm standardises).
     constexpr int kSize = 32;
+    const bool standardize = kind_ == DescriptorKind::kGeoDesc;
     std::vector<float> patches(static_cast<size_t>(n) * kSize * kSize);
     cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
       for (int k = range.start; k < range.end; ++k) {
         cv::Mat small, f(kSize, kSize, CV_32F, patches.data() + static_cast<size_t>(k) * kSize * kSize);
         cv::resize(column.rowRange(k * side, (k + 1) * side), small, cv::Size(kSize, kSize), 0, 0, cv::INTER_LINEAR);
         small.convertTo(f, CV_32F);
-        StandardizePatch(f.ptr<float>(), static_cast<size_t>(kSize) * kSize);
+        if (standardize) StandardizePatch(f.ptr<float>(), static_cast<size_t>(kSize) * kSize);
       }
     });
     out.create(n, 128, CV_32F);
-    network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
+    if (tfeat_) {
+      tfeat_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
+    } else {
+      network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
+    }
   } else {
     out = DescribeSift(column, kind_ == DescriptorKind::kRootSift, sift_patch_sigmas_);
   }

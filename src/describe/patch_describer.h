@@ -2,13 +2,15 @@
 //  * GeoDesc: each patch resized to 32x32 (cv::INTER_LINEAR, i.e. bilinear as
 //    cv2.resize in the reference's HPatches script), standardised as at
 //    extraction ((p - mean) / (std + 1e-8)), described by the network.
+//  * TFeat: resized the same way, raw values (its instance norm standardises).
 //  * SIFT / RootSIFT: OpenCV's SIFT descriptor of one upright keypoint at the
 //    patch centre (pixel 32, 32) with KeyPoint::size = 65 / 5.303, octave 0,
 //    as hpatches-benchmark's extract_opencv_sift.py: the 4x4-cell descriptor
 //    window then spans the patch. RootSIFT: L1-normalised, square-rooted.
 //    Patches cut with another window (the prepared training scenes: k sigma)
 //    set the span with SetSiftPatchSpan(k).
-// All descriptors come back unit-norm CV_32F, or uint8 with `quantize`.
+// All descriptors come back unit-norm CV_32F (TFeat: optionally raw), or uint8
+// with `quantize`.
 #pragma once
 
 #include <memory>
@@ -20,10 +22,15 @@
 
 namespace geodesc {
 
+class TfeatNetwork;
+
 class PatchDescriber {
  public:
-  // `model_path` (GeoDesc only) empty: the default shipped model.
-  PatchDescriber(DescriptorKind kind, const std::string& model_path, const NetworkOptions& network, bool quantize);
+  // `model_path`: GeoDesc's model (empty: the shipped one) or TFeat's weights
+  // (empty: DefaultTfeatWeightsPath()); unused for SIFT.
+  // `normalize` false (TFeat only): the network's outputs as they are.
+  PatchDescriber(DescriptorKind kind, const std::string& model_path, const NetworkOptions& network, bool quantize,
+                 bool normalize = true);
   ~PatchDescriber();
 
   // `column`: square patches of side column.cols stacked vertically (CV_8U).
@@ -41,6 +48,7 @@ class PatchDescriber {
   bool quantize_;
   double sift_patch_sigmas_ = 10.606;
   std::unique_ptr<DescriptorNetwork> network_;
+  std::unique_ptr<TfeatNetwork> tfeat_;
 };
 
 }  // namespace geodesc

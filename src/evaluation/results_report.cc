@@ -47,6 +47,7 @@ std::string Pretty(const std::string& d) {
   if (d == "sift") return "SIFT";
   if (d == "rootsift") return "RootSIFT";
   if (d == "geodesc") return "GeoDesc";
+  if (d == "tfeat") return "TFeat";
   if (d == "colmap-sift") return "COLMAP SIFT";
   return d;
 }
@@ -147,7 +148,7 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
      << Sources(rs);
 }
 
-void Match(const std::vector<const Result*>& rs, std::ostringstream& md) {
+void PairMatch(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## Oxford graf 1 -> 3 through `geodesc match` (ratio test on)\n\n"
      << Row({"descriptor", "ratio", "putative", "inliers", "correct (px)"}) << Rule(5);
   const LabelledResults rows = ByDescriptor(rs);
@@ -532,7 +533,7 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
   }
   using Section = void (*)(const std::vector<const Result*>&, std::ostringstream&);
   const std::vector<std::pair<std::string, Section>> sections = {
-      {"hpatches", Hpatches}, {"homography", Homography}, {"match", Match},
+      {"hpatches", Hpatches}, {"homography", Homography}, {"match", PairMatch},
       {"sfm", Sfm},           {"ratio", Ratio},           {"compactness", Compactness},
       {"patches", Patches}};
   for (const auto& [kind, section] : sections) {

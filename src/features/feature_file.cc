@@ -64,7 +64,7 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   uint32_t n = r.Get<uint32_t>(), dim = r.Get<uint32_t>(), dtype = r.Get<uint32_t>();
   uint32_t kind = r.Get<uint32_t>(), width = r.Get<uint32_t>(), height = r.Get<uint32_t>();
   Check(dtype <= 1, name + ": unknown descriptor dtype " + std::to_string(dtype));
-  Check(kind <= 2, name + ": unknown descriptor kind " + std::to_string(kind));
+  Check(kind <= 3, name + ": unknown descriptor kind " + std::to_string(kind));
   Check(dim >= 1 && dim <= 4096, name + ": implausible descriptor dimension " + std::to_string(dim));
   const size_t elem = dtype == 1 ? 1 : 4;
   const uint64_t expected = kHeaderSize + uint64_t{n} * kKeypointBytes + uint64_t{n} * dim * elem + 8;

@@ -7,7 +7,7 @@
 //   12      4     u32 N, number of keypoints
 //   16      4     u32 D, descriptor dimension
 //   20      4     u32 descriptor dtype: 0 = float32, 1 = uint8
-//   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift
+//   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift, 3 tfeat
 //   28      4     u32 image width
 //   32      4     u32 image height
 //   36      28    reserved (zero)

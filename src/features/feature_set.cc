@@ -9,6 +9,7 @@ const char* DescriptorKindName(DescriptorKind kind) {
     case DescriptorKind::kGeoDesc: return "geodesc";
     case DescriptorKind::kSift: return "sift";
     case DescriptorKind::kRootSift: return "rootsift";
+    case DescriptorKind::kTfeat: return "tfeat";
   }
   return "unknown";
 }
@@ -17,7 +18,8 @@ DescriptorKind ParseDescriptorKind(const std::string& name) {
   if (name == "geodesc") return DescriptorKind::kGeoDesc;
   if (name == "sift") return DescriptorKind::kSift;
   if (name == "rootsift") return DescriptorKind::kRootSift;
-  throw Error("unknown descriptor '" + name + "' (expected geodesc, sift or rootsift)");
+  if (name == "tfeat") return DescriptorKind::kTfeat;
+  throw Error("unknown descriptor '" + name + "' (expected geodesc, sift, rootsift or tfeat)");
 }
 
 cv::Mat FloatDescriptors(const FeatureSet& features) { return FloatDescriptors(features.descriptors); }

@@ -11,7 +11,9 @@
 
 namespace geodesc {
 
-enum class DescriptorKind : uint32_t { kGeoDesc = 0, kSift = 1, kRootSift = 2 };
+enum class DescriptorKind : uint32_t { kGeoDesc = 0, kSift = 1, kRootSift = 2, kTfeat = 3 };
+// Learned descriptors have signed components (GeoDesc, TFeat); SIFT's are >= 0.
+inline bool IsLearned(DescriptorKind kind) { return kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat; }
 
 const char* DescriptorKindName(DescriptorKind kind);
 DescriptorKind ParseDescriptorKind(const std::string& name);  // throws Error

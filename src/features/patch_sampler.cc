@@ -15,6 +15,7 @@ namespace geodesc {
 void PatchSamplerOptions::Check() const {
   geodesc::Check(patch_size >= 4 && patch_size <= 256, "patch size must be in [4, 256]");
   geodesc::Check(window_k > 0 && std::isfinite(window_k), "window factor k must be positive");
+  geodesc::Check(level_blur > 0 && level_blur <= 4, "patch level blur must be in (0, 4] keypoint sigmas");
 }
 
 namespace {
@@ -80,9 +81,9 @@ GEODESC_TARGET_AVX512 void SampleRowInside16(const float* data, size_t stride, f
   }
 }
 
-void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, bool simd, float* out) {
+void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, double blur, bool simd, float* out) {
   // Callers standardise in place afterwards if asked to: see SamplePatches.
-  const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale));
+  const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale * blur));
   const float inv_step = 1.0f / static_cast<float>(level.step);
   const float half = static_cast<float>(k * kp.scale / 2.0) * inv_step;  // k sigma / 2, level px
   const float c = std::cos(kp.orientation) * half, s = std::sin(kp.orientation) * half;
@@ -152,7 +153,7 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
   std::vector<std::pair<int64_t, uint32_t>> order(keypoints.size());
   for (size_t i = 0; i < keypoints.size(); ++i) {
     const Keypoint& kp = keypoints[i];
-    int64_t key = (int64_t{scale_space.NearestLevel(kp.scale)} << 40) |
+    int64_t key = (int64_t{scale_space.NearestLevel(SampledBlur(kp.scale, options))} << 40) |
                   (static_cast<int64_t>(std::max(0.0f, kp.y)) << 20) | static_cast<int64_t>(std::max(0.0f, kp.x));
     order[i] = {key, static_cast<uint32_t>(i)};
   }
@@ -165,11 +166,11 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
     if (options.standardize) {
       float local[256 * 256];  // the patch while it is still in cache
       const size_t area = static_cast<size_t>(size) * size;
-      SampleOne(scale_space, keypoints[i], size, options.window_k, simd, local);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, options.level_blur, simd, local);
       StandardizePatch(local, area);
       std::copy(local, local + area, dst);
     } else {
-      SampleOne(scale_space, keypoints[i], size, options.window_k, simd, dst);
+      SampleOne(scale_space, keypoints[i], size, options.window_k, options.level_blur, simd, dst);
     }
   }
 }

@@ -4,7 +4,8 @@
 // so the patch covers a k*sigma square centred on the keypoint (the keypoint is
 // at output pixel (16, 16)) and rotated by its orientation. Samples are taken
 // bilinearly, border replicated, from the scale-space level whose blur is
-// nearest to sigma.
+// nearest to level_blur * sigma (1 by default; the reference's half_sigma is
+// 0.5, which gives sharper patches).
 #pragma once
 
 #include <cstdint>
@@ -23,6 +24,9 @@ constexpr double kReferenceWindowK = 21.213203435596427;  // 15 * sqrt(2)
 struct PatchSamplerOptions {
   int patch_size = 32;
   double window_k = kPaperWindowK;
+  // The blur of the level sampled, in units of the keypoint sigma. With k = 21.2
+  // and 32 pixels, 1 is a blur of 1.5 patch pixels.
+  double level_blur = 1.0;
   // Standardise each patch as it is cropped (one pass over the output, which
   // for 10k patches is 40 MB and far outside the cache).
   bool standardize = false;
@@ -38,6 +42,9 @@ struct PatchSamplerOptions {
 // Threads over keypoints; no per-patch allocation.
 void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
                    const PatchSamplerOptions& options, float* out);
+
+// The scale-space blur a patch of this keypoint scale is sampled from.
+inline double SampledBlur(double scale, const PatchSamplerOptions& options) { return scale * options.level_blur; }
 
 // The largest and smallest keypoint scales, to size the scale space (0 for none).
 double MaxScale(const Keypoints& keypoints);

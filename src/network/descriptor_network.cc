@@ -15,9 +15,6 @@ namespace geodesc {
 
 namespace {
 
-constexpr int kIn[7] = {1, 32, 32, 64, 64, 128, 128};
-constexpr int kOut[7] = {32, 32, 64, 64, 128, 128, 128};
-constexpr int kStride[7] = {1, 1, 2, 1, 2, 1, 1};
 
 // The folded tower as TorchScript (parameters w0..w6, b0..b6), for freezing.
 constexpr const char* kFoldedTowerSource = R"(
@@ -87,11 +84,11 @@ double L2NetMultiplyAddsPerPatch() {
   int size = 32;
   for (int i = 0; i < 7; ++i) {
     if (i == 6) {
-      total += 8.0 * 8.0 * kIn[i] * kOut[i];  // 8x8 valid convolution: one output
+      total += 8.0 * 8.0 * kL2NetIn[i] * kL2NetOut[i];  // 8x8 valid convolution: one output
       break;
     }
-    size /= kStride[i];
-    total += static_cast<double>(size) * size * kOut[i] * kIn[i] * 9;
+    size /= kL2NetStride[i];
+    total += static_cast<double>(size) * size * kL2NetOut[i] * kL2NetIn[i] * 9;
   }
   return total;
 }
@@ -115,7 +112,7 @@ struct DescriptorNetwork::Impl {
     x = x.to(torch::kBFloat16).to_mkldnn();
     for (int i = 0; i < 7; ++i) {
       const int64_t p = i < 6 ? 1 : 0;
-      x = at::mkldnn_convolution(x, packed[i], biases[i], {p, p}, {kStride[i], kStride[i]}, {1, 1}, 1);
+      x = at::mkldnn_convolution(x, packed[i], biases[i], {p, p}, {kL2NetStride[i], kL2NetStride[i]}, {1, 1}, 1);
       if (i < 6) x = torch::relu_(x);
     }
     x = x.to_dense().to(torch::kFloat32).flatten(1);
@@ -126,7 +123,7 @@ struct DescriptorNetwork::Impl {
     x = x.to(device, dtype);
     if (dtype != torch::kFloat32) x = x.contiguous(at::MemoryFormat::ChannelsLast);
     for (int i = 0; i < 7; ++i) {
-      x = torch::conv2d(x, weights[i], biases[i], kStride[i], i < 6 ? 1 : 0);
+      x = torch::conv2d(x, weights[i], biases[i], kL2NetStride[i], i < 6 ? 1 : 0);
       if (i < 6) x = torch::relu_(x);
     }
     x = x.flatten(1).to(torch::kFloat32);
@@ -181,7 +178,7 @@ DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOption
     for (int i = 0; i < 7; ++i) {
       const int64_t p = i < 6 ? 1 : 0;
       m.packed.push_back(at::mkldnn_reorder_conv2d_weight(w32[i].to(torch::kBFloat16).to_mkldnn(), {p, p},
-                                                          {kStride[i], kStride[i]}, {1, 1}, 1));
+                                                          {kL2NetStride[i], kL2NetStride[i]}, {1, 1}, 1));
     }
   }
   if (m.optimized) {

@@ -4,21 +4,15 @@
 
 namespace geodesc {
 
-namespace {
-constexpr int kIn[7] = {1, 32, 32, 64, 64, 128, 128};
-constexpr int kOut[7] = {32, 32, 64, 64, 128, 128, 128};
-constexpr int kStride[7] = {1, 1, 2, 1, 2, 1, 1};
-}  // namespace
-
 L2NetImpl::L2NetImpl() {
   for (int i = 0; i < 7; ++i) {
-    auto opts = torch::nn::Conv2dOptions(kIn[i], kOut[i], i < 6 ? 3 : 8)
-                    .stride(kStride[i]).padding(i < 6 ? 1 : 0).bias(false);
+    auto opts = torch::nn::Conv2dOptions(kL2NetIn[i], kL2NetOut[i], i < 6 ? 3 : 8)
+                    .stride(kL2NetStride[i]).padding(i < 6 ? 1 : 0).bias(false);
     convs.push_back(register_module("conv" + std::to_string(i), torch::nn::Conv2d(opts)));
     if (i < 6) {
       // Non-affine BN: gamma = 1, beta = 0 fixed (paper §3.1).
       bns.push_back(register_module("bn" + std::to_string(i),
-                                    torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(kOut[i]).affine(false))));
+                                    torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(kL2NetOut[i]).affine(false))));
     }
   }
 }

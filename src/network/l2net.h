@@ -11,6 +11,12 @@
 
 namespace geodesc {
 
+// The tower's seven convolutions: input and output channels, stride (3x3 with
+// padding 1, apart from conv6: 8x8 on the 8x8 map).
+inline constexpr int kL2NetIn[7] = {1, 32, 32, 64, 64, 128, 128};
+inline constexpr int kL2NetOut[7] = {32, 32, 64, 64, 128, 128, 128};
+inline constexpr int kL2NetStride[7] = {1, 1, 2, 1, 2, 1, 1};
+
 class L2NetImpl : public torch::nn::Module {
  public:
   L2NetImpl();

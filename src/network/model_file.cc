@@ -101,6 +101,7 @@ void ValidateL2Net(const ModelFile& model, const std::string& name) {
   Check(model.patch_size == 32, name + ": patch size " + std::to_string(model.patch_size) + ", expected 32");
   Check(model.descriptor_dim == 128, name + ": descriptor dimension must be 128");
   Check(model.window_k > 0 && std::isfinite(model.window_k), name + ": invalid window_k");
+  Check(model.level_blur > 0 && model.level_blur <= 4, name + ": invalid level_blur");
   auto shapes = L2NetTensorShapes();
   for (const auto& [tensor, shape] : shapes) {
     auto it = model.tensors.find(tensor);
@@ -124,6 +125,9 @@ void WriteModelFile(const std::string& path, const ModelFile& model, bool half) 
   header["architecture"] = model.architecture;
   header["patch_size"] = model.patch_size;
   header["window_k"] = model.window_k;
+  // Only where it differs from the default, so that files written before the
+  // field existed come out byte for byte (and keep their ids) when rewritten.
+  if (model.level_blur != 1.0) header["level_blur"] = model.level_blur;
   header["standardization"] = model.standardization;
   header["descriptor_dim"] = model.descriptor_dim;
   header["card"] = model.card;
@@ -183,6 +187,7 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
     model.architecture = header.at("architecture").get<std::string>();
     model.patch_size = JsonInteger<int>(header.at("patch_size"), name + ": patch_size");
     model.window_k = header.at("window_k").get<double>();
+    model.level_blur = header.value("level_blur", 1.0);
     model.standardization = header.value("standardization", model.standardization);
     model.descriptor_dim = JsonInteger<int>(header.at("descriptor_dim"), name + ": descriptor_dim");
     model.card = header.value("card", nlohmann::json::object());

@@ -5,7 +5,8 @@
 //   0       8     magic "GDMODEL\x1a"
 //   8       4     u32 format version (1)
 //   12      4     u32 J, bytes of the JSON header
-//   16      J     JSON: architecture, patch_size, window_k, standardization,
+//   16      J     JSON: architecture, patch_size, window_k, level_blur (absent
+//                 in older files: 1), standardization,
 //                 descriptor_dim, card (free-form training summary), tensors:
 //                 [{name, shape, dtype ("f32"|"f16"), offset, bytes}]
 //   ...           zero padding to a multiple of 64
@@ -34,6 +35,9 @@ struct ModelFile {
   std::string architecture = kL2NetArchitecture;
   int patch_size = 32;
   double window_k = 12.0;
+  // The scale-space blur its training patches were sampled at, in keypoint
+  // sigmas (PatchSamplerOptions::level_blur); extraction samples the same.
+  double level_blur = 1.0;
   std::string standardization = "per-patch zero mean, unit std (population), eps 1e-8";
   int descriptor_dim = 128;
   nlohmann::json card = nlohmann::json::object();  // training summary, free form

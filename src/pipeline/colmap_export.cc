@@ -19,10 +19,10 @@ namespace geodesc {
 namespace fs = std::filesystem;
 
 std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
-  if (features.quantized() && features.kind == DescriptorKind::kGeoDesc)
+  if (features.quantized() && IsLearned(features.kind))
     return std::vector<uint8_t>(features.descriptors.datastart, features.descriptors.dataend);
   cv::Mat f = FloatDescriptors(features);
-  if (features.kind == DescriptorKind::kGeoDesc) {
+  if (IsLearned(features.kind)) {
     cv::Mat q = QuantizeDescriptors(f);
     return std::vector<uint8_t>(q.datastart, q.dataend);
   }

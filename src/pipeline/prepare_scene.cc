@@ -29,6 +29,7 @@ namespace fs = std::filesystem;
 void PrepareOptions::Check() const {
   geodesc::Check(!images.empty() && !work.empty(), "prepare: --images and --work are required");
   geodesc::Check(window_k >= 0 && max_reprojection_px > 0, "prepare: invalid window or reprojection threshold");
+  geodesc::Check(level_blur > 0 && level_blur <= 4, "prepare: --level-blur must be in (0, 4]");
   detector.Check();
 }
 
@@ -129,7 +130,8 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   colmap::ColmapRunner runner((work / "logs").string());
   colmap::SparseModel model;
   ModelKeypoints keypoints;
-  nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k}};
+  nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k},
+                            {"level_blur", options.level_blur}};
   summary["images"] = ListImages(options.images).size();
 
   if (options.sparse.empty()) {
@@ -193,7 +195,14 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   const fs::path dataset_dir = work / "dataset";
   if (!options.force && fs::exists(dataset_dir / "index.bin") && fs::exists(dataset_dir / "summary.json")) {
     log(name + ": dataset already prepared");
-    return nlohmann::json::parse(ReadFileText((dataset_dir / "summary.json").string()));
+    nlohmann::json done = nlohmann::json::parse(ReadFileText((dataset_dir / "summary.json").string()));
+    // Patches cut another way are not what was asked for: say so rather than train on them.
+    Check(std::abs(done.value("window_k", window_k) - window_k) < 1e-6 &&
+              std::abs(done.value("level_blur", 1.0) - options.level_blur) < 1e-9,
+          (dataset_dir / "summary.json").string() + ": patches cut with window k " +
+              std::to_string(done.value("window_k", 0.0)) + ", level blur " + std::to_string(done.value("level_blur", 1.0)) +
+              ", not the ones asked for (--force re-cuts them from the same reconstruction)");
+    return done;
   }
 
   // 3. Scene geometry with reprojection-filtered observations.
@@ -252,6 +261,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   SceneDataset dataset;
   dataset.name = name;
   dataset.window_k = window_k;
+  dataset.level_blur = options.level_blur;
   std::vector<std::vector<std::pair<int, int>>> per_image(scene.cameras.size());  // (point, track entry)
   std::map<int, uint32_t> dense_point;
   for (size_t p = 0; p < scene.points.size(); ++p)
@@ -260,13 +270,14 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   std::vector<uint8_t> pixels;
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
+  sampler.level_blur = options.level_blur;
   for (size_t i = 0; i < scene.cameras.size(); ++i) {
     dataset.images.push_back(model.images.at(image_ids[i]).name);
     if (per_image[i].empty()) continue;
     cv::Mat gray = LoadGrayImage((fs::path(options.images) / model.images.at(image_ids[i]).name).string());
     Keypoints kps;
     for (auto [p, t] : per_image[i]) kps.push_back(keypoints.by_image.at(image_ids[i]).at(scene.points[p].track[t].keypoint));
-    ScaleSpace ss(gray, MinScale(kps), MaxScale(kps));
+    ScaleSpace ss(gray, SampledBlur(MinScale(kps), sampler), SampledBlur(MaxScale(kps), sampler));
     std::vector<float> raw(kps.size() * 1024);
     SamplePatches(ss, kps, sampler, raw.data());
     std::vector<uint8_t> u8 = PatchesToU8(raw.data(), kps.size(), 32);

@@ -27,6 +27,7 @@ struct PrepareOptions {
   std::string pairs = "auto";      // see SelectImagePairs
   SiftDetectorOptions detector;
   double window_k = 0;             // 0: the paper's 12
+  double level_blur = 1.0;         // PatchSamplerOptions::level_blur (0.5: the reference's half_sigma)
   double max_reprojection_px = 2.0;
   double max_image_similarity = 0.85;
   int min_pair_matches = 16;       // image pairs sharing fewer kept points are left out

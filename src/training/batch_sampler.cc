@@ -8,14 +8,29 @@
 
 namespace geodesc {
 
-BatchSampler::BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar) : scenes_(scenes) {
+void MatchSetSampling::Check() const {
+  geodesc::Check(min_separation >= 0 && min_separation < 100, "config: set_min_separation must be in [0, 100)");
+}
+
+BatchSampler::BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar,
+                           const MatchSetSampling& sets)
+    : scenes_(scenes), options_(sets) {
+  sets.Check();
   for (uint32_t s = 0; s < scenes->size(); ++s) {
     const SceneDataset& scene = (*scenes)[s];
+    std::vector<size_t> mine;
+    std::vector<double> weights;
     for (uint32_t p = 0; p < scene.pairs.size(); ++p) {
       const ImagePairSet& pair = scene.pairs[p];
       if (pair.too_similar && !include_too_similar) continue;
       if (pair.correspondences.size() < 2) continue;
+      mine.push_back(pairs_.size());
+      weights.push_back(static_cast<double>(pair.correspondences.size()));
       pairs_.emplace_back(s, p);
+    }
+    if (!mine.empty()) {
+      scene_pairs_.push_back(std::move(mine));
+      scene_pair_weights_.emplace_back(weights.begin(), weights.end());
     }
     std::unordered_map<uint32_t, std::vector<PatchRef>> by_point;
     for (uint32_t i = 0; i < scene.records.size(); ++i) by_point[scene.records[i].point].push_back({s, i});
@@ -25,6 +40,24 @@ BatchSampler::BatchSampler(const std::vector<SceneDataset>* scenes, bool include
     for (uint32_t point : points) tracks_.push_back(std::move(by_point[point]));
   }
 }
+
+std::pair<uint32_t, uint32_t> BatchSampler::DrawPair(std::mt19937_64& rng) const {
+  if (!options_.balanced) return pairs_[std::uniform_int_distribution<size_t>(0, pairs_.size() - 1)(rng)];
+  const size_t s = std::uniform_int_distribution<size_t>(0, scene_pairs_.size() - 1)(rng);
+  return pairs_[scene_pairs_[s][scene_pair_weights_[s](rng)]];
+}
+
+namespace {
+
+// Whether the anchor windows of two rows overlap (MatchSetSampling::min_separation).
+bool Overlap(const PatchRecord& a, const PatchRecord& b, double separation) {
+  const double larger = std::max(a.scale, b.scale), smaller = std::min(a.scale, b.scale);
+  if (larger > 2 * smaller) return false;
+  const double dx = a.x - b.x, dy = a.y - b.y, r = separation * larger;
+  return dx * dx + dy * dy < r * r;
+}
+
+}  // namespace
 
 PairBatch BatchSampler::Geometric(int num_sets, int set_size, std::mt19937_64& rng) const {
   Check(!pairs_.empty(), "no image pairs to build match sets from (all too similar or too small?)");
@@ -37,7 +70,7 @@ PairBatch BatchSampler::Geometric(int num_sets, int set_size, std::mt19937_64& r
     const ImagePairSet* pair = nullptr;
     uint32_t scene = 0;
     for (int tries = 0; tries < 1000; ++tries) {
-      const auto& [s, p] = pairs_[std::uniform_int_distribution<size_t>(0, pairs_.size() - 1)(rng)];
+      const auto [s, p] = DrawPair(rng);
       const ImagePairSet& candidate = (*scenes_)[s].pairs[p];
       if (static_cast<int>(candidate.correspondences.size()) >= set_size) {
         pair = &candidate;
@@ -48,15 +81,38 @@ PairBatch BatchSampler::Geometric(int num_sets, int set_size, std::mt19937_64& r
     Check(pair != nullptr, "no image pair has " + std::to_string(set_size) + " correspondences for a match set");
     order.resize(pair->correspondences.size());
     std::iota(order.begin(), order.end(), 0u);
-    // Partial Fisher-Yates: the first set_size entries become a uniform sample.
-    for (int i = 0; i < set_size; ++i) {
-      size_t j = std::uniform_int_distribution<size_t>(static_cast<size_t>(i), order.size() - 1)(rng);
-      std::swap(order[static_cast<size_t>(i)], order[j]);
-      const Correspondence& c = pair->correspondences[order[static_cast<size_t>(i)]];
+    auto add = [&](uint32_t k) {
+      const Correspondence& c = pair->correspondences[k];
       batch.a.push_back({scene, c.patch_a});
       batch.b.push_back({scene, c.patch_b});
       batch.s_patch.push_back(c.s_patch);
+    };
+    if (options_.min_separation <= 0) {
+      // Partial Fisher-Yates: the first set_size entries become a uniform sample.
+      for (int i = 0; i < set_size; ++i) {
+        size_t j = std::uniform_int_distribution<size_t>(static_cast<size_t>(i), order.size() - 1)(rng);
+        std::swap(order[static_cast<size_t>(i)], order[j]);
+        add(order[static_cast<size_t>(i)]);
+      }
+      continue;
     }
+    // The same draw, setting aside rows whose anchors overlap an accepted one.
+    const std::vector<PatchRecord>& records = (*scenes_)[scene].records;
+    std::vector<uint32_t> accepted, set_aside;
+    for (size_t i = 0; i < order.size() && static_cast<int>(accepted.size()) < set_size; ++i) {
+      size_t j = std::uniform_int_distribution<size_t>(i, order.size() - 1)(rng);
+      std::swap(order[i], order[j]);
+      const PatchRecord& candidate = records[pair->correspondences[order[i]].patch_a];
+      bool overlaps = false;
+      for (uint32_t k : accepted)
+        if (Overlap(candidate, records[pair->correspondences[k].patch_a], options_.min_separation)) {
+          overlaps = true;
+          break;
+        }
+      (overlaps ? set_aside : accepted).push_back(order[i]);
+    }
+    for (size_t i = 0; static_cast<int>(accepted.size()) < set_size; ++i) accepted.push_back(set_aside[i]);
+    for (uint32_t k : accepted) add(k);
   }
   return batch;
 }

@@ -28,9 +28,26 @@ struct PairBatch {
   size_t size() const { return a.size(); }
 };
 
+// How match sets are drawn; the defaults are the paper's (and the validation
+// sets', which must not change between runs).
+struct MatchSetSampling {
+  // false: every eligible image pair equally likely. true: a scene uniformly,
+  // then a pair with probability proportional to its correspondences, so that
+  // scenes with many small pairs (turntables) do not dominate and small pairs
+  // are not reused almost whole.
+  bool balanced = false;
+  // 0: off. Else a candidate row whose anchor keypoint lies within
+  // min_separation x the larger sigma of an accepted row's anchor, at a scale
+  // within a factor 2, is set aside: the two windows overlap, so the other
+  // point is no true negative. Set-aside rows fill a set only when the pair
+  // has too few separated ones.
+  double min_separation = 0;
+  void Check() const;
+};
+
 class BatchSampler {
  public:
-  BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar);
+  BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar, const MatchSetSampling& sets = {});
   // N2 match sets of N1 correspondences.
   PairBatch Geometric(int num_sets, int set_size, std::mt19937_64& rng) const;
   // `count` pairs from `count` distinct tracks.
@@ -40,8 +57,16 @@ class BatchSampler {
   size_t num_tracks() const { return tracks_.size(); }
 
  private:
+  // An eligible pair (scene, pair index) drawn as options_ says.
+  std::pair<uint32_t, uint32_t> DrawPair(std::mt19937_64& rng) const;
+
   const std::vector<SceneDataset>* scenes_;
+  MatchSetSampling options_;
   std::vector<std::pair<uint32_t, uint32_t>> pairs_;  // (scene, pair index) usable for match sets
+  // Balanced drawing: the scenes that have eligible pairs, and per scene the
+  // indices into pairs_ with weights proportional to correspondences.
+  std::vector<std::vector<size_t>> scene_pairs_;
+  mutable std::vector<std::discrete_distribution<size_t>> scene_pair_weights_;
   std::vector<std::vector<PatchRef>> tracks_;         // observations of each point with >= 2
   int min_set_size_ = 64;
 };

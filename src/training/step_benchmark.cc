@@ -11,6 +11,7 @@
 #include "training/autocast.h"
 #include "training/batch_losses.h"
 #include "training/batch_sampler.h"
+#include "training/optimizer.h"
 #include "training/patch_gather.h"
 #include "util/cpu_features.h"
 #include "util/error.h"
@@ -23,7 +24,7 @@ namespace {
 
 struct Learner {
   L2Net net;
-  std::unique_ptr<torch::optim::Adam> optimizer;
+  std::unique_ptr<torch::optim::Optimizer> optimizer;
 };
 
 struct Batch {
@@ -52,7 +53,7 @@ Batch RealBatch(const TrainConfig& config, const std::vector<std::string>& dirs,
     scenes.push_back(ReadSceneDataset(dir, true));
     *source += (source->empty() ? "" : ", ") + scenes.back().name;
   }
-  BatchSampler sampler(&scenes, config.include_too_similar);
+  BatchSampler sampler(&scenes, config.include_too_similar, config.set_sampling);
   std::mt19937_64 rng(seed);
   PairBatch pairs = config.batch == BatchKind::kGeometric ? sampler.Geometric(config.match_sets, config.set_size, rng)
                                                           : sampler.Random(config.random_batch, rng);
@@ -96,8 +97,7 @@ StepBenchmarkResult BenchmarkTrainSteps(const StepBenchmarkOptions& options) {
     l.net = L2Net();
     if (!options.model_path.empty()) LoadL2Net(model, l.net);
     l.net->train();
-    l.optimizer = std::make_unique<torch::optim::Adam>(
-        l.net->parameters(), torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
+    l.optimizer = MakeOptimizer(config.optimizer, l.net->parameters(), config.lr, config.weight_decay);
   }
   const Precision precisions[2] = {Precision::kFp32, Precision::kBf16};
   auto losses = [&](Learner& l, Precision p) {

@@ -19,6 +19,8 @@ void TrainConfig::Check() const {
   geodesc::Check(validate_every >= 1 && checkpoint_every_s > 0, "config: invalid validation/checkpoint interval");
   geodesc::Check(window_k >= 0, "config: window_k must be >= 0");
   geodesc::Check(precision != Precision::kAuto, "config: precision must be fp32 or bf16");
+  set_sampling.Check();
+  augmentation.Check();
 }
 
 nlohmann::json TrainConfig::ToJson() const {
@@ -27,10 +29,15 @@ nlohmann::json TrainConfig::ToJson() const {
           {"loss", loss == LossKind::kGeoDesc ? "geodesc" : "hardnet"},
           {"match_sets", match_sets}, {"set_size", set_size}, {"random_batch", random_batch},
           {"alpha", alpha}, {"lambda", lambda}, {"use_e2", use_e2}, {"margin", margin},
-          {"lr", lr}, {"weight_decay", weight_decay}, {"lr_decay", lr_decay}, {"lr_decay_every", lr_decay_every},
-          {"steps", steps}, {"seed", seed}, {"include_too_similar", include_too_similar}, {"window_k", window_k},
+          {"optimizer", OptimizerKindName(optimizer)}, {"lr", lr}, {"weight_decay", weight_decay}, {"lr_decay", lr_decay}, {"lr_decay_every", lr_decay_every},
+          {"steps", steps}, {"seed", seed}, {"include_too_similar", include_too_similar},
+          {"balanced_pairs", set_sampling.balanced}, {"set_min_separation", set_sampling.min_separation}, {"window_k", window_k},
           {"augment_flip", augmentation.flip}, {"augment_rotate90", augmentation.rotate90},
-          {"augment_photometric", augmentation.photometric},
+          {"augment_photometric", augmentation.photometric}, {"augment_brightness", augmentation.brightness},
+          {"augment_contrast", augmentation.contrast}, {"augment_gamma", augmentation.gamma},
+          {"augment_noise", augmentation.noise}, {"jitter_shift", augmentation.jitter_shift},
+          {"jitter_scale", augmentation.jitter_scale}, {"jitter_rotation", augmentation.jitter_rotation},
+          {"jitter_anisotropy", augmentation.jitter_anisotropy},
           {"validation_scenes", validation_scenes}, {"validate_every", validate_every},
           {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads},
           {"precision", PrecisionName(precision)}};
@@ -77,6 +84,7 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.lambda = Number(j, "lambda", c.lambda);
     c.use_e2 = j.value("use_e2", c.use_e2);
     c.margin = Number(j, "margin", c.margin);
+    c.optimizer = ParseOptimizerKind(j.value("optimizer", std::string(OptimizerKindName(c.optimizer))));
     c.lr = Number(j, "lr", c.lr);
     c.weight_decay = Number(j, "weight_decay", c.weight_decay);
     c.lr_decay = Number(j, "lr_decay", c.lr_decay);
@@ -84,10 +92,21 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.steps = Integer(j, "steps", c.steps);
     c.seed = Integer(j, "seed", c.seed);
     c.include_too_similar = j.value("include_too_similar", c.include_too_similar);
+    c.set_sampling.balanced = j.value("balanced_pairs", c.set_sampling.balanced);
+    c.set_sampling.min_separation = Number(j, "set_min_separation", c.set_sampling.min_separation);
     c.window_k = Number(j, "window_k", c.window_k);
     c.augmentation.flip = j.value("augment_flip", c.augmentation.flip);
     c.augmentation.rotate90 = j.value("augment_rotate90", c.augmentation.rotate90);
     c.augmentation.photometric = j.value("augment_photometric", c.augmentation.photometric);
+    c.augmentation.brightness = static_cast<float>(Number(j, "augment_brightness", c.augmentation.brightness));
+    c.augmentation.contrast = static_cast<float>(Number(j, "augment_contrast", c.augmentation.contrast));
+    c.augmentation.gamma = static_cast<float>(Number(j, "augment_gamma", c.augmentation.gamma));
+    c.augmentation.noise = static_cast<float>(Number(j, "augment_noise", c.augmentation.noise));
+    c.augmentation.jitter_shift = static_cast<float>(Number(j, "jitter_shift", c.augmentation.jitter_shift));
+    c.augmentation.jitter_scale = static_cast<float>(Number(j, "jitter_scale", c.augmentation.jitter_scale));
+    c.augmentation.jitter_rotation = static_cast<float>(Number(j, "jitter_rotation", c.augmentation.jitter_rotation));
+    c.augmentation.jitter_anisotropy =
+        static_cast<float>(Number(j, "jitter_anisotropy", c.augmentation.jitter_anisotropy));
     c.validation_scenes = j.value("validation_scenes", c.validation_scenes);
     c.validate_every = Integer(j, "validate_every", c.validate_every);
     c.checkpoint_every_s = Number(j, "checkpoint_every_s", c.checkpoint_every_s);

@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "training/augmentation.h"
 #include "network/descriptor_network.h"
+#include "training/augmentation.h"
+#include "training/batch_sampler.h"
+#include "training/optimizer.h"
 
 namespace geodesc {
 
@@ -26,11 +28,13 @@ struct TrainConfig {
   double lambda = 0.2;         // weight of E2
   bool use_e2 = true;
   double margin = 1.0;         // HardNet margin
+  OptimizerKind optimizer = OptimizerKind::kAdam;  // the paper's; see training/optimizer.h
   double lr = 1e-3, weight_decay = 1e-4, lr_decay = 0.9;
   int lr_decay_every = 10000;
   int steps = 20000;
   uint64_t seed = 1;
   bool include_too_similar = false;
+  MatchSetSampling set_sampling;  // pair balancing, overlap separation (the paper: neither)
   double window_k = 0;         // 0: take it from the data
   AugmentationOptions augmentation;
   std::vector<std::string> validation_scenes;  // held-out scene names

@@ -12,6 +12,7 @@
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
 #include "training/batch_losses.h"
+#include "training/optimizer.h"
 #include "training/patch_gather.h"
 #include "training/training_curves.h"
 #include "training/validation.h"
@@ -52,7 +53,7 @@ std::string RngState(const std::mt19937_64& rng) {
   return s.str();
 }
 
-void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& optimizer, int step,
+void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Optimizer& optimizer, int step,
                      const std::mt19937_64& rng, double seconds, const nlohmann::json& best,
                      const nlohmann::json& precision_log, const nlohmann::json& init) {
   torch::serialize::OutputArchive archive, model_archive, optim_archive;
@@ -71,17 +72,32 @@ void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Adam& op
   CommitTempFile(temp, path);
 }
 
-void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, int step,
-                 double seconds, const nlohmann::json& validation, const nlohmann::json& data,
+void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, double level_blur,
+                 int step, double seconds, const nlohmann::json& validation, const nlohmann::json& data,
                  const nlohmann::json& precision_log, const nlohmann::json& init) {
   ModelFile model;
   model.window_k = window_k;
+  model.level_blur = level_blur;
   model.card = {{"name", config.name}, {"trained", true}, {"steps", step}, {"train_seconds", seconds},
                 {"config", config.ToJson()}, {"validation", validation}, {"data", data},
                 {"precision_log", precision_log}};
   if (!init.is_null()) model.card["init"] = init;
   StoreL2Net(net, &model);
   WriteModelFile(path, model, true);
+}
+
+// The RMS of each convolution's weights: every layer is scale-invariant, so
+// their size sets the effective step, and weight decay shrinks them once the
+// loss saturates (training/optimizer.h). One row per validation.
+constexpr const char* kWeightsHeader = "step,conv0,conv1,conv2,conv3,conv4,conv5,conv6\n";
+
+std::string WeightRmsRow(L2Net& net, int step) {
+  std::ostringstream row;
+  row << step;
+  torch::NoGradGuard no_grad;
+  for (const auto& conv : net->convs) row << ',' << conv->weight.detach().pow(2).mean().sqrt().item<double>();
+  row << '\n';
+  return row.str();
 }
 
 // Keeps the log rows up to `step` (a resumed run rewrites what followed).
@@ -139,13 +155,17 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   // Scenes, split into training and validation by name.
   std::vector<SceneDataset> train_scenes, val_scenes;
   nlohmann::json data = nlohmann::json::array();
-  double window_k = config.window_k;
+  double window_k = config.window_k, level_blur = 0;
   for (const std::string& dir : options.data_dirs) {
     SceneDataset scene = ReadSceneDataset(dir, true);
     if (window_k == 0) window_k = scene.window_k;
     Check(std::abs(scene.window_k - window_k) < 1e-6,
           dir + ": prepared with window k = " + std::to_string(scene.window_k) + ", the run uses " +
               std::to_string(window_k) + " (training and extraction windows must agree)");
+    if (level_blur == 0) level_blur = scene.level_blur;
+    Check(std::abs(scene.level_blur - level_blur) < 1e-9,
+          dir + ": patches sampled at level blur " + std::to_string(scene.level_blur) + ", the other scenes at " +
+              std::to_string(level_blur) + " (one run, one blur: extraction samples the model's)");
     bool is_val = std::find(config.validation_scenes.begin(), config.validation_scenes.end(), scene.name) !=
                   config.validation_scenes.end();
     data.push_back({{"scene", scene.name}, {"patches", scene.records.size()}, {"pairs", scene.pairs.size()},
@@ -153,7 +173,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     (is_val ? val_scenes : train_scenes).push_back(std::move(scene));
   }
   Check(!train_scenes.empty(), "train: every scene is a validation scene; nothing to train on");
-  BatchSampler sampler(&train_scenes, config.include_too_similar);
+  BatchSampler sampler(&train_scenes, config.include_too_similar, config.set_sampling);
   log("training on " + std::to_string(train_scenes.size()) + " scenes (" + std::to_string(sampler.num_eligible_pairs()) +
       " image pairs, " + std::to_string(sampler.num_tracks()) + " tracks), validating on " +
       std::to_string(val_scenes.size()));
@@ -163,8 +183,9 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
 
   torch::manual_seed(config.seed);
   L2Net net;
-  torch::optim::Adam optimizer(net->parameters(),
-                               torch::optim::AdamOptions(config.lr).weight_decay(config.weight_decay));
+  std::unique_ptr<torch::optim::Optimizer> optimizer_owner =
+      MakeOptimizer(config.optimizer, net->parameters(), config.lr, config.weight_decay);
+  torch::optim::Optimizer& optimizer = *optimizer_owner;
   std::mt19937_64 rng(config.seed);
   int step = 0;
   double seconds_before = 0;
@@ -198,6 +219,9 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     Check(std::abs(start.window_k - window_k) < 1e-6,
           options.init_model + ": trained with window k = " + std::to_string(start.window_k) + ", the data has " +
               std::to_string(window_k));
+    Check(std::abs(start.level_blur - level_blur) < 1e-9,
+          options.init_model + ": trained on patches at level blur " + std::to_string(start.level_blur) +
+              ", the data has " + std::to_string(level_blur));
     LoadL2Net(start, net);
     const nlohmann::json& card = start.card;
     step = start.steps();
@@ -211,7 +235,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     rng.seed(seq);
     Check(options.init_warmup_steps >= 0, "train: negative --init-warmup");
     init = {{"model", fs::path(options.init_model).filename().string()}, {"id", start.id}, {"step", step},
-            {"optimizer", "fresh Adam state from this step"}, {"lr_warmup_steps", options.init_warmup_steps}};
+            {"optimizer", "fresh optimizer state from this step"}, {"lr_warmup_steps", options.init_warmup_steps}};
     log("starting at step " + std::to_string(step) + " from " + options.init_model + " (id " + start.id +
         "), with a fresh optimizer state and the lr ramped up over " + std::to_string(options.init_warmup_steps) +
         " steps");
@@ -219,6 +243,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   // A resumed run rewrites the rows after its checkpoint; a new one drops the
   // rows of a run killed before its first checkpoint.
   TrimLog(csv_path, have_checkpoint ? step : 0);
+  const std::string weights_path = (fs::path(options.out_dir) / "weights.csv").string();
+  TrimLog(weights_path, have_checkpoint ? step : 0);
   if (precision_log.empty() || precision_log.back()["precision"] != PrecisionName(config.precision)) {
     if (!precision_log.empty())
       log("precision " + precision_log.back()["precision"].get<std::string>() + " -> " + PrecisionName(config.precision) +
@@ -229,6 +255,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     log("warning: this CPU has no AVX512-BF16; bf16 is emulated and may be slower than fp32 (geodesc bench train)");
   if (!fs::exists(csv_path, ec)) WriteFileAtomic(csv_path, "step,loss,e1,e2,lr,patches_per_s,val_fpr95,val_accuracy\n");
   std::ofstream csv(csv_path, std::ios::app);
+  if (!fs::exists(weights_path, ec)) WriteFileAtomic(weights_path, kWeightsHeader);
+  std::ofstream weights_csv(weights_path, std::ios::app);
 
   const int last_step = options.stop_at_step > 0 ? std::min(options.stop_at_step, config.steps) : config.steps;
   Timer run_timer, checkpoint_timer;
@@ -242,7 +270,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     double lr = config.lr * std::pow(config.lr_decay, step / config.lr_decay_every);
     // Ramp up after a start from a model file (TrainOptions::init_warmup_steps).
     if (step - init_step < warmup) lr *= static_cast<double>(step - init_step + 1) / (warmup + 1);
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    SetLearningRate(optimizer, lr);
     PairBatch batch = config.batch == BatchKind::kGeometric
                           ? sampler.Geometric(config.match_sets, config.set_size, rng)
                           : sampler.Random(config.random_batch, rng);
@@ -269,13 +297,15 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       validated = true;
       if (validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>()) {
         best = validation;
-        ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, step,
+        ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, level_blur, step,
                     seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
       }
     }
     csv << step << ',' << loss.item<double>() << ',' << e1.item<double>() << ',' << e2.item<double>() << ',' << lr
         << ',' << patches_per_s << ',' << val_fpr << ',' << val_acc << '\n';
     if (validated) {
+      weights_csv << WeightRmsRow(net, step);
+      weights_csv.flush();
       csv.flush();
       DrawTrainingCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
       log("step " + std::to_string(step) + ": val FPR95 " + val_fpr + ", match-set top-1 " + val_acc);
@@ -287,8 +317,8 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       // order could leave a final checkpoint with a stale last.gdm (the kill tests
       // found one), and resuming at the last step writes nothing.
       const double seconds = seconds_before + run_timer.Seconds();  // one time for both files
-      ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, step, seconds, validation,
-                  data, precision_log, init);
+      ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, level_blur, step, seconds,
+                  validation, data, precision_log, init);
       WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds, best, precision_log, init);
       checkpoint_timer.Restart();
     }

@@ -157,6 +157,14 @@ TEST_F(BadInput, ModelWithNaNWeights) {
               {"nan.gdm", "conv3.weight", "NaN"}, {P("out/a.png.gdf")});
 }
 
+TEST_F(BadInput, MissingTfeatWeights) {
+  ExpectError("extract --descriptor tfeat --model " + P("tfeat-liberty.params") + " --out " + P("out") + " " +
+                  P("a.png"),
+              {"TFeat weights not found", "tfeat-liberty.params"}, {P("out/a.png.gdf")});
+  ExpectError("match --descriptor tfeat " + P("a.png") + " " + P("a.png"), {"TFeat weights not found"}, {},
+              "GEODESC_TFEAT_WEIGHTS=" + P("none.params") + " ");
+}
+
 TEST_F(BadInput, FeatureFileOfAnotherModel) {
   WriteModelFile(P("other.gdm"), RandomL2NetModel(2, 12.0), true);
   ASSERT_EQ(RunCli("extract --model " + P("random.gdm") + " --max-keypoints 50 --out " + P("r") + " " + P("a.png")).code, 0);

@@ -8,6 +8,7 @@
 #include "image/scale_space.h"
 #include "support/cpu_skip.h"
 #include "support/test_images.h"
+#include "util/error.h"
 
 namespace geodesc {
 namespace {
@@ -191,6 +192,47 @@ TEST(PatchSampler, CpuFallbackSamplesWithoutAvx512) {
   o.simd = false;
   SamplePatches(ss, kps, o, scalar.data());
   EXPECT_EQ(fast, scalar);
+}
+
+// level_blur picks the level by blur = level_blur * sigma: 1 is the default
+// (the same patches), a smaller one a finer level and sharper patches (the
+// reference's half_sigma; TFeat's 6-sigma window).
+TEST(PatchSampler, LevelBlurPicksAFinerLevel) {
+  cv::Mat img = testing::TexturedImage(400, 300, 21);
+  Keypoints kps;
+  for (int i = 0; i < 24; ++i) kps.push_back({100.0f + 9 * i, 80.0f + 5 * i, 3.0f + 0.25f * i, 0.2f * i, 0, 0});
+  auto sample = [&](double blur) {
+    PatchSamplerOptions o;
+    o.window_k = kReferenceWindowK;
+    o.level_blur = blur;
+    o.simd = false;
+    ScaleSpace ss(img, SampledBlur(MinScale(kps), o), SampledBlur(MaxScale(kps), o));
+    std::vector<float> out(kps.size() * 1024);
+    SamplePatches(ss, kps, o, out.data());
+    return out;
+  };
+  auto sharpness = [](const std::vector<float>& p) {  // mean squared Laplacian
+    double s = 0;
+    size_t n = 0;
+    for (size_t k = 0; k < p.size() / 1024; ++k)
+      for (int r = 1; r < 31; ++r)
+        for (int c = 1; c < 31; ++c, ++n) {
+          const float* q = p.data() + k * 1024 + r * 32 + c;
+          const double l = q[-1] + q[1] + q[-32] + q[32] - 4.0 * q[0];
+          s += l * l;
+        }
+    return s / n;
+  };
+  PatchSamplerOptions o;
+  o.window_k = kReferenceWindowK;
+  o.simd = false;
+  std::vector<float> plain(kps.size() * 1024);
+  SamplePatches(ScaleSpace(img, MaxScale(kps)), kps, o, plain.data());
+  EXPECT_EQ(sample(1.0), plain);
+  EXPECT_GT(sharpness(sample(0.5)), 2.0 * sharpness(plain));
+  PatchSamplerOptions bad;
+  bad.level_blur = 0;
+  EXPECT_THROW(bad.Check(), Error);
 }
 
 }  // namespace

@@ -57,6 +57,22 @@ TEST_F(ModelFileTest, RoundTripFloatAndHalf) {
   EXPECT_LT(std::filesystem::file_size(dir_ + "/h.gdm"), std::filesystem::file_size(dir_ + "/f.gdm") * 0.6);
 }
 
+// level_blur is stored only where it is not the default 1, so a file written
+// before the field existed is rewritten byte for byte (same id).
+TEST_F(ModelFileTest, LevelBlurRoundTripsAndTheDefaultIsNotWritten) {
+  ModelFile m = TestModel();
+  WriteModelFile(dir_ + "/default.gdm", m, true);
+  const std::vector<uint8_t> bytes = ReadFileBytes(dir_ + "/default.gdm");
+  EXPECT_EQ(std::string(bytes.begin(), bytes.end()).find("level_blur"), std::string::npos);
+  EXPECT_DOUBLE_EQ(LoadModel(dir_ + "/default.gdm").level_blur, 1.0);
+  m.level_blur = 0.5;
+  WriteModelFile(dir_ + "/half.gdm", m, true);
+  EXPECT_DOUBLE_EQ(LoadModel(dir_ + "/half.gdm").level_blur, 0.5);
+  m.level_blur = 0;
+  WriteModelFile(dir_ + "/bad.gdm", m, true);
+  EXPECT_THROW(LoadModel(dir_ + "/bad.gdm"), Error);
+}
+
 TEST(ModelId, IsSixteenHexDigitsWithLeadingZeros) {
   // The step-12,250 default's checksum starts with a zero digit; it once printed as 15.
   EXPECT_EQ(ModelIdFromChecksum(0x0269be2538b2c216ULL), "0269be2538b2c216");

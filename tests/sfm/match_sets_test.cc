@@ -10,10 +10,10 @@
 namespace geodesc {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
-Eigen::Vector3d AtAngle(double deg) {
-  return 10 * Eigen::Vector3d(std::sin(deg * kDeg), 0.0, std::cos(deg * kDeg));
+Eigen::Vector3d CameraCentreAt(double deg) {
+  return 10 * Eigen::Vector3d(std::sin(deg * kDegree), 0.0, std::cos(deg * kDegree));
 }
 double G(double a, double s) { return std::exp(-a * a / (2 * s * s)); }
 
@@ -26,9 +26,9 @@ struct Fixture {
 
   Fixture() {
     for (double a : {0.0, 30.0, -5.0}) {
-      scene.cameras.push_back(testing::LookAtCamera(AtAngle(a), {0, 0, 0}));
+      scene.cameras.push_back(testing::LookAtCamera(CameraCentreAt(a), {0, 0, 0}));
     }
-    const Eigen::Vector3d z(0, 0, 1), tilted(0, std::sin(20 * kDeg), std::cos(20 * kDeg));
+    const Eigen::Vector3d z(0, 0, 1), tilted(0, std::sin(20 * kDegree), std::cos(20 * kDegree));
     Add({0, 1, 2}, z, true);  // p0
     Add({1, 0}, z, true);     // p1: track not in image order
     Add({1, 2, 1}, z, true);  // p2: twice in image 1 -> only image 2 usable -> unused
@@ -80,7 +80,7 @@ TEST(MatchSets, HandCheckedScene) {
   EXPECT_EQ(b.matches[0].point, 0);
   EXPECT_EQ(b.matches[1].point, 5);
   const double s0 = G(5, 15) * G(5, 20);
-  const double incidence = std::acos(std::cos(5 * kDeg) * std::cos(20 * kDeg)) / kDeg;
+  const double incidence = std::acos(std::cos(5 * kDegree) * std::cos(20 * kDegree)) / kDegree;
   const double s5 = G(5, 15) * G(incidence - 20, 20);
   EXPECT_NEAR(b.matches[0].s_patch, s0, 1e-12);
   EXPECT_NEAR(b.matches[1].s_patch, s5, 1e-9);

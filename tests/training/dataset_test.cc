@@ -31,6 +31,10 @@ TEST(SceneDataset, RoundTripAndMismatchDetection) {
   EXPECT_FLOAT_EQ(r.pairs[0].correspondences[0].s_patch, 0.3f);
   EXPECT_EQ(r.patches->patch(1)[3], static_cast<uint8_t>((1024 + 3) * 7));
   EXPECT_EQ(r.summary["patches"], 2);
+  EXPECT_DOUBLE_EQ(r.level_blur, 1.0);
+  s.level_blur = 0.5;
+  WriteSceneDataset(dir + "/half", s, pixels);
+  EXPECT_DOUBLE_EQ(ReadSceneDataset(dir + "/half").level_blur, 0.5);
   // A patch file from another scene is refused.
   pixels[5] ^= 1;
   WriteSceneDataset(dir + "/other", s, pixels);

@@ -16,7 +16,11 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.seed = 18446744073709551615ull;  // the largest seed survives
   c.validation_scenes = {"x"};
   c.precision = Precision::kBf16;
+  c.optimizer = OptimizerKind::kAdamW;
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
+  EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).optimizer, OptimizerKind::kAdamW);
+  // Configurations written before the key existed use Adam, as they did.
+  EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).optimizer, OptimizerKind::kAdam);
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).precision, Precision::kBf16);
   // Configurations written before the key existed train in fp32.
   EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).precision, Precision::kFp32);
@@ -50,7 +54,8 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
            {R"({"stepz": 10})", "unknown key 'stepz'"},
            {R"({"batch": "tiny"})", "batch must be geometric or random"},
            {R"({"precision": "fp16"})", "precision must be fp32 or bf16"},
-           {R"({"precision": "auto"})", "precision must be fp32 or bf16"}}) {
+           {R"({"precision": "auto"})", "precision must be fp32 or bf16"},
+           {R"({"optimizer": "sgd"})", "optimizer must be adam or adamw"}}) {
     const std::string err =
         testing::ErrorOf([&] { TrainConfig::FromJson(nlohmann::json::parse(c.json)); });
     EXPECT_NE(err.find(c.message), std::string::npos) << c.json << " -> " << err;

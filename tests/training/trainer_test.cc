@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "dataset/scene_dataset.h"
@@ -261,6 +264,22 @@ TEST_F(TrainerTest, InitRefusesAModelAtOrPastTheRunsLastStepOrWithAnotherWindow)
   EXPECT_THROW(Train(config_, cont), Error);
 }
 
+TEST_F(TrainerTest, WeightRmsIsLoggedAtEachValidation) {
+  Train(config_, Options(dir_ + "/w"));  // validates at steps 3 and 6
+  std::istringstream in(ReadFileText(dir_ + "/w/weights.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "step,conv0,conv1,conv2,conv3,conv4,conv5,conv6");
+  std::vector<int> steps;
+  while (std::getline(in, line)) {
+    steps.push_back(std::stoi(line));
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 7) << line;
+    std::istringstream row(line.substr(line.find(',') + 1));
+    for (std::string v; std::getline(row, v, ',');) EXPECT_GT(std::stod(v), 0.0) << line;
+  }
+  EXPECT_EQ(steps, (std::vector<int>{3, 6}));
+}
+
 TEST_F(TrainerTest, LossDecreasesOnAnEasyScene) {
   config_.steps = 40;
   config_.validate_every = 40;
@@ -300,6 +319,77 @@ TEST(BatchSampler, MatchSetsComeFromOnePairAndRandomBatchesFromDistinctTracks) {
   EXPECT_EQ(tracks.size(), 40u);
   EXPECT_THROW(sampler.Random(41, rng), Error);
   std::filesystem::remove_all(dir);
+}
+
+// A scene held in memory: `pairs` image pairs of `size` correspondences each,
+// anchors on a grid of `spacing` pixels, scale 2.
+SceneDataset GridScene(int pairs, int size, float spacing) {
+  SceneDataset s;
+  for (int p = 0; p < pairs; ++p) {
+    ImagePairSet pair{0, 1, 0.5f, false, {}};
+    for (int k = 0; k < size; ++k) {
+      const uint32_t a = static_cast<uint32_t>(s.records.size());
+      s.records.push_back({0, static_cast<uint32_t>(a / 2), spacing * (k % 30), spacing * (k / 30), 2.0f, 0});
+      s.records.push_back({1, static_cast<uint32_t>(a / 2), 0, 0, 2.0f, 0});
+      pair.correspondences.push_back({a, a + 1, 0.9f});
+    }
+    s.pairs.push_back(std::move(pair));
+  }
+  return s;
+}
+
+TEST(BatchSampler, MinSeparationKeepsOverlappingAnchorsOutOfASet) {
+  std::vector<SceneDataset> scenes = {GridScene(1, 900, 4.0f)};
+  MatchSetSampling o;
+  o.min_separation = 3;  // 6 px at scale 2
+  BatchSampler sampler(&scenes, false, o), plain(&scenes, false);
+  std::mt19937_64 rng(5);
+  auto closest = [&](const PairBatch& g, int m) {
+    double best = 1e9;
+    for (int i = 0; i < g.set_size; ++i)
+      for (int j = 0; j < i; ++j) {
+        const PatchRecord& a = scenes[0].records[g.a[m * g.set_size + i].patch];
+        const PatchRecord& b = scenes[0].records[g.a[m * g.set_size + j].patch];
+        best = std::min(best, std::hypot(double(a.x) - b.x, double(a.y) - b.y));
+      }
+    return best;
+  };
+  PairBatch g = sampler.Geometric(6, 32, rng), p = plain.Geometric(6, 32, rng);
+  ASSERT_EQ(g.size(), 6u * 32u);
+  double plain_closest = 1e9;
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_GE(closest(g, m), 6.0) << "set " << m;
+    plain_closest = std::min(plain_closest, closest(p, m));
+  }
+  EXPECT_LT(plain_closest, 6.0);  // without it, overlapping anchors do occur
+  // A pair whose anchors all overlap still fills its set, from the set-aside rows.
+  std::vector<SceneDataset> dense = {GridScene(1, 40, 0.0f)};
+  BatchSampler fill(&dense, false, o);
+  PairBatch f = fill.Geometric(1, 16, rng);
+  std::set<uint32_t> rows;
+  for (const PatchRef& r : f.a) rows.insert(r.patch);
+  EXPECT_EQ(rows.size(), 16u);
+  o.min_separation = -1;
+  EXPECT_THROW(BatchSampler(&scenes, false, o), Error);
+}
+
+TEST(BatchSampler, BalancedDrawsScenesEquallyAndPairsByCorrespondences) {
+  // Scene 0: 50 small pairs; scene 1: one large pair.
+  std::vector<SceneDataset> scenes = {GridScene(50, 10, 10.0f), GridScene(1, 500, 10.0f)};
+  MatchSetSampling balanced;
+  balanced.balanced = true;
+  auto share_of_scene_one = [&](const MatchSetSampling& o) {
+    BatchSampler sampler(&scenes, false, o);
+    std::mt19937_64 rng(9);
+    PairBatch g = sampler.Geometric(400, 4, rng);
+    int one = 0;
+    for (int m = 0; m < 400; ++m) one += g.a[m * 4].scene == 1;
+    return one / 400.0;
+  };
+  EXPECT_LT(share_of_scene_one({}), 0.1);  // 1 pair in 51
+  const double share = share_of_scene_one(balanced);
+  EXPECT_GT(share, 0.4);
+  EXPECT_LT(share, 0.6);
 }
 
 }  // namespace
