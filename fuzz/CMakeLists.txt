@@ -49,14 +49,15 @@ add_library(geodesc_readers STATIC
   ${GEODESC_ROOT}/src/matching/match_visualization.cc
   ${GEODESC_ROOT}/src/evaluation/hpatches_dataset.cc
   ${GEODESC_ROOT}/src/evaluation/hpatches_csv.cc
-  ${GEODESC_ROOT}/src/network/model_file.cc)
+  ${GEODESC_ROOT}/src/network/model_file.cc
+  ${GEODESC_ROOT}/src/network/torch_state_dict.cc)
 target_include_directories(geodesc_readers PUBLIC ${GEODESC_ROOT}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(geodesc_readers PUBLIC ${SANITIZE})
 target_link_libraries(geodesc_readers PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 set(FUZZ_TARGETS model_file feature_file scene_index patch_file sparse_binary sparse_text
-                 colmap_database homography image_decode hpatches)
+                 colmap_database homography image_decode hpatches torch_state_dict)
 foreach(t IN LISTS FUZZ_TARGETS)
   add_executable(fuzz_${t} ${t}_fuzz.cc)
   target_link_libraries(fuzz_${t} PRIVATE geodesc_readers)

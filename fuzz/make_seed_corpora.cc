@@ -13,6 +13,7 @@
 #include "features/feature_file.h"
 #include "fuzz_support.h"
 #include "network/model_file.h"
+#include "network/torch_state_dict.h"
 #include "util/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -202,6 +203,21 @@ void HPatchesSeeds(const std::string& tmp) {
 
 }  // namespace
 
+// Legacy torch.save state dicts: TFeat's shapes (small values) and a tiny one.
+void StateDictSeeds() {
+  StateDict tiny;
+  tiny["w"] = {{2, 3}, {1, 2, 3, 4, 5, 6}};
+  tiny["b"] = {{}, {0.5f}};
+  const std::vector<uint8_t> a = LegacyTorchStateDictBytes(tiny);
+  Seed("torch_state_dict", "tiny.params", std::string(a.begin(), a.end()));
+  StateDict tfeat;
+  tfeat["features.1.weight"] = {{32, 1, 7, 7}, std::vector<float>(32 * 49, 0.01f)};
+  tfeat["features.1.bias"] = {{32}, std::vector<float>(32, 0.0f)};
+  tfeat["descr.0.bias"] = {{128}, std::vector<float>(128, 0.1f)};
+  const std::vector<uint8_t> b = LegacyTorchStateDictBytes(tfeat);
+  Seed("torch_state_dict", "tfeat-like.params", std::string(b.begin(), b.end()));
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: make_seed_corpora OUT_DIR\n";
@@ -218,6 +234,7 @@ int main(int argc, char** argv) {
     HomographySeeds();
     ImageSeeds();
     HPatchesSeeds(tmp);
+    StateDictSeeds();
   } catch (const std::exception& e) {
     std::cerr << "make_seed_corpora: " << e.what() << "\n";
     return 1;

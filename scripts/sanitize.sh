@@ -3,12 +3,17 @@
 # (CMake option GEODESC_SANITIZE, build dir build-asan/).
 #   scripts/sanitize.sh          the core (LibTorch-free) stages
 #   scripts/sanitize.sh all      every stage, LibTorch ones included (slow to build)
+#   scripts/sanitize.sh STAGE... only these (e.g. network training: what a change touched)
 # Any sanitizer report fails the run (UBSan does not recover; ASan aborts).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 stages=(util image colmap features matching sfm evaluation)
-[ "${1:-}" = all ] && stages+=(network describe training matching_torch cli)
+if [ "${1:-}" = all ]; then
+  stages+=(network describe training matching_torch cli)
+elif [ $# -gt 0 ]; then
+  stages=("$@")
+fi
 # -O1 -g1 (line tables only): enough for ASan's file:line reports, and faster
 # to compile than -O2 -g (CGAL and LibTorch templates are heavy on debug info).
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \

@@ -29,7 +29,7 @@ for isa in avx2 avx512; do
   fi
 done
 for t in util_tests:'CpuFeatures.*' features_tests:'PatchSampler.*' matching_tests:'Matcher.*:BlockProduct.*' \
-         network_tests:'BackendTest.OptimisedFp32EqualsModule:BackendTest.Bf16*'; do
+         network_tests:'BackendTest.Bf16RefusedWhereTheCpuCannotRunIt'; do
   bin=build/tests/${t%%:*}
   if out=$(emulate "$bin" --gtest_brief=1 --gtest_filter="${t#*:}"); then
     echo "zen2 ($cpu) ${t%%:*}: $(echo "$out" | grep -o '[0-9]* tests\? from [0-9]* test suites\? ran' | head -1), passed"

@@ -11,6 +11,7 @@
 #include <map>
 #include <thread>
 
+#include "network/torch_state_dict.h"
 #include "util/checksum.h"
 #include "util/error.h"
 
@@ -44,9 +45,17 @@ struct TfeatNetwork::Impl {
 
 namespace {
 
-// The state dict's tensors by name. torch.save writes a zip archive holding a
-// pickle; torch::pickle_load reads both it and the legacy format.
+// The state dict's tensors by name. The published weights are a legacy
+// torch.save file (network/torch_state_dict.h); torch.save's zip format, which
+// PyTorch writes since 1.6, goes through torch::pickle_load.
 std::map<std::string, torch::Tensor> ReadStateDict(const std::string& path, const std::vector<char>& bytes) {
+  std::map<std::string, torch::Tensor> out;
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+  if (IsLegacyTorchFile(data, bytes.size())) {
+    for (auto& [name, t] : ParseLegacyTorchStateDict(data, bytes.size(), path))
+      out[name] = torch::from_blob(t.values.data(), t.shape, torch::kFloat32).clone();
+    return out;
+  }
   torch::IValue value;
   try {
     value = torch::pickle_load(bytes);
@@ -55,7 +64,6 @@ std::map<std::string, torch::Tensor> ReadStateDict(const std::string& path, cons
     throw Error(path + ": not a readable PyTorch state dict (" + what.substr(0, what.find('\n')) + ")");
   }
   Check(value.isGenericDict(), path + ": not a PyTorch state dict (no dictionary of tensors)");
-  std::map<std::string, torch::Tensor> out;
   for (const auto& item : value.toGenericDict()) {
     if (item.key().isString() && item.value().isTensor())
       out[item.key().toStringRef()] = item.value().toTensor().to(torch::kFloat32).contiguous();
@@ -81,9 +89,9 @@ TfeatNetwork::TfeatNetwork(const std::string& weights_path, const NetworkOptions
   m.normalize = normalize;
   m.batch_size = options.batch_size;
   std::error_code ec;
-  Check(fs::is_regular_file(m.path, ec),
-        "TFeat weights not found at " + m.path +
-            " (tfeat-liberty.params from ../shared/models; set GEODESC_TFEAT_WEIGHTS or --model)");
+  Check(fs::is_regular_file(m.path, ec), "TFeat weights not found at " + m.path +
+                                             " (tfeat-liberty.params from ../shared/models; set "
+                                             "GEODESC_TFEAT_WEIGHTS or --model)");
   std::ifstream in(m.path, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   Check(in.good() || in.eof(), m.path + ": cannot read the TFeat weights");

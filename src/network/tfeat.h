@@ -3,7 +3,8 @@
 // authors' (vbalnt/tfeat, tfeat_model.py): InstanceNorm -> conv 7x7 (1->32)
 // -> tanh -> max-pool 2 -> conv 6x6 (32->64) -> tanh -> linear 4096->128 ->
 // tanh, on raw 32x32 patches. Its weights are the authors' Liberty model, a
-// PyTorch state dict read from ../shared/models and never committed.
+// PyTorch state dict (legacy or zip torch.save format) read from
+// ../shared/models and never committed.
 //
 // The network itself does not normalise; we return unit rows (as every other
 // descriptor here) so that the matcher's distances (2 - 2 a.b) apply.
@@ -18,14 +19,17 @@
 
 namespace geodesc {
 
-// The authors' OpenCV demo crops a square of side 3 * KeyPoint::size around a
-// keypoint, and KeyPoint::size is 2 sigma: a 6-sigma window.
-constexpr double kTfeatWindowK = 6.0;
+// The window of its keypoint patches: HPatches' (a region of 5 sigma either
+// side, as the 65x65 patches TFeat's published HPatches figures are measured
+// on, and as eval hpatches-make cuts them). The authors' OpenCV demo crops 3 x
+// KeyPoint::size = 6 sigma instead; on graf 1-3 that gave half the correct
+// matches of this window (249 against 500 at ratio 0.8, docs/RESULTS.md).
+constexpr double kTfeatWindowK = 10.606;
 
-// How keypoint patches are cut for TFeat: raw values in a 6-sigma window,
-// from the level whose blur is 0.75 patch pixels. The authors crop from the
-// full image and resize; this is that sharpness without the aliasing (the
-// sampler's default, a blur of sigma, would be 5 patch pixels here).
+// How keypoint patches are cut for TFeat: raw values in that window, from the
+// level whose blur is 0.75 patch pixels. The authors crop from the full image
+// and resize; this is that sharpness without the aliasing (the sampler's
+// default, a blur of sigma, would be 3 patch pixels here).
 PatchSamplerOptions TfeatSamplerOptions();
 
 // GEODESC_TFEAT_WEIGHTS if set, else ../shared/models/tfeat-liberty.params

@@ -200,7 +200,8 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
     Check(std::abs(done.value("window_k", window_k) - window_k) < 1e-6 &&
               std::abs(done.value("level_blur", 1.0) - options.level_blur) < 1e-9,
           (dataset_dir / "summary.json").string() + ": patches cut with window k " +
-              std::to_string(done.value("window_k", 0.0)) + ", level blur " + std::to_string(done.value("level_blur", 1.0)) +
+              std::to_string(done.value("window_k", 0.0)) + ", level blur " +
+              std::to_string(done.value("level_blur", 1.0)) +
               ", not the ones asked for (--force re-cuts them from the same reconstruction)");
     return done;
   }

@@ -196,7 +196,7 @@ TEST(PatchSampler, CpuFallbackSamplesWithoutAvx512) {
 
 // level_blur picks the level by blur = level_blur * sigma: 1 is the default
 // (the same patches), a smaller one a finer level and sharper patches (the
-// reference's half_sigma; TFeat's 6-sigma window).
+// reference's half_sigma; TFeat's patches).
 TEST(PatchSampler, LevelBlurPicksAFinerLevel) {
   cv::Mat img = testing::TexturedImage(400, 300, 21);
   Keypoints kps;

@@ -34,21 +34,22 @@ class BackendTest : public ::testing::Test {
     LoadL2Net(model_, net);
     net->eval();
     torch::manual_seed(2);
-    input_ = torch::randn({45, 1, 32, 32});
+    input_ = torch::randn({21, 1, 32, 32});
     torch::NoGradGuard g;
     expected_ = net->forward(input_).contiguous();
   }
-  // Describes the 45 patches in batches of 16 (the last one partial).
+  // Describes the 21 patches in batches of 8, the last one partial (few: the
+  // Zen 2 check runs this under an emulator).
   torch::Tensor Run(bool optimize, Precision precision, std::string* backend = nullptr) {
     NetworkOptions o;
-    o.batch_size = 16;
+    o.batch_size = 8;
     o.device = Device::kCpu;
     o.optimize = optimize;
     o.precision = precision;
     DescriptorNetwork network(model_, o);
     if (backend) *backend = network.backend_name();
-    torch::Tensor out = torch::empty({45, 128});
-    network.Describe(input_.data_ptr<float>(), 45, out.data_ptr<float>());
+    torch::Tensor out = torch::empty({21, 128});
+    network.Describe(input_.data_ptr<float>(), 21, out.data_ptr<float>());
     return out;
   }
   ModelFile model_;

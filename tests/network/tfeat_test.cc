@@ -12,9 +12,11 @@
 #include <random>
 
 #include "describe/feature_extractor.h"
+#include "network/torch_state_dict.h"
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
 #include "support/test_images.h"
+#include "util/atomic_file.h"
 
 namespace geodesc {
 namespace {
@@ -24,12 +26,9 @@ using testing::ScopedTempDir;
 
 std::map<std::string, torch::Tensor> RandomTfeatWeights(int seed) {
   torch::manual_seed(seed);
-  return {{"features.1.weight", torch::randn({32, 1, 7, 7}) * 0.2},
-          {"features.1.bias", torch::randn({32}) * 0.1},
-          {"features.4.weight", torch::randn({64, 32, 6, 6}) * 0.05},
-          {"features.4.bias", torch::randn({64}) * 0.1},
-          {"descr.0.weight", torch::randn({128, 4096}) * 0.02},
-          {"descr.0.bias", torch::randn({128}) * 0.1}};
+  return {{"features.1.weight", torch::randn({32, 1, 7, 7}) * 0.2},   {"features.1.bias", torch::randn({32}) * 0.1},
+          {"features.4.weight", torch::randn({64, 32, 6, 6}) * 0.05}, {"features.4.bias", torch::randn({64}) * 0.1},
+          {"descr.0.weight", torch::randn({128, 4096}) * 0.02},       {"descr.0.bias", torch::randn({128}) * 0.1}};
 }
 
 void WriteStateDict(const std::string& path, const std::map<std::string, torch::Tensor>& tensors) {
@@ -119,6 +118,26 @@ TEST(Tfeat, ForwardEqualsThePlainLoopReference) {
   EXPECT_EQ(raw.id().size(), 16u);
 }
 
+// torch.save's two formats give the same network: the zip one (PyTorch >= 1.6,
+// read by torch::pickle_load) and the legacy one (the published weights).
+TEST(Tfeat, LegacyAndZipWeightFilesAgree) {
+  ScopedTempDir dir;
+  const auto weights = RandomTfeatWeights(8);
+  WriteStateDict(dir / "zip.params", weights);
+  StateDict legacy;
+  for (const auto& [name, t] : weights) {
+    const torch::Tensor c = t.contiguous();
+    legacy[name] = {c.sizes().vec(), std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel())};
+  }
+  const std::vector<uint8_t> bytes = LegacyTorchStateDictBytes(legacy);
+  WriteFileAtomic(dir / "legacy.params", bytes.data(), bytes.size());
+  const std::vector<float> patches = RandomPatches(2, 9);
+  std::vector<float> a(256), b(256);
+  TfeatNetwork(dir / "zip.params").Describe(patches.data(), 2, a.data());
+  TfeatNetwork(dir / "legacy.params").Describe(patches.data(), 2, b.data());
+  EXPECT_EQ(a, b);
+}
+
 TEST(Tfeat, InstanceNormMakesItBlindToGainAndOffset) {
   ScopedTempDir dir;
   WriteStateDict(dir / "tfeat.params", RandomTfeatWeights(4));
@@ -173,14 +192,15 @@ TEST(Tfeat, ExtractorDescribesKeypointsWithIt) {
 // The published weights, where ../shared/models has them.
 TEST(Tfeat, PublishedLibertyWeightsLoad) {
   const std::string path = DefaultTfeatWeightsPath();
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is missing (published weights live in ../shared/models)";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << path << " is missing (published weights live in ../shared/models)";
   TfeatNetwork net(path, {}, false);
   const std::vector<float> patches = RandomPatches(4, 8);
   std::vector<float> d(4 * 128);
   net.Describe(patches.data(), 4, d.data());
   for (float v : d) {
     EXPECT_TRUE(std::isfinite(v));
-    EXPECT_LT(std::abs(v), 1.0f);  // tanh outputs
+    EXPECT_LE(std::abs(v), 1.0f);  // tanh outputs (saturated ones round to 1)
   }
 }
 

@@ -37,6 +37,9 @@ class TrainerTest : public ::testing::Test {
     config_.validate_every = 3;
     config_.validation_scenes = {"b"};
     config_.checkpoint_every_s = 1e9;  // only at the end of each run
+    // One LibTorch thread: ctest runs two tests at once on two cores, and two
+    // spinning thread pools per core made these tests several times slower.
+    config_.threads = 1;
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
