@@ -6,12 +6,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <thread>
 
+#include "network/model_file.h"
 #include "network/torch_state_dict.h"
+#include "util/atomic_file.h"
 #include "util/checksum.h"
 #include "util/error.h"
 
@@ -92,12 +92,9 @@ TfeatNetwork::TfeatNetwork(const std::string& weights_path, const NetworkOptions
   Check(fs::is_regular_file(m.path, ec), "TFeat weights not found at " + m.path +
                                              " (tfeat-liberty.params from ../shared/models; set "
                                              "GEODESC_TFEAT_WEIGHTS or --model)");
-  std::ifstream in(m.path, std::ios::binary);
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  Check(in.good() || in.eof(), m.path + ": cannot read the TFeat weights");
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(Fnv1a64(bytes.data(), bytes.size())));
-  m.id = "tfeat-" + std::string(hex, 10);
+  const std::vector<uint8_t> file = ReadFileBytes(m.path);
+  const std::vector<char> bytes(file.begin(), file.end());  // torch::pickle_load's type
+  m.id = "tfeat-" + ModelIdFromChecksum(Fnv1a64(file.data(), file.size())).substr(0, 10);
   const auto dict = ReadStateDict(m.path, bytes);
   m.w1 = Take(dict, m.path, "features.1.weight", {32, 1, 7, 7});
   m.b1 = Take(dict, m.path, "features.1.bias", {32});
