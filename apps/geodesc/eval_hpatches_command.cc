@@ -186,6 +186,8 @@ void RegisterEvalHPatchesMake(CLI::App* eval) {
   h->add_option("--out", a->out, "output HPatches root")->required();
   h->add_option("--max-patches", a->options.max_patches, "patches per sequence")->capture_default_str();
   h->add_option("--seed", a->options.seed, "jitter seed")->capture_default_str();
+  h->add_flag("--oriented", a->options.oriented,
+              "turn each region to its dominant gradient orientation, as the HPatches release does (default: upright)");
   h->add_option("--region-factor", a->options.region_factor, "region half-width / detected sigma")
       ->check(CLI::PositiveNumber)->capture_default_str();
   h->callback([a] {

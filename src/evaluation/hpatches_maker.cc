@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "evaluation/hpatches_regions.h"
+#include "evaluation/patch_orientation.h"
 #include "image/image_io.h"
 #include "matching/homography_io.h"
 #include "util/atomic_file.h"
@@ -175,6 +176,10 @@ HPatchesSequence MakeHPatchesSequence(const std::string& name, const std::vector
   std::vector<std::array<Frame, kHPatchesImageCount>> frames;
   std::vector<double> overlaps[3];
   DuplicateGrid grid;
+  std::vector<std::vector<cv::Mat>> pyramids;
+  pyramids.reserve(images.size());
+  for (const cv::Mat& im : images) pyramids.push_back(Pyramid(im));
+  cv::Mat upright_patch(kSide, kSide, CV_8U);
   size_t next[3] = {0, 0, 0};
   // Round robin over the detectors, strongest first, so that each contributes equally.
   for (bool any = true; any && frames.size() < o.max_patches;) {
@@ -189,13 +194,20 @@ HPatchesSequence MakeHPatchesSequence(const std::string& name, const std::vector
         std::array<Frame, kHPatchesImageCount> f;
         f[0] = {cv::Matx22d(s, 0, 0, s), {r.x, r.y}};
         bool inside = f[0].Inside(images[0].size());
+        if (inside && o.oriented) {
+          // The patch's x axis along the region's dominant gradient (the release's canonical orientation).
+          Sample(pyramids[0], f[0], upright_patch);
+          double th = DominantGradientOrientation(upright_patch, kCentre / o.region_factor);
+          f[0].A = f[0].A * cv::Matx22d(std::cos(th), -std::sin(th), std::sin(th), std::cos(th));
+          inside = f[0].Inside(images[0].size());
+        }
         std::vector<Jitter> jitters;
         for (int l = 0; l < 3 && inside; ++l)
           for (int t = 0; t < 5 && inside; ++t) {
             Jitter j = DrawJitter(*levels[l], rng);
             cv::Point2d c(r.x + j.t.x * s * kCentre, r.y + j.t.y * s * kCentre);
             const cv::Mat& H = homographies[static_cast<size_t>(t)];
-            f[1 + 5 * static_cast<size_t>(l) + static_cast<size_t>(t)] = {HomographyJacobian(H, c) * (j.J * s), ApplyHomography(H, c.x, c.y)};
+            f[1 + 5 * static_cast<size_t>(l) + static_cast<size_t>(t)] = {HomographyJacobian(H, c) * (f[0].A * j.J), ApplyHomography(H, c.x, c.y)};
             inside = f[1 + 5 * static_cast<size_t>(l) + static_cast<size_t>(t)].Inside(images[static_cast<size_t>(t) + 1].size());
             jitters.push_back(j);
           }
@@ -212,9 +224,6 @@ HPatchesSequence MakeHPatchesSequence(const std::string& name, const std::vector
   Check(!frames.empty(), name + ": no detected region stays inside all six images");
   HPatchesSequence seq;
   seq.name = name;
-  std::vector<std::vector<cv::Mat>> pyramids;
-  pyramids.reserve(images.size());
-  for (const cv::Mat& im : images) pyramids.push_back(Pyramid(im));
   for (int type = 0; type < kHPatchesImageCount; ++type) {
     const int source = type == 0 ? 0 : 1 + (type - 1) % 5;
     cv::Mat column(static_cast<int>(frames.size()) * kSide, kSide, CV_8U);
@@ -299,7 +308,7 @@ std::vector<HPatchesMakerStats> MakeHPatchesFromSequences(const std::string& seq
   nlohmann::json manifest = {
       {"source", sequences_dir}, {"sequences", seqs},
       {"options", {{"max_patches", o.max_patches}, {"region_factor", o.region_factor}, {"min_scale", o.min_scale},
-                   {"max_per_detector", o.max_per_detector}, {"seed", o.seed},
+                   {"max_per_detector", o.max_per_detector}, {"seed", o.seed}, {"oriented", o.oriented},
                    {"jitter", {{"e", jitter(o.easy)}, {"h", jitter(o.hard)}, {"t", jitter(o.tough)}}}}}};
   WriteFileAtomic((fs::path(out_root) / "hpatches-make.json").string(), manifest.dump(1) + "\n");
   return all;

@@ -6,7 +6,8 @@
 // region is perturbed by a random affine jitter (rotation, anisotropic scale,
 // translation) of easy / hard / tough magnitude, then mapped through the
 // homography (its local affine approximation at the region centre) and
-// resampled. Regions that leave any image are dropped.
+// resampled. Regions that leave any image are dropped. Patches are upright
+// unless `oriented` is set.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -32,6 +33,11 @@ struct HPatchesMakerOptions {
   // Median region overlaps (IoU) ~0.85 / 0.73 / 0.61: HPatches reports ~0.85 (easy) and ~0.72 (hard).
   HPatchesJitter easy{10, 0.22, 0.11}, hard{20, 0.42, 0.22}, tough{30, 0.65, 0.35};
   uint64_t seed = 42;
+  // false: upright patches (the region's frame is axis-aligned in the reference
+  // image); true: each region turned to its dominant gradient orientation
+  // (patch_orientation.h), as the HPatches release cuts them; the targets follow
+  // through the homography and the jitter either way.
+  bool oriented = false;
   void Check() const;
 };
 

@@ -9,6 +9,7 @@
 
 #include "evaluation/hpatches_dataset.h"
 #include "evaluation/hpatches_maker.h"
+#include "evaluation/patch_orientation.h"
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
 #include "support/test_images.h"
@@ -80,6 +81,35 @@ TEST(HPatchesMaker, PatchesOfOnePointShowTheSameContent) {
   EXPECT_GT(Median(same_e), Median(same_t));
   EXPECT_GT(st.median_overlap[0], st.median_overlap[1]);
   EXPECT_GT(st.median_overlap[1], st.median_overlap[2]);
+}
+
+// --oriented: reference patches come out in their canonical orientation (their
+// own dominant gradient along +x), and a point's patches still agree.
+TEST(HPatchesMaker, OrientedPatchesAreCanonical) {
+  cv::Mat ref = testing::TexturedImage(360, 280, 5);
+  std::vector<cv::Mat> images{ref}, hs;
+  for (int k = 1; k <= 5; ++k) {
+    cv::Mat H = Homography(k, ref.cols, ref.rows), out;
+    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    images.push_back(out);
+    hs.push_back(H);
+  }
+  HPatchesMakerOptions o;
+  o.max_patches = 60;
+  std::vector<double> upright_angle, oriented_angle, same_e;
+  for (bool oriented : {false, true}) {
+    o.oriented = oriented;
+    HPatchesSequence s = MakeHPatchesSequence("v_synth", images, hs, o);
+    ASSERT_GE(s.size(), 30u);
+    for (size_t k = 0; k < s.size(); ++k) {
+      double a = std::abs(DominantGradientOrientation(s.Patch(0, k), 32.0 / o.region_factor));
+      (oriented ? oriented_angle : upright_angle).push_back(a);
+      if (oriented) same_e.push_back(Ncc(s.Patch(0, k), s.Patch(HPatchesImageIndex('e', 1 + k % 5), k)));
+    }
+  }
+  EXPECT_LT(Median(oriented_angle), 5 * M_PI / 180);
+  EXPECT_GT(Median(upright_angle), 20 * M_PI / 180);
+  EXPECT_GT(Median(same_e), 0.7);
 }
 
 TEST(HPatchesMaker, FolderLayoutAndErrors) {
