@@ -159,6 +159,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
     r["name"] = name;
     r["split"] = a->split;
     r["data"] = a->data;
+    // Upright (our maker's default) or in the regions' dominant orientation (the release): null if unknown.
+    std::optional<bool> oriented = HPatchesSetOriented(a->data);
+    r["oriented"] = oriented ? nlohmann::json(*oriented) : nlohmann::json();
     r["quantized"] = a->quantize;
     r["normalized"] = !a->raw;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;

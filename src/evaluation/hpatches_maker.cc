@@ -314,4 +314,14 @@ std::vector<HPatchesMakerStats> MakeHPatchesFromSequences(const std::string& seq
   return all;
 }
 
+std::optional<bool> HPatchesSetOriented(const std::string& root) {
+  const fs::path manifest = fs::path(root) / "hpatches-make.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) return std::nullopt;
+  nlohmann::json j = nlohmann::json::parse(ReadFileBytes(manifest.string()), nullptr, false);
+  Check(j.is_object(), manifest.string() + ": not a JSON object");
+  // Sets made before the option existed are upright.
+  return j.value("options", nlohmann::json::object()).value("oriented", false);
+}
+
 }  // namespace geodesc

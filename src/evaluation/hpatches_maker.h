@@ -11,6 +11,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,5 +68,9 @@ std::vector<HPatchesMakerStats> MakeHPatchesFromSequences(const std::string& seq
                                                           const std::string& out_root,
                                                           const HPatchesMakerOptions& options,
                                                           const ProgressCallback& progress = nullptr);
+
+// Whether the set at `root` was cut with `oriented`, from its hpatches-make.json;
+// nullopt where there is none (the HPatches release, whose patches are oriented).
+std::optional<bool> HPatchesSetOriented(const std::string& root);
 
 }  // namespace geodesc

@@ -125,6 +125,11 @@ TEST(HPatchesMaker, FolderLayoutAndErrors) {
   HPatchesSequence s = ReadHPatchesSequence(dir / "out/v_wall");
   EXPECT_EQ(s.size(), st[1].patches);
   EXPECT_TRUE(ReadHPatchesSequence(dir / "out/i_leuven").illumination());
+  EXPECT_EQ(HPatchesSetOriented(dir / "out"), std::optional<bool>(false));
+  EXPECT_EQ(HPatchesSetOriented(dir / "seqs"), std::nullopt);  // no manifest: unknown
+  o.oriented = true;
+  MakeHPatchesFromSequences(dir / "seqs", dir / "out-oriented", o);
+  EXPECT_EQ(HPatchesSetOriented(dir / "out-oriented"), std::optional<bool>(true));
 
   EXPECT_NE(testing::ErrorOf([&] { MakeHPatchesFromSequences(dir / "none", dir / "o2", o); }).find("no such directory"),
             std::string::npos);
