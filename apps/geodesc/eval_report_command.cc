@@ -14,6 +14,7 @@ void RegisterEvalReport(CLI::App* eval) {
     std::string results = std::string(GEODESC_SOURCE_DIR) + "/docs/results";
     std::string out = std::string(GEODESC_SOURCE_DIR) + "/docs/RESULTS.md";
     std::vector<std::string> runs;
+    std::string study;
     std::string models = std::filesystem::path(DefaultModelPath()).parent_path().string();
   };
   auto args = std::make_shared<Args>();
@@ -21,6 +22,8 @@ void RegisterEvalReport(CLI::App* eval) {
   cmd->add_option("--results", args->results, "folder of benchmark JSON files (and PNG plots)")->capture_default_str();
   cmd->add_option("--out", args->out, "Markdown file to write")->capture_default_str();
   cmd->add_option("--runs", args->runs, "training run folders for the ablation table (config.json + log.csv)");
+  cmd->add_option("--study", args->study, "training study folder (scripts/study.sh: docs/results/study)")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--models", args->models, "folder of .gdm model files to list (the default model's folder)")
       ->capture_default_str();
   cmd->callback([args] {
@@ -38,7 +41,7 @@ void RegisterEvalReport(CLI::App* eval) {
         return a.is_default != b.is_default ? a.is_default : a.file < b.file;
       });
     }
-    ResultsReport report = BuildResultsReport(args->results, args->runs, models);
+    ResultsReport report = BuildResultsReport(args->results, args->runs, models, args->study);
     WriteFileAtomic(args->out, report.markdown);
     std::cout << args->out << ": " << report.used.size() << " result files\n";
     for (const std::string& s : report.skipped) std::cerr << "skipped " << s << "\n";

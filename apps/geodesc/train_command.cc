@@ -14,12 +14,17 @@ void RegisterTrain(CLI::App& app) {
     bool resume = false;
     int steps = 0, stop_at = 0, init_warmup = 1000;
     std::string precision;
+    std::vector<std::string> set;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("train", "Train the descriptor network on prepared scenes");
   cmd->add_option("--data", args->data, "prepared scene directories (geodesc prepare)")->required();
   cmd->add_option("--out", args->out, "run directory (checkpoints, logs, models)")->required();
   cmd->add_option("--config", args->config, "configuration JSON (configs/*.json); default: GeoDesc, paper settings");
+  cmd->add_option("--set", args->set,
+                  "KEY=VALUE over the configuration file's keys (repeatable; VALUE as JSON, else a string), "
+                  "e.g. --set optimizer=adamw --set jitter_shift=2")
+      ->needs(cmd->get_option("--config"));
   cmd->add_flag("--resume", args->resume, "continue from the run directory's checkpoint");
   cmd->add_option("--init", args->init,
                   "a new run starts from this model file's weights and step (fresh optimizer state); "
@@ -37,7 +42,7 @@ void RegisterTrain(CLI::App& app) {
                   "CPUs with AVX512-BF16; `geodesc bench train` measures it). A run may switch on --resume.")
       ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->callback([args] {
-    TrainConfig config = args->config.empty() ? TrainConfig{} : ReadTrainConfig(args->config);
+    TrainConfig config = args->config.empty() ? TrainConfig{} : ReadTrainConfig(args->config, args->set);
     if (args->steps > 0) config.steps = args->steps;
     if (!args->precision.empty()) config.precision = ParsePrecision(args->precision);
     TrainOptions options;

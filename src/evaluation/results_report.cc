@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "evaluation/study_report.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -484,7 +485,7 @@ void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
 }  // namespace
 
 ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs,
-                                 const std::vector<ReportedModel>& models) {
+                                 const std::vector<ReportedModel>& models, const std::string& study_dir) {
   std::error_code ec;
   Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
   std::vector<Result> results;
@@ -550,6 +551,7 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
   for (const auto& [kind, rs] : by_kind)
     for (const Result* r : rs) report.skipped.push_back(r->file + " (unknown benchmark \"" + kind + "\")");
   if (!runs.empty()) Ablation(runs, md);
+  if (!study_dir.empty()) md << StudyReport(study_dir);
   if (!plots.empty()) {
     md << "## Plots\n\n";
     for (const std::string& p : plots) md << "- [" << p << "](results/" << p << ")\n";

@@ -27,7 +27,8 @@ struct ReportedModel {
 // (config.json + log.csv, see training/trainer.h) whose validation metrics
 // make the ablation table (paper Table 2), compared at every validation step
 // that all of them reached.
+// `study_dir`, where given, adds the training study's table (study_report.h).
 ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {},
-                                 const std::vector<ReportedModel>& models = {});
+                                 const std::vector<ReportedModel>& models = {}, const std::string& study_dir = "");
 
 }  // namespace geodesc

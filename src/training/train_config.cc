@@ -123,11 +123,22 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
   return c;
 }
 
-TrainConfig ReadTrainConfig(const std::string& path) {
+nlohmann::json ApplyConfigOverrides(nlohmann::json config, const std::vector<std::string>& overrides) {
+  for (const std::string& kv : overrides) {
+    const size_t eq = kv.find('=');
+    Check(eq != std::string::npos && eq > 0, "--set " + kv + ": expected KEY=VALUE");
+    const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
+    nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+    config[key] = value.is_discarded() ? nlohmann::json(text) : value;
+  }
+  return config;
+}
+
+TrainConfig ReadTrainConfig(const std::string& path, const std::vector<std::string>& overrides) {
   nlohmann::json j = nlohmann::json::parse(ReadFileText(path), nullptr, false);
   Check(!j.is_discarded() && j.is_object(), path + ": not a JSON object");
   try {
-    return TrainConfig::FromJson(j);
+    return TrainConfig::FromJson(ApplyConfigOverrides(j, overrides));
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }

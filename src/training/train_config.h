@@ -51,6 +51,11 @@ struct TrainConfig {
   static TrainConfig FromJson(const nlohmann::json& j);  // unknown keys are an error
 };
 
-TrainConfig ReadTrainConfig(const std::string& path);
+// `overrides` are KEY=VALUE strings (`geodesc train --set`), applied over the
+// file's keys before the configuration is checked; VALUE is read as JSON
+// (0.5, true, ["a", "b"]) and otherwise taken as a string (adamw). The
+// controlled training study varies one key of one reference file this way.
+TrainConfig ReadTrainConfig(const std::string& path, const std::vector<std::string>& overrides = {});
+nlohmann::json ApplyConfigOverrides(nlohmann::json config, const std::vector<std::string>& overrides);
 
 }  // namespace geodesc

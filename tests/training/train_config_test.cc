@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
+#include <sstream>
 
 #include "support/error_of.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -28,12 +31,56 @@ TEST(TrainConfig, RoundTripsThroughJson) {
 
 TEST(TrainConfig, ShippedConfigurationsParse) {
   int n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(GEODESC_SOURCE_DIR) + "/configs")) {
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(GEODESC_SOURCE_DIR) + "/configs")) {
     if (e.path().extension() != ".json") continue;
     EXPECT_NO_THROW(ReadTrainConfig(e.path().string())) << e.path();
     ++n;
   }
   EXPECT_GE(n, 5);
+}
+
+TEST(TrainConfig, OverridesReplaceKeysAsJsonOrString) {
+  nlohmann::json base = {{"name", "ref"}, {"steps", 3000}, {"optimizer", "adam"}};
+  nlohmann::json j = ApplyConfigOverrides(
+      base, {"optimizer=adamw", "jitter_shift=2.5", "validation_scenes=[\"a\",\"b\"]", "balanced_pairs=true"});
+  TrainConfig c = TrainConfig::FromJson(j);
+  EXPECT_EQ(c.optimizer, OptimizerKind::kAdamW);
+  EXPECT_EQ(c.augmentation.jitter_shift, 2.5f);
+  EXPECT_EQ(c.validation_scenes, (std::vector<std::string>{"a", "b"}));
+  EXPECT_TRUE(c.set_sampling.balanced);
+  EXPECT_EQ(c.steps, 3000);  // untouched keys stay
+  EXPECT_EQ(c.name, "ref");
+  EXPECT_NE(testing::ErrorOf([&] { ApplyConfigOverrides(base, {"optimizer"}); }).find("expected KEY=VALUE"),
+            std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { ApplyConfigOverrides(base, {"=3"}); }).find("expected KEY=VALUE"),
+            std::string::npos);
+  // A misspelt key is still refused by the configuration, not trained with a default.
+  EXPECT_NE(testing::ErrorOf([&] { TrainConfig::FromJson(ApplyConfigOverrides(base, {"optimiser=adamw"})); })
+                .find("unknown key 'optimiser'"),
+            std::string::npos);
+}
+
+// Every row of the training study makes a valid configuration: a typo in
+// configs/study/rows.txt fails here, not hours into scripts/study.sh.
+TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
+  const std::string dir = std::string(GEODESC_SOURCE_DIR) + "/configs/study";
+  std::istringstream rows(ReadFileText(dir + "/rows.txt"));
+  const nlohmann::json reference = nlohmann::json::parse(ReadFileText(dir + "/reference.json"));
+  std::set<std::string> names;
+  for (std::string line; std::getline(rows, line);) {
+    std::istringstream words(line);
+    std::string name, data;
+    if (!(words >> name) || name[0] == '#') continue;
+    ASSERT_TRUE(words >> data) << line;
+    EXPECT_TRUE(data == "all" || data == "ten" || data == "k12" || data == "blur0.5") << line;
+    if (names.empty()) EXPECT_EQ(name, "reference");  // the first row, what the others are measured against
+    EXPECT_TRUE(names.insert(name).second) << "row " << name << " twice";
+    std::vector<std::string> overrides;
+    for (std::string kv; words >> kv;) overrides.push_back(kv);
+    EXPECT_NO_THROW(TrainConfig::FromJson(ApplyConfigOverrides(reference, overrides)).Check()) << line;
+    EXPECT_TRUE(overrides.empty() == (name == "reference" || data != "all")) << "one factor per row: " << line;
+  }
+  EXPECT_GE(names.size(), 10u);
 }
 
 TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {

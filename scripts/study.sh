@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# The controlled training study (issue 22): every row of configs/study/rows.txt
+# trains configs/study/reference.json, with that row's overrides (`geodesc
+# train --set`), for the same number of steps on the same validation scenes,
+# then scores its last model on the proxies: HPatches-format V/M/R (upright
+# set), Oxford matching score / recall, graf 1-3 correct matches, match-set
+# top-1 on the held-out scenes. Each row's record goes to
+# docs/results/study/<row>/ (config.json, log.csv, one JSON per benchmark) and
+# `geodesc eval report --study docs/results/study` tables it in docs/RESULTS.md.
+# Resumable: a killed run continues from its checkpoint, and finished
+# evaluations are kept, so the next session re-runs this to go on.
+#   usage: scripts/study.sh [ROW...]   (default: every row, in file order)
+#   env:   STUDY_STEPS (default: the reference's "steps"), GEODESC_BIN (default build/geodesc),
+#          WORK (default work), UNTIL (stop each run at this step for now)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+bin=${GEODESC_BIN:-$here/build/geodesc}
+work=${WORK:-$here/work}
+rows_file=configs/study/rows.txt
+reference=configs/study/reference.json
+eval_data=$here/../shared/data/eval
+graf=$eval_data/oxford/graf
+[ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
+json_get() { python3 -c "import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print('\n'.join(v) if isinstance(v, list) else v)" "$@"; }
+steps=${STUDY_STEPS:-$(json_get "$reference" steps)}
+mapfile -t accepted < <(grep -v '^#' configs/training_scenes.txt | awk 'NF {print $1}')
+mapfile -t validation < <(json_get "$reference" validation_scenes)
+
+# The scene folders of a data keyword: all (the accepted scenes), ten (the 10
+# training scenes of the models before the 29-scene data, plus the validation
+# scenes), or a variant cut from the same SfM models (scripts/prepare_variant.sh).
+data_dirs() {
+  local root=$work/scenes names=("${accepted[@]}")
+  case $1 in
+    all) ;;
+    ten) names=(berlin bundler_et castle-P19 castle-P30 co3d_apple co3d_teddybear co3d_toytrain monstree
+                sacre_coeur sceaux_castle "${validation[@]}") ;;
+    *) root=$work/scenes-$1 ;;
+  esac
+  for s in "${names[@]}"; do
+    [ -f "$root/$s/dataset/index.bin" ] || { echo "study: $root/$s is not prepared (data '$1')" >&2; return 1; }
+    echo "$root/$s/dataset"
+  done
+}
+
+run_row() {  # run_row NAME DATA [KEY=VALUE...]
+  local name=$1 data=$2; shift 2
+  local run=$work/study/$name record=docs/results/study/$name sets=()
+  for kv in "$@"; do sets+=(--set "$kv"); done
+  local dirs
+  dirs=$(data_dirs "$data") || return 1
+  mapfile -t dirs <<< "$dirs"
+  echo "== study row $name ($data${*:+: $*}): $steps steps on ${#dirs[@]} scenes, $(date +%T)"
+  "$bin" train --data "${dirs[@]}" --out "$run" --config "$reference" "${sets[@]}" --steps "$steps" \
+    --stop-at "${UNTIL:-$steps}" --resume
+  [ "$("$bin" info "$run/last.gdm" --get /steps)" -ge "$steps" ] || { echo "== $name: paused before step $steps"; return 0; }
+  mkdir -p "$record"
+  cp "$run/config.json" "$run/log.csv" "$record/"
+  printf '%s\n' "${dirs[@]}" > "$record/data.txt"
+  [ -f "$run/weights.csv" ] && cp "$run/weights.csv" "$record/"
+  local model=$run/last.gdm val=()
+  for s in "${validation[@]}"; do val+=("$work/scenes/$s/dataset"); done
+  score() {  # score NAME COMMAND...: skip if the row has it (the JSONs are written atomically)
+    local json=$record/$1.json; shift
+    [ -f "$json" ] || "$@" --json "$json"
+  }
+  score patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
+  [ -d "$work/eval/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/eval/hpatches-oxford"
+  score hpatches "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford"
+  score homography "$bin" eval homography --model "$model"
+  score graf1-3 "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$model" --geometry homography \
+    --gt-homography "$graf/H1to3p.xml"
+  echo "== $name: scored in $record"
+}
+
+wanted=" $* "
+while read -r name data overrides; do
+  [[ -z $name || $name == \#* ]] && continue
+  [ $# -gt 0 ] && [[ $wanted != *" $name "* ]] && continue
+  # shellcheck disable=SC2086  # the overrides are words by design
+  run_row "$name" "$data" $overrides || echo "FAILED: study row $name" >&2
+done < "$rows_file"
+echo "== study: done $(date +%T)"

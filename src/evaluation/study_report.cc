@@ -1,0 +1,157 @@
+#include "evaluation/study_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
+
+// The JSON at `path`, or null where the file is absent (a row not scored yet).
+json ReadJsonIfPresent(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return nullptr;
+  json j = json::parse(ReadFileText(path.string()), nullptr, false);
+  Check(!j.is_discarded() && j.is_object(), path.string() + ": not a JSON object");
+  return j;
+}
+
+// Keys whose value differs from the reference's; the run's name and
+// bookkeeping keys do not count as changes.
+std::string Changes(const json& config, const json& reference) {
+  static const std::set<std::string> kIgnored = {"name", "comment", "threads", "checkpoint_every_s", "precision"};
+  std::string s;
+  for (const auto& [key, value] : config.items()) {
+    if (kIgnored.count(key)) continue;
+    if (reference.contains(key) && reference.at(key) == value) continue;
+    s += (s.empty() ? "" : "; ") + key + ": " + (value.is_string() ? value.get<std::string>() : value.dump());
+  }
+  for (const auto& [key, value] : reference.items())
+    if (!kIgnored.count(key) && !config.contains(key)) s += (s.empty() ? "" : "; ") + key + ": (unset)";
+  return s;
+}
+
+// "29 scenes", and the variant folder (scenes-k12) where the data is not work/scenes.
+std::string DataLabel(const fs::path& data_txt) {
+  std::error_code ec;
+  if (!fs::is_regular_file(data_txt, ec)) return "?";
+  std::istringstream in(ReadFileText(data_txt.string()));
+  std::set<std::string> roots;
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    ++n;
+    // <root>/<scene>/dataset
+    roots.insert(fs::path(line).parent_path().parent_path().filename().string());
+  }
+  std::string label = std::to_string(n) + " scenes";
+  for (const std::string& r : roots)
+    if (r != "scenes") label += ", " + r;
+  return label;
+}
+
+double Number(const json& j, const std::vector<const char*>& path) {
+  if (j.is_null()) return kMissing;
+  const json* v = &j;
+  for (const char* key : path) {
+    Check(v->contains(key), std::string("study: a result lacks '") + key + "'");
+    v = &v->at(key);
+  }
+  return v->get<double>();
+}
+
+std::string Cell(double v, double scale, int digits) {
+  if (std::isnan(v)) return "-";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v * scale;
+  return s.str();
+}
+
+std::string Delta(double v, double ref) {
+  if (std::isnan(v) || std::isnan(ref)) return "";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(1);
+  s << " (" << (v >= ref ? "+" : "") << 100 * (v - ref) << ")";
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
+  std::error_code ec;
+  Check(fs::is_directory(study_dir, ec), study_dir + ": no such study folder");
+  const fs::path root(study_dir);
+  const json reference = ReadJsonIfPresent(root / "reference" / "config.json");
+  Check(!reference.is_null(), study_dir + ": no reference row (reference/config.json)");
+  std::vector<fs::path> dirs;
+  for (const auto& e : fs::directory_iterator(root))
+    if (e.is_directory() && fs::is_regular_file(e.path() / "config.json")) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
+    const bool ra = a.filename() == "reference", rb = b.filename() == "reference";
+    return ra != rb ? ra : a.filename() < b.filename();
+  });
+  std::vector<StudyRow> rows;
+  for (const fs::path& d : dirs) {
+    const json config = ReadJsonIfPresent(d / "config.json");
+    const json hp = ReadJsonIfPresent(d / "hpatches.json"), oxford = ReadJsonIfPresent(d / "homography.json"),
+               graf = ReadJsonIfPresent(d / "graf1-3.json"), patches = ReadJsonIfPresent(d / "patches.json");
+    StudyRow r;
+    r.name = d.filename().string();
+    r.changes = Changes(config, reference);
+    r.data = DataLabel(d / "data.txt");
+    r.steps = config.value("steps", 0);
+    r.verification = Number(hp, {"mean", "verification"});
+    r.matching = Number(hp, {"mean", "matching"});
+    r.retrieval = Number(hp, {"mean", "retrieval"});
+    r.matching_score = Number(oxford, {"overall", "matching_score"});
+    r.recall = Number(oxford, {"overall", "recall"});
+    r.graf_correct = Number(graf, {"correct"});
+    r.top1 = Number(patches, {"metrics", "matchset_accuracy"});
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+std::string StudyReport(const std::string& study_dir) {
+  const std::vector<StudyRow> rows = ReadStudy(study_dir);
+  const StudyRow& ref = rows.front();
+  std::ostringstream md;
+  md << "## Training study (issue 22: what holds generalisation back)\n\n"
+        "`scripts/study.sh` trains `configs/study/reference.json` once per row of `configs/study/rows.txt`, each "
+        "row changing one factor (`geodesc train --set`), for the same number of steps with the same seed and the "
+        "same held-out scenes, and scores each run's last model. Columns: HPatches-format mAP in % on the upright "
+        "Oxford-made set (verification / matching / retrieval; matching's change against the reference in "
+        "brackets), Oxford matching score / recall in %, correct matches of graf 1 -> 3 through `geodesc match`, "
+        "match-set top-1 in % on the held-out scenes. \"-\": not scored yet. Records: `docs/results/study/<row>/`.\n\n"
+        "| row | changes against the reference | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | "
+        "held-out top-1 |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const StudyRow& r : rows) {
+    const std::string hp = Cell(r.verification, 100, 1) + " / " + Cell(r.matching, 100, 1) +
+                           (&r == &ref ? "" : Delta(r.matching, ref.matching)) + " / " + Cell(r.retrieval, 100, 1);
+    md << "| " << r.name << " | " << (r.changes.empty() ? "(none)" : r.changes) << " | " << r.data << " | "
+       << r.steps << " | " << hp << " | " << Cell(r.matching_score, 100, 1) << " / " << Cell(r.recall, 100, 1)
+       << " | " << Cell(r.graf_correct, 1, 0) << " | " << Cell(r.top1, 100, 1) << " |\n";
+  }
+  md << "\n";
+  const fs::path conclusion = fs::path(study_dir) / "CONCLUSION.md";
+  std::error_code ec;
+  if (fs::is_regular_file(conclusion, ec)) md << ReadFileText(conclusion.string()) << "\n";
+  return md.str();
+}
+
+}  // namespace geodesc

@@ -1,0 +1,77 @@
+// The training study's table: changes measured against the reference row,
+// the data label, missing benchmarks shown as "-", clear errors.
+#include "evaluation/study_report.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "support/error_of.h"
+#include "support/scoped_temp_dir.h"
+
+namespace geodesc {
+namespace {
+namespace fs = std::filesystem;
+
+void Write(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+}
+
+void WriteRow(const fs::path& dir, const std::string& config, double matching) {
+  Write(dir / "config.json", config);
+  Write(dir / "data.txt", "/w/scenes/a/dataset\n/w/scenes/b/dataset\n");
+  Write(dir / "hpatches.json",
+        R"({"benchmark": "hpatches", "mean": {"verification": 0.8, "matching": )" + std::to_string(matching) +
+            R"(, "retrieval": 0.55}})");
+  Write(dir / "homography.json", R"({"overall": {"matching_score": 0.21, "recall": 0.5}})");
+  Write(dir / "graf1-3.json", R"({"correct": 812})");
+}
+
+TEST(StudyReport, RowsAgainstTheReference) {
+  testing::ScopedTempDir tmp;
+  const fs::path dir(tmp.path());
+  WriteRow(dir / "reference", R"({"name": "ref", "optimizer": "adam", "steps": 3000, "lr": 0.001})", 0.30);
+  WriteRow(dir / "adamw", R"({"name": "x", "optimizer": "adamw", "steps": 3000, "lr": 0.001})", 0.335);
+  Write(dir / "adamw" / "patches.json", R"({"metrics": {"matchset_accuracy": 0.97}})");
+  Write(dir / "k12" / "config.json", R"({"name": "ref", "optimizer": "adam", "steps": 3000, "lr": 0.001})");
+  Write(dir / "k12" / "data.txt", "/w/scenes-k12/a/dataset\n");
+  Write(dir / "not-a-row" / "notes.txt", "ignored: no config.json");
+
+  std::vector<StudyRow> rows = ReadStudy(dir.string());
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].name, "reference");  // first, whatever its name sorts as
+  EXPECT_EQ(rows[0].changes, "");
+  EXPECT_EQ(rows[1].name, "adamw");
+  EXPECT_EQ(rows[1].changes, "optimizer: adamw");  // the name is not a change
+  EXPECT_DOUBLE_EQ(rows[1].matching, 0.335);
+  EXPECT_DOUBLE_EQ(rows[1].top1, 0.97);
+  EXPECT_TRUE(std::isnan(rows[0].top1));
+  EXPECT_EQ(rows[2].data, "1 scenes, scenes-k12");
+  EXPECT_TRUE(std::isnan(rows[2].matching));
+
+  Write(dir / "CONCLUSION.md", "The conclusion.\n");
+  const std::string md = StudyReport(dir.string());
+  EXPECT_NE(md.find("| adamw | optimizer: adamw | 2 scenes | 3000 | 80.0 / 33.5 (+3.5) / 55.0 | 21.0 / 50.0 | 812 | 97.0 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| k12 | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("The conclusion."), std::string::npos);
+}
+
+TEST(StudyReport, Errors) {
+  testing::ScopedTempDir tmp;
+  const fs::path dir(tmp.path());
+  EXPECT_NE(testing::ErrorOf([&] { ReadStudy((dir / "none").string()); }).find("no such study folder"),
+            std::string::npos);
+  Write(dir / "adamw" / "config.json", "{}");
+  EXPECT_NE(testing::ErrorOf([&] { ReadStudy(dir.string()); }).find("no reference row"), std::string::npos);
+  Write(dir / "reference" / "config.json", "{}");
+  Write(dir / "reference" / "hpatches.json", "not json");
+  EXPECT_NE(testing::ErrorOf([&] { ReadStudy(dir.string()); }).find("not a JSON object"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace geodesc
