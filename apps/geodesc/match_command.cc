@@ -19,6 +19,7 @@ void RegisterMatch(CLI::App& app) {
     float ratio = -1;
     bool no_ratio = false, no_mutual = false;
     std::string geometry = "fundamental", viz, json, gt_homography, image_a, image_b;
+    MatchDrawingOptions drawing;
     double threshold = 4.0, gt_threshold = 3.0;
   };
   auto args = std::make_shared<Args>();
@@ -30,7 +31,11 @@ void RegisterMatch(CLI::App& app) {
   cmd->add_option("--geometry", args->geometry, "fundamental | homography")
       ->check(CLI::IsMember({"fundamental", "homography"}))->capture_default_str();
   cmd->add_option("--threshold", args->threshold, "RANSAC inlier threshold, pixels")->capture_default_str();
-  cmd->add_option("--viz", args->viz, "write a PNG of the inlier matches");
+  cmd->add_option("--viz", args->viz, "write a PNG of the matches (a spread subset of the inliers)");
+  cmd->add_option("--viz-lines", args->drawing.max_lines, "inlier lines in the --viz picture (0: all)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_flag("--viz-all", args->drawing.all_matches,
+                "draw every match in --viz: inliers, and the outliers apart below them");
   cmd->add_option("--json", args->json, "write counts and matches as JSON");
   cmd->add_option("--gt-homography", args->gt_homography,
                   "ground-truth homography A->B: also count correct matches");
@@ -74,16 +79,17 @@ void RegisterMatch(CLI::App& app) {
       json["gt_threshold_px"] = args->gt_threshold;
       std::cout << ", correct (GT H, " << args->gt_threshold << " px) " << correct;
     }
+    std::string caption = std::string(DescriptorKindName(a.kind)) + ": " + std::to_string(result.num_inliers()) +
+                          " inliers / " + std::to_string(result.num_putative()) + " putative";
+    if (json.contains("correct")) caption += ", " + std::to_string(json["correct"].get<size_t>()) + " correct";
     std::cout << std::endl;
     if (!args->json.empty()) WriteFileAtomic(args->json, json.dump(1) + "\n");
     if (!args->viz.empty()) {
       Check(!IsFeatureFile(args->image_a) && !IsFeatureFile(args->image_b),
             "--viz needs the images, not feature files");
-      cv::Mat ia = LoadGrayImage(args->image_a), ib = LoadGrayImage(args->image_b);
-      std::string caption = std::string(DescriptorKindName(a.kind)) + ": " + std::to_string(result.num_inliers()) +
-                            " inliers / " + std::to_string(result.num_putative()) + " putative";
-      WriteImageAtomic(args->viz, DrawMatches(ia, a.keypoints, ib, b.keypoints, result.putative,
-                                              result.verification.inlier, false, caption));
+      args->drawing.caption = caption;
+      WriteImageAtomic(args->viz, DrawMatches(LoadColorImage(args->image_a), a.keypoints, LoadColorImage(args->image_b),
+                                              b.keypoints, result.putative, result.verification.inlier, args->drawing));
     }
   });
 }

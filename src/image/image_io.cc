@@ -47,10 +47,28 @@ cv::Mat DecodeGrayImage(const std::vector<uint8_t>& bytes, const std::string& pa
   }
   Check(!raw.empty(), path + ": not a readable image (corrupt, truncated or unknown format)");
   cv::Mat gray = ToGray8(raw);
-  Check(gray.cols >= min_side && gray.rows >= min_side,
-        path + ": image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
-            " pixels, need at least " + std::to_string(min_side) + " on each side");
+  CheckImageSize(gray, path, min_side);
   return gray;
+}
+
+void CheckImageSize(const cv::Mat& image, const std::string& name, int min_side) {
+  Check(image.cols >= min_side && image.rows >= min_side,
+        name + ": image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+            " pixels, need at least " + std::to_string(min_side) + " on each side");
+}
+
+cv::Mat LoadColorImage(const std::string& path) {
+  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  Check(!bytes.empty(), path + ": empty file");
+  cv::Mat bgr;
+  try {
+    SilenceStderr quiet;
+    bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot decode image (" + e.err + ")");
+  }
+  Check(!bgr.empty(), path + ": not a readable image (corrupt, truncated or unknown format)");
+  return bgr;
 }
 
 bool HasImageExtension(const std::string& path) {
