@@ -19,6 +19,8 @@ option(GEODESC_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 # once per file: the fresh-clone build is the largest part of CI. Off suits
 # editing one file and rebuilding.
 option(GEODESC_UNITY_BUILD "Compile sources in batches (unity build)" ON)
+# The Python module (python/, needs pybind11-dev; -DGEODESC_PYTHON=OFF builds without it).
+option(GEODESC_PYTHON "Build the Python module (import geodesc)" ON)
 set(GEODESC_UNITY_BATCH 8 CACHE STRING "files per unity batch")
 # Called for each target that compiles LibTorch- or OpenCV-heavy sources.
 function(geodesc_unity target)
@@ -59,6 +61,8 @@ file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
   src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc
   src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
 add_library(geodesc_core STATIC ${GEODESC_CORE_SOURCES})
+# PIC: the static libraries are also linked into the Python extension module.
+set_target_properties(geodesc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(GEODESC_SANITIZE)
   # CGAL 5.5's segment traverser (Triangulation_segment_traverser_3_impl.h)
   # negates orientations it has not computed ("they were not calculated yet, or
@@ -75,13 +79,17 @@ set_source_files_properties(src/matching/block_product_avx512.cc PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma" SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/matching/block_product_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma"
                             SKIP_UNITY_BUILD_INCLUSION ON)
-target_include_directories(geodesc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Installed, the headers keep their src/-relative names under include/geodesc
+# (cmake/geodesc_install.cmake); include/ itself for <geodesc/geodesc.h>.
+target_include_directories(geodesc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                           $<INSTALL_INTERFACE:include/geodesc> $<INSTALL_INTERFACE:include>)
 target_include_directories(geodesc_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(geodesc_core PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen CGAL::CGAL SQLite::SQLite3
   nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
+# Build tree only: an installed package's users get no source-tree paths.
 target_compile_definitions(geodesc_core PUBLIC
-  GEODESC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  $<BUILD_INTERFACE:GEODESC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}">
   GEODESC_VERSION="${PROJECT_VERSION}")
 target_compile_options(geodesc_core PRIVATE -Wall -Wextra)
 geodesc_unity(geodesc_core)
@@ -90,6 +98,7 @@ geodesc_unity(geodesc_core)
 file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
   src/network/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc src/matching/torch/*.cc)
 add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
+set_target_properties(geodesc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})
 target_compile_options(geodesc PRIVATE -Wall)
 geodesc_unity(geodesc)
@@ -102,7 +111,15 @@ geodesc_unity(geodesc_cli)
 # tcmalloc last: libtorch re-faults freed activations with glibc malloc (reference §5).
 target_link_libraries(geodesc_cli PRIVATE geodesc CLI11::CLI11 ${TCMALLOC_LIB})
 install(TARGETS geodesc_cli RUNTIME DESTINATION bin)
-install(DIRECTORY models/ DESTINATION share/geodesc/models)
+# The model files and their card; not the training state kept beside them.
+install(DIRECTORY models/ DESTINATION share/geodesc/models FILES_MATCHING PATTERN "*.gdm" PATTERN "README.md"
+        PATTERN training-state EXCLUDE)
+# The libraries, public headers and CMake package config (find_package(geodesc)).
+include(cmake/geodesc_install.cmake)
+
+if(GEODESC_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(GEODESC_TESTS)
   enable_testing()

@@ -20,6 +20,10 @@ PKGS=(
   libgoogle-perftools-dev # tcmalloc: LibTorch is 5-10x slower with glibc malloc here
   libhdf5-dev             # hloc-style feature files
   python3-numpy           # docs examples read our feature files from NumPy (tests check it)
+  pybind11-dev            # the Python module (python/, `import geodesc`), built by CMake
+  python3-pytest          # the Python module's tests (tests/python, in ctest)
+  python3-h5py            # those tests read hloc features.h5 files back as hloc does
+  python3-opencv          # examples/match_pair.py and the tests read images as OpenCV-Python users do
   clang libclang-rt-14-dev  # fuzz targets: clang with libFuzzer + ASan/UBSan runtimes (scripts/fuzz.sh)
   clang-tidy              # static analysis (scripts/tidy.sh, .clang-tidy)
   qemu-user               # an emulated AVX2-only CPU for scripts/zen2_check.sh (CI)

@@ -14,6 +14,15 @@ SECONDS=0
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 echo "== build: ${SECONDS}s"
+# `import geodesc` for the system python3 (the one Debian's numpy, h5py and
+# pytest are for): a .pth file in its site directory names build/python, so a
+# rebuilt module is picked up as it is (README "Python").
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+site=$(/usr/bin/python3 -c 'import sysconfig; print(sysconfig.get_path("purelib"))')
+$SUDO mkdir -p "$site"
+echo "$root/build/python" | $SUDO tee "$site/geodesc.pth" >/dev/null
+/usr/bin/python3 -c "import geodesc" && echo "python3: import geodesc works ($site/geodesc.pth)"
 data=/usr/share/doc/opencv-doc/examples/data
 mkdir -p out
 descriptor=geodesc

@@ -46,3 +46,19 @@ endif()
 # Small tools for scripts (scripts/kill_tests.sh): the synthetic scene as PNGs.
 add_executable(make_synthetic_scene tools/make_synthetic_scene.cc)
 target_link_libraries(make_synthetic_scene PRIVATE geodesc_test_support)
+
+# The installed C++ package: install this build into a scratch prefix, build a
+# consumer project against it with find_package(geodesc), run it.
+add_test(NAME install.consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_consumer_test.sh ${CMAKE_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/install_consumer)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
+
+# The Python module (tests/python, pytest from python3-pytest), against this
+# build's module and CLI.
+if(TARGET geodesc_python)
+  add_test(NAME python.pytest
+    COMMAND ${GEODESC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>")
+endif()

@@ -1,0 +1,149 @@
+// The conversions between NumPy arrays and the library's types that every
+// part of the module shares (bindings.h).
+#include <cmath>
+
+#include "bindings.h"
+#include "features/sift_detector.h"
+#include "image/image_io.h"
+#include "util/error.h"
+
+namespace geodesc::python {
+
+namespace {
+
+std::string TypeName(const py::handle& h) { return py::str(py::type::of(h).attr("__name__")); }
+
+std::string DtypeName(const py::array& a) { return py::str(a.dtype()); }
+
+// An H x W (x C) uint8 array as a Mat over its memory; C in `channels`.
+cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_list<int> channels) {
+  if (!py::isinstance<py::array>(image))
+    throw py::value_error("image must be a NumPy array (H x W uint8 gray or H x W x 3 uint8 BGR), not " +
+                          TypeName(image));
+  auto a = py::reinterpret_borrow<py::array>(image);
+  if (!py::isinstance<py::array_t<uint8_t>>(a))
+    throw py::value_error("image must be uint8, not " + DtypeName(a));
+  const int c = a.ndim() == 2 ? 1 : a.ndim() == 3 ? static_cast<int>(a.shape(2)) : 0;
+  if (std::find(channels.begin(), channels.end(), c) == channels.end())
+    throw py::value_error("image must be H x W (gray) or H x W x 3 (BGR), not of shape " +
+                          std::string(py::str(py::tuple(a.attr("shape")))));
+  if (a.size() == 0) throw py::value_error("image is empty");
+  // A copy only for a strided view (e.g. a crop taken with a step).
+  auto contiguous = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+  *keep = contiguous;
+  // const_cast: the library only reads it (a read-only array is fine).
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC(c),
+                 const_cast<uint8_t*>(contiguous.data()));
+}
+
+}  // namespace
+
+cv::Mat GrayImage(const py::handle& image, py::object* keep) {
+  cv::Mat gray = ToGray8(ImageMat(image, keep, {1, 3, 4}));
+  CheckImageSize(gray, "image");
+  return gray;
+}
+
+cv::Mat DisplayImage(const py::handle& image, py::object* keep) { return ImageMat(image, keep, {1, 3}); }
+
+Keypoints KeypointsFrom(const py::handle& keypoints) {
+  if (py::isinstance<FeatureSet>(keypoints)) return keypoints.cast<const FeatureSet&>().keypoints;
+  Keypoints out;
+  if (py::isinstance<py::array>(keypoints)) {
+    auto a = py::reinterpret_borrow<py::array>(keypoints);
+    if (a.dtype().kind() != 'f') throw py::value_error("keypoints must be a float array, not " + DtypeName(a));
+    if (a.ndim() != 2 || a.shape(1) != 4)
+      throw py::value_error("keypoints must be N x 4 (x, y, scale, orientation), not of shape " +
+                            std::string(py::str(py::tuple(a.attr("shape")))));
+    auto rows = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    const float* p = rows.data();
+    out.resize(static_cast<size_t>(rows.shape(0)));
+    for (size_t i = 0; i < out.size(); ++i, p += 4) {
+      out[i].x = p[0];
+      out[i].y = p[1];
+      out[i].scale = p[2];
+      out[i].orientation = p[3];
+    }
+  } else if (py::isinstance<py::sequence>(keypoints) && !py::isinstance<py::str>(keypoints)) {
+    for (const py::handle& k : keypoints.cast<py::sequence>()) {  // cv2.KeyPoint
+      if (!py::hasattr(k, "pt") || !py::hasattr(k, "size") || !py::hasattr(k, "angle"))
+        throw py::value_error("keypoints must be cv2.KeyPoint objects, not " + TypeName(k));
+      const auto pt = k.attr("pt").cast<std::pair<float, float>>();
+      cv::KeyPoint cv_kp(pt.first, pt.second, k.attr("size").cast<float>(), k.attr("angle").cast<float>(),
+                         py::getattr(k, "response", py::float_(0.0)).cast<float>(),
+                         py::getattr(k, "octave", py::int_(0)).cast<int>());
+      out.push_back(FromCvKeyPoint(cv_kp));
+    }
+  } else {
+    throw py::value_error("keypoints must be an N x 4 float array or a list of cv2.KeyPoint, not " +
+                          TypeName(keypoints));
+  }
+  // Cropping sizes its scale space by the keypoint scales: a zero, negative
+  // or non-finite one has no patch.
+  for (size_t i = 0; i < out.size(); ++i) {
+    const Keypoint& k = out[i];
+    if (!std::isfinite(k.x) || !std::isfinite(k.y) || !std::isfinite(k.orientation) || !std::isfinite(k.scale) ||
+        k.scale <= 0)
+      throw py::value_error("keypoint " + std::to_string(i) + ": coordinates must be finite and scale > 0");
+  }
+  return out;
+}
+
+cv::Mat FloatDescriptorsFrom(const py::handle& descriptors, py::object* keep) {
+  if (py::isinstance<FeatureSet>(descriptors)) return FloatDescriptors(descriptors.cast<const FeatureSet&>());
+  if (!py::isinstance<py::array>(descriptors))
+    throw py::value_error("descriptors must be an N x D NumPy array, not " + TypeName(descriptors));
+  auto a = py::reinterpret_borrow<py::array>(descriptors);
+  const bool is_float = py::isinstance<py::array_t<float>>(a), is_u8 = py::isinstance<py::array_t<uint8_t>>(a);
+  if (!is_float && !is_u8) throw py::value_error("descriptors must be float32 or uint8, not " + DtypeName(a));
+  if (a.ndim() != 2)
+    throw py::value_error("descriptors must be N x D, not of shape " + std::string(py::str(py::tuple(a.attr("shape")))));
+  const int rows = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
+  if (is_float) {
+    auto c = py::array_t<float, py::array::c_style>::ensure(a);
+    *keep = c;
+    return cv::Mat(rows, cols, CV_32F, const_cast<float*>(c.data()));  // read only
+  }
+  auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+  return FloatDescriptors(cv::Mat(rows, cols, CV_8U, const_cast<uint8_t*>(c.data())));  // a new float matrix
+}
+
+py::tuple MatchesToArrays(const std::vector<Match>& matches) {
+  py::array_t<int64_t> indices({static_cast<py::ssize_t>(matches.size()), py::ssize_t{2}});
+  py::array_t<float> distances(static_cast<py::ssize_t>(matches.size()));
+  auto idx = indices.mutable_unchecked<2>();
+  auto dist = distances.mutable_unchecked<1>();
+  for (size_t i = 0; i < matches.size(); ++i) {
+    idx(i, 0) = matches[i].a;
+    idx(i, 1) = matches[i].b;
+    dist(i) = matches[i].distance;
+  }
+  return py::make_tuple(indices, distances);
+}
+
+std::vector<Match> MatchesFrom(const py::handle& indices, const py::handle& distances) {
+  if (!py::isinstance<py::array>(indices)) throw py::value_error("matches must be an M x 2 integer array");
+  auto a = py::reinterpret_borrow<py::array>(indices);
+  if (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')
+    throw py::value_error("matches must be integer indices, not " + DtypeName(a));
+  if (a.ndim() != 2 || a.shape(1) != 2) throw py::value_error("matches must be M x 2 (index in A, index in B)");
+  auto rows = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  std::vector<Match> out(static_cast<size_t>(rows.shape(0)));
+  py::array_t<float, py::array::c_style | py::array::forcecast> d;  // empty, not null
+  const bool with_distances = !distances.is_none();
+  if (with_distances) {
+    d = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(distances);
+    if (!d) PyErr_Clear();  // not convertible: the error below says what is wanted
+    if (!d || d.ndim() != 1 || static_cast<size_t>(d.shape(0)) != out.size())
+      throw py::value_error("distances must have one value per match");
+  }
+  for (size_t i = 0; i < out.size(); ++i) {
+    const int64_t ia = rows.at(i, 0), ib = rows.at(i, 1);
+    if (ia < 0 || ib < 0 || ia > UINT32_MAX || ib > UINT32_MAX)
+      throw py::value_error("match " + std::to_string(i) + ": negative or too large index");
+    out[i] = {static_cast<uint32_t>(ia), static_cast<uint32_t>(ib), with_distances ? d.at(i) : 0.0f};
+  }
+  return out;
+}
+
+}  // namespace geodesc::python

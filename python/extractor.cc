@@ -1,0 +1,172 @@
+// geodesc.Extractor: the library's FeatureExtractor (SIFT keypoints -> patches
+// -> network) with Python arguments. The GIL is released while it runs; a
+// mutex keeps one call at a time per Extractor (FeatureExtractor keeps the
+// last call's timings), so threads may share one.
+#include <pybind11/stl.h>
+
+#include <mutex>
+
+#include "bindings.h"
+#include "describe/feature_extractor.h"
+#include "describe/quantize.h"
+#include "features/patch_sampler.h"
+#include "util/error.h"
+
+namespace geodesc::python {
+
+namespace {
+
+class Extractor {
+ public:
+  Extractor(const std::optional<std::string>& model, int max_keypoints, const std::string& device,
+            const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size) {
+    ExtractionOptions o;
+    o.kind = ParseDescriptorKind(descriptor);
+    o.model_path = model.value_or("");
+    o.detector.max_keypoints = max_keypoints;
+    o.detector.upright = upright;
+    o.quantize = quantize;
+    o.network.batch_size = batch_size;
+    o.network.device = ParseDevice(device);
+    o.network.precision = ParsePrecision(precision);
+    o.Check();
+    // The model file is read once here only to raise OSError for a missing
+    // or damaged file (every other construction error is a ValueError).
+    if (o.kind == DescriptorKind::kGeoDesc) {
+      const std::string path = o.model_path.empty() ? DefaultModelPath() : o.model_path;
+      if (path.empty()) throw FileError("no model file: the shipped models/geodesc.gdm was not found (set GEODESC_MODEL or pass model=)");
+      WithFileErrors([&] { ReadModelFile(path); });
+    }
+    py::gil_scoped_release release;
+    extractor_ = std::make_unique<FeatureExtractor>(o);
+  }
+
+  FeatureSet Extract(const py::handle& image) {
+    py::object keep;
+    const cv::Mat gray = GrayImage(image, &keep);
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return extractor_->Extract(gray);
+  }
+
+  FeatureSet Describe(const py::handle& image, const py::handle& keypoints) {
+    py::object keep;
+    const cv::Mat gray = GrayImage(image, &keep);
+    const Keypoints k = KeypointsFrom(keypoints);
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return extractor_->Describe(gray, k);
+  }
+
+  py::array DescribePatches(const py::handle& patches) {
+    const DescriptorNetwork* network = extractor_->network();
+    if (!network) throw py::value_error("describe_patches needs a GeoDesc extractor (descriptor='geodesc')");
+    const int size = network->model().patch_size;
+    if (!py::isinstance<py::array>(patches)) throw py::value_error("patches must be an N x 32 x 32 NumPy array");
+    auto a = py::reinterpret_borrow<py::array>(patches);
+    if (!py::isinstance<py::array_t<uint8_t>>(a) && !py::isinstance<py::array_t<float>>(a))
+      throw py::value_error("patches must be uint8 or float32 (0..255), not " + std::string(py::str(a.dtype())));
+    if (a.ndim() != 3 || a.shape(1) != size || a.shape(2) != size)
+      throw py::value_error("patches must be N x " + std::to_string(size) + " x " + std::to_string(size) +
+                            ", not of shape " + std::string(py::str(py::tuple(a.attr("shape")))));
+    // The network's input is standardised floats: one copy, standardised in place.
+    auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    const size_t count = static_cast<size_t>(a.shape(0)), area = static_cast<size_t>(size) * size;
+    std::vector<float> input(floats.data(), floats.data() + count * area);
+    cv::Mat descriptors(static_cast<int>(count), network->model().descriptor_dim, CV_32F);
+    {
+      py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(mutex_);
+      StandardizePatches(input.data(), count, size);
+      if (count > 0) network->Describe(input.data(), count, descriptors.ptr<float>());
+      if (extractor_->options().quantize) descriptors = QuantizeDescriptors(descriptors);
+    }
+    if (descriptors.type() == CV_8U) {
+      py::array_t<uint8_t> out({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(descriptors.cols)});
+      std::copy(descriptors.data, descriptors.data + descriptors.total(), out.mutable_data());
+      return std::move(out);
+    }
+    py::array_t<float> out({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(descriptors.cols)});
+    std::copy(descriptors.ptr<float>(), descriptors.ptr<float>() + descriptors.total(), out.mutable_data());
+    return std::move(out);
+  }
+
+  const FeatureExtractor& impl() const { return *extractor_; }
+
+ private:
+  std::unique_ptr<FeatureExtractor> extractor_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+void RegisterExtractor(py::module_& m) {
+  py::class_<Extractor>(m, "Extractor", R"doc(
+Image -> features: SIFT keypoints, scale- and rotation-normalised 32 x 32
+patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
+
+Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
+          quantize=False, descriptor="geodesc", upright=False, batch_size=512)
+  model          path of a .gdm model file; None: the shipped models/geodesc.gdm
+                 (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
+  max_keypoints  keypoint budget, largest first (0: none, -1: all)
+  device         "auto" (a CUDA GPU if there is one), "cpu" or "cuda"
+  precision      "auto" (bf16 on CPUs with AVX512_BF16), "fp32" or "bf16"
+  quantize       uint8 descriptors (floor(128 f + 128), saturated)
+  descriptor     "geodesc", "sift", "rootsift" or "tfeat" (the baselines, same keypoints)
+Raises OSError for a missing or damaged model file, ValueError for bad options.
+Calls release the GIL; one call at a time runs per Extractor.
+)doc")
+      .def(py::init<const std::optional<std::string>&, int, const std::string&, const std::string&, bool,
+                    const std::string&, bool, int>(),
+           py::arg("model") = py::none(), py::arg("max_keypoints") = 8192, py::arg("device") = "auto",
+           py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
+           py::arg("upright") = false, py::arg("batch_size") = 512)
+      .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
+Detects and describes an image.
+
+image: H x W uint8 (gray) or H x W x 3 uint8 (BGR, as cv2.imread gives; converted
+to gray as the CLI converts image files), at least 16 x 16 pixels.
+Returns Features: keypoints N x 4 float32 (x, y, scale, orientation), scores N
+float32, descriptors N x 128 float32 (uint8 with quantize=True).
+Raises ValueError for a wrong dtype or shape or an empty image.
+)doc")
+      .def("describe", &Extractor::Describe, py::arg("image"), py::arg("keypoints"), R"doc(
+Describes keypoints a user brings (another detector's, a COLMAP model's).
+
+image: as for extract(). keypoints: a list of cv2.KeyPoint (size = 2 sigma,
+angle in degrees), an N x 4 float array (x, y, scale = sigma in pixels,
+orientation in radians), or a Features object.
+Returns Features with these keypoints in this order (scores 0 for arrays).
+)doc")
+      .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), R"doc(
+Describes patches already cropped: N x 32 x 32, uint8 or float32 intensities
+0..255 (each is standardised to zero mean, unit deviation, as the extractor's
+own crops are). Returns N x 128 float32 unit rows (uint8 with quantize=True).
+GeoDesc extractors only.
+)doc")
+      .def_property_readonly("model_id", [](const Extractor& e) {
+        const DescriptorNetwork* n = e.impl().network();
+        return n ? n->model().id : std::string();
+      }, "the model file's checksum, as feature files record it ('' for SIFT)")
+      .def_property_readonly("window_k", [](const Extractor& e) { return e.impl().window_k(); },
+                             "the crop window in keypoint sigmas (0 for SIFT)")
+      .def_property_readonly("descriptor", [](const Extractor& e) {
+        return std::string(DescriptorKindName(e.impl().options().kind));
+      })
+      .def_property_readonly("backend", [](const Extractor& e) {
+        const DescriptorNetwork* n = e.impl().network();
+        return n ? n->device_name() + ", " + n->backend_name() : std::string("opencv");
+      }, "where and how the network runs, e.g. 'cpu, optimised fp32'")
+      .def_property_readonly("timings", [](const Extractor& e) {
+        const ExtractionTimings& t = e.impl().timings();
+        py::dict d;
+        d["detection"] = t.detection;
+        d["pyramid"] = t.pyramid;
+        d["cropping"] = t.cropping;
+        d["inference"] = t.inference;
+        return d;
+      }, "seconds per stage of the last extract()/describe() call");
+}
+
+}  // namespace geodesc::python
