@@ -274,6 +274,34 @@ std::string PublishedHPatches(const json& j) {
   return "91.1 / 59.1 / 74.9";
 }
 
+// Sets cut by `hpatches-make --oriented` (the release's canonical orientation);
+// results without the key come from upright sets.
+bool Oriented(const json& j) { return j.contains("oriented") && j.at("oriented").is_boolean() && j.at("oriented").get<bool>(); }
+
+// Each descriptor on the upright set beside the oriented one.
+void UprightAgainstOriented(const LabelledResults& rows, std::ostringstream& md) {
+  std::map<std::string, std::pair<const Result*, const Result*>> pairs;  // label -> (upright, oriented)
+  for (const auto& [label, r] : rows) (Oriented(r->j) ? pairs[label].second : pairs[label].first) = r;
+  LabelledResults both;
+  for (const auto& [label, p] : pairs)
+    if (p.first && p.second) both.push_back({label, p.first});
+  if (both.empty()) return;
+  SortByDescriptor(&both);
+  auto vmr = [](const json& j) {
+    const json& m = j.at("mean");
+    return Fixed(100 * m.at("verification").get<double>(), 1) + " / " + Fixed(100 * m.at("matching").get<double>(), 1) +
+           " / " + Fixed(100 * m.at("retrieval").get<double>(), 1);
+  };
+  md << "\nUpright against oriented patches (`hpatches-make --oriented`: each region turned to its dominant "
+        "gradient orientation, as the HPatches release cuts them; same sequences, detectors and jitter):\n\n"
+     << Row({"descriptor", "upright V / M / R", "oriented V / M / R", "matching change"}) << Rule(4);
+  for (const auto& [label, upright] : both) {
+    const json& o = pairs[label].second->j;
+    const double dm = 100 * (o.at("mean").at("matching").get<double>() - upright->j.at("mean").at("matching").get<double>());
+    md << Row({label, vmr(upright->j), vmr(o), (dm >= 0 ? "+" : "") + Fixed(dm, 1)});
+  }
+}
+
 void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## HPatches protocol (paper §4.1)\n\n"
         "`geodesc eval hpatches-make --sequences ../shared/data/eval/oxford --out HP` builds an HPatches-format patch "
@@ -282,7 +310,10 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "mAP in %. **Our Oxford-made set is not the HPatches release: the published figures are for orientation "
         "only.**\n\n"
      << Row({"descriptor", "data", "verification", "matching", "retrieval", "published (HPatches full)"}) << Rule(6);
-  const LabelledResults rows = ByDescriptor(rs);
+  const LabelledResults all = ByDescriptor(rs);
+  LabelledResults rows;  // the upright sets; the oriented ones are compared below
+  for (const auto& lr : all)
+    if (!Oriented(lr.second->j)) rows.push_back(lr);
   auto pct = [](const json& v) { return Fixed(100 * v.get<double>(), 1); };
   for (const auto& [label, r] : rows) {
     const json& j = r->j;
@@ -305,6 +336,7 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
                levels([&](const char* l) { return pct(j.at("matching").at(l).at("illum")); }),
                levels([&](const char* l) { return pct(j.at("retrieval").at(l).at("mean")); })});
   }
+  UprightAgainstOriented(all, md);
   md << "\n" << Sources(rs);
 }
 
@@ -359,6 +391,7 @@ void SideBySide(const std::map<std::string, std::vector<const Result*>>& by_kind
   };
   auto pct = [](const json& v, int digits) { return Fixed(100 * v.get<double>(), digits); };
   each("hpatches", [&](const json& j) {
+    if (Oriented(j)) return;  // the upright set, the same for every row
     const json& m = j.at("mean");
     put(Label(j), j, kHp, pct(m.at("verification"), 1) + " / " + pct(m.at("matching"), 1) + " / " +
                               pct(m.at("retrieval"), 1));

@@ -83,6 +83,42 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   EXPECT_EQ(r.skipped.size(), 2u);
 }
 
+// A whole hpatches JSON whose every figure is `v` (matching: `m`).
+std::string HpatchesJson(double v, double m, const std::string& extra) {
+  std::string levels;
+  auto per_level = [&](const std::string& body) {
+    std::string s;
+    for (const char* l : {"e", "h", "t"}) s += std::string(s.empty() ? "" : ", ") + "\"" + l + "\": " + body;
+    return "{" + s + "}";
+  };
+  const std::string x = std::to_string(v), mm = std::to_string(m);
+  return R"({"benchmark": "hpatches", "descriptor": "sift", "data": "hp", )" + extra +
+         R"("mean": {"verification": )" + x + R"(, "matching": )" + mm + R"(, "retrieval": )" + x + "}, " +
+         R"("verification": )" + per_level(R"({"inter": {"ap": )" + x + R"(}, "intra": {"ap": )" + x + "}}") + ", " +
+         R"("matching": )" + per_level(R"({"view": )" + mm + R"(, "illum": )" + mm + "}") + ", " +
+         R"("retrieval": )" + per_level(R"({"mean": )" + x + "}") + "}";
+}
+
+// Results on an oriented set are compared with the upright ones in their own
+// table and never stand in for them in the main tables.
+TEST(ResultsReport, OrientedHpatchesSetsStandApart) {
+  testing::ScopedTempDir dir;
+  const std::string res = dir.path() + "/results";
+  Write(res + "/hpatches-sift.json", HpatchesJson(0.5, 0.25, ""));
+  Write(res + "/hpatches-oriented-sift.json", HpatchesJson(0.6, 0.30, R"("oriented": true, )"));
+  ResultsReport r = BuildResultsReport(res);
+  EXPECT_EQ(r.used.size(), 2u);
+  const size_t side = r.markdown.find("## Every descriptor on every benchmark");
+  ASSERT_NE(side, std::string::npos) << r.markdown;
+  const std::string table = r.markdown.substr(side, r.markdown.find("\n## ", side + 1) - side);
+  EXPECT_NE(table.find("| SIFT | 50.0 / 25.0 / 50.0 |"), std::string::npos) << table;
+  EXPECT_EQ(table.find("60.0"), std::string::npos) << table;
+  EXPECT_NE(r.markdown.find("| SIFT | hp | 50.0 | 25.0 | 50.0 |"), std::string::npos) << r.markdown;
+  EXPECT_EQ(r.markdown.find("| SIFT | hp | 60.0 |"), std::string::npos) << r.markdown;
+  EXPECT_NE(r.markdown.find("| SIFT | 50.0 / 25.0 / 50.0 | 60.0 / 30.0 / 60.0 | +5.0 |"), std::string::npos)
+      << r.markdown;
+}
+
 TEST(ResultsReport, Errors) {
   testing::ScopedTempDir dir;
   EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/none"); }).find("no such results folder"),
