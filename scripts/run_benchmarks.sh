@@ -49,6 +49,15 @@ for d in sift rootsift geodesc "${tfeat[@]}"; do
 done
 run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --quantize "${model[@]}" \
   --json $R/hpatches-geodesc-u8.json --plots $R
+# The same sequences cut in each region's dominant orientation, as the HPatches release is
+# (hpatches-make --oriented); the report sets them beside the upright figures.
+[ -d "$work/hpatches-oxford-oriented" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" \
+  --out "$work/hpatches-oxford-oriented" --oriented
+for d in sift rootsift geodesc "${tfeat[@]}" config2; do
+  m=(--descriptor $d); [ $d = geodesc ] && m+=("${model[@]}"); [ $d = config2 ] && m=(--model models/l2net-sfm-hardnet.gdm)
+  run $R/hpatches-oriented-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" "${m[@]}" \
+    --json $R/hpatches-oriented-$d.json
+done
 for scene in fountain-P11 herzjesu-P8; do
   for m in colmap sift geodesc "${tfeat[@]}"; do
     out=$R/sfm-$scene-$m.json
@@ -108,4 +117,7 @@ done
 # keeps: the run folders themselves live in work/ and may be gone.
 runs=()
 for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
-"$bin" eval report ${runs[@]+--runs "${runs[@]}"}
+# The training study's records (scripts/study.sh), once its reference row is scored.
+study=()
+[ -f $R/study/reference/config.json ] && study=(--study $R/study)
+"$bin" eval report ${runs[@]+--runs "${runs[@]}"} "${study[@]}"
