@@ -79,6 +79,9 @@ set_source_files_properties(src/matching/block_product_avx512.cc PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma" SKIP_UNITY_BUILD_INCLUSION ON)
 set_source_files_properties(src/matching/block_product_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma"
                             SKIP_UNITY_BUILD_INCLUSION ON)
+# The baseline variant renames Eigen's namespace too: batched, it would leave
+# Eigen's include guard set for the files after it (which then see no Eigen).
+set_source_files_properties(src/matching/block_product.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # Installed, the headers keep their src/-relative names under include/geodesc
 # (cmake/geodesc_install.cmake); include/ itself for <geodesc/geodesc.h>.
 target_include_directories(geodesc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
