@@ -19,6 +19,7 @@ void RegisterEval(CLI::App& app) {
   RegisterEvalCompactness(eval);
   RegisterEvalPatches(eval);
   RegisterEvalReport(eval);
+  RegisterEvalTrainingData(eval);
 }
 
 }  // namespace geodesc::cli

@@ -20,5 +20,6 @@ void RegisterEvalRatio(CLI::App* eval);
 void RegisterEvalCompactness(CLI::App* eval);
 void RegisterEvalPatches(CLI::App* eval);
 void RegisterEvalReport(CLI::App* eval);
+void RegisterEvalTrainingData(CLI::App* eval);
 
 }  // namespace geodesc::cli
