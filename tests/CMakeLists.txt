@@ -60,5 +60,5 @@ if(TARGET geodesc_python)
   add_test(NAME python.pytest
     COMMAND ${GEODESC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>;PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -80,9 +80,6 @@ std::vector<size_t> SpreadMatchSubset(const Keypoints& a, const std::vector<Matc
     const int cy = std::clamp(static_cast<int>(k.y / h * rows), 0, rows - 1);
     cells[static_cast<size_t>(cy) * cols + cx].push_back(i);
   }
-  for (auto& cell : cells)
-    std::stable_sort(cell.begin(), cell.end(),
-                     [&](size_t x, size_t y) { return matches[x].distance < matches[y].distance; });
   std::vector<size_t> out;
   for (size_t round = 0; out.size() < count; ++round)
     for (const auto& cell : cells)
@@ -116,9 +113,10 @@ cv::Mat DrawMatches(const cv::Mat& image_a, const Keypoints& a, const cv::Mat& i
   }
   Panel top = MakePanel(ia, ib, banner), bottom = MakePanel(ia, ib, banner);
   for (size_t i : inliers) DrawLine(top, a[matches[i].a], b[matches[i].b], cv::Scalar(60, 220, 60), thickness);
-  for (size_t i : outliers) DrawLine(bottom, a[matches[i].a], b[matches[i].b], cv::Scalar(40, 40, 230), thickness);
+  // Magenta, not red: red lines vanish on red surfaces (graf's graffiti).
+  for (size_t i : outliers) DrawLine(bottom, a[matches[i].a], b[matches[i].b], cv::Scalar(230, 40, 230), thickness);
   DrawText(top, head + "all " + std::to_string(inliers.size()) + " inliers (green)", banner);
-  DrawText(bottom, "all " + std::to_string(outliers.size()) + " outliers (red)", banner);
+  DrawText(bottom, "all " + std::to_string(outliers.size()) + " outliers (magenta)", banner);
   cv::Mat canvas;
   cv::vconcat(top.canvas, bottom.canvas, canvas);
   return canvas;

@@ -2,7 +2,7 @@
 // written as PNG. By default a readable subset: at most 150 inlier lines, spread
 // over the first image and each in its own colour, with the counts in the
 // caption. With `all_matches` every putative match is drawn, the inliers (green)
-// on one pair of images and the outliers (red) on a second pair below it, so
+// on one pair of images and the outliers (magenta) on a second pair below it, so
 // that neither hides the other.
 #pragma once
 
@@ -32,7 +32,8 @@ cv::Mat DrawMatches(const cv::Mat& image_a, const Keypoints& a, const cv::Mat& i
 
 // Up to `count` of the matches `candidates` (indices into `matches`), spread
 // over an image of `size` by their first keypoints: a grid of about `count`
-// cells, one match per cell in turn, the smallest distance first.
+// cells, one match per cell in turn, in the order given (only the keypoints
+// decide, so that a caller without distances draws the same picture).
 std::vector<size_t> SpreadMatchSubset(const Keypoints& a, const std::vector<Match>& matches,
                                       const std::vector<size_t>& candidates, size_t count, cv::Size size);
 

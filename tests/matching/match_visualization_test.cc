@@ -61,7 +61,7 @@ TEST(DrawMatches, KeepsColourAndPutsOutliersBelowInAllMode) {
   options.all_matches = true;
   const cv::Mat all = DrawMatches(colour, s.a, gray, s.b, s.matches, inlier, options);
   EXPECT_EQ(all.rows, 2 * subset.rows);
-  // The one outlier (a horizontal line at its keypoints' row), red on the
+  // The one outlier (a horizontal line at its keypoints' row), magenta on the
   // lower pair only.
   const int row = banner + cvRound(s.a[3].y);
   const cv::Vec3b lower = all.at<cv::Vec3b>(subset.rows + row, 300), upper = all.at<cv::Vec3b>(row, 300);

@@ -52,7 +52,7 @@ def cli_outputs(pair, cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("cli")
     cli("extract", "--images", folder, "--out", out, "--hloc", out / "features.h5", "--max-keypoints", KEYPOINTS)
     common = [*paths, "--max-keypoints", KEYPOINTS, "--geometry", "homography"]
-    cli("match", *common, "--json", out / "m.json", "--viz", out / "viz.png")
+    cli("match", *common, "--json", out / "m.json", "--viz", out / "viz.png", "--viz-lines", 40)
     cli("match", *common, "--viz", out / "viz-all.png", "--viz-all")
     return out
 

@@ -45,7 +45,8 @@ def test_picture_is_the_cli_picture(pair, cli_outputs, features):
     result = geodesc.match_features(*features, geometry="homography")
     images = [cv2.imread(str(p)) for p in paths]
     caption = f"geodesc: {int(result['inliers'].sum())} inliers / {len(result['matches'])} putative"
-    for name, kwargs in (("viz.png", {}), ("viz-all.png", {"all_matches": True})):
+    assert result["inliers"].sum() > 40  # the subset is a subset
+    for name, kwargs in (("viz.png", {"max_lines": 40}), ("viz-all.png", {"all_matches": True})):
         drawn = geodesc.draw_matches(images[0], features[0], images[1], features[1], result["matches"],
                                      result["inliers"], caption=caption, **kwargs)
         np.testing.assert_array_equal(drawn, cv2.imread(str(cli_outputs / name)))
