@@ -41,7 +41,7 @@ class Extractor {
     extractor_ = std::make_unique<FeatureExtractor>(o);
   }
 
-  FeatureSet Extract(const py::handle& image) {
+  FeatureSet Extract(const py::object& image) {
     py::object keep;
     const cv::Mat gray = GrayImage(image, &keep);
     py::gil_scoped_release release;
@@ -49,7 +49,7 @@ class Extractor {
     return extractor_->Extract(gray);
   }
 
-  FeatureSet Describe(const py::handle& image, const py::handle& keypoints) {
+  FeatureSet Describe(const py::object& image, const py::object& keypoints) {
     py::object keep;
     const cv::Mat gray = GrayImage(image, &keep);
     const Keypoints k = KeypointsFrom(keypoints);
@@ -58,7 +58,7 @@ class Extractor {
     return extractor_->Describe(gray, k);
   }
 
-  py::array DescribePatches(const py::handle& patches) {
+  py::array DescribePatches(const py::object& patches) {
     const DescriptorNetwork* network = extractor_->network();
     if (!network) throw py::value_error("describe_patches needs a GeoDesc extractor (descriptor='geodesc')");
     const int size = network->model().patch_size;

@@ -30,7 +30,7 @@ DescriptorKind KindOf(const py::handle& h) {
   return py::isinstance<FeatureSet>(h) ? h.cast<const FeatureSet&>().kind : DescriptorKind::kGeoDesc;
 }
 
-py::tuple Match(const py::handle& a, const py::handle& b, const std::optional<float>& ratio, bool mutual,
+py::tuple Match(const py::object& a, const py::object& b, const std::optional<float>& ratio, bool mutual,
                 const std::string& device) {
   py::object keep_a, keep_b;
   const cv::Mat da = FloatDescriptorsFrom(a, &keep_a), db = FloatDescriptorsFrom(b, &keep_b);
@@ -78,8 +78,8 @@ py::dict MatchFeatures(const FeatureSet& a, const FeatureSet& b, const std::opti
   return out;
 }
 
-py::array Draw(const py::handle& image_a, const py::handle& keypoints_a, const py::handle& image_b,
-               const py::handle& keypoints_b, const py::handle& matches, const py::handle& inliers, int max_lines,
+py::array Draw(const py::object& image_a, const py::object& keypoints_a, const py::object& image_b,
+               const py::object& keypoints_b, const py::object& matches, const py::object& inliers, int max_lines,
                bool all_matches, const std::string& caption) {
   py::object keep_a, keep_b;
   const cv::Mat ia = DisplayImage(image_a, &keep_a), ib = DisplayImage(image_b, &keep_b);
