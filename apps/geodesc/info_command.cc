@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstdio>
 #include <iostream>
 
 #include "commands.h"
@@ -37,6 +38,16 @@ std::string TrainingSummary(const ModelFile& m) {
   return s + " training steps";
 }
 
+std::string WeightScales(const ModelFile& m) {
+  std::string s;
+  char cell[32];
+  for (const auto& [name, scale] : ConvWeightScales(m)) {
+    std::snprintf(cell, sizeof cell, "%s%s %.2f", s.empty() ? "" : ", ", name.c_str(), scale);
+    s += cell;
+  }
+  return s;
+}
+
 }  // namespace
 
 void RegisterInfo(CLI::App& app) {
@@ -58,6 +69,7 @@ void RegisterInfo(CLI::App& app) {
               << "patch:          " << m.patch_size << "x" << m.patch_size << ", window k = " << m.window_k
               << " sigma, sampled at blur " << m.level_blur << " sigma\n"
               << "standardization: " << m.standardization << "\n"
+              << "weight scale:   " << WeightScales(m) << " (conv RMS / initial RMS)\n"
               << "descriptor:     " << m.descriptor_dim << "-d float, unit norm\n"
               << "trained:        " << TrainingSummary(m) << "\n"
               << "card:\n" << m.card.dump(2) << std::endl;

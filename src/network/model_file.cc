@@ -258,4 +258,19 @@ std::string DefaultModelPath() {
   return "";
 }
 
+std::vector<std::pair<std::string, double>> ConvWeightScales(const ModelFile& model) {
+  std::vector<std::pair<std::string, double>> out;
+  for (int i = 0;; ++i) {
+    auto it = model.tensors.find("conv" + std::to_string(i) + ".weight");
+    if (it == model.tensors.end()) break;
+    const TensorData& w = it->second;
+    Check(w.shape.size() == 4 && !w.values.empty(), "conv" + std::to_string(i) + ".weight: not a 4-d conv weight");
+    double sum = 0;
+    for (float v : w.values) sum += static_cast<double>(v) * v;
+    const double fan_in = static_cast<double>(w.shape[1] * w.shape[2] * w.shape[3]);
+    out.emplace_back("conv" + std::to_string(i), std::sqrt(sum / static_cast<double>(w.values.size())) * std::sqrt(3 * fan_in));
+  }
+  return out;
+}
+
 }  // namespace geodesc

@@ -73,6 +73,17 @@ TEST_F(ModelFileTest, LevelBlurRoundTripsAndTheDefaultIsNotWritten) {
   EXPECT_THROW(LoadModel(dir_ + "/bad.gdm"), Error);
 }
 
+// A fresh tower's layers are at their initial scale; halving a layer halves it.
+TEST(ConvWeightScales, OneAtInitialisationAndProportional) {
+  ModelFile m = RandomL2NetModel(5, kReferenceWindowK);
+  auto scales = ConvWeightScales(m);
+  ASSERT_EQ(scales.size(), 7u);
+  for (const auto& [name, s] : scales) EXPECT_NEAR(s, 1.0, name == "conv0" ? 0.2 : 0.05) << name;  // conv0: 288 weights
+  EXPECT_EQ(scales[6].first, "conv6");
+  for (float& v : m.tensors.at("conv3.weight").values) v *= 0.5f;
+  EXPECT_NEAR(ConvWeightScales(m)[3].second, 0.5 * scales[3].second, 1e-6);
+}
+
 TEST(ModelId, IsSixteenHexDigitsWithLeadingZeros) {
   // The step-12,250 default's checksum starts with a zero digit; it once printed as 15.
   EXPECT_EQ(ModelIdFromChecksum(0x0269be2538b2c216ULL), "0269be2538b2c216");
