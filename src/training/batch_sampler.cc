@@ -47,17 +47,12 @@ std::pair<uint32_t, uint32_t> BatchSampler::DrawPair(std::mt19937_64& rng) const
   return pairs_[scene_pairs_[s][scene_pair_weights_[s](rng)]];
 }
 
-namespace {
-
-// Whether the anchor windows of two rows overlap (MatchSetSampling::min_separation).
-bool Overlap(const PatchRecord& a, const PatchRecord& b, double separation) {
+bool AnchorsOverlap(const PatchRecord& a, const PatchRecord& b, double sigmas) {
   const double larger = std::max(a.scale, b.scale), smaller = std::min(a.scale, b.scale);
   if (larger > 2 * smaller) return false;
-  const double dx = a.x - b.x, dy = a.y - b.y, r = separation * larger;
+  const double dx = a.x - b.x, dy = a.y - b.y, r = sigmas * larger;
   return dx * dx + dy * dy < r * r;
 }
-
-}  // namespace
 
 PairBatch BatchSampler::Geometric(int num_sets, int set_size, std::mt19937_64& rng) const {
   Check(!pairs_.empty(), "no image pairs to build match sets from (all too similar or too small?)");
@@ -105,7 +100,7 @@ PairBatch BatchSampler::Geometric(int num_sets, int set_size, std::mt19937_64& r
       const PatchRecord& candidate = records[pair->correspondences[order[i]].patch_a];
       bool overlaps = false;
       for (uint32_t k : accepted)
-        if (Overlap(candidate, records[pair->correspondences[k].patch_a], options_.min_separation)) {
+        if (AnchorsOverlap(candidate, records[pair->correspondences[k].patch_a], options_.min_separation)) {
           overlaps = true;
           break;
         }

@@ -45,6 +45,10 @@ struct MatchSetSampling {
   void Check() const;
 };
 
+// Whether b's anchor keypoint lies within `sigmas` x the larger sigma of a's,
+// at a scale within a factor 2: the two patch windows overlap heavily.
+bool AnchorsOverlap(const PatchRecord& a, const PatchRecord& b, double sigmas);
+
 class BatchSampler {
  public:
   BatchSampler(const std::vector<SceneDataset>* scenes, bool include_too_similar, const MatchSetSampling& sets = {});

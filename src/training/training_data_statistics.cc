@@ -16,14 +16,6 @@ void TrainingDataStatisticsOptions::Check() const {
 
 namespace {
 
-// Whether b's anchor lies within `sigmas` of a's (the larger scale, within 2x).
-bool Within(const PatchRecord& a, const PatchRecord& b, double sigmas) {
-  const double larger = std::max(a.scale, b.scale), smaller = std::min(a.scale, b.scale);
-  if (larger > 2 * smaller) return false;
-  const double dx = a.x - b.x, dy = a.y - b.y, r = sigmas * larger;
-  return dx * dx + dy * dy < r * r;
-}
-
 // Share of sampled match sets per scene.
 std::vector<double> SetShares(const std::vector<SceneDataset>& scenes, const TrainingDataStatisticsOptions& o,
                               bool balanced, PairBatch* batch_out) {
@@ -61,8 +53,8 @@ TrainingDataStatistics MeasureTrainingData(const std::vector<SceneDataset>& scen
         const PatchRef rj = batch.a[m * n + j];
         const PatchRecord& b = scenes[rj.scene].records[rj.patch];
         if (b.point == a.point) continue;
-        four = four || Within(a, b, 4);
-        one = one || Within(a, b, 1);
+        four = four || AnchorsOverlap(a, b, 4);
+        one = one || AnchorsOverlap(a, b, 1);
       }
       within1 += one;
       within4 += four;
