@@ -27,16 +27,26 @@ cv::Mat Homography(int k, int w, int h) {
   return H;
 }
 
-void WriteSequence(const std::string& dir, uint64_t seed) {
-  fs::create_directories(dir);
+// A textured reference and its five warps, in memory.
+void SyntheticSequence(uint64_t seed, std::vector<cv::Mat>* images, std::vector<cv::Mat>* hs) {
   cv::Mat ref = testing::TexturedImage(360, 280, seed);
-  cv::imwrite(dir + "/img1.png", ref);
+  images->push_back(ref);
   for (int k = 1; k <= 5; ++k) {
     cv::Mat H = Homography(k, ref.cols, ref.rows), out;
     cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    cv::imwrite(dir + "/img" + std::to_string(k + 1) + ".png", out);
+    images->push_back(out);
+    hs->push_back(H);
+  }
+}
+
+void WriteSequence(const std::string& dir, uint64_t seed) {
+  fs::create_directories(dir);
+  std::vector<cv::Mat> images, hs;
+  SyntheticSequence(seed, &images, &hs);
+  for (int k = 0; k < 6; ++k) cv::imwrite(dir + "/img" + std::to_string(k + 1) + ".png", images[static_cast<size_t>(k)]);
+  for (int k = 1; k <= 5; ++k) {
     cv::FileStorage fs(dir + "/H1to" + std::to_string(k + 1) + "p.xml", cv::FileStorage::WRITE);
-    fs << "H1N" << H;
+    fs << "H1N" << hs[static_cast<size_t>(k - 1)];
   }
 }
 
@@ -52,14 +62,8 @@ double Median(std::vector<double> v) {
 }
 
 TEST(HPatchesMaker, PatchesOfOnePointShowTheSameContent) {
-  cv::Mat ref = testing::TexturedImage(360, 280, 5);
-  std::vector<cv::Mat> images{ref}, hs;
-  for (int k = 1; k <= 5; ++k) {
-    cv::Mat H = Homography(k, ref.cols, ref.rows), out;
-    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    images.push_back(out);
-    hs.push_back(H);
-  }
+  std::vector<cv::Mat> images, hs;
+  SyntheticSequence(5, &images, &hs);
   HPatchesMakerOptions o;
   o.max_patches = 80;
   HPatchesMakerStats st;
@@ -86,14 +90,8 @@ TEST(HPatchesMaker, PatchesOfOnePointShowTheSameContent) {
 // --oriented: reference patches come out in their canonical orientation (their
 // own dominant gradient along +x), and a point's patches still agree.
 TEST(HPatchesMaker, OrientedPatchesAreCanonical) {
-  cv::Mat ref = testing::TexturedImage(360, 280, 5);
-  std::vector<cv::Mat> images{ref}, hs;
-  for (int k = 1; k <= 5; ++k) {
-    cv::Mat H = Homography(k, ref.cols, ref.rows), out;
-    cv::warpPerspective(ref, out, H, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
-    images.push_back(out);
-    hs.push_back(H);
-  }
+  std::vector<cv::Mat> images, hs;
+  SyntheticSequence(5, &images, &hs);
   HPatchesMakerOptions o;
   o.max_patches = 60;
   std::vector<double> upright_angle, oriented_angle, same_e;
