@@ -82,9 +82,9 @@ missing = [v for v in validation if v not in accepted and v not in pending]
 if missing:
     sys.exit(f"validation scenes not accepted: {', '.join(missing)}")
 (root / "configs" / "training_scenes.txt").write_text(
-    "# The accepted training scenes (scripts/training_data_table.py: registered, with enough distinct\n"
-    "# image pairs); the validation scenes of configs/study/reference.json are among them and are held\n"
-    "# out by the trainer. Left out:\n"
+    "# The accepted training scenes (scripts/training_data_table.py: half their images registered or\n"
+    "# more, a pair below S_image 0.85); the validation scenes of configs/study/reference.json are among\n"
+    "# them and are held out by the trainer. Left out:\n"
     + "".join(f"#   {s}: {c}\n" for s, c in left_out)
     + (f"# Not prepared yet: {' '.join(pending)}\n" if pending else "") + "".join(f"{s}\n" for s in accepted))
 doc = root / "docs" / "TRAINING_DATA.md"
