@@ -28,9 +28,7 @@ std::pair<double, double> HPatchesSharpness(const std::string& root, size_t per_
         v.push_back(PatchSharpness(small.ptr<uint8_t>(), 32));
       }
   }
-  double sum = 0;
-  for (double x : v) sum += x;
-  return {v.empty() ? 0 : sum / static_cast<double>(v.size()), Median(v)};
+  return {Mean(v), Median(v)};
 }
 
 }  // namespace

@@ -76,9 +76,7 @@ TrainingDataStatistics MeasureTrainingData(const std::vector<SceneDataset>& scen
     while (i >= scenes[s].records.size()) i -= scenes[s++].records.size();
     sharpness.push_back(PatchSharpness(scenes[s].patches->patch(i), scenes[s].patches->patch_size()));
   }
-  double sum = 0;
-  for (double v : sharpness) sum += v;
-  st.sharpness_mean = sum / static_cast<double>(sharpness.size());
+  st.sharpness_mean = Mean(sharpness);
   st.sharpness_median = Median(sharpness);
 
   // Where the match sets come from.
