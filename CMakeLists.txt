@@ -58,7 +58,7 @@ endif()
 
 # --- geodesc_core: everything that does not need LibTorch (fast to compile) ---
 file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
-  src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc
+  src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc src/retrieval/*.cc
   src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
 add_library(geodesc_core STATIC ${GEODESC_CORE_SOURCES})
 # PIC: the static libraries are also linked into the Python extension module.

@@ -71,5 +71,6 @@ void RegisterExtractor(py::module_& m);
 void RegisterMatching(py::module_& m);
 void RegisterModel(py::module_& m);
 void RegisterOutputs(py::module_& m);
+void RegisterSharding(py::module_& m);
 
 }  // namespace geodesc::python

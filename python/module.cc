@@ -5,7 +5,7 @@
 #include "bindings.h"
 #include "util/error.h"
 
-PYBIND11_MODULE(geodesc, m) {
+PYBIND11_MODULE(_geodesc, m) {
   namespace gp = geodesc::python;
   m.doc() = R"doc(
 GeoDesc learned local descriptors (Luo et al., ECCV 2018) from Python: the
@@ -38,4 +38,5 @@ each with the library's one-line message.
   gp::RegisterExtractor(m);
   gp::RegisterMatching(m);
   gp::RegisterOutputs(m);
+  gp::RegisterSharding(m);
 }

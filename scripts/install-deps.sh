@@ -27,6 +27,8 @@ PKGS=(
   clang libclang-rt-14-dev  # fuzz targets: clang with libFuzzer + ASan/UBSan runtimes (scripts/fuzz.sh)
   clang-tidy              # static analysis (scripts/tidy.sh, .clang-tidy)
   qemu-user               # an emulated AVX2-only CPU for scripts/zen2_check.sh (CI)
+  slurmctld slurmd slurm-client munge  # tests/slurm: a one-node Slurm cluster on localhost runs scripts/slurm
+  python3-distributed     # geodesc.distributed (Dask) and its LocalCluster test
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -8,8 +8,8 @@ target_include_directories(geodesc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(geodesc_test_support PUBLIC geodesc_core GTest::gtest)
 
 # One test binary per pipeline stage: tests/<stage>/*_test.cc.
-set(CORE_STAGES util image features matching colmap sfm dataset evaluation)
-set(TORCH_STAGES network describe training matching/torch cli)
+set(CORE_STAGES util image features matching retrieval colmap sfm dataset evaluation)
+set(TORCH_STAGES network describe training pipeline matching/torch cli)
 foreach(stage IN LISTS CORE_STAGES TORCH_STAGES)
   file(GLOB stage_sources CONFIGURE_DEPENDS ${stage}/*_test.cc)
   if(NOT stage_sources)
@@ -62,3 +62,10 @@ if(TARGET geodesc_python)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# scripts/slurm on a one-node Slurm cluster started on localhost by the test
+# (munged, slurmctld, slurmd from Debian); skipped, with the reason, where the
+# daemons cannot run.
+add_test(NAME slurm.cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_cluster_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(slurm.cluster PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -1,8 +1,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "colmap/colmap_runner.h"
-#include "colmap/model_statistics.h"
+#include "colmap/reconstruct.h"
 #include "commands.h"
 #include "extraction_flags.h"
 #include "matching/pair_matcher.h"
@@ -29,7 +28,9 @@ void RegisterColmapExport(CLI::App& app) {
   cmd->add_option("--images", args->images, "image directory (as later given to colmap mapper)")->required();
   cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
       ->capture_default_str();
-  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default 0.89 GeoDesc, 0.8 SIFT)");
+  cmd->add_option("--ratio", args->ratio,
+                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
+                  "without one; 0.8 for the others)");
   cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only (the paper's ETH setting)");
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
@@ -52,7 +53,7 @@ void RegisterColmapExport(CLI::App& app) {
     options.extraction = args->flags.ToOptions();
     options.extraction.quantize = false;
     options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio
-                                                                       : DefaultRatio(options.extraction.kind));
+                                                                       : DefaultMatchingRatio(options.extraction));
     options.matching.neighbour_search = args->flags.MatchingSearch();
     options.pairs = args->pairs;
     options.single_camera = args->single_camera;
@@ -64,22 +65,16 @@ void RegisterColmapExport(CLI::App& app) {
     options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
     ColmapExportResult r = ExportToColmap(args->database, args->images, options);
     match_bar.Finish();
+    std::cout << "ratio test " << (options.matching.ratio > 0 ? std::to_string(options.matching.ratio) : "off") << "\n";
     std::cout << "database " << args->database << ": " << r.images.size() << " images, " << r.keypoints
               << " keypoints, " << r.pairs_written << "/" << r.pairs_tried << " pairs with >= " << args->min_matches
               << " matches, " << r.matches << " matches (extraction " << r.extract_seconds << " s, matching "
               << r.match_seconds << " s)\n"
               << "pairs list " << r.pairs_path << std::endl;
     if (args->reconstruct.empty()) return;
-    colmap::ColmapRunner runner((fs::path(args->reconstruct) / "logs").string());
-    runner.MatchesImporter(args->database, r.pairs_path);
-    std::vector<std::string> models = runner.Mapper(args->database, args->images, args->reconstruct);
-    Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
-    colmap::LargestModel largest = colmap::FindLargestModel(models);
-    const colmap::ModelStatistics& s = largest.statistics;
-    std::cout << "reconstruction " << largest.dir << ": " << s.num_registered_images << "/" << r.images.size()
-              << " images registered, " << s.num_points3D << " points, " << s.num_observations
-              << " observations, mean track length " << s.mean_track_length << ", mean reprojection error "
-              << s.mean_reprojection_error << " px" << std::endl;
+    colmap::LargestModel largest =
+        colmap::ReconstructFromDatabase(args->database, r.pairs_path, args->images, args->reconstruct);
+    std::cout << colmap::DescribeReconstruction(largest, r.images.size()) << std::endl;
   });
 }
 

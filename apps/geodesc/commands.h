@@ -9,9 +9,14 @@ namespace geodesc::cli {
 void RegisterExtract(CLI::App& app);
 void RegisterMatch(CLI::App& app);
 void RegisterColmapExport(CLI::App& app);
+void RegisterMatchPairs(CLI::App& app);
+void RegisterColmapMerge(CLI::App& app);
+void RegisterPairs(CLI::App& app);
+void RegisterTrainCodebook(CLI::App& app);
 void RegisterInfo(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app);
+void RegisterTrainPca(CLI::App& app);
 void RegisterPrepare(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterModelView(CLI::App& app);

@@ -20,6 +20,7 @@ void RegisterEval(CLI::App& app) {
   RegisterEvalPatches(eval);
   RegisterEvalReport(eval);
   RegisterEvalTrainingData(eval);
+  RegisterEvalRetrieval(eval);
 }
 
 }  // namespace geodesc::cli

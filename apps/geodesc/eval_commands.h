@@ -21,5 +21,6 @@ void RegisterEvalCompactness(CLI::App* eval);
 void RegisterEvalPatches(CLI::App* eval);
 void RegisterEvalReport(CLI::App* eval);
 void RegisterEvalTrainingData(CLI::App* eval);
+void RegisterEvalRetrieval(CLI::App* eval);
 
 }  // namespace geodesc::cli

@@ -2,11 +2,11 @@
 #include <iostream>
 
 #include "commands.h"
-#include "describe/pipelined_extraction.h"
 #include "extraction_flags.h"
 #include "features/feature_file.h"
 #include "features/hloc_feature_file.h"
 #include "image/image_io.h"
+#include "pipeline/feature_directory.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 void RegisterExtract(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
-    std::string out, images_dir, hloc;
+    std::string out, images_dir, hloc, shard;
+    bool skip_existing = false;
     std::vector<std::string> images;
   };
   auto args = std::make_shared<Args>();
@@ -29,6 +30,11 @@ void RegisterExtract(CLI::App& app) {
                   "(docs/FILE_FORMATS.md); names are paths relative to --images, else file names");
   cmd->add_option("--images", args->images_dir, "a directory of images");
   cmd->add_option("images", args->images, "image files");
+  cmd->add_option("--shard", args->shard,
+                  "K/N: only the images i with i % N == K of the sorted list (0 <= K < N), keeping valid "
+                  "feature files already in --out; for Slurm job arrays and Dask (README, large collections)");
+  cmd->add_flag("--skip-existing", args->skip_existing,
+                "keep feature files in --out that are valid and made by the same descriptor and model");
   cmd->callback([args] {
     Check(!args->out.empty() || !args->hloc.empty(), "give --out DIR, --hloc FILE.h5 or both");
     std::vector<std::string> images = args->images, names;
@@ -40,29 +46,23 @@ void RegisterExtract(CLI::App& app) {
       }
     }
     Check(!images.empty(), "no images given (pass image files or --images DIR)");
-    std::error_code ec;
-    if (!args->out.empty()) {
-      fs::create_directories(args->out, ec);
-      Check(fs::is_directory(args->out), args->out + ": cannot create output directory");
-    }
+    FeatureDirectoryOptions options;
+    options.extraction = args->flags.ToOptions();
+    options.images = std::move(images);
+    options.out_dir = args->out;
+    if (!args->shard.empty()) options.shard = ParseShard(args->shard);
+    options.skip_existing = args->skip_existing;
     std::unique_ptr<HlocFeatureWriter> hloc;
     if (!args->hloc.empty()) hloc = std::make_unique<HlocFeatureWriter>(args->hloc);
-    FeatureExtractor extractor(args->flags.ToOptions());
-    ProgressBar bar("extract");
-    size_t total_keypoints = 0;
-    // Detection and cropping of image i+1 overlap the network on image i.
-    ExtractPipelined(
-        extractor, images.size(), [&](size_t i) { return LoadGrayImage(images[i]); },
-        [&](size_t i, FeatureSet&& f) {
-          total_keypoints += f.size();
-          if (hloc) hloc->Add(names[i], f);
-          if (!args->out.empty())
-            WriteFeatureFile((fs::path(args->out) / (fs::path(images[i]).filename().string() + ".gdf")).string(), f);
-          bar.Update(i + 1, images.size());
-        });
+    ProgressBar bar("extract" + (options.shard.whole() ? std::string() : " " + options.shard.ToString()));
+    options.progress = bar.callback();
+    FeatureDirectoryResult r = ExtractFeatureDirectory(options, hloc.get(), names);
     bar.Finish();
     if (hloc) hloc->Commit();
-    std::cout << "extracted " << images.size() << " images (" << total_keypoints << " keypoints)";
+    std::cout << "extracted " << r.extracted << " images (" << r.keypoints << " keypoints)";
+    if (!options.shard.whole()) std::cout << ", shard " << options.shard.ToString() << " of " << r.assigned << " images";
+    if (r.kept) std::cout << ", " << r.kept << " kept (valid files already there)";
+    if (r.replaced) std::cout << ", " << r.replaced << " damaged or stale files replaced";
     if (!args->out.empty()) std::cout << ", feature files in " << args->out;
     if (hloc) std::cout << ", hloc features " << args->hloc;
     std::cout << std::endl;

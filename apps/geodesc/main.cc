@@ -21,9 +21,14 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterExtract(app);
   geodesc::cli::RegisterMatch(app);
   geodesc::cli::RegisterColmapExport(app);
+  geodesc::cli::RegisterMatchPairs(app);
+  geodesc::cli::RegisterColmapMerge(app);
+  geodesc::cli::RegisterPairs(app);
+  geodesc::cli::RegisterTrainCodebook(app);
   geodesc::cli::RegisterInfo(app);
   geodesc::cli::RegisterBench(app);
   geodesc::cli::RegisterTrain(app);
+  geodesc::cli::RegisterTrainPca(app);
   geodesc::cli::RegisterPrepare(app);
   geodesc::cli::RegisterEval(app);
   geodesc::cli::RegisterModelView(app);

@@ -1,17 +1,37 @@
 #include "describe/feature_extractor.h"
 
+#include "describe/dsp_sift.h"
 #include "describe/quantize.h"
+#include "features/descriptor_pca.h"
 #include "describe/sift_descriptor.h"
 #include "network/tfeat.h"
 #include "image/scale_space.h"
+#include "matching/pair_matcher.h"
 #include "util/error.h"
 #include "util/timer.h"
+
+#include <filesystem>
 
 namespace geodesc {
 
 void ExtractionOptions::Check() const {
   detector.Check();
   network.Check();
+  geodesc::Check(dims >= 0 && dims <= 128, "--dims must be in [0, 128] (0: the full descriptors)");
+  geodesc::Check(dims == 0 || kind == DescriptorKind::kGeoDesc, "--dims (PCA) applies to --descriptor geodesc only");
+  geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
+}
+
+DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model) {
+  const std::string path = pca_path.empty() ? DefaultPcaPath(model_path) : pca_path;
+  std::error_code ec;
+  Check(std::filesystem::exists(path, ec),
+        path + ": no PCA for this model (geodesc train-pca --images TRAINING_IMAGES... writes it)");
+  DescriptorPca pca = ReadDescriptorPca(path);
+  Check(pca.model_id == model.id, path + ": fitted on the descriptors of model " + pca.model_id + ", not of " +
+                                      model.id + " (run geodesc train-pca for this model)");
+  Check(pca.input_dim == model.descriptor_dim, path + ": its input dimension differs from the model's");
+  return pca;
 }
 
 FeatureExtractor::FeatureExtractor(const ExtractionOptions& options) : options_(options) {
@@ -19,12 +39,27 @@ FeatureExtractor::FeatureExtractor(const ExtractionOptions& options) : options_(
   if (options.kind == DescriptorKind::kGeoDesc) {
     std::string path = options.model_path.empty() ? DefaultModelPath() : options.model_path;
     network_ = std::make_unique<DescriptorNetwork>(LoadModel(path), options.network);
+    if (options.dims > 0)
+      pca_ = std::make_unique<DescriptorPca>(LoadModelPca(options.pca_path, path, network_->model()));
   } else if (options.kind == DescriptorKind::kTfeat) {
     tfeat_ = std::make_unique<TfeatNetwork>(options.model_path, options.network);
   }
 }
 
 FeatureExtractor::~FeatureExtractor() = default;
+
+float DefaultMatchingRatio(const ExtractionOptions& options) {
+  if (options.kind != DescriptorKind::kGeoDesc) return DefaultRatio(options.kind);
+  const std::string path = options.model_path.empty() ? DefaultModelPath() : options.model_path;
+  Check(!path.empty(), "no model file: the shipped models/geodesc.gdm was not found");
+  return DefaultRatio(options.kind, ReadModelFile(path).matching_ratio());
+}
+
+std::string FeatureExtractor::model_id() const {
+  if (network_) return network_->model().id;
+  if (tfeat_) return tfeat_->id();
+  return {};
+}
 
 double FeatureExtractor::window_k() const {
   return network_ ? network_->model().window_k : tfeat_ ? kTfeatWindowK : 0.0;
@@ -88,15 +123,19 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   Timer timer;
   if (options_.kind == DescriptorKind::kGeoDesc) {
     f.model_id = network_->model().id;
+    f.model_ratio = network_->model().matching_ratio();
     if (!p.keypoints.empty()) network_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
   } else if (options_.kind == DescriptorKind::kTfeat) {
     f.model_id = tfeat_->id();
     if (!p.keypoints.empty()) tfeat_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
+  } else if (options_.kind == DescriptorKind::kDspSift) {
+    descriptors = ComputeDspSiftDescriptors(p.gray, p.keypoints);
   } else {
     descriptors = ComputeSiftDescriptors(p.gray, p.keypoints, options_.kind == DescriptorKind::kRootSift);
   }
   timings_.inference = timer.Seconds();
   f.keypoints = std::move(p.keypoints);
+  if (pca_) descriptors = pca_->Project(descriptors, options_.dims);
   f.descriptors = options_.quantize ? QuantizeDescriptors(descriptors) : descriptors;
   return f;
 }

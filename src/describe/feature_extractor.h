@@ -1,5 +1,5 @@
 // Image -> features: SIFT keypoints, then the GeoDesc network (or the TFeat
-// baseline) on scale/rotation-normalised patches, or the SIFT/RootSIFT
+// baseline) on scale/rotation-normalised patches, or the SIFT/RootSIFT/DSP-SIFT
 // baselines, through one interface so that every benchmark compares them on
 // the same keypoints.
 #pragma once
@@ -23,6 +23,12 @@ struct ExtractionOptions {
   SiftDetectorOptions detector;
   NetworkOptions network;
   bool quantize = false;   // store uint8 descriptors
+  // Compact descriptors (features/descriptor_pca.h; GeoDesc only): > 0 projects
+  // onto the first `dims` principal directions of the model's PCA (`pca_path`,
+  // empty: DefaultPcaPath of the model), renormalised, before any
+  // quantisation; 0: the full 128 dimensions.
+  int dims = 0;
+  std::string pca_path;
   void Check() const;
 };
 
@@ -41,6 +47,12 @@ struct PreparedImage {
 };
 
 class TfeatNetwork;
+struct DescriptorPca;
+
+// The PCA for `dims` > 0 of `model` (ExtractionOptions::pca_path semantics):
+// read from `pca_path` (empty: DefaultPcaPath(model_path)) and checked to be
+// fitted on this model's descriptors; throws Error naming the file.
+DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model);
 
 class FeatureExtractor {
  public:
@@ -64,13 +76,21 @@ class FeatureExtractor {
   // Window factor k used for cropping (the model's, or TFeat's), 0 for SIFT.
   double window_k() const;
   const DescriptorNetwork* network() const { return network_.get(); }
+  // The model id its feature sets carry (FeatureSet::model_id): empty for SIFT.
+  std::string model_id() const;
 
  private:
   ExtractionOptions options_;
   std::unique_ptr<DescriptorNetwork> network_;
   std::unique_ptr<TfeatNetwork> tfeat_;
+  std::unique_ptr<DescriptorPca> pca_;
   ExtractionTimings timings_;
 };
+
+// The ratio matching uses by default for features extracted with `options`:
+// the GeoDesc model's calibrated ratio (read from its file's card), else
+// DefaultRatio(kind) (0.89 GeoDesc, 0.8 the others).
+float DefaultMatchingRatio(const ExtractionOptions& options);
 
 // Patches for `keypoints` (count x size x size floats), cropped from a scale
 // space of `gray` that spans the levels `sampler` reads.

@@ -1,6 +1,8 @@
 #include "features/feature_file.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <fstream>
 
@@ -10,6 +12,7 @@
 #include "util/error.h"
 
 namespace geodesc {
+namespace fs = std::filesystem;
 
 namespace {
 const char kMagic[8] = {'G', 'D', 'F', 'E', 'A', 'T', '\0', '\1'};
@@ -64,7 +67,7 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   uint32_t n = r.Get<uint32_t>(), dim = r.Get<uint32_t>(), dtype = r.Get<uint32_t>();
   uint32_t kind = r.Get<uint32_t>(), width = r.Get<uint32_t>(), height = r.Get<uint32_t>();
   Check(dtype <= 1, name + ": unknown descriptor dtype " + std::to_string(dtype));
-  Check(kind <= 3, name + ": unknown descriptor kind " + std::to_string(kind));
+  Check(kind <= 4, name + ": unknown descriptor kind " + std::to_string(kind));
   Check(dim >= 1 && dim <= 4096, name + ": implausible descriptor dimension " + std::to_string(dim));
   const size_t elem = dtype == 1 ? 1 : 4;
   const uint64_t expected = kHeaderSize + uint64_t{n} * kKeypointBytes + uint64_t{n} * dim * elem + 8;
@@ -104,6 +107,20 @@ bool IsFeatureFile(const std::string& path) {
   char magic[8] = {};
   in.read(magic, sizeof(magic));
   return in.gcount() == 8 && std::memcmp(magic, kMagic, 8) == 0;
+}
+
+std::vector<std::string> FeatureDirectoryImages(const std::string& dir) {
+  std::error_code ec;
+  Check(fs::is_directory(dir, ec), dir + ": no such feature directory");
+  std::vector<std::string> names;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string file = e.path().filename().string();
+    if (e.is_regular_file(ec) && file.size() > 4 && file.compare(file.size() - 4, 4, ".gdf") == 0)
+      names.push_back(file.substr(0, file.size() - 4));
+  }
+  std::sort(names.begin(), names.end());
+  Check(!names.empty(), dir + ": no .gdf feature files (run geodesc extract --out " + dir + ")");
+  return names;
 }
 
 }  // namespace geodesc

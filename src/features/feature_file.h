@@ -7,7 +7,7 @@
 //   12      4     u32 N, number of keypoints
 //   16      4     u32 D, descriptor dimension
 //   20      4     u32 descriptor dtype: 0 = float32, 1 = uint8
-//   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift, 3 tfeat
+//   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift, 3 tfeat, 4 dspsift
 //   28      4     u32 image width
 //   32      4     u32 image height
 //   36      28    reserved (zero)
@@ -18,6 +18,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "features/feature_set.h"
 
@@ -29,6 +30,10 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& features);  // 
 FeatureSet ReadFeatureFile(const std::string& path);
 // Parses a file's bytes; `name` is used in error messages.
 FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string& name);
+
+// The image names (file names without ".gdf") of the feature files in `dir`,
+// sorted as ListImages sorts an image directory; throws Error if there are none.
+std::vector<std::string> FeatureDirectoryImages(const std::string& dir);
 
 // True if the file starts with the feature-file magic.
 bool IsFeatureFile(const std::string& path);

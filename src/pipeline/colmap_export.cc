@@ -34,6 +34,63 @@ std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
   return out;
 }
 
+std::string WriteColmapDatabase(const std::string& database_path, const std::vector<std::string>& images,
+                                const std::function<FeatureSet(size_t)>& features_of,
+                                const std::vector<IndexedPairMatches>& matched, bool single_camera) {
+  // Write everything into a temporary database, then rename it into place.
+  std::string temp = TempPathFor(database_path);
+  const std::string pairs_path = database_path + ".pairs.txt";
+  try {
+    colmap::Database db = colmap::Database::Create(temp);
+    colmap::Transaction transaction(db);
+    uint32_t shared_camera = 0;
+    int shared_width = 0, shared_height = 0;
+    for (size_t i = 0; i < images.size(); ++i) {
+      const FeatureSet f = features_of(i);
+      uint32_t camera_id = shared_camera;
+      if (!single_camera || shared_camera == 0) {
+        camera_id = db.AddCamera(colmap::DefaultSimpleRadialCamera(f.image_width, f.image_height));
+        if (single_camera) {
+          shared_camera = camera_id;
+          shared_width = f.image_width;
+          shared_height = f.image_height;
+        }
+      } else {
+        Check(f.image_width == shared_width && f.image_height == shared_height,
+              images[i] + ": --single-camera needs images of one size");
+      }
+      uint32_t image_id = db.AddImage(images[i], camera_id, static_cast<uint32_t>(i + 1));
+      db.WriteKeypoints(image_id, f.keypoints);
+      std::vector<uint8_t> d = DatabaseDescriptors(f);
+      db.WriteDescriptors(image_id, d.data(), static_cast<int>(f.size()), 128);
+    }
+    for (const IndexedPairMatches& p : matched) {
+      colmap::FeatureMatches fm;
+      fm.reserve(p.matches.size());
+      for (const Match& x : p.matches) fm.push_back({x.a, x.b});
+      db.WriteMatches(static_cast<uint32_t>(p.i + 1), static_cast<uint32_t>(p.j + 1), fm);
+    }
+    transaction.Commit();
+    db.Close();
+    std::vector<std::pair<std::string, std::string>> names;
+    names.reserve(matched.size());
+    for (const IndexedPairMatches& p : matched) names.emplace_back(images[p.i], images[p.j]);
+    std::string pairs_temp = TempPathFor(pairs_path);
+    colmap::WritePairsFile(pairs_temp, names);
+    CommitTempFile(pairs_temp, pairs_path);
+    colmap::CheckNotLocked(database_path, 2000);
+    // A closed database leaves no -wal/-shm; any still there belong to a
+    // writer that died and must not be applied to the new file.
+    std::error_code ec;
+    for (const char* suffix : {"-wal", "-shm", "-journal"}) fs::remove(database_path + suffix, ec);
+    CommitTempFile(temp, database_path);
+  } catch (...) {
+    std::remove(temp.c_str());
+    throw;
+  }
+  return pairs_path;
+}
+
 ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
                                   const ColmapExportOptions& options) {
   options.matching.Check();
@@ -61,13 +118,13 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   std::vector<std::pair<int, int>> pairs = SelectImagePairs(result.images, options.pairs);
   std::vector<cv::Mat> descriptors;
   for (const FeatureSet& f : result.features) descriptors.push_back(FloatDescriptors(f));
-  std::vector<std::pair<std::pair<int, int>, std::vector<Match>>> matched;
+  std::vector<IndexedPairMatches> matched;
   for (size_t k = 0; k < pairs.size(); ++k) {
     auto [i, j] = pairs[k];
     std::vector<Match> m = MatchDescriptors(descriptors[i], descriptors[j], options.matching);
     if (static_cast<int>(m.size()) >= options.min_matches) {
       result.matches += m.size();
-      matched.emplace_back(pairs[k], std::move(m));
+      matched.push_back({i, j, std::move(m)});
     }
     if (options.match_progress) options.match_progress(k + 1, pairs.size());
   }
@@ -84,56 +141,12 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   }
   if (!options.hloc_matches.empty()) {
     hloc_matches = std::make_unique<HlocMatchWriter>(options.hloc_matches);
-    for (const auto& [pair, m] : matched)
-      hloc_matches->Add(result.images[pair.first], result.images[pair.second], result.features[pair.first].size(), m);
+    for (const IndexedPairMatches& p : matched)
+      hloc_matches->Add(result.images[p.i], result.images[p.j], result.features[p.i].size(), p.matches);
   }
 
-  // Write everything into a temporary database, then rename it into place.
-  std::string temp = TempPathFor(database_path);
-  try {
-    colmap::Database db = colmap::Database::Create(temp);
-    colmap::Transaction transaction(db);
-    uint32_t shared_camera = 0;
-    for (size_t i = 0; i < result.images.size(); ++i) {
-      const FeatureSet& f = result.features[i];
-      uint32_t camera_id = shared_camera;
-      if (!options.single_camera || shared_camera == 0) {
-        camera_id = db.AddCamera(colmap::DefaultSimpleRadialCamera(f.image_width, f.image_height));
-        if (options.single_camera) shared_camera = camera_id;
-      } else {
-        Check(f.image_width == result.features[0].image_width && f.image_height == result.features[0].image_height,
-              result.images[i] + ": --single-camera needs images of one size");
-      }
-      uint32_t image_id = db.AddImage(result.images[i], camera_id, static_cast<uint32_t>(i + 1));
-      db.WriteKeypoints(image_id, f.keypoints);
-      std::vector<uint8_t> d = DatabaseDescriptors(f);
-      db.WriteDescriptors(image_id, d.data(), static_cast<int>(f.size()), 128);
-    }
-    for (const auto& [pair, m] : matched) {
-      colmap::FeatureMatches fm;
-      fm.reserve(m.size());
-      for (const Match& x : m) fm.push_back({x.a, x.b});
-      db.WriteMatches(static_cast<uint32_t>(pair.first + 1), static_cast<uint32_t>(pair.second + 1), fm);
-    }
-    transaction.Commit();
-    db.Close();
-    std::vector<std::pair<std::string, std::string>> names;
-    names.reserve(matched.size());
-    for (const auto& [pair, m] : matched) names.emplace_back(result.images[pair.first], result.images[pair.second]);
-    result.pairs_path = database_path + ".pairs.txt";
-    std::string pairs_temp = TempPathFor(result.pairs_path);
-    colmap::WritePairsFile(pairs_temp, names);
-    CommitTempFile(pairs_temp, result.pairs_path);
-    colmap::CheckNotLocked(database_path, 2000);
-    // A closed database leaves no -wal/-shm; any still there belong to a
-    // writer that died and must not be applied to the new file.
-    std::error_code ec;
-    for (const char* suffix : {"-wal", "-shm", "-journal"}) fs::remove(database_path + suffix, ec);
-    CommitTempFile(temp, database_path);
-  } catch (...) {
-    std::remove(temp.c_str());
-    throw;
-  }
+  result.pairs_path = WriteColmapDatabase(
+      database_path, result.images, [&](size_t i) { return result.features[i]; }, matched, options.single_camera);
   if (hloc_features) hloc_features->Commit();
   if (hloc_matches) hloc_matches->Commit();
   return result;

@@ -6,6 +6,7 @@
 // features and matches can also go to hloc's features.h5 and matches.h5.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,20 @@ struct ColmapExportResult {
 
 ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
                                   const ColmapExportOptions& options);
+
+// The matches of images i < j (indices into the database's image list).
+struct IndexedPairMatches {
+  int i = 0, j = 0;
+  std::vector<Match> matches;
+};
+
+// Writes `images` (names, database ids 1..n in this order) with their
+// features, one at a time from `features_of(i)`, and the matches, into a new
+// database that replaces `database_path` only when complete; then writes the
+// pairs list "<database>.pairs.txt" for matches_importer and returns its path.
+std::string WriteColmapDatabase(const std::string& database_path, const std::vector<std::string>& images,
+                                const std::function<FeatureSet(size_t)>& features_of,
+                                const std::vector<IndexedPairMatches>& matched, bool single_camera);
 
 // uint8 rows for the database: GeoDesc quantised as in describe/quantize.h;
 // SIFT and RootSIFT in COLMAP's own scale (unit vector x 512, saturated).

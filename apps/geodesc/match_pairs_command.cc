@@ -1,0 +1,54 @@
+#include <iostream>
+
+#include "commands.h"
+#include "features/feature_file.h"
+#include "matching/pair_matcher.h"
+#include "pipeline/feature_directory.h"
+#include "pipeline/pair_matching.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+
+void RegisterMatchPairs(CLI::App& app) {
+  struct Args {
+    std::string features, pairs = "exhaustive", out, shard;
+    float ratio = -1;
+    bool no_ratio = false;
+    int min_matches = 15;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "match-pairs", "Match a list of image pairs from a directory of .gdf files into one .gdmatches file "
+                     "(one shard of them with --shard; merged by colmap-merge)");
+  cmd->add_option("--features", args->features, "directory of .gdf feature files (geodesc extract --out)")
+      ->required();
+  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "the .gdmatches file to write")->required();
+  cmd->add_option("--shard", args->shard, "K/N: only the pairs p with p % N == K of the list (0 <= K < N)");
+  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: as colmap-export)");
+  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only");
+  cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
+  cmd->callback([args] {
+    PairMatchingOptions options;
+    options.features_dir = args->features;
+    options.pairs = args->pairs;
+    options.min_matches = args->min_matches;
+    if (!args->shard.empty()) options.shard = ParseShard(args->shard);
+    // The default ratio is the descriptor's, read off the first feature file.
+    const FeatureSet first =
+        ReadFeatureFile(FeatureFilePath(args->features, FeatureDirectoryImages(args->features).front()));
+    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(first));
+    ProgressBar bar("match " + options.shard.ToString());
+    options.progress = bar.callback();
+    PairMatchingResult r = MatchPairsToFile(options, args->out);
+    bar.Finish();
+    std::cout << "matched " << r.pairs_assigned << " pairs of " << r.images << " images (shard "
+              << options.shard.ToString() << "): " << r.pairs_written << " with >= " << options.min_matches
+              << " matches, " << r.matches << " matches in " << args->out << " (" << r.seconds << " s)"
+              << std::endl;
+  });
+}
+
+}  // namespace geodesc::cli
