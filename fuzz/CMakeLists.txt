@@ -41,6 +41,8 @@ add_library(geodesc_readers STATIC
   ${GEODESC_ROOT}/src/image/image_io.cc
   ${GEODESC_ROOT}/src/features/feature_set.cc
   ${GEODESC_ROOT}/src/features/feature_file.cc
+  ${GEODESC_ROOT}/src/matching/match_file.cc
+  ${GEODESC_ROOT}/src/retrieval/vlad.cc
   ${GEODESC_ROOT}/src/dataset/scene_dataset.cc
   ${GEODESC_ROOT}/src/colmap/camera.cc
   ${GEODESC_ROOT}/src/colmap/sparse_model.cc
@@ -57,7 +59,7 @@ target_link_libraries(geodesc_readers PUBLIC
   ${OpenCV_LIBS} Eigen3::Eigen SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 set(FUZZ_TARGETS model_file feature_file scene_index patch_file sparse_binary sparse_text
-                 colmap_database homography image_decode hpatches torch_state_dict)
+                 colmap_database homography image_decode hpatches torch_state_dict match_file vlad_codebook)
 foreach(t IN LISTS FUZZ_TARGETS)
   add_executable(fuzz_${t} ${t}_fuzz.cc)
   target_link_libraries(fuzz_${t} PRIVATE geodesc_readers)

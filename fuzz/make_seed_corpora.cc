@@ -11,6 +11,8 @@
 #include "dataset/scene_dataset.h"
 #include "evaluation/hpatches_csv.h"
 #include "features/feature_file.h"
+#include "matching/match_file.h"
+#include "retrieval/vlad.h"
 #include "fuzz_support.h"
 #include "network/model_file.h"
 #include "network/torch_state_dict.h"
@@ -50,6 +52,18 @@ void ModelSeeds(const std::string& tmp) {
   }
   WriteModelFile(tmp + "/full.gdm", full, true);
   SeedFile("model_file", "l2net-f16.gdm", tmp + "/full.gdm");
+}
+
+void MatchAndCodebookSeeds(const std::string& tmp) {
+  WriteMatchFile(tmp + "/empty.gdmatches", {});
+  SeedFile("match_file", "empty.gdmatches", tmp + "/empty.gdmatches");
+  WriteMatchFile(tmp + "/two.gdmatches", {{"a.jpg", "b.jpg", {{0, 1, 0.5f}, {3, 2, 0.25f}}}, {"a.jpg", "c.jpg", {}}});
+  SeedFile("match_file", "two-pairs.gdmatches", tmp + "/two.gdmatches");
+  VladCodebook c;
+  c.centers = cv::Mat::eye(4, 8, CV_32F);
+  c.model_id = "seed";
+  WriteVladCodebook(tmp + "/c.gdv", c);
+  SeedFile("vlad_codebook", "eye4x8.gdv", tmp + "/c.gdv");
 }
 
 void FeatureSeeds(const std::string& tmp) {
@@ -228,6 +242,7 @@ int main(int argc, char** argv) {
   try {
     ModelSeeds(tmp);
     FeatureSeeds(tmp);
+    MatchAndCodebookSeeds(tmp);
     SceneSeeds(tmp);
     SparseSeeds(tmp);
     DatabaseSeeds(tmp);

@@ -12,6 +12,7 @@
 #include "pipeline/colmap_merge.h"
 #include "pipeline/feature_directory.h"
 #include "pipeline/pair_matching.h"
+#include "util/process_threads.h"
 
 namespace geodesc::python {
 
@@ -25,8 +26,10 @@ Shard ShardFrom(int index, int count) {
 
 py::dict ExtractShard(const std::string& images, const std::string& out, int index, int count,
                       const std::optional<std::string>& model, int max_keypoints, const std::string& descriptor,
-                      const std::string& device, const std::string& precision) {
+                      const std::string& device, const std::string& precision, int threads) {
+  LimitProcessThreads(threads);
   FeatureDirectoryOptions o;
+  o.extraction.network.threads = threads;
   o.extraction.kind = ParseDescriptorKind(descriptor);
   o.extraction.model_path = model.value_or("");
   o.extraction.detector.max_keypoints = max_keypoints;
@@ -54,7 +57,9 @@ py::dict ExtractShard(const std::string& images, const std::string& out, int ind
 }
 
 py::dict MatchPairsShard(const std::string& features, const std::string& out, int index, int count,
-                         const std::string& pairs, const std::optional<float>& ratio, int min_matches) {
+                         const std::string& pairs, const std::optional<float>& ratio, int min_matches,
+                         int threads) {
+  LimitProcessThreads(threads);
   PairMatchingOptions o;
   o.features_dir = features;
   o.pairs = pairs;
@@ -107,15 +112,16 @@ py::dict ColmapMerge(const std::string& database, const std::string& images, con
 void RegisterSharding(py::module_& m) {
   m.def("extract_shard", &ExtractShard, py::arg("images"), py::arg("out"), py::arg("index") = 0,
         py::arg("count") = 1, py::arg("model") = py::none(), py::arg("max_keypoints") = 8192,
-        py::arg("descriptor") = "geodesc", py::arg("device") = "auto", py::arg("precision") = "auto", R"doc(
+        py::arg("descriptor") = "geodesc", py::arg("device") = "auto", py::arg("precision") = "auto", py::arg("threads") = 0, R"doc(
 `geodesc extract --images IMAGES --out OUT --shard INDEX/COUNT`: extracts the
 images i with i % count == index of the sorted folder into OUT/<name>.gdf,
-keeping valid files made by the same descriptor and model. Returns a dict
+keeping valid files made by the same descriptor and model; threads > 0 caps
+this process's threads (one per Dask worker thread). Returns a dict
 of counts (assigned, extracted, kept, replaced, keypoints, seconds).
 )doc");
   m.def("match_pairs_shard", &MatchPairsShard, py::arg("features"), py::arg("out"), py::arg("index") = 0,
         py::arg("count") = 1, py::arg("pairs") = "exhaustive", py::arg("ratio") = py::none(),
-        py::arg("min_matches") = 15, R"doc(
+        py::arg("min_matches") = 15, py::arg("threads") = 0, R"doc(
 `geodesc match-pairs --features FEATURES --pairs PAIRS --out OUT --shard
 INDEX/COUNT`: matches the pairs p with p % count == index into the .gdmatches
 file OUT (ratio None: the descriptor's default, as colmap-export).

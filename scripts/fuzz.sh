@@ -15,7 +15,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 build=build-fuzz
 targets=(model_file feature_file scene_index patch_file sparse_binary sparse_text colmap_database homography image_decode hpatches
-         torch_state_dict)
+         torch_state_dict match_file vlad_codebook)
 # Our own allocations are bounded by the input size; 2 GB catches runaways.
 common=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=20)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Kill tests (docs/RELIABILITY.md): geodesc prepare, train and colmap-export
+# Kill tests (docs/RELIABILITY.md): geodesc prepare, train, colmap-export and extract --shard
 # are killed with SIGKILL at random points, RUNS times each; after every kill
 #   - nothing corrupt or partial is visible under a final name (every output
 #     that exists equals the uninterrupted run's, or is a complete checkpoint),
@@ -9,7 +9,7 @@
 # Inputs are made by the project itself (the synthetic room-corner scene).
 #
 #   scripts/kill_tests.sh [RUNS] [WORK_DIR]      (default 10, a fresh /tmp dir)
-#   KILL_COMMANDS="export prepare train train-moved" selects the commands
+#   KILL_COMMANDS="export shard prepare train train-moved" selects the commands
 #   (train-moved: a killed run saved and restored by scripts/training_state.sh).
 #
 # The whole process group is killed (SIGKILL to -PGID), as a job scheduler or a
@@ -24,7 +24,7 @@ mkdir -p "$work"
 cli=$root/build/geodesc
 scene_tool=$root/build/tests/make_synthetic_scene
 [ -x "$cli" ] && [ -x "$scene_tool" ] || { echo "build first (build/geodesc, build/tests/make_synthetic_scene)" >&2; exit 1; }
-commands=${KILL_COMMANDS:-export prepare train train-moved}
+commands=${KILL_COMMANDS:-export shard prepare train train-moved}
 RANDOM=${KILL_SEED:-20261213}
 results=$work/kill_results.md
 failures=0
@@ -245,6 +245,40 @@ kill_train_moved() {
   row "train, moved (saved, folder deleted, restored) | 1 | $delay | $what | $saved | exit $rc | $same"
 }
 
+# --- extract --shard ----------------------------------------------------------
+# A killed shard leaves only complete, valid feature files; its re-run keeps
+# them, extracts the rest, and every file equals the unsharded run's.
+kill_shard() {
+  local ref=$work/shard_ref args=(extract --images "$scene" --max-keypoints 3000 --threads 1)
+  "$cli" "${args[@]}" --out "$ref" >/dev/null 2>&1 || { log "reference extraction failed"; return 1; }
+  # Kills are drawn over the shard's own run time, model loading included.
+  local t0; t0=$(date +%s%N)
+  "$cli" "${args[@]}" --out "$work/shard_timed" --shard 0/2 >/dev/null 2>&1 || { log "shard run failed"; return 1; }
+  local dur; dur=$(elapsed "$t0")
+  log "shard reference: ${dur}s"
+  for i in $(seq 1 "$runs"); do
+    local d=$work/shard_$i delay state ok=yes
+    rm -rf "$d"
+    delay=$(random_delay "$dur")
+    local what; what=$(run_killed "$delay" "$cli" "${args[@]}" --out "$d" --shard 0/2)
+    local done_before=0 f
+    for f in "$d"/*.gdf; do
+      [ -e "$f" ] || continue
+      done_before=$((done_before + 1))
+      cmp -s "$f" "$ref/$(basename "$f")" || { ok=no; log "shard run $i: $f differs from the reference"; }
+    done
+    state="$done_before complete .gdf"
+    "$cli" "${args[@]}" --out "$d" --shard 0/2 >"$d.rerun.log" 2>&1; local rc=$?
+    local same=yes kept
+    kept=$(grep -o '[0-9]* kept' "$d.rerun.log" | awk '{print $1}')
+    [ "${kept:-0}" = "$done_before" ] || { same=no; log "shard run $i: kept ${kept:-0}, expected $done_before"; }
+    for f in "$ref"/view_0[024].png.gdf; do cmp -s "$f" "$d/$(basename "$f")" || same=no; done
+    [ "$(ls "$d"/*.gdf | wc -l)" = 3 ] || same=no
+    [ $rc = 0 ] && [ "$same" = yes ] && [ "$ok" = yes ] || failures=$((failures + 1))
+    row "extract --shard 0/2 | $i | $delay | $what | $state | exit $rc, kept ${kept:-0} | $same"
+  done
+}
+
 kill_prepare_ref_only() {
   "$cli" prepare --images "$scene" --name synthetic --max-keypoints 2000 --work "$work/prepare_ref" \
     >"$work/prepare_ref.log" 2>&1 || { log "prepare for training data failed"; return 1; }
@@ -253,6 +287,7 @@ kill_prepare_ref_only() {
 for c in $commands; do
   case $c in
     export) kill_export || failures=$((failures + 1)) ;;
+    shard) kill_shard || failures=$((failures + 1)) ;;
     prepare) kill_prepare || failures=$((failures + 1)) ;;
     train) kill_train || failures=$((failures + 1)) ;;
     train-moved) kill_train_moved || failures=$((failures + 1)) ;;

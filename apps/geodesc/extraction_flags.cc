@@ -5,12 +5,13 @@
 #include "matching/torch/device_neighbours.h"
 #include "network/model_file.h"
 #include "util/error.h"
+#include "util/process_threads.h"
 
 namespace geodesc::cli {
 
 void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
-  cmd->add_option("--descriptor", descriptor, "geodesc | sift | rootsift | tfeat")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  cmd->add_option("--descriptor", descriptor, "geodesc | sift | rootsift | dspsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "dspsift", "tfeat"}))->capture_default_str();
   cmd->add_option("--model", model, kModelHelp);
   cmd->add_option("--max-keypoints", max_keypoints, "keypoint budget, largest first (0: none, -1: all)")
       ->capture_default_str();
@@ -20,8 +21,17 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "(0: never; see docs/PERFORMANCE.md)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   if (with_quantize) cmd->add_flag("--quantize", quantize, "store uint8 descriptors");
+  cmd->add_option("--dims", dims,
+                  "GeoDesc: project onto this many PCA directions, renormalised (64, 32; 0: all 128; the PCA "
+                  "is --pca or the model's side file MODEL.pca, written by geodesc train-pca)")
+      ->check(CLI::Range(0, 128))->capture_default_str();
+  cmd->add_option("--pca", pca, "the PCA file for --dims (default: the model file's path with .pca)");
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
+  cmd->add_option("--threads", threads,
+                  "CPU threads of this process (0: all cores; 1 per process when several share a machine, "
+                  "e.g. Slurm's --cpus-per-task)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--device", device,
                   "where the network and matching run: auto | cpu | cuda (auto: a CUDA GPU if there is one)")
       ->check(CLI::IsMember({"auto", "cpu", "cuda"}))->capture_default_str();
@@ -39,7 +49,13 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.detector.upright = upright;
   o.detector.tile_above_megapixels = tile_detection_mp;
   o.quantize = quantize;
+  o.dims = dims;
+  o.pca_path = pca;
   o.network.batch_size = batch_size;
+  o.network.threads = threads;
+  // The OpenMP and OpenCV pools are the process's, not the options': capped here,
+  // where every extracting command turns its flags into options.
+  LimitProcessThreads(threads);
   o.network.device = ParseDevice(device);
   if (!precision.empty()) o.network.precision = ParsePrecision(precision);
   return o;
@@ -53,9 +69,17 @@ FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
     FeatureSet f = ReadFeatureFile(path);
     // An explicit --model must be the one that made the file.
     if (!flags.model.empty() && f.kind == DescriptorKind::kGeoDesc) {
-      const std::string id = ReadModelFile(flags.model).id;
-      Check(f.model_id == id, path + ": made by model " + f.model_id + ", not by --model " + flags.model +
-                                  " (" + id + ")");
+      const ModelFile m = ReadModelFile(flags.model);
+      Check(f.model_id == m.id, path + ": made by model " + f.model_id + ", not by --model " + flags.model +
+                                    " (" + m.id + ")");
+      f.model_ratio = m.matching_ratio();
+    } else if (f.kind == DescriptorKind::kGeoDesc) {
+      // Feature files do not store the ratio: the shipped model's, if it made them.
+      const std::string shipped = DefaultModelPath();
+      if (!shipped.empty()) {
+        const ModelFile m = ReadModelFile(shipped);
+        if (m.id == f.model_id) f.model_ratio = m.matching_ratio();
+      }
     }
     return f;
   }

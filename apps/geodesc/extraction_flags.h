@@ -22,8 +22,11 @@ struct ExtractionFlags {
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;
   int batch_size = 512;
+  int threads = 0;  // CPU threads of one process (0: all cores)
   std::string device = "auto";
   std::string precision;  // empty: NetworkOptions' default
+  int dims = 0;           // > 0: PCA-compacted GeoDesc descriptors
+  std::string pca;        // the PCA file (empty: the model's side file)
 
   void Add(CLI::App* cmd, bool with_quantize = true);
   ExtractionOptions ToOptions() const;

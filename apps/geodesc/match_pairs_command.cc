@@ -6,6 +6,7 @@
 #include "pipeline/feature_directory.h"
 #include "pipeline/pair_matching.h"
 #include "util/error.h"
+#include "util/process_threads.h"
 #include "util/progress.h"
 
 namespace geodesc::cli {
@@ -15,7 +16,7 @@ void RegisterMatchPairs(CLI::App& app) {
     std::string features, pairs = "exhaustive", out, shard;
     float ratio = -1;
     bool no_ratio = false;
-    int min_matches = 15;
+    int min_matches = 15, threads = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -30,7 +31,10 @@ void RegisterMatchPairs(CLI::App& app) {
   cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: as colmap-export)");
   cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only");
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "CPU threads of this process (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
   cmd->callback([args] {
+    LimitProcessThreads(args->threads);
     PairMatchingOptions options;
     options.features_dir = args->features;
     options.pairs = args->pairs;

@@ -20,19 +20,21 @@ import os
 import geodesc
 
 
+# One task per worker thread, so each task uses one core (threads=1) unless told otherwise.
 def _extract(images, features, index, count, options):
-    return geodesc.extract_shard(images, features, index=index, count=count, **options)
+    return geodesc.extract_shard(images, features, index=index, count=count, **{"threads": 1, **options})
 
 
 def _match(features, out, index, count, pairs, ratio, min_matches):
     return geodesc.match_pairs_shard(features, out, index=index, count=count, pairs=pairs, ratio=ratio,
-                                     min_matches=min_matches)
+                                     min_matches=min_matches, threads=1)
 
 
 def extract(client, images, features, shards, **options):
     """Extracts every image of the folder `images` into `features` (one
     <name>.gdf per image) in `shards` tasks; `options` are extract_shard's
-    (model, max_keypoints, descriptor, device, precision). Returns the
+    (model, max_keypoints, descriptor, device, precision, threads: default 1,
+    one core per task). Returns the
     per-shard result dicts."""
     futures = [client.submit(_extract, images, features, k, shards, options, pure=False) for k in range(shards)]
     return client.gather(futures)

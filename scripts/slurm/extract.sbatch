@@ -11,4 +11,5 @@ set -euo pipefail
 images=$1 features=$2
 shift 2
 exec "${GEODESC_BIN:-geodesc}" extract --images "$images" --out "$features" \
-  --shard "${SLURM_ARRAY_TASK_ID:?not a Slurm array task}/${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}" "$@"
+  --shard "${SLURM_ARRAY_TASK_ID:?not a Slurm array task}/${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}" \
+  --threads "${SLURM_CPUS_PER_TASK:-0}" "$@"

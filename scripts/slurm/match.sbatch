@@ -13,4 +13,4 @@ shift 3
 k=${SLURM_ARRAY_TASK_ID:?not a Slurm array task} n=${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}
 mkdir -p "$matches"
 exec "${GEODESC_BIN:-geodesc}" match-pairs --features "$features" --pairs "$pairs" \
-  --out "$matches/shard-$k-of-$n.gdmatches" --shard "$k/$n" "$@"
+  --out "$matches/shard-$k-of-$n.gdmatches" --shard "$k/$n" --threads "${SLURM_CPUS_PER_TASK:-0}" "$@"

@@ -56,15 +56,14 @@ void WriteVladCodebook(const std::string& path, const VladCodebook& c) {
   WriteFileAtomic(path, w.bytes().data(), w.size());
 }
 
-VladCodebook ReadVladCodebook(const std::string& path) {
-  std::vector<uint8_t> bytes = ReadFileBytes(path);
-  Check(bytes.size() >= sizeof(kMagic) + 16 + kModelIdBytes + 8 &&
-            std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) == 0,
+VladCodebook ParseVladCodebook(const uint8_t* data, size_t size, const std::string& path) {
+  Check(size >= sizeof(kMagic) + 16 + kModelIdBytes + 8 &&
+            std::memcmp(data, kMagic, sizeof(kMagic)) == 0,
         path + ": not a geodesc VLAD codebook");
   uint64_t stored;
-  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  Check(stored == Fnv1a64(bytes.data(), bytes.size() - 8), path + ": checksum mismatch (damaged file)");
-  ByteReader r(bytes.data(), bytes.size() - 8, path);
+  std::memcpy(&stored, data + size - 8, 8);
+  Check(stored == Fnv1a64(data, size - 8), path + ": checksum mismatch (damaged file)");
+  ByteReader r(data, size - 8, path);
   r.Skip(sizeof(kMagic));
   const uint32_t version = r.Get<uint32_t>();
   Check(version == kVersion, path + ": codebook version " + std::to_string(version) + ", this build reads " +
@@ -72,13 +71,20 @@ VladCodebook ReadVladCodebook(const std::string& path) {
   VladCodebook c;
   const uint32_t kind = r.Get<uint32_t>(), k = r.Get<uint32_t>(), d = r.Get<uint32_t>();
   Check(k >= 1 && k <= 4096 && d >= 1 && d <= 4096, path + ": implausible codebook size");
+  Check(kind <= static_cast<uint32_t>(DescriptorKind::kDspSift), path + ": unknown descriptor kind " + std::to_string(kind));
   c.kind = static_cast<DescriptorKind>(kind);
   const uint8_t* id = r.Skip(kModelIdBytes);
+  r.Require(size_t{k} * d * sizeof(float));  // before allocating what the header claims
   c.model_id.assign(reinterpret_cast<const char*>(id), strnlen(reinterpret_cast<const char*>(id), kModelIdBytes));
   c.centers.create(static_cast<int>(k), static_cast<int>(d), CV_32F);
   r.Read(c.centers.data, size_t{k} * d * sizeof(float));
   Check(r.remaining() == 0, path + ": stray bytes after the centres");
   return c;
+}
+
+VladCodebook ReadVladCodebook(const std::string& path) {
+  std::vector<uint8_t> bytes = ReadFileBytes(path);
+  return ParseVladCodebook(bytes.data(), bytes.size(), path);
 }
 
 cv::Mat VladVector(const VladCodebook& c, const FeatureSet& features) {

@@ -40,6 +40,7 @@ VladCodebook TrainVladCodebook(const cv::Mat& samples, DescriptorKind kind, cons
 // version, u32 kind, u32 K, u32 D, 64-byte model id, K x D float32, u64 FNV-1a.
 void WriteVladCodebook(const std::string& path, const VladCodebook& codebook);  // atomic
 VladCodebook ReadVladCodebook(const std::string& path);
+VladCodebook ParseVladCodebook(const uint8_t* data, size_t size, const std::string& name);
 
 // 1 x (K * D) float32, unit norm (zero for an image without descriptors).
 // Throws Error if the features were made by another descriptor or model.
