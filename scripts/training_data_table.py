@@ -44,8 +44,12 @@ for scene_dir in sorted(p for p in data.iterdir() if (p / "images").is_dir()):
             rows.append(f"| {scene} | {images} | - | - | - | - | - | - | - | - | - | not finished |")
             continue
         cause = lines[-1][len("geodesc: "):].strip()
+        mapper_log = work / scene / "logs" / "mapper.log"
+        if "colmap mapper failed" in cause and mapper_log.is_file() and \
+                "No good initial image pair found" in mapper_log.read_text(errors="replace"):
+            cause = "COLMAP's mapper found no initial image pair, also with the relaxed initialisation"
         left_out.append((scene, f"prepare failed: {cause}"))
-        rows.append(f"| {scene} | {images} | - | - | - | - | - | - | - | - | - | left out: prepare failed |")
+        rows.append(f"| {scene} | {images} | - | - | - | - | - | - | - | - | - | left out: {cause} |")
         continue
     s = json.loads(kept.read_text())
     usable = s["pairs"] - s["pairs_above_similarity"]
