@@ -42,8 +42,10 @@ fi
 n_all=$(ls "$work/collection" | wc -l) n_sub=$(ls "$work/subset" | wc -l)
 echo "collection: $n_all photos of $(ls "$data" | wc -l) scenes; subset $n_sub"
 
-# 1. One process against two shards, on the subset.
-if [ ! -f "$out/workers.json" ]; then
+# 1. One process against two shards, on the subset (SKIP_WORKERS=1: later, on a quiet machine).
+load() { cut -d' ' -f1 /proc/loadavg; }
+if [ -z "${SKIP_WORKERS:-}" ] && [ ! -f "$out/workers.json" ]; then
+  load0=$(load)
   rm -rf "$work/sub1" "$work/sub2"
   t=$(now); "$bin" extract --images "$work/subset" --out "$work/sub1" --threads 2 >/dev/null; one=$(since "$t")
   t=$(now)
@@ -53,21 +55,22 @@ if [ ! -f "$out/workers.json" ]; then
   two=$(since "$t")
   identical=true
   for f in "$work"/sub1/*.gdf; do cmp -s "$f" "$work/sub2/$(basename "$f")" || identical=false; done
-  printf '{"benchmark": "collection-workers", "cpu": "%s", "isa": "%s", "images": %s, "one_process_2_threads_s": %s, "two_shards_1_thread_s": %s, "identical_features": %s}\n' \
-    "$cpu" "$isa" "$n_sub" "$one" "$two" "$identical" > "$out/workers.json"
+  printf '{"benchmark": "collection-workers", "cpu": "%s", "isa": "%s", "images": %s, "one_process_2_threads_s": %s, "two_shards_1_thread_s": %s, "identical_features": %s, "load_before": %s, "load_after": %s}\n' \
+    "$cpu" "$isa" "$n_sub" "$one" "$two" "$identical" "$load0" "$(load)" > "$out/workers.json"
 fi
-cat "$out/workers.json"
+[ -f "$out/workers.json" ] && cat "$out/workers.json"
 
 # 2. The whole collection in two shards.
 if [ ! -f "$out/extract-all.json" ]; then
+  load0=$(load)
   t=$(now)
   "$bin" extract --images "$work/collection" --out "$work/features" --shard 0/2 --threads 1 > "$work/extract-0.log" &
   "$bin" extract --images "$work/collection" --out "$work/features" --shard 1/2 --threads 1 > "$work/extract-1.log"
   wait
   s=$(since "$t")
   kp=$(cat "$work"/extract-*.log | grep -o '([0-9]* keypoints' | tr -dc '0-9\n' | awk '{s += $1} END {print s}')
-  printf '{"benchmark": "collection-extract", "cpu": "%s", "images": %s, "shards": 2, "seconds": %s, "keypoints": %s}\n' \
-    "$cpu" "$n_all" "$s" "${kp:-0}" > "$out/extract-all.json"
+  printf '{"benchmark": "collection-extract", "cpu": "%s", "images": %s, "shards": 2, "seconds": %s, "keypoints": %s, "load_before": %s, "load_after": %s}\n' \
+    "$cpu" "$n_all" "$s" "${kp:-0}" "$load0" "$(load)" > "$out/extract-all.json"
 fi
 cat "$out/extract-all.json"
 
@@ -113,6 +116,7 @@ fi
 
 # 5. Retrieval pairs, matched in two shards, merged.
 if [ ! -f "$out/match-all.json" ]; then
+  load0=$(load)
   t=$(now); "$bin" pairs --features "$work/features" --scheme retrieval:20 --codebook "$codebook" --out "$work/pairs.txt"
   ps=$(since "$t")
   rm -rf "$work/matches"; mkdir -p "$work/matches"
@@ -126,7 +130,7 @@ if [ ! -f "$out/match-all.json" ]; then
     --database "$work/collection.db" --overwrite > "$work/merge.log"
   gs=$(since "$t")
   np=$(wc -l < "$work/pairs.txt")
-  printf '{"benchmark": "collection-match", "cpu": "%s", "images": %s, "pairs": %s, "pairs_seconds": %s, "match_seconds_2_shards": %s, "merge_seconds": %s, "merge": "%s"}\n' \
-    "$cpu" "$n_all" "$np" "$ps" "$ms" "$gs" "$(head -1 "$work/merge.log")" > "$out/match-all.json"
+  printf '{"benchmark": "collection-match", "cpu": "%s", "images": %s, "pairs": %s, "pairs_seconds": %s, "match_seconds_2_shards": %s, "merge_seconds": %s, "merge": "%s", "load_before": %s, "load_after": %s}\n' \
+    "$cpu" "$n_all" "$np" "$ps" "$ms" "$gs" "$(head -1 "$work/merge.log")" "$load0" "$(load)" > "$out/match-all.json"
 fi
 cat "$out/match-all.json"
