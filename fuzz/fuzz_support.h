@@ -77,4 +77,21 @@ inline std::vector<std::string> SplitParts(const uint8_t* data, size_t size, siz
   return parts;
 }
 
+// Runs `parse(data, size)` on the input as it is and once more with its
+// checksum trailer re-sealed, so that mutations reach past the checksum test;
+// geodesc::Error is the expected outcome of bad input and is swallowed.
+template <typename Parse>
+int ParseAsIsAndSealed(const uint8_t* data, size_t size, Parse&& parse) {
+  auto run = [&](const uint8_t* d, size_t n) {
+    try {
+      parse(d, n);
+    } catch (const Error&) {
+    }
+  };
+  run(data, size);
+  std::vector<uint8_t> sealed = WithTrailingChecksum(data, size);
+  if (!sealed.empty()) run(sealed.data(), sealed.size());
+  return 0;
+}
+
 }  // namespace geodesc::fuzz
