@@ -19,7 +19,8 @@ namespace {
 class Extractor {
  public:
   Extractor(const std::optional<std::string>& model, int max_keypoints, const std::string& device,
-            const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size) {
+            const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size,
+            int dims, const std::optional<std::string>& pca) {
     ExtractionOptions o;
     o.kind = ParseDescriptorKind(descriptor);
     o.model_path = model.value_or("");
@@ -29,6 +30,8 @@ class Extractor {
     o.network.batch_size = batch_size;
     o.network.device = ParseDevice(device);
     o.network.precision = ParsePrecision(precision);
+    o.dims = dims;
+    o.pca_path = pca.value_or("");
     o.Check();
     // The model file is read once here only to raise OSError for a missing
     // or damaged file (every other construction error is a ValueError).
@@ -61,6 +64,7 @@ class Extractor {
   py::array DescribePatches(const py::object& patches) {
     const DescriptorNetwork* network = extractor_->network();
     if (!network) throw py::value_error("describe_patches needs a GeoDesc extractor (descriptor='geodesc')");
+    if (extractor_->options().dims > 0) throw py::value_error("describe_patches gives the full descriptors: dims applies to extract() and describe()");
     const int size = network->model().patch_size;
     if (!py::isinstance<py::array>(patches)) throw py::value_error("patches must be an N x 32 x 32 NumPy array");
     auto a = py::reinterpret_borrow<py::array>(patches);
@@ -106,22 +110,27 @@ Image -> features: SIFT keypoints, scale- and rotation-normalised 32 x 32
 patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
 
 Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
-          quantize=False, descriptor="geodesc", upright=False, batch_size=512)
+          quantize=False, descriptor="geodesc", upright=False, batch_size=512,
+          dims=0, pca=None)
   model          path of a .gdm model file; None: the shipped models/geodesc.gdm
                  (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
   max_keypoints  keypoint budget, largest first (0: none, -1: all)
   device         "auto" (a CUDA GPU if there is one), "cpu" or "cuda"
   precision      "auto" (bf16 on CPUs with AVX512_BF16), "fp32" or "bf16"
   quantize       uint8 descriptors (floor(128 f + 128), saturated)
-  descriptor     "geodesc", "sift", "rootsift" or "tfeat" (the baselines, same keypoints)
+  descriptor     "geodesc", "sift", "rootsift", "dspsift" or "tfeat" (the baselines, same keypoints)
+  dims           GeoDesc: project onto this many PCA directions (64, 32), renormalised
+                 (0: all 128); the PCA is `pca` or the model's side file MODEL.pca
+                 (`geodesc train-pca`)
 Raises OSError for a missing or damaged model file, ValueError for bad options.
 Calls release the GIL; one call at a time runs per Extractor.
 )doc")
       .def(py::init<const std::optional<std::string>&, int, const std::string&, const std::string&, bool,
-                    const std::string&, bool, int>(),
+                    const std::string&, bool, int, int, const std::optional<std::string>&>(),
            py::arg("model") = py::none(), py::arg("max_keypoints") = 8192, py::arg("device") = "auto",
            py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
-           py::arg("upright") = false, py::arg("batch_size") = 512)
+           py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
+           py::arg("pca") = py::none())
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 

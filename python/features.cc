@@ -50,7 +50,7 @@ Attributes (read-only NumPy views, valid while this object lives):
   scores       N float32: the SIFT detector's response
   descriptors  N x 128 float32 unit rows, or uint8 (quantize=True)
   image_size   (width, height)
-  descriptor   'geodesc', 'sift', 'rootsift' or 'tfeat'
+  descriptor   'geodesc', 'sift', 'rootsift', 'dspsift' or 'tfeat'
   model_id     the model file's checksum ('' for SIFT)
 
 Unpacks as a tuple: keypoints, scores, descriptors = features.

@@ -14,12 +14,12 @@ namespace geodesc::python {
 
 namespace {
 
-// ratio None: the descriptor's default (0.89 GeoDesc, 0.8 SIFT, as the CLI);
-// 0 (or >= 1): no ratio test.
+// ratio None: the descriptor's default (as the CLI: the GeoDesc model's
+// calibrated ratio, 0.89 without one; 0.8 SIFT); 0 (or >= 1): no ratio test.
 MatchOptions MatchingOptions(const std::optional<float>& ratio, bool mutual, const std::string& device,
-                             DescriptorKind kind) {
+                             DescriptorKind kind, float model_ratio) {
   MatchOptions o;
-  o.ratio = ratio.value_or(DefaultRatio(kind));
+  o.ratio = ratio.value_or(DefaultRatio(kind, model_ratio));
   o.mutual = mutual;
   o.neighbour_search = NeighbourSearchFor(ParseDevice(device));
   o.Check();
@@ -30,6 +30,11 @@ DescriptorKind KindOf(const py::handle& h) {
   return py::isinstance<FeatureSet>(h) ? h.cast<const FeatureSet&>().kind : DescriptorKind::kGeoDesc;
 }
 
+// The calibrated ratio of the model behind `h` (Features from an Extractor), 0 for arrays.
+float ModelRatioOf(const py::handle& h) {
+  return py::isinstance<FeatureSet>(h) ? h.cast<const FeatureSet&>().model_ratio : 0.0f;
+}
+
 py::tuple Match(const py::object& a, const py::object& b, const std::optional<float>& ratio, bool mutual,
                 const std::string& device) {
   py::object keep_a, keep_b;
@@ -37,7 +42,7 @@ py::tuple Match(const py::object& a, const py::object& b, const std::optional<fl
   if (!da.empty() && !db.empty() && da.cols != db.cols)
     throw py::value_error("descriptor dimensions differ: " + std::to_string(da.cols) + " and " +
                           std::to_string(db.cols));
-  const MatchOptions options = MatchingOptions(ratio, mutual, device, KindOf(a));
+  const MatchOptions options = MatchingOptions(ratio, mutual, device, KindOf(a), ModelRatioOf(a));
   std::vector<geodesc::Match> matches;
   {
     py::gil_scoped_release release;
@@ -50,7 +55,7 @@ py::dict MatchFeatures(const FeatureSet& a, const FeatureSet& b, const std::opti
                        const std::string& geometry, double threshold, const std::string& device) {
   CheckComparable(a, b, "features_a", "features_b");
   PairMatchOptions options;
-  options.matching = MatchingOptions(ratio, mutual, device, a.kind);
+  options.matching = MatchingOptions(ratio, mutual, device, a.kind, a.model_ratio);
   options.verification.model = ParseGeometryModel(geometry);
   options.verification.threshold_px = threshold;
   options.verification.Check();
@@ -117,8 +122,10 @@ Nearest-neighbour matching of two descriptor sets (the CLI's matcher).
 
 desc_a: N x D, desc_b: M x D, float32 unit rows or uint8 (de-quantised), or
 Features objects.
-ratio: Lowe's ratio test d1 <= ratio * d2; None: the descriptor's default
-(0.89 for GeoDesc, 0.8 for SIFT, as `geodesc match`); 0: none.
+ratio: Lowe's ratio test d1 <= ratio * d2; None: the descriptor's default, as
+`geodesc match`: for GeoDesc Features the model's calibrated ratio
+(Model.matching_ratio), 0.89 for a model without one or for bare arrays; 0.8
+for SIFT; 0: none.
 mutual: keep (i, j) only if i is also j's nearest neighbour.
 Returns (matches, distances): K x 2 int64 indices (into desc_a, desc_b) and K
 float32 L2 distances.

@@ -29,7 +29,9 @@ A .gdm model file's metadata (`geodesc info`): Model(path=None), None for the
 shipped model. OSError if the file is missing, truncated or damaged.
 Attributes: path, id (the checksum feature files record), name, steps (training
 steps), architecture, window_k (crop window in keypoint sigmas), level_blur,
-patch_size, descriptor_dim, standardization, card (the training summary, a dict).
+patch_size, descriptor_dim, standardization, matching_ratio (the calibrated ratio
+that match() uses for its features, None if the card has none: then 0.89),
+card (the training summary, a dict).
 )doc")
       .def(py::init(&OpenModel), py::arg("path") = py::none())
       .def_readonly("path", &Model::path)
@@ -42,6 +44,10 @@ patch_size, descriptor_dim, standardization, card (the training summary, a dict)
       .def_property_readonly("patch_size", [](const Model& x) { return x.file.patch_size; })
       .def_property_readonly("descriptor_dim", [](const Model& x) { return x.file.descriptor_dim; })
       .def_property_readonly("standardization", [](const Model& x) { return x.file.standardization; })
+      .def_property_readonly("matching_ratio", [](const Model& x) -> py::object {
+        if (x.file.matching_ratio() <= 0) return py::none();
+        return py::float_(x.file.matching_ratio());
+      })
       .def_property_readonly("card", [](const Model& x) {
         return py::module_::import("json").attr("loads")(x.file.card.dump());
       })

@@ -43,7 +43,7 @@ py::dict ColmapExport(const std::string& database, const std::string& images, co
   o.extraction.detector.max_keypoints = max_keypoints;
   o.extraction.network.device = ParseDevice(device);
   o.extraction.network.precision = ParsePrecision(precision);
-  o.matching.ratio = ratio.value_or(DefaultRatio(o.extraction.kind));
+  o.matching.ratio = ratio.value_or(WithFileErrors([&] { return DefaultMatchingRatio(o.extraction); }));
   o.matching.mutual = mutual;
   o.pairs = pairs;
   o.single_camera = single_camera;

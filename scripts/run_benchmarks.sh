@@ -26,7 +26,7 @@ tfeat=()
 [ -f "${GEODESC_TFEAT_WEIGHTS:-$here/../shared/models/tfeat-liberty.params}" ] && tfeat=(tfeat) \
   || echo "TFeat weights missing: its rows are left out" >&2
 graf=$eval_data/oxford/graf
-for d in sift rootsift geodesc "${tfeat[@]}"; do
+for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/homography-$d.json "$bin" eval homography --descriptor $d "${m[@]}" --json $R/homography-$d.json \
     --plot $R/homography-$d.png
@@ -40,9 +40,10 @@ run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
 run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json
+run $R/ratio-dspsift.json "$bin" eval ratio --descriptor dspsift --json $R/ratio-dspsift.json
 run $R/ratio-geodesc-uint8.json "$bin" eval ratio --quantize "${model[@]}" --json $R/ratio-geodesc-uint8.json
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
-for d in sift rootsift geodesc "${tfeat[@]}"; do
+for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/hpatches-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford" --descriptor $d "${m[@]}" \
     --json $R/hpatches-$d.json --plots $R
@@ -53,13 +54,13 @@ run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxfo
 # (hpatches-make --oriented); the report sets them beside the upright figures.
 [ -d "$work/hpatches-oxford-oriented" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" \
   --out "$work/hpatches-oxford-oriented" --oriented
-for d in sift rootsift geodesc "${tfeat[@]}" config2; do
+for d in sift rootsift dspsift geodesc "${tfeat[@]}" config2; do
   m=(--descriptor $d); [ $d = geodesc ] && m+=("${model[@]}"); [ $d = config2 ] && m=(--model models/l2net-sfm-hardnet.gdm)
   run $R/hpatches-oriented-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" "${m[@]}" \
     --json $R/hpatches-oriented-$d.json
 done
 for scene in fountain-P11 herzjesu-P8; do
-  for m in colmap sift geodesc "${tfeat[@]}"; do
+  for m in colmap sift dspsift geodesc "${tfeat[@]}"; do
     out=$R/sfm-$scene-$m.json
     [ -f "$out" ] && continue
     rm -rf "$work/sfm-$scene-$m"
@@ -72,6 +73,25 @@ out=$R/sfm-herzjesu-P8-geodesc-uint8.json
 [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-uint8"
 run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-uint8" \
   --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-geodesc-uint8.png
+# Compact descriptors (issue 25): the default model's PCA (models/geodesc.pca, geodesc train-pca on
+# training scenes only) at 64 and 32 dimensions, float and uint8. Only for the shipped model: a
+# --model given here has no PCA of its own unless its .pca side file exists.
+pca=models/geodesc.pca; [ $# -ge 1 ] && pca=${1%.gdm}.pca
+if [ -f "$pca" ]; then
+  for k in 64 32; do
+    run $R/hpatches-geodesc-d$k.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k "${model[@]}" \
+      --json $R/hpatches-geodesc-d$k.json
+    run $R/hpatches-geodesc-d$k-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k --quantize \
+      "${model[@]}" --json $R/hpatches-geodesc-d$k-u8.json
+    run $R/homography-geodesc-d$k.json "$bin" eval homography --dims $k "${model[@]}" --json $R/homography-geodesc-d$k.json
+    out=$R/sfm-herzjesu-P8-geodesc-d$k.json
+    [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-d$k"
+    run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-d$k" \
+      --dims $k "${model[@]}" --json "$out"
+  done
+  run $R/homography-geodesc-d64-uint8.json "$bin" eval homography --dims 64 --quantize "${model[@]}" \
+    --json $R/homography-geodesc-d64-uint8.json
+fi
 # Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
 val=()
 for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done

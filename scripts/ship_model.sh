@@ -4,9 +4,16 @@
 #     the held-out evaluation of scripts/eval_checkpoint.sh (512 match sets of the
 #     validation scenes: top-1 within match sets, ties to the later step). Only held-out
 #     training scenes decide, never eval/, so the benchmarks below cannot pick the model;
-#  2. keeps the current default as models/$KEEP_AS (unless that file exists);
-#  3. installs the choice as models/geodesc.gdm (copy to a temporary file, then rename);
-#  4. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
+#  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
+#     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
+#     on random warps of the images of its own held-out validation scenes
+#     (../shared/data/train/SCENE/images; `geodesc eval ratio --synthetic ... --store-in`),
+#     never on eval/; the figures go to docs/results/restart/ratio-calibration.json;
+#  3. keeps the current default as models/$KEEP_AS (unless that file exists), and installs
+#     the calibrated choice as models/geodesc.gdm (copy to a temporary file, then rename);
+#  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims; issue 25)
+#     on training-scene images only (`geodesc train-pca`);
+#  5. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
 #     result files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
 #   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-e2mean-2)
@@ -46,8 +53,18 @@ python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) el
   choice=$tmp/best.gdm
 echo "shipping $(basename "$choice") of $run"
 [ "${EVAL_ONLY:-0}" = 1 ] && exit 0
+held_out=()
+for s in $("$bin" info "$choice" --get /config/validation_scenes); do
+  [ -d "$here/../shared/data/train/$s/images" ] && held_out+=("$here/../shared/data/train/$s/images")
+done
+[ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
+"$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
+  --json "$out/ratio-calibration.json"
+choice=$tmp/calibrated.gdm
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"
 cp "$choice" models/geodesc.gdm.tmp
 mv models/geodesc.gdm.tmp models/geodesc.gdm
 "$bin" info | head -5
+"$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
+  --out models/geodesc.pca
 scripts/run_benchmarks.sh

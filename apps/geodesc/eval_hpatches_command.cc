@@ -89,7 +89,8 @@ void RegisterEvalHPatches(CLI::App* eval) {
     std::string data, split = "full", descriptor = "geodesc", model, device = "auto", name, json, plots,
                       descriptors_out, descriptors_in;
     bool quantize = false, raw = false;
-    int batch_size = 512;
+    int batch_size = 512, dims = 0;
+    std::string pca;
     HPatchesTaskOptions tasks;
   };
   auto a = std::make_shared<Args>();
@@ -97,10 +98,13 @@ void RegisterEvalHPatches(CLI::App* eval) {
   h->add_option("--data", a->data, "HPatches root: <seq>/{ref,e1..e5,h1..h5,t1..t5}.png")->required();
   h->add_option("--split", a->split, "full | a | b | c | illum | view")
       ->check(CLI::IsMember({"full", "a", "b", "c", "illum", "view"}))->capture_default_str();
-  h->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | tfeat")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  h->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | dspsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "dspsift", "tfeat"}))->capture_default_str();
   h->add_option("--model", a->model, kModelHelp);
   h->add_flag("--quantize", a->quantize, "uint8 descriptors (distances on the quantised values)");
+  h->add_option("--dims", a->dims, "GeoDesc: PCA-compacted descriptors of this dimension (0: all 128)")
+      ->check(CLI::Range(0, 128))->capture_default_str();
+  h->add_option("--pca", a->pca, "the PCA file for --dims (default: the model's MODEL.pca)");
   h->add_flag("--raw", a->raw, "TFeat only: its outputs as they are, not unit-normalised (as its authors match them)");
   h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
   h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
@@ -119,7 +123,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     a->tasks.Check();
     Check(!a->raw || a->descriptor == "tfeat", "--raw applies to --descriptor tfeat only");
     Check(!(a->raw && a->quantize), "--raw and --quantize exclude each other (quantising needs unit rows)");
-    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "");
+    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "");
     std::vector<std::string> seqs = HPatchesSplit(a->split, ListHPatchesSequences(a->data));
     std::unique_ptr<PatchDescriber> describer;
     if (a->descriptors_in.empty()) {
@@ -128,6 +132,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
       net.device = ParseDevice(a->device);
       describer =
           std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize, !a->raw);
+      describer->UsePca(a->dims, a->pca);
     }
     std::vector<HPatchesDescribed> described;
     {
@@ -163,6 +168,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     std::optional<bool> oriented = HPatchesSetOriented(a->data);
     r["oriented"] = oriented ? nlohmann::json(*oriented) : nlohmann::json();
     r["quantized"] = a->quantize;
+    if (a->dims > 0) r["dims"] = a->dims;
     r["normalized"] = !a->raw;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
     r["model"] = "";

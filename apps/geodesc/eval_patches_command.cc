@@ -44,8 +44,8 @@ void RegisterEvalPatches(CLI::App* eval) {
   CLI::App* cmd = eval->add_subcommand(
       "patches", "Held-out validation figures (FPR95, match-set top-1, AP) of a model or SIFT on prepared scenes");
   cmd->add_option("--data", a->data, "prepared scene directories (the runs' validation scenes)")->required();
-  cmd->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | tfeat")
-      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "tfeat"}))->capture_default_str();
+  cmd->add_option("--descriptor", a->descriptor, "geodesc | sift | rootsift | dspsift | tfeat")
+      ->check(CLI::IsMember({"geodesc", "sift", "rootsift", "dspsift", "tfeat"}))->capture_default_str();
   cmd->add_option("--model", a->model, kModelHelp);
   cmd->add_option("--set-size", a->set_size, "match-set size (the trainer uses its config's, at most 64)")
       ->check(CLI::Range(2, 64))->capture_default_str();

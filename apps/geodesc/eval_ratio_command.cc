@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -6,6 +7,7 @@
 #include "evaluation/ratio_benchmark.h"
 #include "extraction_flags.h"
 #include "image/image_io.h"
+#include "network/model_file.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/line_plot.h"
@@ -18,8 +20,9 @@ void RegisterEvalRatio(CLI::App* eval) {
   struct Args {
     ExtractionFlags flags;
     std::string baseline = "sift", oxford = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford";
-    std::vector<std::string> strecha;
+    std::vector<std::string> strecha, synthetic;
     bool no_strecha = false;
+    std::string store_in;
     float baseline_ratio = 0.8f;
     RatioBenchmarkOptions options;
     std::string json, plot;
@@ -35,6 +38,17 @@ void RegisterEvalRatio(CLI::App* eval) {
   cmd->add_option("--strecha", args->strecha,
                   "Strecha scene folders (images/, gt_dense_cameras/); default: eval/strecha/* next to --data");
   cmd->add_flag("--no-strecha", args->no_strecha, "Oxford pairs only");
+  cmd->add_option("--synthetic", args->synthetic,
+                  "image folders (or images) whose random warps are a data set of their own (e.g. held-out "
+                  "training scenes: ../shared/data/train/SCENE/images)");
+  cmd->add_option("--warps", args->options.synthetic_warps, "--synthetic: warps per image")
+      ->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->add_option("--max-side", args->options.synthetic_max_side, "--synthetic: images scaled to this longer side")
+      ->check(CLI::Range(64, 8192))->capture_default_str();
+  cmd->add_option("--seed", args->options.synthetic_seed, "--synthetic: seed of the warps")->capture_default_str();
+  cmd->add_option("--store-in", args->store_in,
+                  "write a copy of the GeoDesc model with the ratio found in its card (matching_ratio), the "
+                  "default of match, colmap-export and the Python API; needs --synthetic data only (--data '')");
   cmd->add_option("--homography-px", args->options.homography_px, "Oxford: correct within this many pixels")
       ->capture_default_str();
   cmd->add_option("--epipolar-px", args->options.epipolar_px, "Strecha: correct within this epipolar distance")
@@ -46,6 +60,22 @@ void RegisterEvalRatio(CLI::App* eval) {
     RatioBenchmarkOptions options = args->options;
     options.oxford_root = args->oxford;
     options.strecha_scenes = args->strecha;
+    for (const std::string& s : args->synthetic) {
+      std::error_code dir_ec;
+      if (fs::is_directory(s, dir_ec)) {
+        for (const std::string& p : ListImages(s)) options.synthetic_images.push_back(p);
+      } else {
+        Check(fs::exists(s, dir_ec), s + ": no such image or folder (--synthetic)");
+        options.synthetic_images.push_back(s);
+      }
+    }
+    if (!args->store_in.empty()) {
+      Check(args->flags.descriptor == "geodesc", "--store-in needs --descriptor geodesc");
+      Check(!options.synthetic_images.empty(), "--store-in needs --synthetic images to calibrate on");
+      Check(args->oxford.empty() && args->strecha.empty(),
+            "--store-in calibrates on --synthetic data only: pass --data '' (a model's own ratio must not come "
+            "from the evaluation sets)");
+    }
     if (options.strecha_scenes.empty() && !args->no_strecha && !args->oxford.empty()) {
       const fs::path root = fs::path(args->oxford).parent_path() / "strecha";
       if (fs::is_directory(root, ec))
@@ -54,7 +84,8 @@ void RegisterEvalRatio(CLI::App* eval) {
       std::sort(options.strecha_scenes.begin(), options.strecha_scenes.end());
     }
     const std::vector<double> grid = DefaultRatioGrid();
-    nlohmann::json j = {{"benchmark", "ratio"}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
+    nlohmann::json j = {{"benchmark", "ratio"}, {"synthetic_images", options.synthetic_images.size()},
+                        {"synthetic_warps", options.synthetic_warps}, {"synthetic_seed", options.synthetic_seed}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
                         {"homography_px", options.homography_px}, {"epipolar_px", options.epipolar_px},
                         {"quantized", args->flags.quantize}};
     std::map<std::string, std::vector<PrecisionPoint>> overall;
@@ -66,7 +97,7 @@ void RegisterEvalRatio(CLI::App* eval) {
       FeatureExtractor extractor(flags.ToOptions());
       ProgressBar bar("ratio " + descriptor);
       auto samples = CollectRatioBenchmark(
-          options, [&](const std::string& p) { return extractor.Extract(LoadGrayImage(p)); }, bar.callback());
+          options, [&](const cv::Mat& gray) { return extractor.Extract(gray); }, bar.callback());
       bar.Finish();
       std::vector<RatioSample> all;
       nlohmann::json sets;
@@ -111,6 +142,24 @@ void RegisterEvalRatio(CLI::App* eval) {
       std::vector<uchar> png;
       cv::imencode(".png", DrawLinePlot(series, po), png);
       WriteFileAtomic(args->plot, png.data(), png.size());
+    }
+    if (!args->store_in.empty()) {
+      const std::string source = args->flags.model.empty() ? DefaultModelPath() : args->flags.model;
+      ModelFile m = ReadModelFile(source);
+      std::vector<std::string> folders;
+      for (const std::string& s : args->synthetic) folders.push_back(fs::path(s).lexically_normal().string());
+      m.card["matching_ratio"] = std::round(chosen * 1000.0) / 1000.0;
+      m.card["matching_ratio_calibration"] = {
+          {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
+          {"baseline_precision", target_precision}, {"quantized", args->flags.quantize},
+          {"data", "synthetic warps of " + std::to_string(options.synthetic_images.size()) + " images"},
+          {"folders", folders}, {"warps", options.synthetic_warps}, {"seed", options.synthetic_seed},
+          {"max_side", options.synthetic_max_side}, {"homography_px", options.homography_px},
+          {"samples", baseline_samples.size()}};
+      WriteModelFile(args->store_in, m, m.stored_half);
+      j["stored_in"] = args->store_in;
+      std::printf("stored matching_ratio %.3f in %s (id %s)\n", m.card["matching_ratio"].get<double>(),
+                  args->store_in.c_str(), ReadModelFile(args->store_in).id.c_str());
     }
     if (!args->json.empty()) WriteFileAtomic(args->json, j.dump(1) + "\n");
   });

@@ -72,6 +72,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["ratio"] = args->ratio;
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
+    if (args->flags.dims > 0) j["dims"] = args->flags.dims;
     j["descriptor"] = r.method;
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",

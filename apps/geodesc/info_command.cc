@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "matching/pair_matcher.h"
 #include "network/descriptor_network.h"
 #include "util/error.h"
 
@@ -29,6 +30,12 @@ void PrintCardValue(const nlohmann::json& card, const std::string& pointer, cons
   }
 }
 
+std::string cv_format(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.2f", v);
+  return s;
+}
+
 // "NAME, STEPS of BUDGET training steps": the card's figures a user asks for first.
 std::string TrainingSummary(const ModelFile& m) {
   std::string s = (m.name().empty() ? std::string("unnamed") : m.name()) + ", " + std::to_string(m.steps());
@@ -36,6 +43,22 @@ std::string TrainingSummary(const ModelFile& m) {
   if (m.card.contains(budget) && m.card.at(budget).is_number_integer())
     s += " of " + std::to_string(m.card.at(budget).get<int64_t>());
   return s + " training steps";
+}
+
+// "0.845 (calibrated: ...)" or the fallback when the card has none.
+std::string MatchingRatio(const ModelFile& m) {
+  char s[64];
+  if (m.matching_ratio() <= 0) {
+    std::snprintf(s, sizeof s, "%.2f (none calibrated for this model: the default)", kFallbackGeoDescRatio);
+    return s;
+  }
+  std::snprintf(s, sizeof s, "%.3f", m.matching_ratio());
+  std::string out = s;
+  const auto c = m.card.find("matching_ratio_calibration");
+  if (c != m.card.end() && c->is_object())
+    out += " (calibrated: " + c->value("baseline", std::string("?")) + " precision at " +
+           cv_format(c->value("baseline_ratio", 0.0)) + " on " + c->value("data", std::string("?")) + ")";
+  return out;
 }
 
 std::string WeightScales(const ModelFile& m) {
@@ -72,6 +95,7 @@ void RegisterInfo(CLI::App& app) {
               << "weight scale:   " << WeightScales(m) << " (conv RMS / initial RMS)\n"
               << "descriptor:     " << m.descriptor_dim << "-d float, unit norm\n"
               << "trained:        " << TrainingSummary(m) << "\n"
+              << "matching ratio: " << MatchingRatio(m) << "\n"
               << "card:\n" << m.card.dump(2) << std::endl;
   });
 }

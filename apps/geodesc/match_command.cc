@@ -25,7 +25,9 @@ void RegisterMatch(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("match", "Match two images (or two .gdf feature files)");
   args->flags.Add(cmd);
-  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default 0.89 GeoDesc, 0.8 SIFT)");
+  cmd->add_option("--ratio", args->ratio,
+                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
+                  "without one; 0.8 for the others)");
   cmd->add_flag("--no-ratio", args->no_ratio, "switch the ratio test off");
   cmd->add_flag("--no-mutual", args->no_mutual, "switch the mutual nearest-neighbour check off");
   cmd->add_option("--geometry", args->geometry, "fundamental | homography")
@@ -48,7 +50,7 @@ void RegisterMatch(CLI::App& app) {
     FeatureSet b = LoadOrExtract(args->image_b, args->flags, &extractor);
     CheckComparable(a, b, args->image_a, args->image_b);
     PairMatchOptions options;
-    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(a.kind));
+    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(a));
     options.matching.mutual = !args->no_mutual;
     options.matching.neighbour_search = args->flags.MatchingSearch();
     options.verification.model = ParseGeometryModel(args->geometry);
@@ -57,6 +59,7 @@ void RegisterMatch(CLI::App& app) {
     nlohmann::json json = PairMatchToJson(a, b, result);
     json["ratio"] = options.matching.ratio;
     json["mutual"] = options.matching.mutual;
+    json["dims"] = a.descriptors.cols;
     json["geometry"] = args->geometry;
     if (extractor && extractor->network())
       json["model_name"] = extractor->network()->model().name();

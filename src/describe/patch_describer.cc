@@ -3,7 +3,10 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "describe/dsp_sift.h"
+#include "describe/feature_extractor.h"
 #include "describe/quantize.h"
+#include "features/descriptor_pca.h"
 #include "describe/sift_descriptor.h"
 #include "features/patch_sampler.h"
 #include "network/tfeat.h"
@@ -15,23 +18,36 @@ PatchDescriber::PatchDescriber(DescriptorKind kind, const std::string& model_pat
                                bool quantize, bool normalize)
     : kind_(kind), quantize_(quantize) {
   Check(normalize || kind == DescriptorKind::kTfeat, "only TFeat descriptors can be left unnormalised");
-  if (kind == DescriptorKind::kGeoDesc)
-    network_ = std::make_unique<DescriptorNetwork>(LoadModel(model_path.empty() ? DefaultModelPath() : model_path),
-                                                   network);
+  model_path_ = model_path.empty() ? DefaultModelPath() : model_path;
+  if (kind == DescriptorKind::kGeoDesc) network_ = std::make_unique<DescriptorNetwork>(LoadModel(model_path_), network);
   if (kind == DescriptorKind::kTfeat) tfeat_ = std::make_unique<TfeatNetwork>(model_path, network, normalize);
 }
 
 PatchDescriber::~PatchDescriber() = default;
 
+void PatchDescriber::UsePca(int dims, const std::string& pca_path) {
+  Check(dims >= 0 && dims <= 128, "--dims must be in [0, 128] (0: the full descriptors)");
+  Check(dims == 0 || network_, "--dims (PCA) applies to --descriptor geodesc only");
+  dims_ = dims;
+  pca_ = dims > 0 ? std::make_shared<const DescriptorPca>(LoadModelPca(pca_path, model_path_, network_->model()))
+                  : nullptr;
+}
+
 namespace {
 
-cv::Mat DescribeSift(const cv::Mat& column, bool root, double patch_sigmas) {
+cv::Mat DescribeSift(const cv::Mat& column, DescriptorKind kind, double patch_sigmas) {
   const int side = column.cols, n = column.rows / side;
   cv::Mat out(n, 128, CV_32F, cv::Scalar(0));
   const float c = (side - 1) / 2.0f;
+  const bool root = kind == DescriptorKind::kRootSift;
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
     for (int k = range.start; k < range.end; ++k) {
+      if (kind == DescriptorKind::kDspSift) {
+        DspSiftOfPatch(column.rowRange(k * side, (k + 1) * side), static_cast<float>(2.0 * side / patch_sigmas),
+                       DspSiftOptions{}, out.row(k));
+        continue;
+      }
       // octave 0: the descriptor is computed on the (1.6-blurred) patch itself.
       std::vector<cv::KeyPoint> kp{cv::KeyPoint(c, c, static_cast<float>(2.0 * side / patch_sigmas), 0.0f, 0.0f, 0)};
       cv::Mat d;
@@ -71,8 +87,9 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
       network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
     }
   } else {
-    out = DescribeSift(column, kind_ == DescriptorKind::kRootSift, sift_patch_sigmas_);
+    out = DescribeSift(column, kind_, sift_patch_sigmas_);
   }
+  if (pca_) out = pca_->Project(out, dims_);
   return quantize_ ? QuantizeDescriptors(out) : out;
 }
 

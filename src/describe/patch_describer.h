@@ -7,6 +7,7 @@
 //    patch centre (pixel 32, 32) with KeyPoint::size = 65 / 5.303, octave 0,
 //    as hpatches-benchmark's extract_opencv_sift.py: the 4x4-cell descriptor
 //    window then spans the patch. RootSIFT: L1-normalised, square-rooted.
+//  * DSP-SIFT: the same keypoint, SIFT pooled over window sizes (describe/dsp_sift.h).
 //    Patches cut with another window (the prepared training scenes: k sigma)
 //    set the span with SetSiftPatchSpan(k).
 // All descriptors come back unit-norm CV_32F (TFeat: optionally raw), or uint8
@@ -23,6 +24,7 @@
 namespace geodesc {
 
 class TfeatNetwork;
+struct DescriptorPca;
 
 class PatchDescriber {
  public:
@@ -41,6 +43,10 @@ class PatchDescriber {
   // that SIFT assumes: 10.606 (HPatches, the default) or a scene's window k.
   void SetSiftPatchSpan(double sigmas) { sift_patch_sigmas_ = sigmas; }
 
+  // GeoDesc: project onto `dims` PCA directions (ExtractionOptions::dims,
+  // pca_path), before any quantisation.
+  void UsePca(int dims, const std::string& pca_path);
+
   const DescriptorNetwork* network() const { return network_.get(); }
 
  private:
@@ -49,6 +55,9 @@ class PatchDescriber {
   double sift_patch_sigmas_ = 10.606;
   std::unique_ptr<DescriptorNetwork> network_;
   std::unique_ptr<TfeatNetwork> tfeat_;
+  std::string model_path_;
+  int dims_ = 0;
+  std::shared_ptr<const DescriptorPca> pca_;
 };
 
 }  // namespace geodesc

@@ -6,6 +6,7 @@
 #include "evaluation/epipolar_ground_truth.h"
 #include "evaluation/ground_truth_cameras.h"
 #include "evaluation/homography_benchmark.h"
+#include "image/image_io.h"
 #include "matching/homography_io.h"
 #include "util/error.h"
 
@@ -17,12 +18,27 @@ void Append(std::vector<RatioSample>* to, const std::vector<RatioSample>& from) 
   to->insert(to->end(), from.begin(), from.end());
 }
 
+// Samples of a pair with a ground-truth homography a -> b.
+std::vector<RatioSample> HomographySamples(const FeatureSet& a, const FeatureSet& b, const cv::Mat& H, double px) {
+  const double t2 = px * px;
+  auto judge = [&](size_t i, size_t j) {
+    const cv::Point2d p = ApplyHomography(H, a.keypoints[i].x, a.keypoints[i].y);
+    if (!(p.x >= 0 && p.y >= 0 && p.x <= b.image_width - 1 && p.y <= b.image_height - 1)) return -1;
+    const double dx = p.x - b.keypoints[j].x, dy = p.y - b.keypoints[j].y;
+    return dx * dx + dy * dy <= t2 ? 1 : 0;
+  };
+  return CollectRatioSamples(a, b, judge);
+}
+
 }  // namespace
 
 std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
                                                                       const Describe& describe,
                                                                       const ProgressCallback& progress) {
-  Check(!options.oxford_root.empty() || !options.strecha_scenes.empty(), "ratio benchmark: no data sets given");
+  Check(!options.oxford_root.empty() || !options.strecha_scenes.empty() || !options.synthetic_images.empty(),
+        "ratio benchmark: no data sets given");
+  Check(options.synthetic_warps >= 1 && options.synthetic_warps <= 100, "ratio benchmark: warps must be in [1, 100]");
+  options.synthetic_warp.Check();
   std::vector<std::string> oxford;
   if (!options.oxford_root.empty())
     for (const std::string& name : ListOxfordSequences(options.oxford_root))
@@ -45,7 +61,7 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
     Check(s.images.size() >= 2, dir + ": needs at least two images with cameras");
     scenes.push_back(std::move(s));
   }
-  size_t total = oxford.size() * 5, done = 0;
+  size_t total = oxford.size() * 5 + options.synthetic_images.size() * options.synthetic_warps, done = 0;
   for (const Scene& s : scenes) total += s.images.size() - 1;
   auto step = [&] {
     if (progress) progress(++done, total);
@@ -53,29 +69,21 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
 
   std::map<std::string, std::vector<RatioSample>> out;
   for (const std::string& seq : oxford) {
-    const FeatureSet a = describe((fs::path(seq) / "img1.png").string());
+    const FeatureSet a = describe(LoadGrayImage((fs::path(seq) / "img1.png").string()));
     for (int n = 2; n <= 6; ++n) {
       const fs::path img = fs::path(seq) / ("img" + std::to_string(n) + ".png");
       const fs::path hp = fs::path(seq) / ("H1to" + std::to_string(n) + "p.xml");
       Check(fs::exists(img) && fs::exists(hp), seq + ": missing img" + std::to_string(n) + " or its homography");
-      const FeatureSet b = describe(img.string());
-      const cv::Mat H = ReadHomography(hp.string());
-      const double t2 = options.homography_px * options.homography_px;
-      auto judge = [&](size_t i, size_t j) {
-        const cv::Point2d p = ApplyHomography(H, a.keypoints[i].x, a.keypoints[i].y);
-        if (!(p.x >= 0 && p.y >= 0 && p.x <= b.image_width - 1 && p.y <= b.image_height - 1)) return -1;
-        const double dx = p.x - b.keypoints[j].x, dy = p.y - b.keypoints[j].y;
-        return dx * dx + dy * dy <= t2 ? 1 : 0;
-      };
-      Append(&out["oxford"], CollectRatioSamples(a, b, judge));
+      const FeatureSet b = describe(LoadGrayImage(img.string()));
+      Append(&out["oxford"], HomographySamples(a, b, ReadHomography(hp.string()), options.homography_px));
       step();
     }
   }
   for (const Scene& s : scenes) {
     const fs::path dir = fs::path(options.strecha_scenes[&s - scenes.data()]) / "images";
-    FeatureSet a = describe((dir / s.images[0]).string());
+    FeatureSet a = describe(LoadGrayImage((dir / s.images[0]).string()));
     for (size_t k = 1; k < s.images.size(); ++k) {
-      FeatureSet b = describe((dir / s.images[k]).string());
+      FeatureSet b = describe(LoadGrayImage((dir / s.images[k]).string()));
       const Eigen::Matrix3d F = FundamentalFromCameras(s.cameras.at(s.images[k - 1]), s.cameras.at(s.images[k]));
       auto judge = [&](size_t i, size_t j) {
         const Eigen::Vector2d xa(a.keypoints[i].x, a.keypoints[i].y), xb(b.keypoints[j].x, b.keypoints[j].y);
@@ -83,6 +91,17 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
       };
       Append(&out[s.name], CollectRatioSamples(a, b, judge));
       a = std::move(b);
+      step();
+    }
+  }
+  // Seeds per image and warp: the same pairs whatever the order of the images.
+  for (size_t i = 0; i < options.synthetic_images.size(); ++i) {
+    const cv::Mat gray = LimitImageSide(LoadGrayImage(options.synthetic_images[i], 32), options.synthetic_max_side);
+    const FeatureSet a = describe(gray);
+    for (int w = 0; w < options.synthetic_warps; ++w) {
+      const uint64_t seed = options.synthetic_seed * 1000003ULL + i * 101ULL + static_cast<uint64_t>(w);
+      const SyntheticPair pair = MakeSyntheticPair(gray, options.synthetic_warp, seed);
+      Append(&out["synthetic"], HomographySamples(a, describe(pair.b), pair.H, options.homography_px));
       step();
     }
   }

@@ -1,7 +1,10 @@
 // Collects ratio-test samples (see ratio_study.h) on image pairs with ground
 // truth: every Oxford sequence's img1 against img2..img6 (correct within
 // `homography_px` under the true homography) and consecutive image pairs of
-// Strecha scenes (correct within `epipolar_px` of the true epipolar lines).
+// Strecha scenes (correct within `epipolar_px` of the true epipolar lines);
+// and synthetic pairs, each image against random warps of itself
+// (evaluation/synthetic_pairs.h: correct within `homography_px`), which let a
+// model's ratio be calibrated on training images rather than on eval/.
 #pragma once
 
 #include <functional>
@@ -10,6 +13,7 @@
 #include <vector>
 
 #include "evaluation/ratio_study.h"
+#include "evaluation/synthetic_pairs.h"
 #include "features/feature_set.h"
 #include "util/progress.h"
 
@@ -20,10 +24,17 @@ struct RatioBenchmarkOptions {
   std::vector<std::string> strecha_scenes;  // folders with images/ and gt_dense_cameras/
   double homography_px = 3.0;
   double epipolar_px = 3.0;
+  // Data set "synthetic": each of these images (scaled to at most
+  // `synthetic_max_side`) against `synthetic_warps` warps of itself.
+  std::vector<std::string> synthetic_images;
+  int synthetic_warps = 2;
+  int synthetic_max_side = 1024;
+  uint64_t synthetic_seed = 1;
+  SyntheticWarpOptions synthetic_warp;
 };
 
 // Samples per data set ("oxford", and each Strecha scene by folder name).
-using Describe = std::function<FeatureSet(const std::string& image_path)>;
+using Describe = std::function<FeatureSet(const cv::Mat& gray)>;
 std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
                                                                       const Describe& describe,
                                                                       const ProgressCallback& progress = nullptr);

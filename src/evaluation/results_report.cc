@@ -47,6 +47,7 @@ std::string Thousands(double v) {
 std::string Pretty(const std::string& d) {
   if (d == "sift") return "SIFT";
   if (d == "rootsift") return "RootSIFT";
+  if (d == "dspsift") return "DSP-SIFT";
   if (d == "geodesc") return "GeoDesc";
   if (d == "tfeat") return "TFeat";
   if (d == "colmap-sift") return "COLMAP SIFT";
@@ -66,6 +67,8 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   // Models other than the shipped one (the ablation runs) carry their config name.
   const std::string name = j.value("model_name", std::string());
   if (d == "geodesc" && !name.empty()) label += " (" + name + ")";
+  const int dims = j.value("dims", 0);
+  if (dims > 0 && dims < 128) label += " " + std::to_string(dims) + "-d";
   if (j.value("quantized", false)) label += " uint8";
   return label;
 }
@@ -74,7 +77,8 @@ int DescriptorOrder(const std::string& label) {
   if (label.rfind("COLMAP", 0) == 0) return 0;
   if (label.rfind("SIFT", 0) == 0) return 1;
   if (label.rfind("RootSIFT", 0) == 0) return 2;
-  return 3;
+  if (label.rfind("DSP-SIFT", 0) == 0) return 3;
+  return 4;
 }
 
 using LabelledResults = std::vector<std::pair<std::string, const Result*>>;
@@ -86,7 +90,7 @@ void SortByDescriptor(LabelledResults* v) {
   });
 }
 
-// The results with their labels, in descriptor order (COLMAP, SIFT, RootSIFT, learned).
+// The results with their labels, in descriptor order (COLMAP, SIFT, RootSIFT, DSP-SIFT, learned).
 LabelledResults ByDescriptor(const std::vector<const Result*>& rs) {
   LabelledResults v;
   for (const Result* r : rs) v.push_back({Label(r->j), r});

@@ -10,6 +10,7 @@ const char* DescriptorKindName(DescriptorKind kind) {
     case DescriptorKind::kSift: return "sift";
     case DescriptorKind::kRootSift: return "rootsift";
     case DescriptorKind::kTfeat: return "tfeat";
+    case DescriptorKind::kDspSift: return "dspsift";
   }
   return "unknown";
 }
@@ -19,7 +20,8 @@ DescriptorKind ParseDescriptorKind(const std::string& name) {
   if (name == "sift") return DescriptorKind::kSift;
   if (name == "rootsift") return DescriptorKind::kRootSift;
   if (name == "tfeat") return DescriptorKind::kTfeat;
-  throw Error("unknown descriptor '" + name + "' (expected geodesc, sift, rootsift or tfeat)");
+  if (name == "dspsift") return DescriptorKind::kDspSift;
+  throw Error("unknown descriptor '" + name + "' (expected geodesc, sift, rootsift, dspsift or tfeat)");
 }
 
 cv::Mat FloatDescriptors(const FeatureSet& features) { return FloatDescriptors(features.descriptors); }

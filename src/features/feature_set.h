@@ -11,7 +11,7 @@
 
 namespace geodesc {
 
-enum class DescriptorKind : uint32_t { kGeoDesc = 0, kSift = 1, kRootSift = 2, kTfeat = 3 };
+enum class DescriptorKind : uint32_t { kGeoDesc = 0, kSift = 1, kRootSift = 2, kTfeat = 3, kDspSift = 4 };
 // Learned descriptors have signed components (GeoDesc, TFeat); SIFT's are >= 0.
 inline bool IsLearned(DescriptorKind kind) { return kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat; }
 
@@ -27,6 +27,10 @@ struct FeatureSet {
   DescriptorKind kind = DescriptorKind::kGeoDesc;
   // Identifies the model (its checksum) for GeoDesc; empty for SIFT/RootSIFT.
   std::string model_id;
+  // The ratio the model that made them was calibrated for (its card's
+  // matching_ratio, see network/model_file.h), also stored in .gdf files; 0
+  // where none is known (SIFT, older models, files written before it was stored).
+  float model_ratio = 0;
 
   size_t size() const { return keypoints.size(); }
   bool quantized() const { return descriptors.type() == CV_8U; }

@@ -4,7 +4,10 @@
 
 namespace geodesc {
 
-float DefaultRatio(DescriptorKind kind) { return kind == DescriptorKind::kGeoDesc ? 0.89f : 0.8f; }
+float DefaultRatio(DescriptorKind kind, float model_ratio) {
+  if (kind != DescriptorKind::kGeoDesc) return 0.8f;
+  return model_ratio > 0 && model_ratio < 1 ? model_ratio : kFallbackGeoDescRatio;
+}
 
 std::vector<Match> PairMatchResult::Inliers() const {
   std::vector<Match> out;

@@ -10,9 +10,13 @@
 
 namespace geodesc {
 
-// The ratio each descriptor is used with (paper §5.1: 0.89 gives GeoDesc the
-// precision SIFT has at Lowe's 0.8).
-float DefaultRatio(DescriptorKind kind);
+// The ratio each descriptor is used with: for GeoDesc the model's own
+// calibrated ratio (`model_ratio`, FeatureSet::model_ratio / the card's
+// matching_ratio) where it has one, else 0.89 (paper §5.1: the ratio that gives
+// the paper's model the precision SIFT has at Lowe's 0.8); 0.8 for the others.
+constexpr float kFallbackGeoDescRatio = 0.89f;
+float DefaultRatio(DescriptorKind kind, float model_ratio = 0);
+inline float DefaultRatio(const FeatureSet& features) { return DefaultRatio(features.kind, features.model_ratio); }
 
 struct PairMatchOptions {
   MatchOptions matching;

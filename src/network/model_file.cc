@@ -81,6 +81,13 @@ std::string ModelFile::name() const { return card.value("name", std::string()); 
 
 int ModelFile::steps() const { return card.value("steps", 0); }
 
+float ModelFile::matching_ratio() const {
+  auto it = card.find("matching_ratio");
+  if (it == card.end() || !it->is_number()) return 0.0f;
+  const double r = it->get<double>();
+  return std::isfinite(r) && r > 0 && r < 1 ? static_cast<float>(r) : 0.0f;
+}
+
 std::map<std::string, std::vector<int64_t>> L2NetTensorShapes() {
   const int64_t in[6] = {1, 32, 32, 64, 64, 128}, out[6] = {32, 32, 64, 64, 128, 128};
   std::map<std::string, std::vector<int64_t>> shapes;
@@ -205,6 +212,7 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
         n *= s;
       }
       size_t elem = dtype == "f16" ? 2 : 4;
+      if (elem == 2) model.stored_half = true;
       Check(bytes == static_cast<size_t>(n) * elem, name + ": tensor byte count does not match its shape");
       Check(offset <= blob_size && bytes <= blob_size - offset, name + ": tensor data beyond end of file");
       td.values.resize(static_cast<size_t>(n));

@@ -46,9 +46,18 @@ struct ModelFile {
   // feature files. Empty for a model not yet written.
   std::string id;
 
+  // True when the file stored its weights as float16 (rewriting keeps it so).
+  bool stored_half = false;
+
   // The card's fields that other code reads ("" / 0 for a card without them).
   std::string name() const;
   int steps() const;
+  // The ratio-test threshold calibrated for this model (card "matching_ratio",
+  // written by `eval ratio --store-in` when scripts/ship_model.sh ships it):
+  // the ratio at which its precision equals SIFT's at Lowe's 0.8 on held-out
+  // data. 0 for a card without a valid one (older files: matching falls back
+  // to 0.89, pair_matcher.h).
+  float matching_ratio() const;
 };
 
 // Writes atomically; `half` stores tensors as float16 (BatchNorm statistics
