@@ -38,6 +38,7 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
   w.Put<uint32_t>(static_cast<uint32_t>(f.kind));
   w.Put<uint32_t>(static_cast<uint32_t>(f.image_width));
   w.Put<uint32_t>(static_cast<uint32_t>(f.image_height));
+  w.Put<float>(f.model_ratio);
   w.PadTo(64);
   w.Append(f.model_id.data(), f.model_id.size());
   w.PadTo(kHeaderSize);
@@ -81,6 +82,9 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   f.image_width = static_cast<int>(width);
   f.image_height = static_cast<int>(height);
   f.kind = static_cast<DescriptorKind>(kind);
+  // Offset 36: the model's calibrated ratio; files before it hold 0 there (unknown).
+  const float ratio = r.Get<float>();
+  f.model_ratio = ratio > 0 && ratio < 1 ? ratio : 0;
   r.Seek(64);
   const char* id = reinterpret_cast<const char*>(r.Skip(kModelIdSize));
   f.model_id.assign(id, strnlen(id, kModelIdSize));

@@ -10,7 +10,9 @@
 //   24      4     u32 descriptor kind: 0 geodesc, 1 sift, 2 rootsift, 3 tfeat, 4 dspsift
 //   28      4     u32 image width
 //   32      4     u32 image height
-//   36      28    reserved (zero)
+//   36      4     float32 the model's calibrated matching ratio (0: unknown; see
+//                 DefaultRatio in matching/pair_matcher.h)
+//   40      24    reserved (zero)
 //   64      64    model id, ASCII, zero-padded (empty for SIFT)
 //   128     N*24  keypoints: float32 x, y, scale, orientation, response; int32 octave
 //   ...     N*D*s descriptors, row-major (s = 4 or 1)

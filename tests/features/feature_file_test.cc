@@ -54,6 +54,27 @@ TEST_F(FeatureFileTest, RoundTripFloatAndUint8) {
   }
 }
 
+// The model's calibrated ratio travels with the features, so that matching
+// feature files uses the ratio that matching the images would.
+TEST_F(FeatureFileTest, CarriesTheModelsRatio) {
+  FeatureSet f = Sample(true);
+  f.model_ratio = 0.824f;
+  WriteFeatureFile(dir_ + "/r.gdf", f);
+  EXPECT_FLOAT_EQ(ReadFeatureFile(dir_ + "/r.gdf").model_ratio, 0.824f);
+  f.model_ratio = 0;  // unknown, as in files written before the field
+  WriteFeatureFile(dir_ + "/u.gdf", f);
+  EXPECT_EQ(ReadFeatureFile(dir_ + "/u.gdf").model_ratio, 0.0f);
+}
+
+TEST(FeatureDirectory, ListsTheImagesOfItsFeatureFilesSorted) {
+  const std::string dir = testing::MakeTempDir("gdfdir");
+  for (const char* name : {"b.jpg", "a.png", "c.JPG"}) WriteFeatureFile(dir + "/" + name + ".gdf", Sample(false));
+  std::ofstream(dir + "/notes.txt") << "not a feature file";
+  EXPECT_EQ(FeatureDirectoryImages(dir), (std::vector<std::string>{"a.png", "b.jpg", "c.JPG"}));
+  std::filesystem::remove_all(dir);
+  EXPECT_THROW(FeatureDirectoryImages(dir), Error);
+}
+
 TEST_F(FeatureFileTest, EmptySetRoundTrips) {
   FeatureSet f;
   f.kind = DescriptorKind::kSift;
