@@ -7,6 +7,7 @@
 #include "image/image_io.h"
 #include "matching/homography_io.h"
 #include "matching/match_visualization.h"
+#include "describe/view_synthesis.h"
 #include "matching/pair_matcher.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -21,6 +22,8 @@ void RegisterMatch(CLI::App& app) {
     std::string geometry = "fundamental", viz, json, gt_homography, image_a, image_b;
     MatchDrawingOptions drawing;
     double threshold = 4.0, gt_threshold = 3.0;
+    bool view_synthesis = false;
+    ViewSynthesisOptions views;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("match", "Match two images (or two .gdf feature files)");
@@ -42,21 +45,52 @@ void RegisterMatch(CLI::App& app) {
   cmd->add_option("--gt-homography", args->gt_homography,
                   "ground-truth homography A->B: also count correct matches");
   cmd->add_option("--gt-threshold", args->gt_threshold, "pixel error for a correct match")->capture_default_str();
+  cmd->add_flag("--view-synthesis", args->view_synthesis,
+                "extreme viewpoints (ASIFT/MODS): if the plain match verifies fewer than --vs-min-inliers, match "
+                "again over 17 simulated tilts and rotations of each image (images only, not feature files)");
+  cmd->add_option("--vs-min-inliers", args->views.min_inliers,
+                  "--view-synthesis: synthesise only below this many verified inliers (0: always)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--vs-keypoints", args->views.max_keypoints_per_view, "--view-synthesis: keypoint budget per view")
+      ->check(CLI::Range(16, 1 << 20))->capture_default_str();
   cmd->add_option("A", args->image_a, "first image or feature file")->required();
   cmd->add_option("B", args->image_b, "second image or feature file")->required();
   cmd->callback([args] {
     std::unique_ptr<FeatureExtractor> extractor;
-    FeatureSet a = LoadOrExtract(args->image_a, args->flags, &extractor);
-    FeatureSet b = LoadOrExtract(args->image_b, args->flags, &extractor);
-    CheckComparable(a, b, args->image_a, args->image_b);
+    FeatureSet a, b;
+    if (args->view_synthesis) {
+      Check(!IsFeatureFile(args->image_a) && !IsFeatureFile(args->image_b),
+            "--view-synthesis needs the images, not feature files");
+    } else {
+      a = LoadOrExtract(args->image_a, args->flags, &extractor);
+      b = LoadOrExtract(args->image_b, args->flags, &extractor);
+      CheckComparable(a, b, args->image_a, args->image_b);
+    }
     PairMatchOptions options;
-    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(a));
+    const float default_ratio = args->view_synthesis ? DefaultMatchingRatio(args->flags.ToOptions()) : DefaultRatio(a);
+    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : default_ratio);
     options.matching.mutual = !args->no_mutual;
     options.matching.neighbour_search = args->flags.MatchingSearch();
     options.verification.model = ParseGeometryModel(args->geometry);
     options.verification.threshold_px = args->threshold;
-    PairMatchResult result = MatchFeatureSets(a, b, options);
+    PairMatchResult result;
+    nlohmann::json synthesis;
+    if (args->view_synthesis) {
+      ViewSynthesisResult v = MatchWithViewSynthesis(LoadGrayImage(args->image_a), LoadGrayImage(args->image_b),
+                                                     args->flags.ToOptions(), options, args->views);
+      a = std::move(v.a);
+      b = std::move(v.b);
+      result.putative = std::move(v.putative);
+      result.verification = std::move(v.verification);
+      synthesis = {{"synthesised", v.synthesised}, {"plain_inliers", v.plain_inliers}, {"views_a", v.views_a},
+                   {"views_b", v.views_b}, {"min_inliers", args->views.min_inliers},
+                   {"keypoints_per_view", args->views.max_keypoints_per_view}, {"seconds_plain", v.seconds_plain},
+                   {"seconds_views", v.seconds_views}};
+    } else {
+      result = MatchFeatureSets(a, b, options);
+    }
     nlohmann::json json = PairMatchToJson(a, b, result);
+    if (args->view_synthesis) json["view_synthesis"] = synthesis;
     json["ratio"] = options.matching.ratio;
     json["mutual"] = options.matching.mutual;
     json["dims"] = a.descriptors.cols;
@@ -79,6 +113,17 @@ void RegisterMatch(CLI::App& app) {
       }
       json["correct"] = correct;
       json["correct_inliers"] = correct_inliers;
+      // The fitted homography against the true one: mean distance of image A's corners.
+      if (!result.verification.model.empty() && options.verification.model == GeometryModel::kHomography) {
+        double err = 0;
+        const double w = a.image_width - 1.0, h = a.image_height - 1.0;
+        for (const cv::Point2d& c : std::vector<cv::Point2d>{{0, 0}, {w, 0}, {w, h}, {0, h}}) {
+          const cv::Point2d t = ApplyHomography(H, c.x, c.y), e = ApplyHomography(result.verification.model, c.x, c.y);
+          err += std::hypot(t.x - e.x, t.y - e.y) / 4;
+        }
+        json["corner_error_px"] = err;
+        std::cout << ", corner error " << err << " px";
+      }
       json["gt_threshold_px"] = args->gt_threshold;
       std::cout << ", correct (GT H, " << args->gt_threshold << " px) " << correct;
     }
