@@ -37,8 +37,8 @@ void RegisterEvalRetrieval(CLI::App* eval) {
     a->options.progress = bar.callback();
     const RetrievalBenchmarkResult r = RunRetrievalBenchmark(a->options);
     bar.Finish();
-    std::printf("%zu images of %zu scenes: %zu co-visible pairs of %zu\n", r.images, r.scenes, r.covisible_pairs,
-                r.exhaustive_pairs);
+    std::printf("%zu images of %zu scenes (%zu of scenes without a model, distractors only): %zu co-visible "
+                "pairs of %zu\n", r.images, r.scenes, r.images_without_model, r.covisible_pairs, r.exhaustive_pairs);
     std::printf("%6s %10s %12s %10s\n", "k", "pairs", "recall %", "same scene %");
     for (const RetrievalRecall& row : r.rows)
       std::printf("%6d %10zu %12.1f %10.1f\n", row.k, row.pairs, 100 * row.recall, 100 * row.same_scene);

@@ -45,11 +45,13 @@ RetrievalBenchmarkResult RunRetrievalBenchmark(const RetrievalBenchmarkOptions& 
   for (const auto& [scene, dir] : options.scene_models)
     for (const auto& [a, b] : CovisiblePairs(colmap::ReadSparseModel(dir), options.min_shared_points))
       covisible.insert(std::minmax(scene + options.separator + a, scene + options.separator + b));
+  size_t without_model = 0;
   for (const std::string& n : names) {
     const size_t at = n.find(options.separator);
-    Check(at != std::string::npos && options.scene_models.count(n.substr(0, at)),
-          n + ": not named <scene>" + options.separator + "<file> with a scene model given");
+    Check(at != std::string::npos, n + ": not named <scene>" + options.separator + "<file>");
     scenes.push_back(n.substr(0, at));
+    // Scenes without an SfM model stay in as distractors: they have no co-visible pairs.
+    without_model += options.scene_models.count(scenes.back()) == 0;
   }
   const VladCodebook codebook = ReadVladCodebook(options.codebook);
   cv::Mat vectors(static_cast<int>(names.size()), codebook.centers.rows * codebook.centers.cols, CV_32F);
@@ -63,6 +65,7 @@ RetrievalBenchmarkResult RunRetrievalBenchmark(const RetrievalBenchmarkOptions& 
   result.scenes = std::set<std::string>(scenes.begin(), scenes.end()).size();
   result.exhaustive_pairs = names.size() * (names.size() - 1) / 2;
   result.covisible_pairs = covisible.size();
+  result.images_without_model = without_model;
   Check(!covisible.empty(), "retrieval benchmark: no co-visible pairs in the scene models");
   for (int k : options.ks) {
     RetrievalRecall row;
@@ -81,7 +84,8 @@ RetrievalBenchmarkResult RunRetrievalBenchmark(const RetrievalBenchmarkOptions& 
 }
 
 nlohmann::json RetrievalBenchmarkResult::ToJson() const {
-  nlohmann::json j = {{"images", images}, {"scenes", scenes}, {"exhaustive_pairs", exhaustive_pairs},
+  nlohmann::json j = {{"images", images}, {"scenes", scenes}, {"images_without_model", images_without_model},
+                      {"exhaustive_pairs", exhaustive_pairs},
                       {"covisible_pairs", covisible_pairs}};
   for (const RetrievalRecall& r : rows)
     j["rows"].push_back({{"k", r.k}, {"pairs", r.pairs}, {"covisible_found", r.covisible_found},

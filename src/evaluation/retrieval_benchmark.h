@@ -3,7 +3,8 @@
 // model, its images named "<scene><separator><file name>". A pair is
 // co-visible when the two images share at least `min_shared_points` 3D points
 // of their scene's model; recall at k is the share of co-visible pairs among
-// the retrieval pairs of each image with its k nearest.
+// the retrieval pairs of each image with its k nearest. Images of scenes
+// without a model take part as distractors.
 #pragma once
 
 #include <map>
@@ -36,6 +37,7 @@ struct RetrievalRecall {
 
 struct RetrievalBenchmarkResult {
   size_t images = 0, scenes = 0;
+  size_t images_without_model = 0;  // of scenes with no SfM model: distractors only
   size_t exhaustive_pairs = 0, covisible_pairs = 0;
   std::vector<RetrievalRecall> rows;
   nlohmann::json ToJson() const;
