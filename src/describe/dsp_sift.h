@@ -5,9 +5,12 @@
 // neighbourhood sizes), the per-size descriptors are averaged, and the mean is
 // RootSIFT-normalised (L1, square root: unit L2 norm).
 //
-// The defaults are COLMAP 3.8's (SiftExtractionOptions: dsp_min_scale 1/6,
-// dsp_max_scale 3, dsp_num_scales 10), with its spacing: factor_s = min + s
-// (max - min) / num for s = 0 .. num - 1.
+// The defaults are COLMAP 3.8's (SiftExtractionOptions: dsp_max_scale 3,
+// dsp_num_scales 10) with its spacing, factor_s = min + s (max - min) / num for
+// s = 0 .. num - 1, except the smallest factor: 0.25, not COLMAP's 1/6.
+// OpenCV 4.6's cv::SIFT::compute corrupts the heap ("double free or
+// corruption") on graf1 with every keypoint's window at 1/6 of its size (seen
+// under glibc's malloc; tcmalloc hid it); 0.25 and above ran clean there.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -18,7 +21,7 @@
 namespace geodesc {
 
 struct DspSiftOptions {
-  double min_scale = 1.0 / 6.0;
+  double min_scale = 0.25;
   double max_scale = 3.0;
   int num_scales = 10;
   void Check() const;

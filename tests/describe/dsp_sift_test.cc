@@ -21,8 +21,8 @@ Keypoints SomeKeypoints(const cv::Mat& img) {
 TEST(DspSift, ColmapScalesByDefault) {
   const std::vector<double> s = DspSiftOptions{}.Scales();
   ASSERT_EQ(s.size(), 10u);
-  EXPECT_DOUBLE_EQ(s[0], 1.0 / 6.0);
-  EXPECT_NEAR(s[1] - s[0], (3.0 - 1.0 / 6.0) / 10, 1e-12);
+  EXPECT_DOUBLE_EQ(s[0], 0.25);  // COLMAP: 1/6, which OpenCV 4.6's SIFT does not survive (dsp_sift.h)
+  EXPECT_NEAR(s[1] - s[0], (3.0 - 0.25) / 10, 1e-12);
   EXPECT_LT(s.back(), 3.0);
 }
 
