@@ -31,7 +31,9 @@ def fmt(seconds):
         return f"{seconds / 60:.0f} min"
     if seconds < 172800:
         return f"{seconds / 3600:.1f} h"
-    return f"{seconds / 86400:.1f} d"
+    if seconds < 3 * 31557600:
+        return f"{seconds / 86400:.0f} d"
+    return f"{seconds / 31557600:,.0f} years"
 
 
 print(f"Measured on {workers['cpu']} (2 cores), load before the subset run {workers['load_before']}:")
@@ -43,12 +45,13 @@ print(f"- matching {1000 * t_pair:.0f} ms per pair per machine ({match['pairs']}
 print(f"- retrieval pairs (VLAD + top k) {fmt(t_vlad_pairs)} for {n0} images; merge {1000 * t_merge:.0f} ms per image.")
 print()
 print("| images | machines | extraction | exhaustive pairs | matching, exhaustive | matching, retrieval:20 "
-      "| retrieval pairs | merge (one machine) |")
+      "| retrieval pairs, VLAD part (one machine) | merge (one machine) |")
 print("|---|---|---|---|---|---|---|---|")
 for n in (10_000, 100_000, 1_000_000):
     exhaustive = n * (n - 1) / 2
-    # VLAD vectors are linear in n, the similarity rows quadratic: scale the measured time by (n / n0)^2 (upper bound).
-    t_retrieval = t_vlad_pairs * (n / n0) ** 2
+    # The measured time is almost all reading features and aggregating VLAD (linear in n); the
+    # n^2 similarity product is not measured apart, so it is left out (see the note below the table).
+    t_retrieval = t_vlad_pairs * n / n0
     for machines in (1, 10, 100):
         print(f"| {n:,} | {machines} | {fmt(n * t_image / machines)} | {exhaustive:.2e} | "
               f"{fmt(exhaustive * t_pair / machines)} | {fmt(n * pairs_per_image * t_pair / machines)} | "
