@@ -115,7 +115,7 @@ geodesc_unity(geodesc_cli)
 target_link_libraries(geodesc_cli PRIVATE geodesc CLI11::CLI11 ${TCMALLOC_LIB})
 install(TARGETS geodesc_cli RUNTIME DESTINATION bin)
 # The model files, their PCA side files (--dims) and their card; not the training state kept beside them.
-install(DIRECTORY models/ DESTINATION share/geodesc/models FILES_MATCHING PATTERN "*.gdm" PATTERN "*.pca" PATTERN "README.md"
+install(DIRECTORY models/ DESTINATION share/geodesc/models FILES_MATCHING PATTERN "*.gdm" PATTERN "*.gdv" PATTERN "*.pca" PATTERN "README.md"
         PATTERN training-state EXCLUDE)
 # The libraries, public headers and CMake package config (find_package(geodesc)).
 include(cmake/geodesc_install.cmake)
