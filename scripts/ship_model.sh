@@ -12,7 +12,8 @@
 #  3. keeps the current default as models/$KEEP_AS (unless that file exists), and installs
 #     the calibrated choice as models/geodesc.gdm (copy to a temporary file, then rename);
 #  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims; issue 25)
-#     on training-scene images only (`geodesc train-pca`);
+#     on training-scene images only (`geodesc train-pca`), and its VLAD retrieval codebook
+#     (models/geodesc-vlad64.gdv, `geodesc train-codebook`; issue 26);
 #  5. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
 #     result files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
@@ -67,4 +68,6 @@ mv models/geodesc.gdm.tmp models/geodesc.gdm
 "$bin" info | head -5
 "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
   --out models/geodesc.pca
+# The retrieval codebook is pinned to the model id too (issue 26, models/README.md).
+"$bin" train-codebook --images "$here"/../shared/data/train/*/images --every 3 --out models/geodesc-vlad64.gdv
 scripts/run_benchmarks.sh
