@@ -60,6 +60,24 @@ if [ -z "${SKIP_WORKERS:-}" ] && [ ! -f "$out/workers.json" ]; then
 fi
 [ -f "$out/workers.json" ] && cat "$out/workers.json"
 
+# 1b. The same on the whole collection (WHOLE=1; about 25 min of a quiet machine).
+if [ -n "${WHOLE:-}" ] && [ ! -f "$out/workers-whole.json" ]; then
+  load0=$(load)
+  rm -rf "$work/whole1" "$work/whole2"
+  t=$(now); "$bin" extract --images "$work/collection" --out "$work/whole1" --threads 2 >/dev/null; one=$(since "$t")
+  t=$(now)
+  "$bin" extract --images "$work/collection" --out "$work/whole2" --shard 0/2 --threads 1 >/dev/null &
+  "$bin" extract --images "$work/collection" --out "$work/whole2" --shard 1/2 --threads 1 >/dev/null
+  wait
+  two=$(since "$t")
+  identical=true
+  for f in "$work"/whole1/*.gdf; do cmp -s "$f" "$work/whole2/$(basename "$f")" || identical=false; done
+  printf '{"benchmark": "collection-workers", "cpu": "%s", "isa": "%s", "images": %s, "one_process_2_threads_s": %s, "two_shards_1_thread_s": %s, "identical_features": %s, "load_before": %s, "load_after": %s}\n' \
+    "$cpu" "$isa" "$n_all" "$one" "$two" "$identical" "$load0" "$(load)" > "$out/workers-whole.json"
+  rm -rf "$work/whole1" "$work/whole2"
+fi
+[ -f "$out/workers-whole.json" ] && cat "$out/workers-whole.json"
+
 # 2. The whole collection in two shards.
 if [ ! -f "$out/extract-all.json" ]; then
   load0=$(load)
