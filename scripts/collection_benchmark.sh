@@ -42,40 +42,29 @@ fi
 n_all=$(ls "$work/collection" | wc -l) n_sub=$(ls "$work/subset" | wc -l)
 echo "collection: $n_all photos of $(ls "$data" | wc -l) scenes; subset $n_sub"
 
-# 1. One process against two shards, on the subset (SKIP_WORKERS=1: later, on a quiet machine).
+# 1. One process on both cores against two shards of one core each, timed in
+# one run; the two outputs must be identical.
 load() { cut -d' ' -f1 /proc/loadavg; }
-if [ -z "${SKIP_WORKERS:-}" ] && [ ! -f "$out/workers.json" ]; then
+compare_workers() {  # compare_workers IMAGES N_IMAGES JSON
+  local images=$1 n=$2 json=$3 one two t load0 identical=true f
   load0=$(load)
-  rm -rf "$work/sub1" "$work/sub2"
-  t=$(now); "$bin" extract --images "$work/subset" --out "$work/sub1" --threads 2 >/dev/null; one=$(since "$t")
+  rm -rf "$work/one" "$work/two"
+  t=$(now); "$bin" extract --images "$images" --out "$work/one" --threads 2 >/dev/null; one=$(since "$t")
   t=$(now)
-  "$bin" extract --images "$work/subset" --out "$work/sub2" --shard 0/2 --threads 1 >/dev/null &
-  "$bin" extract --images "$work/subset" --out "$work/sub2" --shard 1/2 --threads 1 >/dev/null
+  "$bin" extract --images "$images" --out "$work/two" --shard 0/2 --threads 1 >/dev/null &
+  "$bin" extract --images "$images" --out "$work/two" --shard 1/2 --threads 1 >/dev/null
   wait
   two=$(since "$t")
-  identical=true
-  for f in "$work"/sub1/*.gdf; do cmp -s "$f" "$work/sub2/$(basename "$f")" || identical=false; done
+  for f in "$work"/one/*.gdf; do cmp -s "$f" "$work/two/$(basename "$f")" || identical=false; done
   printf '{"benchmark": "collection-workers", "cpu": "%s", "isa": "%s", "images": %s, "one_process_2_threads_s": %s, "two_shards_1_thread_s": %s, "identical_features": %s, "load_before": %s, "load_after": %s}\n' \
-    "$cpu" "$isa" "$n_sub" "$one" "$two" "$identical" "$load0" "$(load)" > "$out/workers.json"
-fi
+    "$cpu" "$isa" "$n" "$one" "$two" "$identical" "$load0" "$(load)" > "$json"
+  rm -rf "$work/one" "$work/two"
+}
+# On the subset (SKIP_WORKERS=1: later, on a quiet machine); on the whole
+# collection with WHOLE=1 (about 25 min of a quiet machine).
+[ -n "${SKIP_WORKERS:-}" ] || [ -f "$out/workers.json" ] || compare_workers "$work/subset" "$n_sub" "$out/workers.json"
 [ -f "$out/workers.json" ] && cat "$out/workers.json"
-
-# 1b. The same on the whole collection (WHOLE=1; about 25 min of a quiet machine).
-if [ -n "${WHOLE:-}" ] && [ ! -f "$out/workers-whole.json" ]; then
-  load0=$(load)
-  rm -rf "$work/whole1" "$work/whole2"
-  t=$(now); "$bin" extract --images "$work/collection" --out "$work/whole1" --threads 2 >/dev/null; one=$(since "$t")
-  t=$(now)
-  "$bin" extract --images "$work/collection" --out "$work/whole2" --shard 0/2 --threads 1 >/dev/null &
-  "$bin" extract --images "$work/collection" --out "$work/whole2" --shard 1/2 --threads 1 >/dev/null
-  wait
-  two=$(since "$t")
-  identical=true
-  for f in "$work"/whole1/*.gdf; do cmp -s "$f" "$work/whole2/$(basename "$f")" || identical=false; done
-  printf '{"benchmark": "collection-workers", "cpu": "%s", "isa": "%s", "images": %s, "one_process_2_threads_s": %s, "two_shards_1_thread_s": %s, "identical_features": %s, "load_before": %s, "load_after": %s}\n' \
-    "$cpu" "$isa" "$n_all" "$one" "$two" "$identical" "$load0" "$(load)" > "$out/workers-whole.json"
-  rm -rf "$work/whole1" "$work/whole2"
-fi
+[ -z "${WHOLE:-}" ] || [ -f "$out/workers-whole.json" ] || compare_workers "$work/collection" "$n_all" "$out/workers-whole.json"
 [ -f "$out/workers-whole.json" ] && cat "$out/workers-whole.json"
 
 # 2. The whole collection in two shards.
