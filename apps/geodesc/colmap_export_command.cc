@@ -4,6 +4,7 @@
 #include "colmap/reconstruct.h"
 #include "commands.h"
 #include "extraction_flags.h"
+#include "reconstruction_flags.h"
 #include "matching/pair_matcher.h"
 #include "pipeline/colmap_export.h"
 #include "util/error.h"
@@ -15,6 +16,7 @@ namespace fs = std::filesystem;
 void RegisterColmapExport(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
+    ReconstructionFlags reconstruction;
     std::string database, images, pairs = "exhaustive", reconstruct, hloc_features, hloc_matches;
     float ratio = -1;
     bool no_ratio = false, single_camera = false, overwrite = false;
@@ -42,6 +44,7 @@ void RegisterColmapExport(CLI::App& app) {
                   "<database>.pairs.txt)");
   cmd->add_option("--reconstruct", args->reconstruct,
                   "then run colmap matches_importer + mapper, writing sparse models into this directory");
+  args->reconstruction.Add(cmd);
   cmd->callback([args] {
     // Refuse before any work: a finished database or hloc file is not replaced by accident.
     for (const std::string& out : {args->database, args->hloc_features, args->hloc_matches}) {
@@ -49,6 +52,7 @@ void RegisterColmapExport(CLI::App& app) {
       Check(out.empty() || args->overwrite || !fs::exists(out, ec),
             out + ": exists already (pass --overwrite to replace it)");
     }
+    const colmap::ReconstructionOptions reconstruction = args->reconstruction.ToOptions();
     ColmapExportOptions options;
     options.extraction = args->flags.ToOptions();
     options.extraction.quantize = false;
@@ -58,6 +62,7 @@ void RegisterColmapExport(CLI::App& app) {
     options.pairs = args->pairs;
     options.single_camera = args->single_camera;
     options.min_matches = args->min_matches;
+    args->reconstruction.ApplyMatching(&options);
     options.hloc_features = args->hloc_features;
     options.hloc_matches = args->hloc_matches;
     ProgressBar extract_bar("extract"), match_bar("match  ");
@@ -73,7 +78,8 @@ void RegisterColmapExport(CLI::App& app) {
               << "pairs list " << r.pairs_path << std::endl;
     if (args->reconstruct.empty()) return;
     colmap::LargestModel largest =
-        colmap::ReconstructFromDatabase(args->database, r.pairs_path, args->images, args->reconstruct);
+        colmap::ReconstructFromDatabase(args->database, r.pairs_path, args->images, args->reconstruct,
+                                        reconstruction);
     std::cout << colmap::DescribeReconstruction(largest, r.images.size()) << std::endl;
   });
 }

@@ -4,6 +4,7 @@
 #include "colmap/reconstruct.h"
 #include "commands.h"
 #include "pipeline/colmap_merge.h"
+#include "reconstruction_flags.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -13,6 +14,7 @@ namespace fs = std::filesystem;
 void RegisterColmapMerge(CLI::App& app) {
   struct Args {
     ColmapMergeOptions options;
+    ReconstructionFlags reconstruction;
     std::string database, reconstruct;
     bool overwrite = false;
   };
@@ -31,7 +33,9 @@ void RegisterColmapMerge(CLI::App& app) {
   cmd->add_flag("--overwrite", args->overwrite, "replace an existing database");
   cmd->add_option("--reconstruct", args->reconstruct,
                   "then run colmap matches_importer + mapper, writing sparse models into this directory");
+  args->reconstruction.Add(cmd, false);  // match-pairs did the matching
   cmd->callback([args] {
+    const colmap::ReconstructionOptions reconstruction = args->reconstruction.ToOptions();
     std::error_code ec;
     Check(args->overwrite || !fs::exists(args->database, ec),
           args->database + ": exists already (pass --overwrite to replace it)");
@@ -45,7 +49,8 @@ void RegisterColmapMerge(CLI::App& app) {
               << "pairs list " << r.pairs_path << std::endl;
     if (args->reconstruct.empty()) return;
     colmap::LargestModel largest = colmap::ReconstructFromDatabase(args->database, r.pairs_path,
-                                                                   args->options.images_dir, args->reconstruct);
+                                                                   args->options.images_dir, args->reconstruct,
+                                                                   reconstruction);
     std::cout << colmap::DescribeReconstruction(largest, r.images) << std::endl;
   });
 }

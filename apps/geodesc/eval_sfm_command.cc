@@ -5,6 +5,7 @@
 #include "colmap/model_view.h"
 #include "eval_commands.h"
 #include "extraction_flags.h"
+#include "reconstruction_flags.h"
 #include "matching/pair_matcher.h"
 #include "network/model_file.h"
 #include "pipeline/sfm_benchmark.h"
@@ -18,6 +19,8 @@ namespace fs = std::filesystem;
 void RegisterEvalSfm(CLI::App* eval) {
   struct Args {
     ExtractionFlags flags;
+    ReconstructionFlags reconstruction;
+    std::vector<std::string> colmap_extraction;
     std::string images, work, gt, json, plot;
     float ratio = 0;
     bool colmap_sift = false, no_gt = false;
@@ -34,6 +37,10 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)");
   cmd->add_flag("--colmap-sift", args->colmap_sift,
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
+  args->reconstruction.Add(cmd);
+  cmd->add_option("--colmap-extraction-option", args->colmap_extraction,
+                  "with --colmap-sift: a COLMAP feature_extractor option, SiftExtraction.NAME=VALUE (repeatable; "
+                  "e.g. SiftExtraction.estimate_affine_shape=1)");
   cmd->add_option("--json", args->json, "write all figures as JSON");
   cmd->add_option("--plot", args->plot, "write a picture of the largest model (points and cameras) as PNG");
   cmd->callback([args] {
@@ -53,6 +60,13 @@ void RegisterEvalSfm(CLI::App* eval) {
     options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
     options.colmap_sift = args->colmap_sift;
     options.colmap_max_features = args->flags.max_keypoints;
+    options.reconstruction = args->reconstruction.ToOptions();
+    args->reconstruction.ApplyMatching(&options.export_options);
+    for (const std::string& o : args->colmap_extraction) {
+      auto option = colmap::ParseColmapOption(o);
+      Check(option.first.rfind("SiftExtraction.", 0) == 0, "--colmap-extraction-option " + o + ": expected SiftExtraction.NAME=VALUE");
+      options.colmap_extraction.push_back(option);
+    }
     if (!args->no_gt && !gt.empty()) options.ground_truth = ReadStrechaCameras(gt);
     ProgressBar extract_bar("extract"), match_bar("match  ");
     options.export_options.extract_progress = extract_bar.callback();
@@ -63,7 +77,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     options.stage_progress = [&](size_t done, size_t) {
       extract_bar.Finish();
       match_bar.Finish();
-      static const char* next[] = {"", "geometric verification (colmap)", "mapping (colmap)", "done"};
+      static const char* next[] = {"", "geometric verification + mapping (colmap)", "done"};
       std::fprintf(stderr, "sfm: %s\n", next[done]);
     };
     SfmBenchmarkResult r = RunSfmBenchmark(images.string(), args->work, options);
@@ -73,6 +87,14 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
     if (args->flags.dims > 0) j["dims"] = args->flags.dims;
+    // What the row changed: everything that is not a default is in the record.
+    j["contrast_threshold"] = args->flags.contrast_threshold;
+    j["keep_by"] = args->flags.keep_by;
+    j["verification_options"] = args->reconstruction.verification;
+    j["mapper_options"] = args->reconstruction.mapper;
+    j["colmap_extraction_options"] = args->colmap_extraction;
+    j["refine"] = args->reconstruction.refine;
+    j["guided"] = args->reconstruction.guided;
     j["descriptor"] = r.method;
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",

@@ -15,6 +15,14 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_option("--model", model, kModelHelp);
   cmd->add_option("--max-keypoints", max_keypoints, "keypoint budget, largest first (0: none, -1: all)")
       ->capture_default_str();
+  cmd->add_option("--keep-by", keep_by,
+                  "which keypoints the budget keeps: scale (largest first, the reference) | response "
+                  "(strongest DoG peaks)")
+      ->check(CLI::IsMember({"scale", "response"}))->capture_default_str();
+  cmd->add_option("--contrast-threshold", contrast_threshold,
+                  "SIFT contrast threshold as OpenCV takes it (divided by 3 layers: 0.0067 is the reference's, "
+                  "0.02 COLMAP's peak threshold)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");
   cmd->add_option("--tile-detection", tile_detection_mp,
                   "detect keypoints in tiles on images above this many megapixels, to bound memory "
@@ -47,6 +55,8 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.model_path = model;
   o.detector.max_keypoints = max_keypoints;
   o.detector.upright = upright;
+  o.detector.selection = ParseKeypointSelection(keep_by);
+  o.detector.contrast_threshold = contrast_threshold;
   o.detector.tile_above_megapixels = tile_detection_mp;
   o.quantize = quantize;
   o.dims = dims;

@@ -18,6 +18,8 @@ struct ExtractionFlags {
   std::string descriptor = "geodesc";
   std::string model;
   int max_keypoints = 8192;
+  std::string keep_by = "scale";  // the budget's selection: scale | response
+  double contrast_threshold = SiftDetectorOptions{}.contrast_threshold;
   bool upright = false;
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;

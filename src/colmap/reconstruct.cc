@@ -1,20 +1,93 @@
 #include "colmap/reconstruct.h"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <sstream>
 
 #include "colmap/colmap_runner.h"
 #include "util/error.h"
+#include "util/timer.h"
 
 namespace geodesc::colmap {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool IsOptionName(const std::string& name) {
+  const size_t dot = name.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == name.size()) return false;
+  return std::all_of(name.begin(), name.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'; });
+}
+
+void CheckOptions(const ColmapOptionList& options, const std::string& section) {
+  for (const auto& [name, value] : options) {
+    geodesc::Check(IsOptionName(name), "COLMAP option '" + name + "': expected Section.name");
+    geodesc::Check(name.rfind(section + ".", 0) == 0,
+                   "COLMAP option '" + name + "': expected a " + section + ".* option here");
+    geodesc::Check(!value.empty() && value.find_first_of(" \t\r\n") == std::string::npos,
+                   "COLMAP option '" + name + "': empty value or whitespace in '" + value + "'");
+  }
+}
+
+}  // namespace
+
+std::pair<std::string, std::string> ParseColmapOption(const std::string& text) {
+  const size_t eq = text.find('=');
+  Check(eq != std::string::npos && eq > 0 && eq + 1 < text.size(),
+        "COLMAP option '" + text + "': expected Section.name=value");
+  std::pair<std::string, std::string> option(text.substr(0, eq), text.substr(eq + 1));
+  Check(IsOptionName(option.first), "COLMAP option '" + text + "': expected Section.name=value");
+  return option;
+}
+
+void ReconstructionOptions::Check() const {
+  CheckOptions(verification, "SiftMatching");
+  CheckOptions(mapper, "Mapper");
+}
+
+std::vector<std::string> ColmapArgs(const ColmapOptionList& options) {
+  std::vector<std::string> args;
+  for (const auto& [name, value] : options) {
+    args.push_back("--" + name);
+    args.push_back(value);
+  }
+  return args;
+}
 
 LargestModel ReconstructFromDatabase(const std::string& database, const std::string& pairs_path,
-                                     const std::string& image_dir, const std::string& out_dir) {
-  ColmapRunner runner((std::filesystem::path(out_dir) / "logs").string());
-  runner.MatchesImporter(database, pairs_path);
-  std::vector<std::string> models = runner.Mapper(database, image_dir, out_dir);
+                                     const std::string& image_dir, const std::string& out_dir,
+                                     const ReconstructionOptions& options, ReconstructionTimings* timings) {
+  options.Check();
+  ReconstructionTimings t;
+  ColmapRunner runner((fs::path(out_dir) / "logs").string());
+  Timer timer;
+  if (!pairs_path.empty()) runner.MatchesImporter(database, pairs_path, ColmapArgs(options.verification));
+  t.verification = timer.Seconds();
+  timer.Restart();
+  std::vector<std::string> models = runner.Mapper(database, image_dir, out_dir, ColmapArgs(options.mapper));
+  t.mapping = timer.Seconds();
   Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
-  return FindLargestModel(models);
+  LargestModel largest = FindLargestModel(models);
+  if (options.refine) {
+    timer.Restart();
+    const std::string refined = (fs::path(out_dir) / "refined").string();
+    std::error_code ec;
+    fs::remove_all(refined, ec);  // an earlier refinement of another mapping
+    fs::create_directories(refined, ec);
+    Check(fs::is_directory(refined, ec), refined + ": cannot create");
+    // The Mapper.* options steer point_triangulator's triangulation too.
+    std::vector<std::string> args = {"--log_to_stderr", "1", "--database_path", database, "--image_path", image_dir, "--input_path",
+                                     largest.dir, "--output_path", refined};
+    for (const std::string& a : ColmapArgs(options.mapper)) args.push_back(a);
+    runner.Run("point_triangulator", args);
+    runner.Run("bundle_adjuster", {"--log_to_stderr", "1", "--input_path", refined, "--output_path", refined});
+    largest = FindLargestModel({refined});
+    t.refinement = timer.Seconds();
+  }
+  if (timings) *timings = t;
+  return largest;
 }
 
 std::string DescribeReconstruction(const LargestModel& model, size_t images) {

@@ -15,7 +15,7 @@ namespace geodesc {
 namespace fs = std::filesystem;
 
 namespace {
-const char kMagic[8] = {'G', 'D', 'F', 'E', 'A', 'T', '\0', '\1'};
+const char kFeatureFileMagic[8] = {'G', 'D', 'F', 'E', 'A', 'T', '\0', '\1'};
 constexpr size_t kHeaderSize = 128;
 constexpr size_t kModelIdSize = 64;
 constexpr size_t kKeypointBytes = 24;
@@ -30,7 +30,7 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
   Check(f.model_id.size() < kModelIdSize, path + ": model id too long");
   const uint32_t dim = d.empty() ? 128u : static_cast<uint32_t>(d.cols);
   ByteWriter w;
-  w.Append(kMagic, sizeof(kMagic));
+  w.Append(kFeatureFileMagic, sizeof(kFeatureFileMagic));
   w.Put<uint32_t>(kFeatureFileVersion);
   w.Put<uint32_t>(static_cast<uint32_t>(n));
   w.Put<uint32_t>(dim);
@@ -60,7 +60,7 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   char magic[8];
   Check(size >= sizeof(magic), name + ": not a geodesc feature file (too short)");
   r.Read(magic, sizeof(magic));
-  Check(std::memcmp(magic, kMagic, sizeof(magic)) == 0, name + ": not a geodesc feature file (bad magic)");
+  Check(std::memcmp(magic, kFeatureFileMagic, sizeof(magic)) == 0, name + ": not a geodesc feature file (bad magic)");
   Check(size >= kHeaderSize + 8, name + ": truncated feature file header");
   uint32_t version = r.Get<uint32_t>();
   Check(version == kFeatureFileVersion, name + ": feature file version " + std::to_string(version) +
@@ -110,7 +110,7 @@ bool IsFeatureFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char magic[8] = {};
   in.read(magic, sizeof(magic));
-  return in.gcount() == 8 && std::memcmp(magic, kMagic, 8) == 0;
+  return in.gcount() == 8 && std::memcmp(magic, kFeatureFileMagic, 8) == 0;
 }
 
 std::vector<std::string> FeatureDirectoryImages(const std::string& dir) {

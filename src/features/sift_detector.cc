@@ -17,6 +17,16 @@ void SiftDetectorOptions::Check() const {
                  "SIFT tiling: tile_above_megapixels >= 0 and tile_size >= 64 required");
 }
 
+KeypointSelection ParseKeypointSelection(const std::string& name) {
+  if (name == "scale") return KeypointSelection::kLargestScale;
+  if (name == "response") return KeypointSelection::kStrongestResponse;
+  throw Error("keypoint selection '" + name + "': expected scale or response");
+}
+
+const char* KeypointSelectionName(KeypointSelection selection) {
+  return selection == KeypointSelection::kLargestScale ? "scale" : "response";
+}
+
 int SiftOctave(float scale, int octave_layers) {
   // scale = 1.6 * 2^(octave + (layer + offset) / layers); offset in [-0.5, 0.5].
   double t = std::log2(std::max(scale, 1e-3f) / 1.6) * octave_layers;
@@ -136,8 +146,21 @@ Keypoints DetectSiftKeypoints(const cv::Mat& gray, const SiftDetectorOptions& op
     keypoints.push_back(k);
   }
   SortAndDeduplicate(&keypoints, options.upright);
-  if (options.max_keypoints > 0 && static_cast<int>(keypoints.size()) > options.max_keypoints)
-    keypoints.resize(static_cast<size_t>(options.max_keypoints));
+  const size_t budget = static_cast<size_t>(options.max_keypoints);
+  if (options.max_keypoints > 0 && keypoints.size() > budget) {
+    if (options.selection == KeypointSelection::kStrongestResponse) {
+      // The strongest, then back to the documented order (largest first).
+      std::stable_sort(keypoints.begin(), keypoints.end(),
+                       [](const Keypoint& a, const Keypoint& b) { return a.response > b.response; });
+      keypoints.resize(budget);
+      std::stable_sort(keypoints.begin(), keypoints.end(), [](const Keypoint& a, const Keypoint& b) {
+        if (a.scale != b.scale) return a.scale > b.scale;
+        return a.response > b.response;
+      });
+    } else {
+      keypoints.resize(budget);
+    }
+  }
   return keypoints;
 }
 

@@ -6,15 +6,25 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/types.hpp>
+#include <string>
 
 #include "features/keypoint.h"
 
 namespace geodesc {
 
+// Which keypoints a budget keeps: the largest (the GeoDesc reference, whole
+// octaves first) or the strongest DoG responses (finer scales survive, which
+// localise better: the reconstruction path's choice, docs/RECONSTRUCTION.md).
+enum class KeypointSelection { kLargestScale, kStrongestResponse };
+
 struct SiftDetectorOptions {
   int max_keypoints = 8192;  // 0 keeps none; negative keeps all
+  KeypointSelection selection = KeypointSelection::kLargestScale;
   bool upright = false;      // orientation 0 for every keypoint
   int octave_layers = 3;
+  // OpenCV's contrastThreshold, which it divides by octave_layers: 0.0067 is
+  // the reference's (DoG peaks above 0.0022); 0.02 is COLMAP's peak_threshold
+  // 0.02 / 3 = 0.0067 (its SiftExtractionOptions).
   double contrast_threshold = 0.0067;
   double edge_threshold = 10;
   double sigma = 1.6;
@@ -25,6 +35,9 @@ struct SiftDetectorOptions {
   int tile_size = 1024;  // side of a tile's own area, pixels
   void Check() const;
 };
+
+KeypointSelection ParseKeypointSelection(const std::string& name);  // "scale" | "response"
+const char* KeypointSelectionName(KeypointSelection selection);
 
 // Detects keypoints in an 8-bit grayscale image, sorted by scale, largest first.
 //

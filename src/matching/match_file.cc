@@ -10,7 +10,7 @@
 namespace geodesc {
 
 namespace {
-const char kMagic[8] = {'G', 'D', 'M', 'T', 'C', 'H', '\0', '\1'};
+const char kMatchFileMagic[8] = {'G', 'D', 'M', 'T', 'C', 'H', '\0', '\1'};
 constexpr size_t kMatchBytes = 12;
 constexpr uint32_t kMaxNameBytes = 4096;
 
@@ -29,7 +29,7 @@ std::string GetName(ByteReader* r, const std::string& file) {
 
 void WriteMatchFile(const std::string& path, const std::vector<PairMatches>& pairs) {
   ByteWriter w;
-  w.Append(kMagic, sizeof(kMagic));
+  w.Append(kMatchFileMagic, sizeof(kMatchFileMagic));
   w.Put<uint32_t>(kMatchFileVersion);
   w.Put<uint32_t>(static_cast<uint32_t>(pairs.size()));
   for (const PairMatches& p : pairs) {
@@ -49,13 +49,13 @@ void WriteMatchFile(const std::string& path, const std::vector<PairMatches>& pai
 }
 
 std::vector<PairMatches> ParseMatchFile(const uint8_t* data, size_t size, const std::string& name) {
-  Check(size >= sizeof(kMagic) + 16 && std::memcmp(data, kMagic, sizeof(kMagic)) == 0,
+  Check(size >= sizeof(kMatchFileMagic) + 16 && std::memcmp(data, kMatchFileMagic, sizeof(kMatchFileMagic)) == 0,
         name + ": not a geodesc match file");
   uint64_t stored;
   std::memcpy(&stored, data + size - 8, 8);
   Check(stored == Fnv1a64(data, size - 8), name + ": checksum mismatch (damaged file)");
   ByteReader r(data, size - 8, name);
-  r.Skip(sizeof(kMagic));
+  r.Skip(sizeof(kMatchFileMagic));
   uint32_t version = r.Get<uint32_t>();
   Check(version == kMatchFileVersion, name + ": match file version " + std::to_string(version) +
                                           ", this build reads version " + std::to_string(kMatchFileVersion));

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char kMagic[8] = {'G', 'D', 'M', 'O', 'D', 'E', 'L', '\x1a'};
+const char kModelFileMagic[8] = {'G', 'D', 'M', 'O', 'D', 'E', 'L', '\x1a'};
 
 // IEEE half <-> float, round to nearest even; enough for weights.
 uint16_t FloatToHalf(float f) {
@@ -153,7 +153,7 @@ void WriteModelFile(const std::string& path, const ModelFile& model, bool half) 
   header["tensors"] = tensors;
   std::string json = header.dump(1);
   ByteWriter w;
-  w.Append(kMagic, 8);
+  w.Append(kModelFileMagic, 8);
   w.Put<uint32_t>(kModelFileVersion);
   w.Put<uint32_t>(static_cast<uint32_t>(json.size()));
   w.Append(json.data(), json.size());
@@ -166,7 +166,7 @@ void WriteModelFile(const std::string& path, const ModelFile& model, bool half) 
 
 ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& name) {
   Check(size >= 24, name + ": not a geodesc model file (too short)");
-  Check(std::memcmp(data, kMagic, 8) == 0, name + ": not a geodesc model file (bad magic)");
+  Check(std::memcmp(data, kModelFileMagic, 8) == 0, name + ": not a geodesc model file (bad magic)");
   ByteReader r(data, size - 8, name);
   r.Skip(8);
   uint32_t version = r.Get<uint32_t>();

@@ -119,9 +119,15 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   std::vector<cv::Mat> descriptors;
   for (const FeatureSet& f : result.features) descriptors.push_back(FloatDescriptors(f));
   std::vector<IndexedPairMatches> matched;
+  GuidedMatchOptions guided = options.guided_matching;
+  guided.ratio = options.matching.ratio;
+  guided.mutual = options.matching.mutual;
   for (size_t k = 0; k < pairs.size(); ++k) {
     auto [i, j] = pairs[k];
     std::vector<Match> m = MatchDescriptors(descriptors[i], descriptors[j], options.matching);
+    if (options.guided)
+      m = GuidedMatch(descriptors[i], descriptors[j], result.features[i].keypoints, result.features[j].keypoints,
+                      m, guided);
     if (static_cast<int>(m.size()) >= options.min_matches) {
       result.matches += m.size();
       matched.push_back({i, j, std::move(m)});

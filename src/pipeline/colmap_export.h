@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "describe/feature_extractor.h"
+#include "matching/guided_matching.h"
 #include "matching/matcher.h"
 #include "util/progress.h"
 
@@ -19,6 +20,10 @@ namespace geodesc {
 struct ColmapExportOptions {
   ExtractionOptions extraction;
   MatchOptions matching;          // ratio <= 0: no ratio test
+  // Guided matching after each pair's fundamental matrix (matching/guided_matching.h);
+  // its ratio and mutual check are set from `matching` by ExportToColmap.
+  bool guided = false;
+  GuidedMatchOptions guided_matching;
   std::string pairs = "exhaustive";  // see SelectImagePairs
   bool single_camera = false;     // one shared camera (same size images)
   int min_matches = 15;           // pairs with fewer are dropped (ETH protocol)

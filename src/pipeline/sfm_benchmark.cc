@@ -35,20 +35,22 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
   Check(!ec, work_dir + ": cannot create: " + ec.message());
   colmap::ColmapRunner runner((work / "logs").string());
   auto stage = [&](size_t done) {
-    if (options.stage_progress) options.stage_progress(done, 3);
+    if (options.stage_progress) options.stage_progress(done, 2);
   };
 
   SfmBenchmarkResult r;
-  std::string pairs_path;
+  std::string pairs_path;  // empty for COLMAP's own matcher, which verifies as it matches
   Timer timer;
   if (options.colmap_sift) {
+    options.reconstruction.Check();
     r.method = "colmap-sift";
-    runner.FeatureExtractor(database, image_dir,
-                            {"--SiftExtraction.max_num_features", std::to_string(options.colmap_max_features)});
+    colmap::ColmapOptionList extraction = options.colmap_extraction;
+    extraction.emplace_back("SiftExtraction.max_num_features", std::to_string(options.colmap_max_features));
+    runner.FeatureExtractor(database, image_dir, colmap::ColmapArgs(extraction));
     r.features_seconds = timer.Seconds();
     stage(1);
     timer.Restart();
-    runner.ExhaustiveMatcher(database);  // COLMAP's matching and verification in one
+    runner.ExhaustiveMatcher(database, colmap::ColmapArgs(options.reconstruction.verification));
     r.verification_seconds = timer.Seconds();
   } else {
     ColmapExportResult e = ExportToColmap(database, image_dir, options.export_options);
@@ -61,18 +63,16 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     r.model_name = e.model_name;
     r.features_seconds = e.extract_seconds;
     r.matching_seconds = e.match_seconds;
+    pairs_path = e.pairs_path;
     stage(1);
-    timer.Restart();
-    runner.MatchesImporter(database, e.pairs_path);
-    r.verification_seconds = timer.Seconds();
   }
+  colmap::ReconstructionTimings t;
+  colmap::LargestModel largest = colmap::ReconstructFromDatabase(database, pairs_path, image_dir,
+                                                                 (work / "sparse").string(), options.reconstruction, &t);
+  r.verification_seconds += t.verification;
+  r.mapping_seconds = t.mapping;
+  r.refinement_seconds = t.refinement;
   stage(2);
-  timer.Restart();
-  const std::vector<std::string> models = runner.Mapper(database, image_dir, (work / "sparse").string());
-  r.mapping_seconds = timer.Seconds();
-  stage(3);
-  Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
-  colmap::LargestModel largest = colmap::FindLargestModel(models);
   r.model_dir = largest.dir;
   r.statistics = largest.statistics;
   if (r.images == 0) r.images = ListImages(image_dir).size();
@@ -95,7 +95,8 @@ nlohmann::json SfmBenchmarkResult::ToJson() const {
                       {"mean_reprojection_error_px", s.mean_reprojection_error},
                       {"model_dir", model_dir},
                       {"seconds", {{"features", features_seconds}, {"matching", matching_seconds},
-                                   {"verification", verification_seconds}, {"mapping", mapping_seconds}}}};
+                                   {"verification", verification_seconds}, {"mapping", mapping_seconds},
+                                   {"refinement", refinement_seconds}}}};
   if (method != "colmap-sift") {
     j["keypoints"] = keypoints;
     j["matched_pairs"] = matched_pairs;

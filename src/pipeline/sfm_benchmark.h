@@ -11,6 +11,7 @@
 #include <string>
 
 #include "colmap/model_statistics.h"
+#include "colmap/reconstruct.h"
 #include "evaluation/camera_accuracy.h"
 #include "evaluation/ground_truth_cameras.h"
 #include "pipeline/colmap_export.h"
@@ -21,6 +22,10 @@ struct SfmBenchmarkOptions {
   ColmapExportOptions export_options;  // ours: extraction + matching (ratio 0: none, the paper's setting)
   bool colmap_sift = false;            // run COLMAP's own SIFT pipeline instead of ours
   int colmap_max_features = 8192;      // its --SiftExtraction.max_num_features (same budget as ours)
+  colmap::ColmapOptionList colmap_extraction;  // more SiftExtraction.* options for COLMAP's own extractor
+  // Verification and mapper options, and the refinement: the same for both
+  // paths, so that a row changes one thing for ours and COLMAP's alike.
+  colmap::ReconstructionOptions reconstruction;
   std::map<std::string, GroundTruthCamera> ground_truth;  // empty: no camera accuracy
   ProgressCallback stage_progress;     // (stage done, stages)
 };
@@ -34,12 +39,13 @@ struct SfmBenchmarkResult {
   colmap::ModelStatistics statistics;
   bool has_accuracy = false;
   CameraAccuracy accuracy;
-  double features_seconds = 0, matching_seconds = 0, verification_seconds = 0, mapping_seconds = 0;
+  double features_seconds = 0, matching_seconds = 0, verification_seconds = 0, mapping_seconds = 0,
+         refinement_seconds = 0;
   nlohmann::json ToJson() const;
 };
 
 // Works in `work_dir` (created; must not hold an earlier run's database):
-// database.db, sparse/N, logs/. Throws Error if mapping reconstructs nothing.
+// database.db, sparse/N (and sparse/refined), logs/ and sparse/logs/. Throws Error if mapping reconstructs nothing.
 SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::string& work_dir,
                                    const SfmBenchmarkOptions& options);
 

@@ -14,7 +14,7 @@
 namespace geodesc {
 
 namespace {
-const char kMagic[8] = {'G', 'D', 'V', 'L', 'A', 'D', '\0', '\1'};
+const char kCodebookMagic[8] = {'G', 'D', 'V', 'L', 'A', 'D', '\0', '\1'};
 constexpr uint32_t kVersion = 1;
 constexpr size_t kModelIdBytes = 64;
 }  // namespace
@@ -42,7 +42,7 @@ void WriteVladCodebook(const std::string& path, const VladCodebook& c) {
   Check(c.centers.type() == CV_32F && c.centers.rows >= 1, path + ": empty codebook");
   Check(c.model_id.size() < kModelIdBytes, path + ": model id too long");
   ByteWriter w;
-  w.Append(kMagic, sizeof(kMagic));
+  w.Append(kCodebookMagic, sizeof(kCodebookMagic));
   w.Put<uint32_t>(kVersion);
   w.Put<uint32_t>(static_cast<uint32_t>(c.kind));
   w.Put<uint32_t>(static_cast<uint32_t>(c.centers.rows));
@@ -57,14 +57,14 @@ void WriteVladCodebook(const std::string& path, const VladCodebook& c) {
 }
 
 VladCodebook ParseVladCodebook(const uint8_t* data, size_t size, const std::string& path) {
-  Check(size >= sizeof(kMagic) + 16 + kModelIdBytes + 8 &&
-            std::memcmp(data, kMagic, sizeof(kMagic)) == 0,
+  Check(size >= sizeof(kCodebookMagic) + 16 + kModelIdBytes + 8 &&
+            std::memcmp(data, kCodebookMagic, sizeof(kCodebookMagic)) == 0,
         path + ": not a geodesc VLAD codebook");
   uint64_t stored;
   std::memcpy(&stored, data + size - 8, 8);
   Check(stored == Fnv1a64(data, size - 8), path + ": checksum mismatch (damaged file)");
   ByteReader r(data, size - 8, path);
-  r.Skip(sizeof(kMagic));
+  r.Skip(sizeof(kCodebookMagic));
   const uint32_t version = r.Get<uint32_t>();
   Check(version == kVersion, path + ": codebook version " + std::to_string(version) + ", this build reads " +
                                  std::to_string(kVersion));

@@ -1,0 +1,26 @@
+// Flags of the commands that run COLMAP's verification and mapper on our
+// matches (colmap-export --reconstruct, colmap-merge --reconstruct, eval sfm).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "colmap/reconstruct.h"
+#include "pipeline/colmap_export.h"
+
+namespace geodesc::cli {
+
+struct ReconstructionFlags {
+  std::vector<std::string> verification, mapper;  // "Section.name=value"
+  bool refine = false;
+  bool guided = false;        // guided matching after each pair's fundamental matrix
+  double guided_band_px = 4;  // its epipolar band
+
+  // with_matching: also --guided / --guided-band (commands that match).
+  void Add(CLI::App* cmd, bool with_matching = true);
+  colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
+  void ApplyMatching(ColmapExportOptions* options) const;  // --guided
+};
+
+}  // namespace geodesc::cli
