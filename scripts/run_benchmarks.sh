@@ -133,11 +133,4 @@ for n in 5b 5 4 3 2; do
       --model "$gdm" --json "$out" --plot $R/sfm-$scene-config$n.png
   done
 done
-# The ablation table reads the runs' records (config.json + log.csv) that docs/results/runs/
-# keeps: the run folders themselves live in work/ and may be gone.
-runs=()
-for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
-# The training study's records (scripts/study.sh), once its reference row is scored.
-study=()
-[ -f $R/study/reference/config.json ] && study=(--study $R/study)
-"$bin" eval report ${runs[@]+--runs "${runs[@]}"} "${study[@]}"
+GEODESC_BIN=$bin bash scripts/results_report.sh

@@ -14,7 +14,7 @@ void RegisterEvalReport(CLI::App* eval) {
     std::string results = std::string(GEODESC_SOURCE_DIR) + "/docs/results";
     std::string out = std::string(GEODESC_SOURCE_DIR) + "/docs/RESULTS.md";
     std::vector<std::string> runs;
-    std::string study;
+    std::string study, reconstruction;
     std::string models = std::filesystem::path(DefaultModelPath()).parent_path().string();
   };
   auto args = std::make_shared<Args>();
@@ -23,6 +23,9 @@ void RegisterEvalReport(CLI::App* eval) {
   cmd->add_option("--out", args->out, "Markdown file to write")->capture_default_str();
   cmd->add_option("--runs", args->runs, "training run folders for the ablation table (config.json + log.csv)");
   cmd->add_option("--study", args->study, "training study folder (scripts/study.sh: docs/results/study)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--reconstruction", args->reconstruction,
+                  "reconstruction study folder (scripts/reconstruction_study.sh: docs/results/reconstruction)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--models", args->models, "folder of .gdm model files to list (the default model's folder)")
       ->capture_default_str();
@@ -41,7 +44,7 @@ void RegisterEvalReport(CLI::App* eval) {
         return a.is_default != b.is_default ? a.is_default : a.file < b.file;
       });
     }
-    ResultsReport report = BuildResultsReport(args->results, args->runs, models, args->study);
+    ResultsReport report = BuildResultsReport(args->results, args->runs, models, args->study, args->reconstruction);
     WriteFileAtomic(args->out, report.markdown);
     std::cout << args->out << ": " << report.used.size() << " result files\n";
     for (const std::string& s : report.skipped) std::cerr << "skipped " << s << "\n";

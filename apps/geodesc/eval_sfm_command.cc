@@ -21,9 +21,10 @@ void RegisterEvalSfm(CLI::App* eval) {
     ExtractionFlags flags;
     ReconstructionFlags reconstruction;
     std::vector<std::string> colmap_extraction;
-    std::string images, work, gt, json, plot;
+    std::string images, work, gt, json, plot, label;
     float ratio = 0;
-    bool colmap_sift = false, no_gt = false;
+    bool colmap_sift = false, no_gt = false, default_ratio = false;
+    int mapping_runs = 1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand(
@@ -35,13 +36,20 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_option("--gt", args->gt, "ground-truth .camera folder (default: the scene's gt_dense_cameras/ if any)");
   cmd->add_flag("--no-gt", args->no_gt, "skip camera accuracy");
   cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)");
+  cmd->add_flag("--default-ratio", args->default_ratio,
+                "the descriptor's own ratio test: the GeoDesc model's calibrated ratio (0.89 without one), 0.8 for "
+                "the others (what colmap-export uses)");
   cmd->add_flag("--colmap-sift", args->colmap_sift,
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
   args->reconstruction.Add(cmd);
+  cmd->add_option("--mapping-runs", args->mapping_runs,
+                  "map the verified database this many times (COLMAP's mapper is not deterministic) and report "
+                  "each run")->check(CLI::Range(1, 20))->capture_default_str();
   cmd->add_option("--colmap-extraction-option", args->colmap_extraction,
                   "with --colmap-sift: a COLMAP feature_extractor option, SiftExtraction.NAME=VALUE (repeatable; "
                   "e.g. SiftExtraction.estimate_affine_shape=1)");
   cmd->add_option("--json", args->json, "write all figures as JSON");
+  cmd->add_option("--label", args->label, "a name for this configuration, kept in the JSON (report tables use it)");
   cmd->add_option("--plot", args->plot, "write a picture of the largest model (points and cameras) as PNG");
   cmd->callback([args] {
     std::error_code ec;
@@ -56,11 +64,14 @@ void RegisterEvalSfm(CLI::App* eval) {
 
     SfmBenchmarkOptions options;
     options.export_options.extraction = args->flags.ToOptions();
-    options.export_options.matching.ratio = args->ratio;
+    Check(!(args->default_ratio && args->ratio > 0), "--ratio and --default-ratio: give one of them");
+    options.export_options.matching.ratio =
+        args->default_ratio ? DefaultMatchingRatio(options.export_options.extraction) : args->ratio;
     options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
     options.colmap_sift = args->colmap_sift;
     options.colmap_max_features = args->flags.max_keypoints;
     options.reconstruction = args->reconstruction.ToOptions();
+    options.mapping_runs = args->mapping_runs;
     args->reconstruction.ApplyMatching(&options.export_options);
     for (const std::string& o : args->colmap_extraction) {
       auto option = colmap::ParseColmapOption(o);
@@ -83,7 +94,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     SfmBenchmarkResult r = RunSfmBenchmark(images.string(), args->work, options);
     nlohmann::json j = r.ToJson();
     j["scene"] = scene.filename().string();
-    j["ratio"] = args->ratio;
+    j["ratio"] = args->colmap_sift ? 0.0f : options.export_options.matching.ratio;
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
     if (args->flags.dims > 0) j["dims"] = args->flags.dims;
@@ -96,12 +107,19 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["refine"] = args->reconstruction.refine;
     j["guided"] = args->reconstruction.guided;
     j["descriptor"] = r.method;
+    if (!args->label.empty()) j["label"] = args->label;
     const colmap::ModelStatistics& s = r.statistics;
     std::printf("%-12s %-12s %9s %9s %12s %8s %8s\n", "scene", "method", "images", "points", "observations",
                 "track", "reproj");
     std::printf("%-12s %-12s %4zu/%-4zu %9zu %12zu %8.2f %8.3f\n", scene.filename().c_str(), r.method.c_str(),
                 s.num_registered_images, r.images, s.num_points3D, s.num_observations, s.mean_track_length,
                 s.mean_reprojection_error);
+    for (size_t k = 1; k < r.runs.size(); ++k) {
+      const colmap::ModelStatistics& rs = r.runs[k].statistics;
+      std::printf("%-12s %-12s %4zu/%-4zu %9zu %12zu %8.2f %8.3f  (mapping run %zu)\n", scene.filename().c_str(),
+                  r.method.c_str(), rs.num_registered_images, r.images, rs.num_points3D, rs.num_observations,
+                  rs.mean_track_length, rs.mean_reprojection_error, k + 1);
+    }
     if (r.has_accuracy)
       std::printf("camera accuracy (%zu of %zu ground-truth images): median position error %.4f, median "
                   "rotation error %.3f deg\n",

@@ -8,12 +8,19 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "evaluation/markdown_table.h"
+#include "evaluation/reconstruction_report.h"
 #include "evaluation/study_report.h"
 #include "util/error.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using markdown::Fixed;
+using markdown::Row;
+using markdown::Rule;
+using markdown::Thousands;
+
 namespace {
 
 struct Result {
@@ -28,20 +35,6 @@ std::string Kind(const Result& r) {
   if (r.j.contains("correct_inliers")) return "match";
   if (r.j.contains("verification") && r.j.contains("retrieval")) return "hpatches";
   return "";
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
-std::string Thousands(double v) {
-  std::string s = std::to_string(std::llround(v));
-  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(i, ",");
-  return s;
 }
 
 std::string Pretty(const std::string& d) {
@@ -96,18 +89,6 @@ LabelledResults ByDescriptor(const std::vector<const Result*>& rs) {
   for (const Result* r : rs) v.push_back({Label(r->j), r});
   SortByDescriptor(&v);
   return v;
-}
-
-std::string Row(const std::vector<std::string>& cells) {
-  std::string s = "|";
-  for (const std::string& c : cells) s += " " + c + " |";
-  return s + "\n";
-}
-
-std::string Rule(size_t n) {
-  std::string s = "|";
-  for (size_t i = 0; i < n; ++i) s += " --- |";
-  return s + "\n";
 }
 
 std::string Sources(const std::vector<const Result*>& rs) {
@@ -522,7 +503,8 @@ void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
 }  // namespace
 
 ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs,
-                                 const std::vector<ReportedModel>& models, const std::string& study_dir) {
+                                 const std::vector<ReportedModel>& models, const std::string& study_dir,
+                                 const std::string& reconstruction_dir) {
   std::error_code ec;
   Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
   std::vector<Result> results;
@@ -589,6 +571,7 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
     for (const Result* r : rs) report.skipped.push_back(r->file + " (unknown benchmark \"" + kind + "\")");
   if (!runs.empty()) Ablation(runs, md);
   if (!study_dir.empty()) md << StudyReport(study_dir);
+  if (!reconstruction_dir.empty()) md << ReconstructionReport(reconstruction_dir);
   if (!plots.empty()) {
     md << "## Plots\n\n";
     for (const std::string& p : plots) md << "- [" << p << "](results/" << p << ")\n";

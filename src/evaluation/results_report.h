@@ -27,8 +27,10 @@ struct ReportedModel {
 // (config.json + log.csv, see training/trainer.h) whose validation metrics
 // make the ablation table (paper Table 2), compared at every validation step
 // that all of them reached.
-// `study_dir`, where given, adds the training study's table (study_report.h).
+// `study_dir`, where given, adds the training study's table (study_report.h);
+// `reconstruction_dir` the reconstruction study's (reconstruction_report.h).
 ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {},
-                                 const std::vector<ReportedModel>& models = {}, const std::string& study_dir = "");
+                                 const std::vector<ReportedModel>& models = {}, const std::string& study_dir = "",
+                                 const std::string& reconstruction_dir = "");
 
 }  // namespace geodesc

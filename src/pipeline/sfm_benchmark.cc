@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "colmap/colmap_runner.h"
+#include "colmap/database.h"
 #include "image/image_io.h"
 #include "util/error.h"
 #include "util/timer.h"
@@ -23,9 +24,28 @@ std::map<std::string, CameraPose> PosesOf(const std::map<std::string, GroundTrut
   return poses;
 }
 
+namespace {
+
+void CountDatabase(const std::string& path, SfmBenchmarkResult* r) {
+  const colmap::Database db = colmap::Database::Open(path, true);
+  r->keypoints = 0;
+  for (const colmap::DatabaseImage& image : db.ReadImages()) r->keypoints += db.ReadKeypoints(image.image_id).size();
+  r->matched_pairs = 0;
+  r->matches = 0;
+  for (const colmap::ImagePairInfo& p : db.ListMatchedPairs()) {
+    r->matched_pairs += p.num_matches > 0;
+    r->matches += static_cast<size_t>(p.num_matches);
+  }
+  r->verified_matches = 0;
+  for (const colmap::ImagePairInfo& p : db.ListTwoViewGeometries()) r->verified_matches += static_cast<size_t>(p.num_matches);
+}
+
+}  // namespace
+
 SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::string& work_dir,
                                    const SfmBenchmarkOptions& options) {
   std::error_code ec;
+  Check(options.mapping_runs >= 1, "sfm benchmark: at least one mapping run");
   Check(fs::is_directory(image_dir, ec), image_dir + ": no such image directory");
   const fs::path work(work_dir);
   const std::string database = (work / "database.db").string();
@@ -56,9 +76,6 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     ColmapExportResult e = ExportToColmap(database, image_dir, options.export_options);
     r.method = DescriptorKindName(options.export_options.extraction.kind);
     r.images = e.images.size();
-    r.keypoints = e.keypoints;
-    r.matched_pairs = e.pairs_written;
-    r.matches = e.matches;
     r.model_id = e.model_id;
     r.model_name = e.model_name;
     r.features_seconds = e.extract_seconds;
@@ -66,20 +83,35 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     pairs_path = e.pairs_path;
     stage(1);
   }
-  colmap::ReconstructionTimings t;
-  colmap::LargestModel largest = colmap::ReconstructFromDatabase(database, pairs_path, image_dir,
-                                                                 (work / "sparse").string(), options.reconstruction, &t);
-  r.verification_seconds += t.verification;
-  r.mapping_seconds = t.mapping;
-  r.refinement_seconds = t.refinement;
-  stage(2);
-  r.model_dir = largest.dir;
-  r.statistics = largest.statistics;
-  if (r.images == 0) r.images = ListImages(image_dir).size();
-  if (!options.ground_truth.empty() && largest.model.images.size() >= 3) {
-    r.accuracy = EvaluateCameraAccuracy(PosesOf(largest.model), PosesOf(options.ground_truth));
-    r.has_accuracy = true;
+  for (int run = 1; run <= options.mapping_runs; ++run) {
+    colmap::ReconstructionTimings t;
+    const std::string out = (work / (run == 1 ? std::string("sparse") : "sparse-run" + std::to_string(run))).string();
+    // Verification once: the later runs map the database the first one verified.
+    colmap::LargestModel largest = colmap::ReconstructFromDatabase(
+        database, run == 1 ? pairs_path : std::string(), image_dir, out, options.reconstruction, &t);
+    SfmMappingRun m;
+    m.model_dir = largest.dir;
+    m.statistics = largest.statistics;
+    m.seconds = t.mapping + t.refinement;
+    if (!options.ground_truth.empty() && largest.model.images.size() >= 3) {
+      m.accuracy = EvaluateCameraAccuracy(PosesOf(largest.model), PosesOf(options.ground_truth));
+      m.has_accuracy = true;
+    }
+    if (run == 1) {
+      CountDatabase(database, &r);
+      r.verification_seconds += t.verification;
+      r.mapping_seconds = t.mapping;
+      r.refinement_seconds = t.refinement;
+    }
+    r.runs.push_back(std::move(m));
   }
+  stage(2);
+  const SfmMappingRun& first = r.runs.front();
+  r.model_dir = first.model_dir;
+  r.statistics = first.statistics;
+  r.has_accuracy = first.has_accuracy;
+  r.accuracy = first.accuracy;
+  if (r.images == 0) r.images = ListImages(image_dir).size();
   return r;
 }
 
@@ -97,16 +129,32 @@ nlohmann::json SfmBenchmarkResult::ToJson() const {
                       {"seconds", {{"features", features_seconds}, {"matching", matching_seconds},
                                    {"verification", verification_seconds}, {"mapping", mapping_seconds},
                                    {"refinement", refinement_seconds}}}};
-  if (method != "colmap-sift") {
-    j["keypoints"] = keypoints;
-    j["matched_pairs"] = matched_pairs;
-    j["matches"] = matches;
-  }
+  j["keypoints"] = keypoints;
+  j["matched_pairs"] = matched_pairs;
+  j["matches"] = matches;
+  j["verified_matches"] = verified_matches;
   if (!model_id.empty()) {
     j["model"] = model_id;
     j["model_name"] = model_name;
   }
   if (has_accuracy) j["camera_accuracy"] = accuracy.ToJson();
+  if (runs.size() > 1) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const SfmMappingRun& m : runs) {
+      nlohmann::json e = {{"model_dir", m.model_dir},
+                          {"registered_images", m.statistics.num_registered_images},
+                          {"sparse_points", m.statistics.num_points3D},
+                          {"observations", m.statistics.num_observations},
+                          {"mean_track_length", m.statistics.mean_track_length},
+                          {"mean_reprojection_error_px", m.statistics.mean_reprojection_error},
+                          {"seconds", m.seconds}};
+      if (m.has_accuracy)
+        e["camera_accuracy"] = {{"median_position_error", m.accuracy.median_position_error},
+                                {"median_rotation_error_deg", m.accuracy.median_rotation_error_deg}};
+      list.push_back(e);
+    }
+    j["mapping_runs"] = list;
+  }
   return j;
 }
 

@@ -26,14 +26,28 @@ struct SfmBenchmarkOptions {
   // Verification and mapper options, and the refinement: the same for both
   // paths, so that a row changes one thing for ours and COLMAP's alike.
   colmap::ReconstructionOptions reconstruction;
+  // COLMAP's mapper is not deterministic: > 1 maps the same verified database
+  // this many times (sparse/, sparse-run2/, ...) and reports each run.
+  int mapping_runs = 1;
   std::map<std::string, GroundTruthCamera> ground_truth;  // empty: no camera accuracy
   ProgressCallback stage_progress;     // (stage done, stages)
+};
+
+// One mapping of the verified database.
+struct SfmMappingRun {
+  std::string model_dir;
+  colmap::ModelStatistics statistics;
+  bool has_accuracy = false;
+  CameraAccuracy accuracy;
+  double seconds = 0;  // mapping (+ refinement)
 };
 
 struct SfmBenchmarkResult {
   std::string method;  // "geodesc", "sift", "rootsift", "colmap-sift"
   size_t images = 0;
-  size_t keypoints = 0, matched_pairs = 0, matches = 0;  // ours only (COLMAP's own keeps them in its database)
+  // From the database after verification, for both paths: keypoints, raw
+  // matches and their pairs, matches that COLMAP's verification kept.
+  size_t keypoints = 0, matched_pairs = 0, matches = 0, verified_matches = 0;
   std::string model_id, model_name;  // the GeoDesc model used; empty for SIFT and COLMAP's SIFT
   std::string model_dir;
   colmap::ModelStatistics statistics;
@@ -41,6 +55,7 @@ struct SfmBenchmarkResult {
   CameraAccuracy accuracy;
   double features_seconds = 0, matching_seconds = 0, verification_seconds = 0, mapping_seconds = 0,
          refinement_seconds = 0;
+  std::vector<SfmMappingRun> runs;  // every mapping, the first being the one above
   nlohmann::json ToJson() const;
 };
 

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The reconstruction study (issue 23): every row of configs/reconstruction/rows.txt
+# through `geodesc eval sfm`, on the selection scene (entry-P10, from the
+# training data: the reconstruction path's defaults are chosen there) and the
+# evaluation scenes (Strecha fountain-P11, herzjesu-P8), with COLMAP's own SIFT
+# pipeline as rows of the same run. Records: docs/results/reconstruction/<scene>/<row>-<descriptor>.json
+# (and a model-view picture per record); `geodesc eval report --reconstruction
+# docs/results/reconstruction` tables them in docs/RESULTS.md.
+# Resumable: a row whose JSON exists is kept, so the next session re-runs this to go on.
+#   usage: scripts/reconstruction_study.sh [SCENE...]   (default: entry-P10 fountain-P11 herzjesu-P8)
+#   env:   GEODESC_BIN (default build/geodesc), WORK (default work/reconstruction), ROWS (only these rows),
+#          PLOT_ROWS (rows that get a model-view picture; default "colmap refine")
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+bin=${GEODESC_BIN:-$here/build/geodesc}
+work=${WORK:-$here/work/reconstruction}
+data=$here/../shared/data
+out=docs/results/reconstruction
+rows=configs/reconstruction/rows.txt
+plot_rows=${PLOT_ROWS:-colmap refine}
+[ -d "$data/eval/strecha" ] || { echo "no evaluation data at $data/eval/strecha" >&2; exit 1; }
+scene_dir() {
+  case $1 in
+    fountain-P11|herzjesu-P8) echo "$data/eval/strecha/$1" ;;
+    *) echo "$data/train/$1" ;;
+  esac
+}
+scenes=("$@")
+[ ${#scenes[@]} -gt 0 ] || scenes=(entry-P10 fountain-P11 herzjesu-P8)
+mkdir -p "$out"
+cp "$rows" "$out/rows.txt"
+for scene in "${scenes[@]}"; do
+  images=$(scene_dir "$scene")
+  [ -d "$images" ] || { echo "reconstruction study: no scene $images" >&2; exit 1; }
+  mkdir -p "$out/$scene" "$work/$scene"
+  while read -r name descriptors flags; do
+    [[ -z $name || $name == \#* ]] && continue
+    [ -n "${ROWS:-}" ] && [[ " $ROWS " != *" $name "* ]] && continue
+    for d in ${descriptors//,/ }; do
+      json=$out/$scene/$name-$d.json
+      [ -f "$json" ] && continue
+      run=$work/$scene/$name-$d
+      rm -rf "$run"
+      descriptor=()
+      [ "$d" = colmap ] || descriptor=(--descriptor "$d")
+      echo "== $scene $name $d: $(date +%T)"
+      plot=()  # pictures of the baseline and of the defaults' row only (docs/RESULTS.md shows them)
+      [[ " $plot_rows " == *" $name "* ]] && plot=(--plot "$out/$scene/$name-$d.png")
+      # shellcheck disable=SC2086  # the flags are words by design
+      if ! "$bin" eval sfm --images "$images" --work "$run" "${descriptor[@]}" $flags --label "$name" \
+          --json "$json" "${plot[@]}" > "$run.log" 2>&1; then
+        echo "FAILED: $scene $name $d (see $run.log)" >&2
+        continue
+      fi
+      tail -n 4 "$run.log" | grep -v '^sfm:' || true
+    done
+  done < "$rows"
+done
+GEODESC_BIN=$bin bash scripts/results_report.sh
+echo "== reconstruction study: done $(date +%T)"

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# docs/RESULTS.md from everything that feeds it: the benchmarks' JSON files
+# (docs/results/), the training runs' records (the ablation table), the
+# training study (scripts/study.sh) and the reconstruction study
+# (scripts/reconstruction_study.sh), each where it exists. One place, so that
+# every script that adds results regenerates the same whole report.
+#   env: GEODESC_BIN (default build/geodesc)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+bin=${GEODESC_BIN:-$here/build/geodesc}
+R=docs/results
+# The ablation table reads the runs' records (config.json + log.csv) that docs/results/runs/
+# keeps: the run folders themselves live in work/ and may be gone.
+runs=()
+for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
+sections=()
+[ -f $R/study/reference/config.json ] && sections+=(--study $R/study)
+[ -f $R/reconstruction/rows.txt ] && sections+=(--reconstruction $R/reconstruction)
+"$bin" eval report ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}

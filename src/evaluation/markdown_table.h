@@ -1,0 +1,15 @@
+// Number formatting and table rows for the generated Markdown reports
+// (results_report, reconstruction_report).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace geodesc::markdown {
+
+std::string Fixed(double v, int digits);  // "0.413"
+std::string Thousands(double v);          // "14,796" (rounded)
+std::string Row(const std::vector<std::string>& cells);  // "| a | b |\n"
+std::string Rule(size_t n);                               // "| --- | --- |\n"
+
+}  // namespace geodesc::markdown

@@ -1,0 +1,215 @@
+#include "evaluation/reconstruction_report.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "evaluation/markdown_table.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace geodesc {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using markdown::Fixed;
+using markdown::Row;
+using markdown::Rule;
+using markdown::Thousands;
+
+namespace {
+
+struct StudyRowSpec {
+  std::string name;
+  std::vector<std::string> descriptors;  // "sift", "geodesc", "colmap"
+  std::vector<std::string> flags;        // words, as the script passes them
+};
+
+std::vector<std::string> Words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::vector<StudyRowSpec> ReadRows(const fs::path& path) {
+  std::error_code ec;
+  Check(fs::is_regular_file(path, ec), path.string() + ": no rows file (scripts/reconstruction_study.sh writes it)");
+  std::istringstream in(ReadFileText(path.string()));
+  std::vector<StudyRowSpec> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> w = Words(line);
+    if (w.empty() || w[0][0] == '#') continue;
+    Check(w.size() >= 2, path.string() + ": a row needs a name and its descriptors: '" + line + "'");
+    rows.push_back({w[0], Split(w[1], ','), std::vector<std::string>(w.begin() + 2, w.end())});
+  }
+  return rows;
+}
+
+// Flag groups ("--ratio 0.8", "--guided"): a flag with the words up to the next flag.
+std::vector<std::string> FlagGroups(const std::vector<std::string>& words) {
+  std::vector<std::string> groups;
+  for (const std::string& w : words) {
+    if (w.rfind("--", 0) == 0 || groups.empty()) groups.push_back(w);
+    else groups.back() += " " + w;
+  }
+  return groups;
+}
+
+// What a row changes against the one before it: groups added (+) and removed (-).
+std::string Change(const std::vector<std::string>& now, const std::vector<std::string>& before) {
+  const std::vector<std::string> a = FlagGroups(now), b = FlagGroups(before);
+  std::string s;
+  for (const std::string& g : a)
+    if (std::find(b.begin(), b.end(), g) == b.end()) s += (s.empty() ? "" : ", ") + ("`" + g + "`");
+  for (const std::string& g : b)
+    if (std::find(a.begin(), a.end(), g) == a.end()) s += (s.empty() ? "" : ", ") + ("drops `" + g + "`");
+  return s.empty() ? "(as the row above)" : s;
+}
+
+json ReadJson(const fs::path& path) {
+  json j = json::parse(ReadFileText(path.string()), nullptr, false);
+  Check(!j.is_discarded() && j.is_object(), path.string() + ": not a JSON object");
+  return j;
+}
+
+double Seconds(const json& j) {
+  double total = 0;
+  if (j.contains("seconds"))
+    for (const auto& [stage, v] : j.at("seconds").items()) total += v.get<double>();
+  return total;
+}
+
+std::string Ratio(double v, double ref) { return ref > 0 ? " (" + Fixed(v / ref, 2) + "x)" : ""; }
+
+std::string Accuracy(const json& j, const char* key, int digits) {
+  if (!j.contains("camera_accuracy")) return "-";
+  return Fixed(j.at("camera_accuracy").at(key).get<double>(), digits);
+}
+
+std::string DescriptorName(const std::string& d) {
+  if (d == "sift") return "SIFT";
+  if (d == "rootsift") return "RootSIFT";
+  if (d == "geodesc") return "GeoDesc";
+  if (d == "colmap") return "COLMAP SIFT";
+  return d;
+}
+
+// min-max over the mapping runs (or the one run) of a statistic.
+std::string Spread(const json& j, const char* key, bool thousands) {
+  std::vector<double> v;
+  if (j.contains("mapping_runs"))
+    for (const json& r : j.at("mapping_runs")) v.push_back(r.at(key).get<double>());
+  else
+    v.push_back(j.at(key).get<double>());
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  double mean = 0;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  auto f = [&](double x) { return thousands ? Thousands(x) : Fixed(x, 2); };
+  return f(mean) + " (" + f(*lo) + " - " + f(*hi) + ")";
+}
+
+}  // namespace
+
+std::string ReconstructionReport(const std::string& dir) {
+  const fs::path root(dir);
+  const std::vector<StudyRowSpec> rows = ReadRows(root / "rows.txt");
+  std::vector<fs::path> scenes;
+  for (const auto& e : fs::directory_iterator(root))
+    if (e.is_directory()) scenes.push_back(e.path());
+  std::sort(scenes.begin(), scenes.end());
+  std::ostringstream md;
+  md << "\n## Reconstruction path against COLMAP's own SIFT pipeline (issue 23)\n\n"
+     << "`scripts/reconstruction_study.sh` runs every row of `configs/reconstruction/rows.txt` through `geodesc eval "
+        "sfm` (our features and matching, COLMAP's verification and mapper) and COLMAP's own SIFT pipeline "
+        "(`--colmap-sift`: feature_extractor + exhaustive_matcher + mapper) in the same run. Each row changes one "
+        "thing against the row above (the change column); every row is measured with SIFT descriptors and with the "
+        "default GeoDesc model, so that what keypoints and matching gain is told apart from what the descriptor "
+        "gains. Points and observations in brackets: the ratio to COLMAP SIFT with its defaults (row `colmap`). "
+        "Keypoints, raw matches and verified matches are counted in the database; seconds are the whole path "
+        "(features, matching, verification, mapping, refinement) on a 2-core machine shared with other jobs.\n";
+  for (const fs::path& scene : scenes) {
+    std::map<std::string, json> found;
+    for (const auto& e : fs::directory_iterator(scene))
+      if (e.path().extension() == ".json") found[e.path().stem().string()] = ReadJson(e.path());
+    if (found.empty()) continue;
+    const auto base = found.find("colmap-colmap");
+    const double ref_points = base != found.end() ? base->second.value("sparse_points", 0.0) : 0;
+    const double ref_obs = base != found.end() ? base->second.value("observations", 0.0) : 0;
+    md << "\n### " << scene.filename().string() << "\n\n";
+    const std::vector<std::string> header = {"row", "change", "descriptor", "keypoints", "matches / verified",
+                                             "registered", "points", "observations", "track", "reproj. px",
+                                             "position error m", "rotation error deg", "seconds"};
+    md << Row(header) << Rule(header.size());
+    // COLMAP's rows are compared with COLMAP's, ours with ours; the first of each shows its flags.
+    std::vector<std::string> previous_ours, previous_colmap;
+    bool first_ours = true;
+    std::vector<std::string> spread_names;
+    for (const StudyRowSpec& row : rows) {
+      const bool colmap = row.descriptors == std::vector<std::string>{"colmap"};
+      std::vector<std::string>& previous = colmap ? previous_colmap : previous_ours;
+      const std::string change = !colmap && first_ours ? "" : Change(row.flags, previous);
+      previous = row.flags;
+      if (!colmap) first_ours = false;
+      for (const std::string& d : row.descriptors) {
+        const auto it = found.find(row.name + "-" + d);
+        if (it == found.end()) continue;
+        const json& j = it->second;
+        const double points = j.value("sparse_points", 0.0), obs = j.value("observations", 0.0);
+        md << Row({"`" + row.name + "`", change, DescriptorName(d), Thousands(j.value("keypoints", 0.0)),
+                   Thousands(j.value("matches", 0.0)) + " / " + Thousands(j.value("verified_matches", 0.0)),
+                   std::to_string(j.value("registered_images", 0)) + "/" + std::to_string(j.value("images", 0)),
+                   Thousands(points) + Ratio(points, ref_points), Thousands(obs) + Ratio(obs, ref_obs),
+                   Fixed(j.value("mean_track_length", 0.0), 2), Fixed(j.value("mean_reprojection_error_px", 0.0), 2),
+                   Accuracy(j, "median_position_error", 4), Accuracy(j, "median_rotation_error_deg", 3),
+                   Fixed(Seconds(j), 0)});
+        if (j.contains("mapping_runs")) spread_names.push_back(it->first);
+      }
+    }
+    if (!spread_names.empty()) {
+      md << "\nRepeated mappings of one verified database (COLMAP's mapper is not deterministic): mean (min - max)"
+            " over the runs.\n\n";
+      const std::vector<std::string> h = {"row", "descriptor", "runs", "points", "observations", "track",
+                                          "reproj. px"};
+      md << Row(h) << Rule(h.size());
+      for (const std::string& name : spread_names) {
+        const json& j = found.at(name);
+        const size_t dash = name.rfind('-');
+        md << Row({"`" + name.substr(0, dash) + "`", DescriptorName(name.substr(dash + 1)),
+                   std::to_string(j.at("mapping_runs").size()), Spread(j, "sparse_points", true),
+                   Spread(j, "observations", true), Spread(j, "mean_track_length", false),
+                   Spread(j, "mean_reprojection_error_px", false)});
+      }
+    }
+  }
+  std::error_code ec;
+  if (fs::is_regular_file(root / "CONCLUSION.md", ec)) md << "\n" << ReadFileText((root / "CONCLUSION.md").string());
+  md << "\nRows (flags of `geodesc eval sfm` per row, from `" << (root / "rows.txt").string() << "`):\n\n";
+  for (const StudyRowSpec& row : rows) {
+    std::string flags;
+    for (const std::string& f : row.flags) flags += (flags.empty() ? "" : " ") + f;
+    std::string ds;
+    for (const std::string& d : row.descriptors) ds += (ds.empty() ? "" : ", ") + DescriptorName(d);
+    md << "- `" << row.name << "` (" << ds << "): `" << (flags.empty() ? "(defaults)" : flags) << "`\n";
+  }
+  return md.str();
+}
+
+}  // namespace geodesc
