@@ -9,6 +9,7 @@ namespace geodesc::cli {
 void RegisterExtract(CLI::App& app);
 void RegisterMatch(CLI::App& app);
 void RegisterColmapExport(CLI::App& app);
+void RegisterReconstruct(CLI::App& app);
 void RegisterMatchPairs(CLI::App& app);
 void RegisterColmapMerge(CLI::App& app);
 void RegisterPairs(CLI::App& app);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterExtract(app);
   geodesc::cli::RegisterMatch(app);
   geodesc::cli::RegisterColmapExport(app);
+  geodesc::cli::RegisterReconstruct(app);
   geodesc::cli::RegisterMatchPairs(app);
   geodesc::cli::RegisterColmapMerge(app);
   geodesc::cli::RegisterPairs(app);

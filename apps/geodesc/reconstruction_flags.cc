@@ -10,12 +10,14 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
                   "SiftMatching.max_error=2)");
   cmd->add_option("--mapper-option", mapper,
                   "a COLMAP mapper option, Mapper.NAME=VALUE (repeatable; e.g. Mapper.tri_min_angle=1)");
-  cmd->add_flag("--refine", refine,
-                "after mapping, colmap point_triangulator + bundle_adjuster on the largest model");
+  cmd->add_flag("--refine,!--no-refine", refine,
+                "after mapping, colmap point_triangulator + bundle_adjuster on the largest model")
+      ->capture_default_str();
   if (!with_matching) return;
-  cmd->add_flag("--guided", guided,
+  cmd->add_flag("--guided,!--no-guided", guided,
                 "guided matching: each pair's fundamental matrix (RANSAC on its matches), then matching again "
-                "among keypoints within --guided-band px of each other's epipolar lines");
+                "among keypoints within --guided-band px of each other's epipolar lines")
+      ->capture_default_str();
   cmd->add_option("--guided-band", guided_band_px, "the epipolar band of --guided, pixels")
       ->check(CLI::PositiveNumber)->capture_default_str();
 }

@@ -1,0 +1,105 @@
+// geodesc reconstruct: the main job, photos -> sparse model, with the
+// reconstruction path's defaults (pipeline/reconstruction_path.h).
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "colmap/model_view.h"
+#include "commands.h"
+#include "extraction_flags.h"
+#include "pipeline/reconstruction_path.h"
+#include "reconstruction_flags.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace geodesc::cli {
+namespace fs = std::filesystem;
+
+void RegisterReconstruct(CLI::App& app) {
+  struct Args {
+    ExtractionFlags flags;
+    ReconstructionFlags reconstruction;
+    std::string images, out, pairs = "exhaustive";
+    float ratio = -1;
+    bool no_ratio = false, single_camera = false, overwrite = false, paper = false;
+    int min_matches = 15;
+  };
+  auto args = std::make_shared<Args>();
+  // The defaults the flags show are the reconstruction path's.
+  const ReconstructionPathOptions defaults = ReconstructionPathDefaults();
+  args->flags.contrast_threshold = defaults.export_options.extraction.detector.contrast_threshold;
+  args->flags.max_keypoints = defaults.export_options.extraction.detector.max_keypoints;
+  args->reconstruction.guided = defaults.export_options.guided;
+  args->reconstruction.refine = defaults.reconstruction.refine;
+  CLI::App* cmd = app.add_subcommand(
+      "reconstruct", "Photos to a sparse 3D model: features, matching, COLMAP verification and mapper, with the "
+                     "defaults that reconstruct best (docs/RESULTS.md, Reconstruction path)");
+  args->flags.Add(cmd, false);
+  args->reconstruction.Add(cmd);
+  cmd->add_option("--images", args->images, "image directory")->required();
+  cmd->add_option("--out", args->out, "output folder: database.db, sparse/ (the model: sparse/refined or sparse/N), "
+                                      "model.png")->required();
+  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
+      ->capture_default_str();
+  cmd->add_option("--ratio", args->ratio,
+                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model without "
+                  "one; 0.8 for the others)");
+  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only");
+  cmd->add_flag("--paper-protocol", args->paper,
+                "the paper's ETH protocol instead of the defaults: reference keypoints (contrast 0.0067, 8,192 by "
+                "scale), mutual nearest neighbours without a ratio test, no guided matching, no refinement "
+                "(flags given explicitly still apply)");
+  cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
+  cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
+  cmd->add_flag("--overwrite", args->overwrite, "replace the database and models of an earlier run in --out");
+  cmd->callback([args, cmd] {
+    ReconstructionPathOptions o = args->paper ? PaperProtocol() : ReconstructionPathDefaults();
+    ExtractionFlags flags = args->flags;
+    ReconstructionFlags reconstruction = args->reconstruction;
+    if (args->paper) {  // the paper's values, except where a flag was given
+      const SiftDetectorOptions reference;
+      if (!cmd->count("--contrast-threshold")) flags.contrast_threshold = reference.contrast_threshold;
+      if (!cmd->count("--max-keypoints")) flags.max_keypoints = reference.max_keypoints;
+      if (!cmd->count("--guided") && !cmd->count("--no-guided")) reconstruction.guided = false;
+      if (!cmd->count("--refine") && !cmd->count("--no-refine")) reconstruction.refine = false;
+    }
+    o.export_options.extraction = flags.ToOptions();
+    o.export_options.extraction.quantize = false;
+    if (args->no_ratio) o.export_options.matching.ratio = 0;
+    else if (args->ratio > 0) o.export_options.matching.ratio = args->ratio;
+    else if (!args->paper) o.export_options.matching.ratio = DefaultMatchingRatio(o.export_options.extraction);
+    o.export_options.matching.neighbour_search = flags.MatchingSearch();
+    o.export_options.pairs = args->pairs;
+    o.export_options.single_camera = args->single_camera;
+    o.export_options.min_matches = args->min_matches;
+    reconstruction.ApplyMatching(&o.export_options);
+    o.reconstruction = reconstruction.ToOptions();
+    ProgressBar extract_bar("extract"), match_bar("match  ");
+    o.export_options.extract_progress = extract_bar.callback();
+    o.export_options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
+    std::fprintf(stderr, "reconstruct: %s, ratio %s, %s matching, %s\n",
+                 args->paper ? "the paper's protocol" : "the reconstruction path's defaults",
+                 o.export_options.matching.ratio > 0 ? std::to_string(o.export_options.matching.ratio).c_str() : "off",
+                 o.export_options.guided ? "guided" : "plain", o.reconstruction.refine ? "refined" : "not refined");
+    const ReconstructionPathResult r = RunReconstructionPath(args->images, args->out, o, args->overwrite);
+    match_bar.Finish();
+    std::printf("database %s: %zu images, %zu keypoints, %zu/%zu pairs, %zu matches (extraction %.1f s, matching "
+                "%.1f s)\n",
+                r.database.c_str(), r.features.images.size(), r.features.keypoints, r.features.pairs_written,
+                r.features.pairs_tried, r.features.matches, r.features.extract_seconds, r.features.match_seconds);
+    std::printf("%s\n", colmap::DescribeReconstruction(r.model, r.features.images.size()).c_str());
+    std::printf("colmap: verification %.1f s, mapping %.1f s, refinement %.1f s\n", r.timings.verification,
+                r.timings.mapping, r.timings.refinement);
+    std::vector<uchar> png;
+    const std::string picture = (fs::path(args->out) / "model.png").string();
+    if (!r.model.model.points3D.empty() &&
+        cv::imencode(".png", colmap::DrawModelView(r.model.model, 900, fs::path(args->images).filename().string() +
+                                                                         ", geodesc reconstruct"), png)) {
+      WriteFileAtomic(picture, png.data(), png.size());
+      std::printf("picture %s\n", picture.c_str());
+    }
+  });
+}
+
+}  // namespace geodesc::cli
