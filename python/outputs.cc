@@ -7,6 +7,7 @@
 #include "features/hloc_feature_file.h"
 #include "matching/pair_matcher.h"
 #include "pipeline/colmap_export.h"
+#include "pipeline/reconstruction_path.h"
 
 namespace geodesc::python {
 
@@ -68,6 +69,44 @@ py::dict ColmapExport(const std::string& database, const std::string& images, co
   return out;
 }
 
+// geodesc reconstruct: the reconstruction path's defaults, or the paper's protocol.
+py::dict Reconstruct(const std::string& images, const std::string& out, const std::optional<std::string>& model,
+                     const std::string& descriptor, bool paper_protocol, const std::optional<float>& ratio,
+                     const std::optional<int>& max_keypoints, const std::optional<bool>& guided,
+                     const std::optional<bool>& refine, const std::string& device, bool overwrite) {
+  ReconstructionPathOptions o = paper_protocol ? PaperProtocol() : ReconstructionPathDefaults();
+  o.export_options.extraction.kind = ParseDescriptorKind(descriptor);
+  o.export_options.extraction.model_path = model.value_or("");
+  o.export_options.extraction.network.device = ParseDevice(device);
+  if (max_keypoints) o.export_options.extraction.detector.max_keypoints = *max_keypoints;
+  if (ratio) o.export_options.matching.ratio = *ratio;
+  else if (!paper_protocol)
+    o.export_options.matching.ratio = WithFileErrors([&] { return DefaultMatchingRatio(o.export_options.extraction); });
+  if (guided) o.export_options.guided = *guided;
+  if (refine) o.reconstruction.refine = *refine;
+  o.export_options.guided_matching.min_inliers = std::max(8, o.export_options.min_matches);
+  ReconstructionPathResult r;
+  {
+    py::gil_scoped_release release;
+    r = WithFileErrors([&] { return RunReconstructionPath(images, out, o, overwrite); });
+  }
+  const colmap::ModelStatistics& st = r.model.statistics;
+  py::dict d;
+  d["database"] = r.database;
+  d["model_dir"] = r.model.dir;
+  d["images"] = r.features.images.size();
+  d["registered_images"] = st.num_registered_images;
+  d["points"] = st.num_points3D;
+  d["observations"] = st.num_observations;
+  d["mean_track_length"] = st.mean_track_length;
+  d["mean_reprojection_error"] = st.mean_reprojection_error;
+  d["keypoints"] = r.features.keypoints;
+  d["matches"] = r.features.matches;
+  d["seconds"] = r.features.extract_seconds + r.features.match_seconds + r.timings.verification + r.timings.mapping +
+                 r.timings.refinement;
+  return d;
+}
+
 }  // namespace
 
 void RegisterOutputs(py::module_& m) {
@@ -102,6 +141,20 @@ COLMAP 3.8 database (keypoints, uint8 descriptors, raw matches) and
 optionally also hloc's features.h5 / matches.h5. Returns a dict of counts.
 Raises OSError with the CLI's message (a missing folder, an unreadable image,
 an unwritable database), ValueError for bad options.
+)doc");
+  m.def("reconstruct", &Reconstruct, py::arg("images"), py::arg("out"), py::arg("model") = py::none(),
+        py::arg("descriptor") = "geodesc", py::arg("paper_protocol") = false, py::arg("ratio") = py::none(),
+        py::arg("max_keypoints") = py::none(), py::arg("guided") = py::none(), py::arg("refine") = py::none(),
+        py::arg("device") = "auto", py::arg("overwrite") = false, R"doc(
+`geodesc reconstruct`: photos to a sparse model. Extracts and matches every
+image of `images`, writes <out>/database.db, runs COLMAP's verification and
+mapper (and refinement) into <out>/sparse, and returns a dict: database,
+model_dir, images, registered_images, points, observations,
+mean_track_length, mean_reprojection_error, keypoints, matches, seconds.
+Defaults: the reconstruction path's (docs/RESULTS.md "Reconstruction path");
+paper_protocol=True gives the paper's ETH protocol. None keeps the default of
+ratio, max_keypoints, guided, refine. Needs `colmap` on PATH. OSError for a
+missing folder, an earlier run in `out` (unless overwrite) or a COLMAP failure.
 )doc");
 }
 

@@ -60,7 +60,7 @@ if(TARGET geodesc_python)
   add_test(NAME python.pytest
     COMMAND ${GEODESC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>;PYTHONDONTWRITEBYTECODE=1")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>;GEODESC_SYNTHETIC_SCENE=$<TARGET_FILE:make_synthetic_scene>;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # scripts/slurm on a one-node Slurm cluster started on localhost by the test

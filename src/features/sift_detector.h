@@ -14,7 +14,7 @@ namespace geodesc {
 
 // Which keypoints a budget keeps: the largest (the GeoDesc reference, whole
 // octaves first) or the strongest DoG responses (finer scales survive, which
-// localise better: the reconstruction path's choice, docs/RECONSTRUCTION.md).
+// localise better; a row of the reconstruction study, docs/RESULTS.md "Reconstruction path").
 enum class KeypointSelection { kLargestScale, kStrongestResponse };
 
 struct SiftDetectorOptions {
