@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 
-#include "matching/block_product.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -34,47 +33,40 @@ EpipolarLine NormalisedLine(double a, double b, double c) {
 }
 
 // Best and second-best squared distances of each row of `rows` among the rows
-// of `cols` that `consistent(i, j)` admits.
+// of `cols` that `consistent(i, j)` admits. The band admits about 1 % of the
+// candidates, so the cheap line test goes first and only its survivors get a
+// dot product (a blocked matrix product of every pair would be ~50x the work).
 template <typename Consistent>
 void TopTwoInBand(const cv::Mat& rows, const cv::Mat& cols, Consistent consistent, std::vector<int32_t>* nn1,
                   std::vector<float>* d1, std::vector<float>* d2) {
   const int n = rows.rows, m = cols.rows, dim = rows.cols;
-  constexpr int kBlock = 256;
   nn1->assign(static_cast<size_t>(n), -1);
   d1->assign(static_cast<size_t>(n), std::numeric_limits<float>::infinity());
   d2->assign(static_cast<size_t>(n), std::numeric_limits<float>::infinity());
-  std::vector<float> row_norm(static_cast<size_t>(n)), col_norm(static_cast<size_t>(m));
-  for (int i = 0; i < n; ++i) row_norm[i] = static_cast<float>(rows.row(i).dot(rows.row(i)));
-  for (int j = 0; j < m; ++j) col_norm[j] = static_cast<float>(cols.row(j).dot(cols.row(j)));
-  const BlockProductFn product = BlockProductFor(HostCpu());
-#pragma omp parallel
-  {
-    std::vector<float> s(static_cast<size_t>(kBlock) * m);
-#pragma omp for schedule(dynamic)
-    for (int i0 = 0; i0 < n; i0 += kBlock) {
-      const int ni = std::min(kBlock, n - i0);
-      product(rows.ptr<float>(i0), cols.ptr<float>(0), ni, m, dim, s.data(), m);
-      for (int i = 0; i < ni; ++i) {
-        const int gi = i0 + i;
-        float b1 = std::numeric_limits<float>::infinity(), b2 = b1;
-        int32_t n1 = -1;
-        const float* row = s.data() + static_cast<size_t>(i) * m;
-        for (int j = 0; j < m; ++j) {
-          if (!consistent(gi, j)) continue;
-          const float d = std::max(row_norm[gi] + col_norm[j] - 2.0f * row[j], 0.0f);
-          if (d < b1) {
-            b2 = b1;
-            b1 = d;
-            n1 = j;
-          } else if (d < b2) {
-            b2 = d;
-          }
-        }
-        (*nn1)[gi] = n1;
-        (*d1)[gi] = b1;
-        (*d2)[gi] = b2;
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int i = 0; i < n; ++i) {
+    const float* a = rows.ptr<float>(i);
+    float b1 = std::numeric_limits<float>::infinity(), b2 = b1;
+    int32_t n1 = -1;
+    for (int j = 0; j < m; ++j) {
+      if (!consistent(i, j)) continue;
+      const float* b = cols.ptr<float>(j);
+      float d = 0;
+      for (int k = 0; k < dim; ++k) {
+        const float t = a[k] - b[k];
+        d += t * t;
+      }
+      if (d < b1) {
+        b2 = b1;
+        b1 = d;
+        n1 = j;
+      } else if (d < b2) {
+        b2 = d;
       }
     }
+    (*nn1)[i] = n1;
+    (*d1)[i] = b1;
+    (*d2)[i] = b2;
   }
 }
 
