@@ -183,6 +183,19 @@ std::string ReconstructionReport(const std::string& dir) {
         if (j.contains("mapping_runs")) spread_names.push_back(it->first);
       }
     }
+    // Model-view pictures (the baseline's and the defaults' row), linked from the
+    // folder above the results folder, where RESULTS.md is.
+    std::vector<std::string> pictures;
+    for (const auto& e : fs::directory_iterator(scene))
+      if (e.path().extension() == ".png") pictures.push_back(e.path().filename().string());
+    std::sort(pictures.begin(), pictures.end());
+    if (!pictures.empty()) {
+      const fs::path docs = fs::absolute(root).parent_path().parent_path();
+      md << "\n";
+      for (const std::string& p : pictures)
+        md << "![" << scene.filename().string() << " " << fs::path(p).stem().string() << "]("
+           << fs::relative(fs::absolute(scene / p), docs).generic_string() << ")\n";
+    }
     if (!spread_names.empty()) {
       md << "\nRepeated mappings of one verified database (COLMAP's mapper is not deterministic): mean (min - max)"
             " over the runs.\n\n";

@@ -42,8 +42,13 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
                R"(, "mapping_runs": [{"sparse_points": 15000, "observations": 75000, "mean_track_length": 4.5,
                    "mean_reprojection_error_px": 0.4}, {"sparse_points": 14000, "observations": 70000,
                    "mean_track_length": 4.4, "mean_reprojection_error_px": 0.5}])"));
+  WriteText(dir / "fountain" / "colmap-colmap.png", "png");
   const std::string md = ReconstructionReport(dir.string());
   EXPECT_NE(md.find("### fountain"), std::string::npos);
+  // Pictures are linked from two folders up (docs/, for docs/results/reconstruction).
+  EXPECT_NE(md.find("![fountain colmap-colmap](" + dir.filename().string() + "/fountain/colmap-colmap.png)"),
+            std::string::npos)
+      << md;
   // Ratios to COLMAP's default row, change against the row above, descriptor names.
   EXPECT_NE(md.find("| `ratio` | `--ratio 0.8` | GeoDesc | 90,112 | 1,000 / 800 | 11/11 | 12,000 (1.20x) | "
                     "60,000 (1.20x) | 4.50 | 0.41 | 0.0074 | 0.381 | 35 |"),
