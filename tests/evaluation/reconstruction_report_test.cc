@@ -30,7 +30,7 @@ std::string SfmRecord(int points, int observations, const std::string& extra = "
 
 TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   testing::ScopedTempDir tmp;
-  const fs::path dir(tmp.path());
+  const fs::path dir = fs::path(tmp.path()) / "docs" / "results" / "reconstruction";
   WriteText(dir / "rows.txt",
         "# comment\ncolmap colmap --colmap-sift\npaper sift,geodesc\nratio sift,geodesc --ratio 0.8\n"
         "guided geodesc --ratio 0.8 --guided\nmissing geodesc --refine\n");
@@ -46,7 +46,7 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   const std::string md = ReconstructionReport(dir.string());
   EXPECT_NE(md.find("### fountain"), std::string::npos);
   // Pictures are linked from two folders up (docs/, for docs/results/reconstruction).
-  EXPECT_NE(md.find("![fountain colmap-colmap](" + dir.filename().string() + "/fountain/colmap-colmap.png)"),
+  EXPECT_NE(md.find("![fountain colmap-colmap](results/reconstruction/fountain/colmap-colmap.png)"),
             std::string::npos)
       << md;
   // Ratios to COLMAP's default row, change against the row above, descriptor names.
