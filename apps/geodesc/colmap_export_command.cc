@@ -16,11 +16,10 @@ namespace fs = std::filesystem;
 void RegisterColmapExport(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
+    DatabaseFlags database_flags;
     ReconstructionFlags reconstruction;
-    std::string database, images, pairs = "exhaustive", reconstruct, hloc_features, hloc_matches;
-    float ratio = -1;
-    bool no_ratio = false, single_camera = false, overwrite = false;
-    int min_matches = 15;
+    std::string database, images, reconstruct, hloc_features, hloc_matches;
+    bool overwrite = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -28,14 +27,7 @@ void RegisterColmapExport(CLI::App& app) {
   args->flags.Add(cmd, false);
   cmd->add_option("--database", args->database, "COLMAP database to write (.db)")->required();
   cmd->add_option("--images", args->images, "image directory (as later given to colmap mapper)")->required();
-  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
-      ->capture_default_str();
-  cmd->add_option("--ratio", args->ratio,
-                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
-                  "without one; 0.8 for the others)");
-  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only (the paper's ETH setting)");
-  cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
-  cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
+  args->database_flags.Add(cmd);
   cmd->add_flag("--overwrite", args->overwrite, "replace an existing database and hloc files");
   cmd->add_option("--hloc-features", args->hloc_features,
                   "also write the features into this hloc-layout HDF5 file (features.h5)");
@@ -56,12 +48,8 @@ void RegisterColmapExport(CLI::App& app) {
     ColmapExportOptions options;
     options.extraction = args->flags.ToOptions();
     options.extraction.quantize = false;
-    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio
-                                                                       : DefaultMatchingRatio(options.extraction));
+    args->database_flags.Apply(&options);
     options.matching.neighbour_search = args->flags.MatchingSearch();
-    options.pairs = args->pairs;
-    options.single_camera = args->single_camera;
-    options.min_matches = args->min_matches;
     args->reconstruction.ApplyMatching(&options);
     options.hloc_features = args->hloc_features;
     options.hloc_matches = args->hloc_matches;
@@ -72,7 +60,7 @@ void RegisterColmapExport(CLI::App& app) {
     match_bar.Finish();
     std::cout << "ratio test " << (options.matching.ratio > 0 ? std::to_string(options.matching.ratio) : "off") << "\n";
     std::cout << "database " << args->database << ": " << r.images.size() << " images, " << r.keypoints
-              << " keypoints, " << r.pairs_written << "/" << r.pairs_tried << " pairs with >= " << args->min_matches
+              << " keypoints, " << r.pairs_written << "/" << r.pairs_tried << " pairs with >= " << options.min_matches
               << " matches, " << r.matches << " matches (extraction " << r.extract_seconds << " s, matching "
               << r.match_seconds << " s)\n"
               << "pairs list " << r.pairs_path << std::endl;

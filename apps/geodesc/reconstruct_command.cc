@@ -19,11 +19,10 @@ namespace fs = std::filesystem;
 void RegisterReconstruct(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
+    DatabaseFlags database_flags;
     ReconstructionFlags reconstruction;
-    std::string images, out, pairs = "exhaustive";
-    float ratio = -1;
-    bool no_ratio = false, single_camera = false, overwrite = false, paper = false;
-    int min_matches = 15;
+    std::string images, out;
+    bool overwrite = false, paper = false;
   };
   auto args = std::make_shared<Args>();
   // The defaults the flags show are the reconstruction path's.
@@ -40,18 +39,11 @@ void RegisterReconstruct(CLI::App& app) {
   cmd->add_option("--images", args->images, "image directory")->required();
   cmd->add_option("--out", args->out, "output folder: database.db, sparse/ (the model: sparse/refined or sparse/N), "
                                       "model.png")->required();
-  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
-      ->capture_default_str();
-  cmd->add_option("--ratio", args->ratio,
-                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model without "
-                  "one; 0.8 for the others)");
-  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only");
+  args->database_flags.Add(cmd);
   cmd->add_flag("--paper-protocol", args->paper,
                 "the paper's ETH protocol instead of the defaults: reference keypoints (contrast 0.0067, 8,192 by "
                 "scale), mutual nearest neighbours without a ratio test, no guided matching, no refinement "
                 "(flags given explicitly still apply)");
-  cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
-  cmd->add_flag("--single-camera", args->single_camera, "all images share one camera");
   cmd->add_flag("--overwrite", args->overwrite, "replace the database and models of an earlier run in --out");
   cmd->callback([args, cmd] {
     ReconstructionPathOptions o = args->paper ? PaperProtocol() : ReconstructionPathDefaults();
@@ -66,13 +58,8 @@ void RegisterReconstruct(CLI::App& app) {
     }
     o.export_options.extraction = flags.ToOptions();
     o.export_options.extraction.quantize = false;
-    if (args->no_ratio) o.export_options.matching.ratio = 0;
-    else if (args->ratio > 0) o.export_options.matching.ratio = args->ratio;
-    else if (!args->paper) o.export_options.matching.ratio = DefaultMatchingRatio(o.export_options.extraction);
+    args->database_flags.Apply(&o.export_options, !args->paper);  // the paper's protocol has no ratio test
     o.export_options.matching.neighbour_search = flags.MatchingSearch();
-    o.export_options.pairs = args->pairs;
-    o.export_options.single_camera = args->single_camera;
-    o.export_options.min_matches = args->min_matches;
     reconstruction.ApplyMatching(&o.export_options);
     o.reconstruction = reconstruction.ToOptions();
     ProgressBar extract_bar("extract"), match_bar("match  ");

@@ -11,6 +11,19 @@
 
 namespace geodesc::cli {
 
+// How the pairs are chosen and matched into the database (colmap-export, reconstruct).
+struct DatabaseFlags {
+  std::string pairs = "exhaustive";
+  float ratio = -1;  // <= 0: the descriptor's own
+  bool no_ratio = false, single_camera = false;
+  int min_matches = 15;
+
+  void Add(CLI::App* cmd);
+  // Onto `options` (its extraction already set): pairs, ratio, single camera, minimum matches.
+  // `default_ratio`: whether no --ratio means the descriptor's own (else: leave options' ratio).
+  void Apply(ColmapExportOptions* options, bool default_ratio = true) const;
+};
+
 struct ReconstructionFlags {
   std::vector<std::string> verification, mapper;  // "Section.name=value"
   bool refine = false;
