@@ -43,8 +43,8 @@ void RegisterEvalSfm(CLI::App* eval) {
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
   args->reconstruction.Add(cmd);
   cmd->add_option("--mapping-runs", args->mapping_runs,
-                  "map the verified database this many times (COLMAP's mapper is not deterministic) and report "
-                  "each run")->check(CLI::Range(1, 20))->capture_default_str();
+                  "verify and map this many times from the same features (COLMAP's RANSAC and mapper are not "
+                  "deterministic; its own pipeline repeats its matching too) and report each run")->check(CLI::Range(1, 20))->capture_default_str();
   cmd->add_option("--colmap-extraction-option", args->colmap_extraction,
                   "with --colmap-sift: a COLMAP feature_extractor option, SiftExtraction.NAME=VALUE (repeatable; "
                   "e.g. SiftExtraction.estimate_affine_shape=1)");
@@ -116,7 +116,7 @@ void RegisterEvalSfm(CLI::App* eval) {
                 s.mean_reprojection_error);
     for (size_t k = 1; k < r.runs.size(); ++k) {
       const colmap::ModelStatistics& rs = r.runs[k].statistics;
-      std::printf("%-12s %-12s %4zu/%-4zu %9zu %12zu %8.2f %8.3f  (mapping run %zu)\n", scene.filename().c_str(),
+      std::printf("%-12s %-12s %4zu/%-4zu %9zu %12zu %8.2f %8.3f  (run %zu)\n", scene.filename().c_str(),
                   r.method.c_str(), rs.num_registered_images, r.images, rs.num_points3D, rs.num_observations,
                   rs.mean_track_length, rs.mean_reprojection_error, k + 1);
     }

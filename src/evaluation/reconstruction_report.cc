@@ -197,8 +197,9 @@ std::string ReconstructionReport(const std::string& dir) {
            << fs::relative(fs::absolute(scene / p), docs).generic_string() << ")\n";
     }
     if (!spread_names.empty()) {
-      md << "\nRepeated mappings of one verified database (COLMAP's mapper is not deterministic): mean (min - max)"
-            " over the runs.\n\n";
+      md << "\nRepeated runs from the same features (`--mapping-runs`: COLMAP's verification, and for its own "
+            "pipeline its matching, then the mapper, each time; RANSAC and the mapper are not deterministic): "
+            "mean (min - max) over the runs.\n\n";
       const std::vector<std::string> h = {"row", "descriptor", "runs", "points", "observations", "track",
                                           "reproj. px"};
       md << Row(h) << Rule(h.size());

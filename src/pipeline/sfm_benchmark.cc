@@ -60,6 +60,15 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
 
   SfmBenchmarkResult r;
   std::string pairs_path;  // empty for COLMAP's own matcher, which verifies as it matches
+  // Run k > 1 starts from a copy of the database made before matching (COLMAP's
+  // path) or before verification (ours), so that it repeats every random step.
+  auto run_database = [&](int run) {
+    return run == 1 ? database : (work / ("database-run" + std::to_string(run) + ".db")).string();
+  };
+  auto copy_for_runs = [&] {
+    for (int run = 2; run <= options.mapping_runs; ++run)
+      fs::copy_file(database, run_database(run), fs::copy_options::overwrite_existing);
+  };
   Timer timer;
   if (options.colmap_sift) {
     options.reconstruction.Check();
@@ -68,6 +77,7 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     extraction.emplace_back("SiftExtraction.max_num_features", std::to_string(options.colmap_max_features));
     runner.FeatureExtractor(database, image_dir, colmap::ColmapArgs(extraction));
     r.features_seconds = timer.Seconds();
+    copy_for_runs();
     stage(1);
     timer.Restart();
     runner.ExhaustiveMatcher(database, colmap::ColmapArgs(options.reconstruction.verification));
@@ -81,18 +91,24 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     r.features_seconds = e.extract_seconds;
     r.matching_seconds = e.match_seconds;
     pairs_path = e.pairs_path;
+    copy_for_runs();
     stage(1);
   }
   for (int run = 1; run <= options.mapping_runs; ++run) {
     colmap::ReconstructionTimings t;
+    const std::string db = run_database(run);
     const std::string out = (work / (run == 1 ? std::string("sparse") : "sparse-run" + std::to_string(run))).string();
-    // Verification once: the later runs map the database the first one verified.
-    colmap::LargestModel largest = colmap::ReconstructFromDatabase(
-        database, run == 1 ? pairs_path : std::string(), image_dir, out, options.reconstruction, &t);
+    Timer run_timer;
+    if (run > 1 && options.colmap_sift)
+      colmap::ColmapRunner((fs::path(out) / "logs").string())
+          .ExhaustiveMatcher(db, colmap::ColmapArgs(options.reconstruction.verification));
+    const double matching = run_timer.Seconds();
+    colmap::LargestModel largest =
+        colmap::ReconstructFromDatabase(db, pairs_path, image_dir, out, options.reconstruction, &t);
     SfmMappingRun m;
     m.model_dir = largest.dir;
     m.statistics = largest.statistics;
-    m.seconds = t.mapping + t.refinement;
+    m.seconds = matching + t.verification + t.mapping + t.refinement;
     if (!options.ground_truth.empty() && largest.model.images.size() >= 3) {
       m.accuracy = EvaluateCameraAccuracy(PosesOf(largest.model), PosesOf(options.ground_truth));
       m.has_accuracy = true;

@@ -26,20 +26,21 @@ struct SfmBenchmarkOptions {
   // Verification and mapper options, and the refinement: the same for both
   // paths, so that a row changes one thing for ours and COLMAP's alike.
   colmap::ReconstructionOptions reconstruction;
-  // COLMAP's mapper is not deterministic: > 1 maps the same verified database
-  // this many times (sparse/, sparse-run2/, ...) and reports each run.
+  // COLMAP's verification (RANSAC) and mapper are not deterministic: > 1
+  // repeats them this many times from the same features (sparse/,
+  // sparse-run2/, ...; COLMAP's path repeats its matching too) and reports each run.
   int mapping_runs = 1;
   std::map<std::string, GroundTruthCamera> ground_truth;  // empty: no camera accuracy
   ProgressCallback stage_progress;     // (stage done, stages)
 };
 
-// One mapping of the verified database.
+// One verification + mapping of the features.
 struct SfmMappingRun {
   std::string model_dir;
   colmap::ModelStatistics statistics;
   bool has_accuracy = false;
   CameraAccuracy accuracy;
-  double seconds = 0;  // mapping (+ refinement)
+  double seconds = 0;  // (COLMAP's matching +) verification + mapping (+ refinement)
 };
 
 struct SfmBenchmarkResult {
