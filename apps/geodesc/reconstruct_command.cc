@@ -37,7 +37,7 @@ void RegisterReconstruct(CLI::App& app) {
   args->flags.Add(cmd, false);
   args->reconstruction.Add(cmd);
   cmd->add_option("--images", args->images, "image directory")->required();
-  cmd->add_option("--out", args->out, "output folder: database.db, sparse/ (the model: sparse/refined or sparse/N), "
+  cmd->add_option("--out", args->out, "output folder: database.db, sparse/ (the mapper's sub-models N, and refined/ with --refine), "
                                       "model.png")->required();
   args->database_flags.Add(cmd);
   cmd->add_flag("--paper-protocol", args->paper,

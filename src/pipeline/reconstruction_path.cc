@@ -23,9 +23,12 @@ ReconstructionPathOptions ReconstructionPathDefaults() {
   // image); 16,384 gives the mapper as many candidates.
   detector.max_keypoints = 16384;
   // The ratio is the descriptor's own (DefaultMatchingRatio), set by the caller
-  // once the descriptor is known; guided matching recovers what it rejects.
+  // once the descriptor is known; guided matching recovers what it rejects
+  // (on entry-P10: 1.56x the points of the ratio test alone).
   o.export_options.guided = true;
-  o.reconstruction.refine = true;
+  // Refinement (point_triangulator + bundle_adjuster) lost points on entry-P10
+  // (18,826 against 18,858, reprojection 0.48 against 0.45 px): off.
+  o.reconstruction.refine = false;
   return o;
 }
 

@@ -278,7 +278,8 @@ TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
 }
 
 // geodesc reconstruct: the main job in one command, with the reconstruction
-// path's defaults (guided matching, refinement) or the paper's protocol.
+// path's defaults (guided matching) or the paper's protocol (here with a
+// refinement asked for explicitly).
 TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
   testing::SyntheticSceneOptions o;
@@ -287,19 +288,19 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   RunResult r = RunCli("reconstruct --descriptor sift --images " + dir_ + "/scene --out " + dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("the reconstruction path's defaults, ratio 0.8"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("guided matching, refined"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("sparse/refined: 5/5 images registered"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("guided matching, not refined"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sparse/0: 5/5 images registered"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::is_regular_file(dir_ + "/out/model.png"));
   // An earlier run is not replaced without --overwrite; with it, it is.
   r = RunCli("reconstruct --descriptor sift --images " + dir_ + "/scene --out " + dir_ + "/out");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("exists already (pass --overwrite"), std::string::npos) << r.output;
-  r = RunCli("reconstruct --descriptor sift --paper-protocol --overwrite --images " + dir_ + "/scene --out " + dir_ +
-             "/out");
+  r = RunCli("reconstruct --descriptor sift --paper-protocol --refine --overwrite --images " + dir_ + "/scene --out " +
+             dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("the paper's protocol, ratio off, plain matching, not refined"), std::string::npos)
+  EXPECT_NE(r.output.find("the paper's protocol, ratio off, plain matching, refined"), std::string::npos)
       << r.output;
-  EXPECT_FALSE(std::filesystem::exists(dir_ + "/out/sparse/refined"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/out/sparse/refined"));
   // Bad input: one line, before any work.
   r = RunCli("reconstruct --images " + dir_ + "/none --out " + dir_ + "/o2");
   EXPECT_EQ(r.code, 1);

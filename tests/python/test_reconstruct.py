@@ -26,13 +26,13 @@ def test_reconstruct_defaults_and_paper_protocol(scene, tmp_path):
     r = geodesc.reconstruct(str(scene), str(tmp_path / "out"), descriptor="sift")
     assert r["registered_images"] == r["images"] == 5
     assert r["points"] > 500 and r["mean_reprojection_error"] < 1.0
-    assert r["model_dir"].endswith("refined")  # the defaults refine
+    assert not r["model_dir"].endswith("refined")  # the defaults do not refine
     assert os.path.isfile(r["database"])
     with pytest.raises(OSError, match="exists already"):
         geodesc.reconstruct(str(scene), str(tmp_path / "out"), descriptor="sift")
     p = geodesc.reconstruct(str(scene), str(tmp_path / "out"), descriptor="sift", paper_protocol=True,
-                            overwrite=True)
-    assert not p["model_dir"].endswith("refined") and p["registered_images"] == 5
+                            refine=True, overwrite=True)
+    assert p["model_dir"].endswith("refined") and p["registered_images"] == 5
 
 
 def test_reconstruct_bad_input(tmp_path):
