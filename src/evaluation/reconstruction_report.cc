@@ -72,9 +72,18 @@ std::vector<std::string> FlagGroups(const std::vector<std::string>& words) {
   return groups;
 }
 
+// The flag groups that configure the path (--mapping-runs only repeats the
+// measurement, --colmap-sift names the pipeline).
+std::vector<std::string> ConfigurationGroups(const std::vector<std::string>& words) {
+  std::vector<std::string> groups;
+  for (const std::string& g : FlagGroups(words))
+    if (g.rfind("--mapping-runs", 0) != 0) groups.push_back(g);
+  return groups;
+}
+
 // What a row changes against the one before it: groups added (+) and removed (-).
 std::string Change(const std::vector<std::string>& now, const std::vector<std::string>& before) {
-  const std::vector<std::string> a = FlagGroups(now), b = FlagGroups(before);
+  const std::vector<std::string> a = ConfigurationGroups(now), b = ConfigurationGroups(before);
   std::string s;
   for (const std::string& g : a)
     if (std::find(b.begin(), b.end(), g) == b.end()) s += (s.empty() ? "" : ", ") + ("`" + g + "`");
@@ -200,14 +209,16 @@ std::string ReconstructionReport(const std::string& dir) {
       md << "\nRepeated runs from the same features (`--mapping-runs`: COLMAP's verification, and for its own "
             "pipeline its matching, then the mapper, each time; RANSAC and the mapper are not deterministic): "
             "mean (min - max) over the runs.\n\n";
-      const std::vector<std::string> h = {"row", "descriptor", "runs", "points", "observations", "track",
-                                          "reproj. px"};
+      const std::vector<std::string> h = {"row", "descriptor", "runs", "repeated", "points", "observations",
+                                          "track", "reproj. px"};
       md << Row(h) << Rule(h.size());
       for (const std::string& name : spread_names) {
         const json& j = found.at(name);
         const size_t dash = name.rfind('-');
         md << Row({"`" + name.substr(0, dash) + "`", DescriptorName(name.substr(dash + 1)),
-                   std::to_string(j.at("mapping_runs").size()), Spread(j, "sparse_points", true),
+                   std::to_string(j.at("mapping_runs").size()),
+                   // Records made before the verification was repeated too say nothing.
+                   j.value("repeats", std::string("mapping only")), Spread(j, "sparse_points", true),
                    Spread(j, "observations", true), Spread(j, "mean_track_length", false),
                    Spread(j, "mean_reprojection_error_px", false)});
       }

@@ -170,6 +170,7 @@ nlohmann::json SfmBenchmarkResult::ToJson() const {
       list.push_back(e);
     }
     j["mapping_runs"] = list;
+    j["repeats"] = method == "colmap-sift" ? "matching, verification, mapping" : "verification, mapping";
   }
   return j;
 }

@@ -33,7 +33,7 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   const fs::path dir = fs::path(tmp.path()) / "docs" / "results" / "reconstruction";
   WriteText(dir / "rows.txt",
         "# comment\ncolmap colmap --colmap-sift\npaper sift,geodesc\nratio sift,geodesc --ratio 0.8\n"
-        "guided geodesc --ratio 0.8 --guided\nmissing geodesc --refine\n");
+        "guided geodesc --ratio 0.8 --guided --mapping-runs 2\nmissing geodesc --refine\n");
   WriteText(dir / "fountain" / "colmap-colmap.json", SfmRecord(10000, 50000));
   WriteText(dir / "fountain" / "paper-sift.json", SfmRecord(8000, 40000));
   WriteText(dir / "fountain" / "ratio-geodesc.json", SfmRecord(12000, 60000));
@@ -63,7 +63,7 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   EXPECT_LT(md.find("| `paper` |"), md.find("| `ratio` |"));
   EXPECT_LT(md.find("| `ratio` |"), md.find("| `guided` |"));
   // The spread of the repeated mappings: mean (min - max).
-  EXPECT_NE(md.find("| `guided` | GeoDesc | 2 | 14,500 (14,000 - 15,000) | 72,500 (70,000 - 75,000) |"),
+  EXPECT_NE(md.find("| `guided` | GeoDesc | 2 | mapping only | 14,500 (14,000 - 15,000) | 72,500 (70,000 - 75,000) |"),
             std::string::npos)
       << md;
 }
