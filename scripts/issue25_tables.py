@@ -3,7 +3,6 @@
 the benchmark files of docs/results/): the model's own ratio, DSP-SIFT, compact descriptors and
 affine view synthesis. Every figure is read from a JSON file that a command wrote; the commands
 are in docs/BEYOND_THE_PAPER.md itself.   usage: scripts/issue25_tables.py > docs/BEYOND_THE_PAPER.md"""
-import glob
 import json
 import os
 import sys
@@ -199,8 +198,9 @@ def part2():
 
 def part1():
     out = ["## 1. Extreme viewpoints: affine view synthesis", ""]
-    files = sorted(glob.glob(os.path.join(I, "views", "*-views.json")))
-    if not files:
+    views = load(os.path.join(I, "views.json")) or {}  # scripts/issue25_slim_views.py
+    names = sorted(k for k, v in views.items() if "views" in v)
+    if not names:
         return out + ["(not measured)", ""]
     out += ["`geodesc match img1 imgN --geometry homography --gt-homography H1toNp --view-synthesis`: the plain "
             "match first; where it verifies fewer than 50 inliers, 17 synthetic views of each image (tilts √2, 2, "
@@ -210,10 +210,9 @@ def part1():
             "mean distance of image 1's corners under the fitted and the true homography (none: no homography).", ""]
     rows = []
     same = []
-    for f in files:
-        v = load(f)
-        name = os.path.basename(f)[:-len("-views.json")]
-        p = load(f.replace("-views.json", "-plain.json"))
+    for name in names:
+        v = views[name]["views"]
+        p = views[name].get("plain")
         vs = v["view_synthesis"]
         ce = lambda j: f"{j['corner_error_px']:.1f}" if j and "corner_error_px" in j else "none"
         target = any(name == f"{s}-1-{k}" for s in ("graf", "wall", "bark") for k in (4, 5, 6))
@@ -232,7 +231,7 @@ def part1():
     if same:
         out += ["The other pairs measured verified 50 inliers or more in the plain match (their count in brackets) "
                 "and are returned as they are, identical to the plain match, so none is worse: " + ", ".join(same) +
-                ("." if len(files) >= 40 else ". Oxford pairs not listed were not run in the time available."), ""]
+                ("." if len(names) >= 40 else ". Oxford pairs not listed were not run in the time available."), ""]
     out += ["View synthesis is an option of `match` only. `extract` and `colmap-export` do not take it: the views "
             "are matched pair by pair because one point seen in several views would be its own second nearest "
             "neighbour in a single union of descriptors (the ratio test would reject it), and a feature file or a "
