@@ -20,7 +20,7 @@ class Extractor {
  public:
   Extractor(const std::optional<std::string>& model, int max_keypoints, const std::string& device,
             const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size,
-            int dims, const std::optional<std::string>& pca) {
+            int dims, const std::optional<std::string>& pca, bool view_synthesis, int view_keypoints) {
     ExtractionOptions o;
     o.kind = ParseDescriptorKind(descriptor);
     o.model_path = model.value_or("");
@@ -32,6 +32,8 @@ class Extractor {
     o.network.precision = ParsePrecision(precision);
     o.dims = dims;
     o.pca_path = pca.value_or("");
+    o.view_synthesis = view_synthesis;
+    o.views.max_keypoints_per_view = view_keypoints;
     o.Check();
     // The model file is read once here only to raise OSError for a missing
     // or damaged file (every other construction error is a ValueError).
@@ -111,7 +113,7 @@ patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
 
 Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
           quantize=False, descriptor="geodesc", upright=False, batch_size=512,
-          dims=0, pca=None)
+          dims=0, pca=None, view_synthesis=False, view_keypoints=2048)
   model          path of a .gdm model file; None: the shipped models/geodesc.gdm
                  (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
   max_keypoints  keypoint budget, largest first (0: none, -1: all)
@@ -122,15 +124,20 @@ Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
   dims           GeoDesc: project onto this many PCA directions (64, 32), renormalised
                  (0: all 128); the PCA is `pca` or the model's side file MODEL.pca
                  (`geodesc train-pca`)
+  view_synthesis extreme viewpoints (ASIFT; `geodesc extract --view-synthesis`): also
+                 detect and describe in 17 synthetic views (tilts sqrt 2, 2, 2 sqrt 2)
+                 and add their keypoints, mapped back into the image, less duplicates
+                 of those already there; several times slower
+  view_keypoints the keypoint budget of each synthetic view
 Raises OSError for a missing or damaged model file, ValueError for bad options.
 Calls release the GIL; one call at a time runs per Extractor.
 )doc")
       .def(py::init<const std::optional<std::string>&, int, const std::string&, const std::string&, bool,
-                    const std::string&, bool, int, int, const std::optional<std::string>&>(),
+                    const std::string&, bool, int, int, const std::optional<std::string>&, bool, int>(),
            py::arg("model") = py::none(), py::arg("max_keypoints") = 8192, py::arg("device") = "auto",
            py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
            py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
-           py::arg("pca") = py::none())
+           py::arg("pca") = py::none(), py::arg("view_synthesis") = false, py::arg("view_keypoints") = 2048)
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 

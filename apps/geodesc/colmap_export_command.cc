@@ -24,6 +24,7 @@ void RegisterColmapExport(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "colmap-export", "Extract features, match every pair and write a COLMAP 3.8 database (then optionally map)");
   args->flags.Add(cmd, false);
+  args->flags.AddViewSynthesis(cmd);
   cmd->add_option("--database", args->database, "COLMAP database to write (.db)")->required();
   cmd->add_option("--images", args->images, "image directory (as later given to colmap mapper)")->required();
   cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")

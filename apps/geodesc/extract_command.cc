@@ -24,6 +24,7 @@ void RegisterExtract(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "extract", "Detect keypoints and write one .gdf feature file per image (and/or an hloc features.h5)");
   args->flags.Add(cmd);
+  args->flags.AddViewSynthesis(cmd);
   cmd->add_option("--out", args->out, "output directory of .gdf files");
   cmd->add_option("--hloc", args->hloc,
                   "also (or only) write every image's features into one hloc-layout HDF5 file "

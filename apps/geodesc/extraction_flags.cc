@@ -41,6 +41,15 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
       ->check(CLI::IsMember({"auto", "fp32", "bf16", "int8"}));
 }
 
+void ExtractionFlags::AddViewSynthesis(CLI::App* cmd) {
+  cmd->add_flag("--view-synthesis", view_synthesis,
+                "extreme viewpoints (ASIFT): also detect and describe in 17 synthetic views (tilts sqrt 2, 2, "
+                "2 sqrt 2; rotations every 72/t degrees) and add their keypoints, mapped back into the image and "
+                "without duplicates of the ones already there (docs/BEYOND_THE_PAPER.md); several times slower");
+  cmd->add_option("--vs-keypoints", views.max_keypoints_per_view, "--view-synthesis: keypoint budget per view")
+      ->check(CLI::Range(16, 1 << 20))->capture_default_str();
+}
+
 ExtractionOptions ExtractionFlags::ToOptions() const {
   ExtractionOptions o;
   o.kind = ParseDescriptorKind(descriptor);
@@ -51,6 +60,8 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.quantize = quantize;
   o.dims = dims;
   o.pca_path = pca;
+  o.view_synthesis = view_synthesis;
+  o.views = views;
   o.network.batch_size = batch_size;
   o.network.threads = threads;
   // The OpenMP and OpenCV pools are the process's, not the options': capped here,

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "describe/feature_extractor.h"
+#include "describe/view_synthesis_options.h"
 #include "matching/matcher.h"
 
 namespace geodesc::cli {
@@ -28,7 +29,13 @@ struct ExtractionFlags {
   int dims = 0;           // > 0: PCA-compacted GeoDesc descriptors
   std::string pca;        // the PCA file (empty: the model's side file)
 
+  bool view_synthesis = false;  // extract, colmap-export: add the synthetic views' features
+  ViewSynthesisOptions views;
+
   void Add(CLI::App* cmd, bool with_quantize = true);
+  // --view-synthesis and --vs-keypoints for the commands that write one feature
+  // set per image (match has its own, matching the views pair by pair).
+  void AddViewSynthesis(CLI::App* cmd);
   ExtractionOptions ToOptions() const;
   // The matcher's neighbour search on --device (empty: the CPU search).
   NeighbourSearch MatchingSearch() const;

@@ -4,6 +4,7 @@
 #include "describe/quantize.h"
 #include "features/descriptor_pca.h"
 #include "describe/sift_descriptor.h"
+#include "describe/view_synthesis.h"
 #include "network/tfeat.h"
 #include "image/scale_space.h"
 #include "matching/pair_matcher.h"
@@ -20,6 +21,7 @@ void ExtractionOptions::Check() const {
   geodesc::Check(dims >= 0 && dims <= 128, "--dims must be in [0, 128] (0: the full descriptors)");
   geodesc::Check(dims == 0 || kind == DescriptorKind::kGeoDesc, "--dims (PCA) applies to --descriptor geodesc only");
   geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
+  if (view_synthesis) views.Check();
 }
 
 DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model) {
@@ -93,7 +95,17 @@ PreparedImage FeatureExtractor::Prepare(const cv::Mat& gray) const {
   double detection = timer.Seconds();
   PreparedImage p = PrepareKeypoints(gray, keypoints);
   p.timings.detection = detection;
+  if (options_.view_synthesis) AddViews(&p);
   return p;
+}
+
+PatchSamplerOptions FeatureExtractor::sampler() const {
+  if (options_.kind == DescriptorKind::kTfeat) return TfeatSamplerOptions();
+  PatchSamplerOptions sampler;
+  sampler.window_k = network_->model().window_k;
+  sampler.level_blur = network_->model().level_blur;
+  sampler.standardize = true;
+  return sampler;
 }
 
 PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keypoints& keypoints) const {
@@ -101,16 +113,37 @@ PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keyp
   PreparedImage p;
   p.gray = gray;
   p.keypoints = keypoints;
-  if (options_.kind == DescriptorKind::kGeoDesc && !keypoints.empty()) {
-    PatchSamplerOptions sampler;
-    sampler.window_k = network_->model().window_k;
-    sampler.level_blur = network_->model().level_blur;
-    sampler.standardize = true;
-    p.patches = CropPatches(gray, keypoints, sampler, &p.timings.pyramid, &p.timings.cropping);
-  } else if (options_.kind == DescriptorKind::kTfeat && !keypoints.empty()) {
-    p.patches = CropPatches(gray, keypoints, TfeatSamplerOptions(), &p.timings.pyramid, &p.timings.cropping);
-  }
+  if ((options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat) && !keypoints.empty())
+    p.patches = CropPatches(gray, keypoints, sampler(), &p.timings.pyramid, &p.timings.cropping);
   return p;
+}
+
+void FeatureExtractor::AddViews(PreparedImage* p) const {
+  Timer timer;
+  ViewKeypoints v = SynthesiseViewKeypoints(p->gray, p->keypoints, options_.detector, options_.views);
+  p->timings.detection += timer.Seconds();
+  // Each keypoint is described in the view that found it (that is the point of
+  // the views); they come view by view, so one crop or SIFT call per view.
+  const bool network = options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat;
+  std::vector<cv::Mat> rows;
+  for (size_t begin = 0, end; begin < v.in_view.size(); begin = end) {
+    for (end = begin; end < v.in_view.size() && v.view_image[end] == v.view_image[begin]; ++end) {}
+    const Keypoints group(v.in_view.begin() + begin, v.in_view.begin() + end);
+    const cv::Mat& image = v.images[v.view_image[begin]];
+    if (network) {
+      double pyramid = 0, cropping = 0;
+      const std::vector<float> patches = CropPatches(image, group, sampler(), &pyramid, &cropping);
+      p->patches.insert(p->patches.end(), patches.begin(), patches.end());
+      p->timings.pyramid += pyramid;
+      p->timings.cropping += cropping;
+    } else if (options_.kind == DescriptorKind::kDspSift) {
+      rows.push_back(ComputeDspSiftDescriptors(image, group));
+    } else {
+      rows.push_back(ComputeSiftDescriptors(image, group, options_.kind == DescriptorKind::kRootSift));
+    }
+  }
+  if (!rows.empty()) cv::vconcat(rows, p->view_descriptors);
+  p->view_keypoints = std::move(v.original);
 }
 
 FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
@@ -119,22 +152,28 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   f.image_width = p.gray.cols;
   f.image_height = p.gray.rows;
   f.kind = options_.kind;
-  cv::Mat descriptors(static_cast<int>(p.keypoints.size()), 128, CV_32F);
+  const size_t count = p.keypoints.size() + p.view_keypoints.size();  // the views' patches follow in p.patches
+  cv::Mat descriptors(static_cast<int>(count), 128, CV_32F);
   Timer timer;
   if (options_.kind == DescriptorKind::kGeoDesc) {
     f.model_id = network_->model().id;
     f.model_ratio = network_->model().matching_ratio();
-    if (!p.keypoints.empty()) network_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
+    if (count > 0) network_->Describe(p.patches.data(), count, descriptors.ptr<float>());
   } else if (options_.kind == DescriptorKind::kTfeat) {
     f.model_id = tfeat_->id();
-    if (!p.keypoints.empty()) tfeat_->Describe(p.patches.data(), p.keypoints.size(), descriptors.ptr<float>());
-  } else if (options_.kind == DescriptorKind::kDspSift) {
-    descriptors = ComputeDspSiftDescriptors(p.gray, p.keypoints);
+    if (count > 0) tfeat_->Describe(p.patches.data(), count, descriptors.ptr<float>());
   } else {
-    descriptors = ComputeSiftDescriptors(p.gray, p.keypoints, options_.kind == DescriptorKind::kRootSift);
+    descriptors = options_.kind == DescriptorKind::kDspSift
+                      ? ComputeDspSiftDescriptors(p.gray, p.keypoints)
+                      : ComputeSiftDescriptors(p.gray, p.keypoints, options_.kind == DescriptorKind::kRootSift);
+    if (!p.view_descriptors.empty()) {
+      if (descriptors.empty()) descriptors = p.view_descriptors;
+      else cv::vconcat(descriptors, p.view_descriptors, descriptors);
+    }
   }
   timings_.inference = timer.Seconds();
   f.keypoints = std::move(p.keypoints);
+  f.keypoints.insert(f.keypoints.end(), p.view_keypoints.begin(), p.view_keypoints.end());
   if (pca_) descriptors = pca_->Project(descriptors, options_.dims);
   f.descriptors = options_.quantize ? QuantizeDescriptors(descriptors) : descriptors;
   return f;

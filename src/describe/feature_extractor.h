@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "describe/view_synthesis_options.h"
 #include "features/feature_set.h"
 #include "features/patch_sampler.h"
 #include "features/sift_detector.h"
@@ -29,6 +30,12 @@ struct ExtractionOptions {
   // quantisation; 0: the full 128 dimensions.
   int dims = 0;
   std::string pca_path;
+  // Affine view synthesis (describe/view_synthesis.h): the image's features
+  // plus those its synthetic views add, mapped back into it and de-duplicated,
+  // so that one feature set per image (a feature file, a database's rows)
+  // serves extreme viewpoints. Off by default: 17 more views cost time.
+  bool view_synthesis = false;
+  ViewSynthesisOptions views;
   void Check() const;
 };
 
@@ -43,6 +50,12 @@ struct PreparedImage {
   cv::Mat gray;
   Keypoints keypoints;
   std::vector<float> patches;  // keypoints.size() x 32 x 32, GeoDesc (standardised) and TFeat (raw)
+  // With view synthesis: the keypoints the views add (original coordinates),
+  // which follow `keypoints` in the features. Their patches, cut in their
+  // views, follow the others in `patches`; for the SIFT kinds their
+  // descriptors, computed in the views, are `view_descriptors`.
+  Keypoints view_keypoints;
+  cv::Mat view_descriptors;
   ExtractionTimings timings;
 };
 
@@ -80,6 +93,10 @@ class FeatureExtractor {
   std::string model_id() const;
 
  private:
+  PatchSamplerOptions sampler() const;  // GeoDesc's or TFeat's patches
+  // Adds the synthetic views' keypoints, and their patches or descriptors, to `p`.
+  void AddViews(PreparedImage* p) const;
+
   ExtractionOptions options_;
   std::unique_ptr<DescriptorNetwork> network_;
   std::unique_ptr<TfeatNetwork> tfeat_;

@@ -18,6 +18,8 @@ void ViewSynthesisOptions::Check() const {
   geodesc::Check(max_keypoints_per_view >= 16, "view synthesis: at least 16 keypoints per view");
   geodesc::Check(min_inliers >= 0, "view synthesis: min_inliers must be >= 0");
   geodesc::Check(duplicate_px >= 0 && duplicate_px <= 20, "view synthesis: duplicate_px must be in [0, 20]");
+  geodesc::Check(std::isfinite(duplicate_scale) && duplicate_scale >= 1,
+                 "view synthesis: duplicate_scale must be >= 1");
 }
 
 std::vector<SyntheticView> PlanViews(const ViewSynthesisOptions& options) {
@@ -93,6 +95,58 @@ Keypoints MapToOriginal(const Keypoints& view_keypoints, const cv::Matx23d& to_v
   return out;
 }
 
+ViewKeypoints SynthesiseViewKeypoints(const cv::Mat& gray, const Keypoints& plain, const SiftDetectorOptions& detector,
+                                      const ViewSynthesisOptions& options) {
+  options.Check();
+  SiftDetectorOptions per_view = detector;
+  per_view.max_keypoints = options.max_keypoints_per_view;
+  // Kept keypoints on a grid of duplicate_px cells: a candidate is compared
+  // with those of its own and the 8 neighbouring cells.
+  const double cell = std::max(options.duplicate_px, 1e-3);
+  auto key = [&](double x, double y) {
+    return std::make_pair(static_cast<long>(std::floor(x / cell)), static_cast<long>(std::floor(y / cell)));
+  };
+  std::map<std::pair<long, long>, std::vector<Keypoint>> kept;
+  auto add = [&](const Keypoint& k) { kept[key(k.x, k.y)].push_back(k); };
+  auto duplicate = [&](const Keypoint& k) {
+    const auto [cx, cy] = key(k.x, k.y);
+    for (long dy = -1; dy <= 1; ++dy) {
+      for (long dx = -1; dx <= 1; ++dx) {
+        auto it = kept.find({cx + dx, cy + dy});
+        if (it == kept.end()) continue;
+        for (const Keypoint& o : it->second) {
+          const double ratio = std::max(k.scale, o.scale) / std::max(1e-6f, std::min(k.scale, o.scale));
+          if (std::hypot(o.x - k.x, o.y - k.y) <= options.duplicate_px && ratio < options.duplicate_scale) return true;
+        }
+      }
+    }
+    return false;
+  };
+  for (const Keypoint& k : plain) add(k);
+  ViewKeypoints out;
+  for (SyntheticView v : PlanViews(options)) {
+    cv::Mat image = RenderView(gray, &v);
+    const Keypoints found = DetectSiftKeypoints(image, per_view);
+    std::vector<int> index;
+    const Keypoints mapped = MapToOriginal(found, v.to_view, gray.cols, gray.rows, &index);
+    // Against the earlier views only: within one view, the detector's copies of
+    // a point at other orientations are kept, as in the plain features.
+    std::vector<size_t> fresh;
+    for (size_t i = 0; i < mapped.size(); ++i)
+      if (!duplicate(mapped[i])) fresh.push_back(i);
+    if (fresh.empty()) continue;
+    const int view = static_cast<int>(out.images.size());
+    out.images.push_back(std::move(image));
+    for (size_t i : fresh) {
+      add(mapped[i]);
+      out.original.push_back(mapped[i]);
+      out.in_view.push_back(found[static_cast<size_t>(index[i])]);
+      out.view_image.push_back(view);
+    }
+  }
+  return out;
+}
+
 namespace {
 
 // Features of every view of one image: [0] the plain features, then the synthetic views.
@@ -137,7 +191,9 @@ ViewSynthesisResult MatchWithViewSynthesis(const cv::Mat& gray_a, const cv::Mat&
   options.Check();
   ViewSynthesisResult r;
   Timer timer;
-  FeatureExtractor extractor(extraction);
+  ExtractionOptions plain_extraction = extraction;
+  plain_extraction.view_synthesis = false;  // the views are matched pair by pair here, not united at extraction
+  FeatureExtractor extractor(plain_extraction);
   const FeatureSet plain_a = extractor.Extract(gray_a), plain_b = extractor.Extract(gray_b);
   const PairMatchResult plain = MatchFeatureSets(plain_a, plain_b, matching);
   r.plain_inliers = plain.num_inliers();
@@ -151,7 +207,7 @@ ViewSynthesisResult MatchWithViewSynthesis(const cv::Mat& gray_a, const cv::Mat&
   }
   timer.Restart();
   r.synthesised = true;
-  ExtractionOptions per_view = extraction;
+  ExtractionOptions per_view = plain_extraction;
   per_view.detector.max_keypoints = options.max_keypoints_per_view;
   FeatureExtractor view_extractor(per_view);
   const std::vector<SyntheticView> plan = PlanViews(options);

@@ -18,18 +18,10 @@
 #include <vector>
 
 #include "describe/feature_extractor.h"
+#include "describe/view_synthesis_options.h"
 #include "matching/pair_matcher.h"
 
 namespace geodesc {
-
-struct ViewSynthesisOptions {
-  std::vector<double> tilts = {1.4142135623730951, 2.0, 2.8284271247461903};
-  double rotation_step_deg = 72.0;  // tilt t: rotations 0, s/t, 2 s/t, ... below 180 degrees
-  int max_keypoints_per_view = 2048;  // the synthetic views' budget (the original keeps the extractor's)
-  int min_inliers = 50;             // synthesise only when the plain match verifies fewer (0: always)
-  double duplicate_px = 2.0;        // matches closer than this at both ends are one
-  void Check() const;
-};
 
 struct SyntheticView {
   double tilt = 1, rotation_deg = 0;
@@ -60,6 +52,24 @@ struct ViewSynthesisResult {
   size_t views_a = 1, views_b = 1;
   double seconds_plain = 0, seconds_views = 0;
 };
+
+// The extra keypoints that the synthetic views add to `plain` (keypoints of
+// `gray` in its own coordinates): for each view in turn, those of its
+// keypoints (detected with `detector`, at most max_keypoints_per_view) that map
+// into the image and are not within duplicate_px and a scale ratio of
+// duplicate_scale of a keypoint kept before (the plain ones first), so that one
+// physical point is described once. `in_view` receives them in their view's
+// coordinates (for describing them there), `view_image` the index into
+// `images` of the rendered view each came from. Used by FeatureExtractor when
+// ExtractionOptions::view_synthesis is set.
+struct ViewKeypoints {
+  std::vector<cv::Mat> images;  // the rendered views (8-bit)
+  Keypoints original;           // the added keypoints, in the original image
+  Keypoints in_view;            // the same, in their views
+  std::vector<int> view_image;  // per keypoint: its view in `images`
+};
+ViewKeypoints SynthesiseViewKeypoints(const cv::Mat& gray, const Keypoints& plain, const SiftDetectorOptions& detector,
+                                      const ViewSynthesisOptions& options);
 
 // Matches two 8-bit gray images: plain first (`extraction`, `matching`), then,
 // if needed, with synthetic views. `matching.matching.ratio` applies within

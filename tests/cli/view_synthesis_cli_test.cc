@@ -1,6 +1,7 @@
 // Issue 25, part 1 through the CLI: match --view-synthesis on a strong
 // synthetic tilt (more correct matches than the plain match, a homography
-// close to the truth); feature files are refused.
+// close to the truth); feature files are refused. extract and colmap-export
+// --view-synthesis: one feature set per image with the views' keypoints added.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -62,6 +63,51 @@ TEST_F(ViewSynthesisCliTest, MatchWithViewSynthesisOnAStrongTilt) {
   bad = RunCli("match " + dir_ + "/f/a.png.gdf " + dir_ + "/f/a.png.gdf --view-synthesis");
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.output.find("--view-synthesis needs the images"), std::string::npos) << bad.output;
+}
+
+TEST_F(ViewSynthesisCliTest, ExtractAndColmapExportAddTheViews) {
+  const cv::Mat a = testing::TexturedImage(360, 360, 50);
+  const double t = 3.5, r = 40 * CV_PI / 180;
+  const cv::Matx33d H = cv::Matx33d(1, 0, 180, 0, 1, 180, 0, 0, 1) * cv::Matx33d(1 / t, 0, 0, 0, 1, 0, 0, 0, 1) *
+                        cv::Matx33d(std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0, 0, 0, 1) *
+                        cv::Matx33d(1, 0, -180, 0, 1, -180, 0, 0, 1);
+  cv::Mat b;
+  cv::warpPerspective(a, b, cv::Mat(H), a.size(), cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(128));
+  fs::create_directories(dir_ + "/img");
+  cv::imwrite(dir_ + "/img/a.png", a);
+  cv::imwrite(dir_ + "/img/b.png", b);
+  cv::FileStorage fsw(dir_ + "/H.xml", cv::FileStorage::WRITE);
+  fsw << "H" << cv::Mat(H);
+  fsw.release();
+  const std::string images = dir_ + "/img/a.png " + dir_ + "/img/b.png";
+  int correct[2] = {0, 0};
+  for (int views = 0; views < 2; ++views) {
+    const std::string out = dir_ + (views ? "/v" : "/p");
+    testing::RunResult e = RunCli("extract --descriptor sift --max-keypoints 1500 --out " + out + " " + images +
+                                  (views ? " --view-synthesis --vs-keypoints 800" : ""));
+    ASSERT_EQ(e.code, 0) << e.output;
+    testing::RunResult m = RunCli("match " + out + "/a.png.gdf " + out + "/b.png.gdf --geometry homography "
+                                  "--gt-homography " + dir_ + "/H.xml --json " + out + ".json");
+    ASSERT_EQ(m.code, 0) << m.output;
+    correct[views] = ReadViewTestJson(out + ".json")["correct"].get<int>();
+  }
+  EXPECT_GT(correct[1], 2 * correct[0] + 20) << correct[0] << " vs " << correct[1];
+  // colmap-export: the database's images carry the added keypoints too.
+  size_t keypoints[2] = {0, 0};
+  for (int views = 0; views < 2; ++views) {
+    testing::RunResult c = RunCli("colmap-export --descriptor sift --max-keypoints 1500 --images " + dir_ +
+                                  "/img --database " + dir_ + "/db" + std::to_string(views) + ".db" +
+                                  (views ? " --view-synthesis --vs-keypoints 800" : ""));
+    ASSERT_EQ(c.code, 0) << c.output;
+    const size_t at = c.output.find(" images, ");
+    ASSERT_NE(at, std::string::npos) << c.output;
+    keypoints[views] = std::stoul(c.output.substr(at + 9));
+  }
+  EXPECT_GT(keypoints[1], keypoints[0] + 200);
+  testing::RunResult bad = RunCli("extract --descriptor sift --out " + dir_ + "/x " + images + " --view-synthesis "
+                                  "--vs-keypoints 4");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--vs-keypoints"), std::string::npos) << bad.output;
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "describe/pipelined_extraction.h"
+#include "describe/sift_descriptor.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include "support/error_of.h"
@@ -118,6 +121,111 @@ TEST(ViewSynthesis, RecoversAStrongTilt) {
     }
 }
 
+// `a` rotated by 40 degrees and compressed by 3.5 along x about the centre, into *b; returns the homography.
+cv::Matx33d StrongTilt(const cv::Mat& a, cv::Mat* b) {
+  const double t = 3.5, r = 40 * CV_PI / 180, c = a.cols / 2.0;
+  const cv::Matx33d H = cv::Matx33d(1, 0, c, 0, 1, c, 0, 0, 1) * cv::Matx33d(1 / t, 0, 0, 0, 1, 0, 0, 0, 1) *
+                        cv::Matx33d(std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0, 0, 0, 1) *
+                        cv::Matx33d(1, 0, -c, 0, 1, -c, 0, 0, 1);
+  cv::warpPerspective(a, *b, cv::Mat(H), a.size(), cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(128));
+  return H;
+}
+
+ExtractionOptions SiftWithViews(int per_view) {
+  ExtractionOptions ex;
+  ex.kind = DescriptorKind::kSift;
+  ex.detector.max_keypoints = 1500;
+  ex.view_synthesis = true;
+  ex.views.max_keypoints_per_view = per_view;
+  return ex;
+}
+
+// Extraction with views: the plain features first, unchanged; then the views'
+// keypoints, none a duplicate of a plain one, each described in its own view.
+TEST(ViewSynthesis, ExtractionAddsTheViewsFeaturesOnce) {
+  const cv::Mat img = testing::TexturedImage(300, 240, 31);
+  ExtractionOptions ex = SiftWithViews(300);
+  ExtractionOptions plain_options = ex;
+  plain_options.view_synthesis = false;
+  const FeatureSet plain = FeatureExtractor(plain_options).Extract(img);
+  const FeatureSet with = FeatureExtractor(ex).Extract(img);
+  const size_t n = plain.size();
+  ASSERT_GT(n, 50u);
+  ASSERT_GT(with.size(), n + 100) << "the views added too few keypoints";
+  ASSERT_EQ(static_cast<size_t>(with.descriptors.rows), with.size());
+  for (size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(with.keypoints[i].x, plain.keypoints[i].x);
+    EXPECT_EQ(with.keypoints[i].y, plain.keypoints[i].y);
+  }
+  EXPECT_EQ(cv::norm(with.descriptors.rowRange(0, static_cast<int>(n)), plain.descriptors, cv::NORM_INF), 0);
+  for (size_t j = n; j < with.size(); ++j) {
+    const Keypoint& k = with.keypoints[j];
+    ASSERT_TRUE(k.x >= 0 && k.y >= 0 && k.x <= img.cols - 1 && k.y <= img.rows - 1);
+    for (size_t i = 0; i < n; ++i) {
+      const Keypoint& o = plain.keypoints[i];
+      const double ratio = std::max(k.scale, o.scale) / std::min(k.scale, o.scale);
+      ASSERT_FALSE(std::hypot(k.x - o.x, k.y - o.y) <= ex.views.duplicate_px && ratio < ex.views.duplicate_scale)
+          << "keypoint " << j << " repeats plain keypoint " << i;
+    }
+  }
+  // The added descriptors are SIFT of each keypoint in the view that found it.
+  const ViewKeypoints v = SynthesiseViewKeypoints(img, plain.keypoints, ex.detector, ex.views);
+  ASSERT_EQ(v.original.size(), with.size() - n);
+  ASSERT_FALSE(v.in_view.empty());
+  const int view = v.view_image[0];
+  size_t count = 0;
+  while (count < v.in_view.size() && v.view_image[count] == view) ++count;
+  const cv::Mat expected =
+      ComputeSiftDescriptors(v.images[static_cast<size_t>(view)], Keypoints(v.in_view.begin(), v.in_view.begin() + count), false);
+  EXPECT_LT(cv::norm(with.descriptors.rowRange(static_cast<int>(n), static_cast<int>(n + count)), expected, cv::NORM_INF), 1e-6);
+  // And not SIFT at the mapped position in the original (the views would then add nothing).
+  const cv::Mat in_original =
+      ComputeSiftDescriptors(img, Keypoints(v.original.begin(), v.original.begin() + count), false);
+  EXPECT_GT(cv::norm(expected, in_original, cv::NORM_INF), 0.1);
+}
+
+// One feature set per image, matched as any other (mutual NN + ratio over the
+// union): the de-duplicated views still recover a strong tilt.
+TEST(ViewSynthesis, ExtractedViewsMatchAStrongTilt) {
+  const cv::Mat a = testing::TexturedImage(360, 360, 21);
+  cv::Mat b;
+  const cv::Matx33d H = StrongTilt(a, &b);
+  ExtractionOptions ex = SiftWithViews(800);
+  ExtractionOptions plain_options = ex;
+  plain_options.view_synthesis = false;
+  PairMatchOptions pm;
+  pm.matching.ratio = 0.8f;
+  pm.verification.model = GeometryModel::kHomography;
+  auto correct = [&](const FeatureSet& fa, const FeatureSet& fb) {
+    const PairMatchResult r = MatchFeatureSets(fa, fb, pm);
+    size_t c = 0;
+    for (const Match& m : r.putative) {
+      const Keypoint& ka = fa.keypoints[m.a];
+      const Keypoint& kb = fb.keypoints[m.b];
+      const cv::Vec3d p = H * cv::Vec3d(ka.x, ka.y, 1);
+      c += std::hypot(p[0] / p[2] - kb.x, p[1] / p[2] - kb.y) <= 3;
+    }
+    return c;
+  };
+  FeatureExtractor plain(plain_options), views(ex);
+  const size_t c_plain = correct(plain.Extract(a), plain.Extract(b));
+  const size_t c_views = correct(views.Extract(a), views.Extract(b));
+  EXPECT_GT(c_views, 2 * c_plain + 20) << "plain " << c_plain << ", with views " << c_views;
+}
+
+// The pipelined path (extract, the Python API's batches) gives what Extract gives.
+TEST(ViewSynthesis, PipelinedExtractionWithViewsIsExtract) {
+  const cv::Mat img = testing::TexturedImage(200, 180, 7);
+  ExtractionOptions ex = SiftWithViews(200);
+  ex.kind = DescriptorKind::kRootSift;
+  FeatureExtractor extractor(ex);
+  const FeatureSet once = extractor.Extract(img);
+  FeatureSet piped;
+  ExtractPipelined(extractor, 1, [&](size_t) { return img; }, [&](size_t, FeatureSet&& f) { piped = std::move(f); });
+  ASSERT_EQ(piped.size(), once.size());
+  EXPECT_EQ(cv::norm(piped.descriptors, once.descriptors, cv::NORM_INF), 0);
+}
+
 TEST(ViewSynthesis, BadOptionsAreClearErrors) {
   ViewSynthesisOptions o;
   o.tilts = {1.0};
@@ -125,6 +233,11 @@ TEST(ViewSynthesis, BadOptionsAreClearErrors) {
   o = {};
   o.rotation_step_deg = 1;
   EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("rotation step"), std::string::npos);
+  ExtractionOptions ex = SiftWithViews(4);  // checked with the extraction options, before any work
+  EXPECT_NE(testing::ErrorOf([&] { FeatureExtractor f(ex); }).find("at least 16 keypoints per view"), std::string::npos);
+  ex = SiftWithViews(100);
+  ex.views.duplicate_scale = 0.5;
+  EXPECT_NE(testing::ErrorOf([&] { ex.Check(); }).find("duplicate_scale"), std::string::npos);
 }
 
 }  // namespace
