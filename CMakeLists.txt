@@ -60,6 +60,12 @@ endif()
 file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
   src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc src/retrieval/*.cc
   src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
+# The SIFT-family descriptors need OpenCV only: in the core, so that the default
+# sanitizer run (scripts/sanitize.sh, core stages) exercises DSP-SIFT, whose
+# OpenCV calls once corrupted the heap (docs/BEYOND_THE_PAPER.md, part 4).
+set(GEODESC_OPENCV_DESCRIBE_SOURCES src/describe/sift_descriptor.cc src/describe/dsp_sift.cc)
+list(TRANSFORM GEODESC_OPENCV_DESCRIBE_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(APPEND GEODESC_CORE_SOURCES ${GEODESC_OPENCV_DESCRIBE_SOURCES})
 add_library(geodesc_core STATIC ${GEODESC_CORE_SOURCES})
 # PIC: the static libraries are also linked into the Python extension module.
 set_target_properties(geodesc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -100,6 +106,7 @@ geodesc_unity(geodesc_core)
 # --- geodesc: the LibTorch parts (network, describe, training) ---
 file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
   src/network/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc src/matching/torch/*.cc)
+list(REMOVE_ITEM GEODESC_TORCH_SOURCES ${GEODESC_OPENCV_DESCRIBE_SOURCES})
 add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
 set_target_properties(geodesc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})

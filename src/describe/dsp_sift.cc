@@ -1,5 +1,6 @@
 #include "describe/dsp_sift.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/features2d.hpp>
 
@@ -26,6 +27,21 @@ std::vector<double> DspSiftOptions::Scales() const {
 
 namespace {
 
+// OpenCV 4.6's calcSIFTDescriptor sizes its raw-descriptor buffer by the
+// window's pixel count, (2r + 1)^2 with r = round(10.6 * size / 2 on the
+// keypoint's level), and writes 128 floats into it: a window under about
+// 1.04 px on its level (r <= 5) overflows the heap. The smallest windows
+// (window factors below 1 on small keypoints) are widened to this size on their
+// level, with a margin; found by valgrind, and by glibc's malloc in the tests.
+constexpr float kMinLevelSize = 1.25f;
+
+// The keypoint's size on its own scale-space level (cv::SIFT's unpackOctave).
+float LevelScale(const cv::KeyPoint& k) {
+  int octave = k.octave & 255;
+  if (octave >= 128) octave |= -128;
+  return octave >= 0 ? 1.0f / static_cast<float>(1 << octave) : static_cast<float>(1 << -octave);
+}
+
 // Every keypoint at every window factor in one cv::SIFT::compute call (one
 // scale space for all), then the mean over factors per keypoint, RootSIFT-normalised.
 cv::Mat PooledDescriptors(const cv::Mat& image, const std::vector<cv::KeyPoint>& keypoints,
@@ -38,7 +54,7 @@ cv::Mat PooledDescriptors(const cv::Mat& image, const std::vector<cv::KeyPoint>&
   for (size_t i = 0; i < n; ++i) {
     for (size_t s = 0; s < m; ++s) {
       cv::KeyPoint k = keypoints[i];
-      k.size = static_cast<float>(k.size * scales[s]);
+      k.size = std::max(static_cast<float>(k.size * scales[s]), kMinLevelSize / LevelScale(k));
       k.class_id = static_cast<int>(i);  // put the descriptors back in place (compute may drop some)
       all.push_back(k);
     }

@@ -8,9 +8,10 @@
 // The defaults are COLMAP 3.8's (SiftExtractionOptions: dsp_max_scale 3,
 // dsp_num_scales 10) with its spacing, factor_s = min + s (max - min) / num for
 // s = 0 .. num - 1, except the smallest factor: 0.25, not COLMAP's 1/6.
-// OpenCV 4.6's cv::SIFT::compute corrupts the heap ("double free or
-// corruption") on graf1 with every keypoint's window at 1/6 of its size (seen
-// under glibc's malloc; tcmalloc hid it); 0.25 and above ran clean there.
+// The cause of the heap corruption first seen at 1/6 (OpenCV 4.6 sizes a
+// buffer of 128 floats by the window's pixel count) was found later; windows
+// under 1.25 px on their level are now widened to that (dsp_sift.cc), at any
+// factor. 0.25 stays: the published figures were made with it.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,6 +1,7 @@
 #include "evaluation/results_report.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -125,13 +126,17 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "Values in %: matching score / recall.\n\n";
   const LabelledResults cols = ByDescriptor(rs);
   // The paper's Table 4 (Heinly's own image sets by change type, not these Oxford pairs).
-  const std::map<std::string, std::pair<std::string, std::string>> paper = {
-      {"blur", {"12.4 / 41.0", "14.4 / 47.7"}},      {"jpeg", {"31.9 / 60.7", "34.7 / 66.1"}},
-      {"exposure", {"32.9 / 78.2", "36.3 / 86.4"}},  {"viewpoint", {"23.8 / 48.2", "29.1 / 59.1"}},
-      {"zoom+rotation", {"12.6 / 29.6", "14.3 / 33.7"}}};
+  // Columns: SIFT, DSP-SIFT, GeoDesc (Planar is "viewpoint", Scale-rotation "zoom+rotation").
+  const std::map<std::string, std::array<std::string, 3>> paper = {
+      {"blur", {"12.4 / 41.0", "14.3 / 47.3", "14.4 / 47.7"}},
+      {"jpeg", {"31.9 / 60.7", "35.1 / 66.9", "34.7 / 66.1"}},
+      {"exposure", {"32.9 / 78.2", "34.8 / 82.6", "36.3 / 86.4"}},
+      {"viewpoint", {"23.8 / 48.2", "24.8 / 50.4", "29.1 / 59.1"}},
+      {"zoom+rotation", {"12.6 / 29.6", "12.0 / 28.1", "14.3 / 33.7"}}};
   std::vector<std::string> header = {"change"};
   for (const auto& c : cols) header.push_back(c.first);
   header.push_back("paper SIFT");
+  header.push_back("paper DSP-SIFT");
   header.push_back("paper GeoDesc");
   md << Row(header) << Rule(header.size());
   auto cell = [](const json& m) {
@@ -144,8 +149,7 @@ void Homography(const std::vector<const Result*>& rs, std::ostringstream& md) {
       if (type == "overall") row.push_back(cell(j.at("overall")));
       else row.push_back(j.at("change_types").contains(type) ? cell(j.at("change_types").at(type)) : "");
     }
-    row.push_back(paper.count(type) ? paper.at(type).first : "");
-    row.push_back(paper.count(type) ? paper.at(type).second : "");
+    for (size_t k = 0; k < 3; ++k) row.push_back(paper.count(type) ? paper.at(type)[k] : "");
     md << Row(row);
   }
   md << "\nThe paper's columns come from Heinly's image sets grouped by change type, not from these Oxford pairs: "
@@ -175,11 +179,13 @@ void Sfm(const std::vector<const Result*>& rs, std::ostringstream& md) {
         "0.8, cross-check). Camera accuracy (beyond the paper): the reconstruction's camera centres aligned to "
         "`gt_dense_cameras` by a least-squares similarity, median position error in metres and rotation error in "
         "degrees.\n\n";
-  // The paper's Table 5 (ETH benchmark), SIFT and GeoDesc rows.
+  // The paper's Table 5 (ETH benchmark), SIFT, DSP-SIFT and GeoDesc rows.
   struct Published { const char* method; int reg; const char* points; const char* obs; const char* track; const char* err; };
   const std::map<std::string, std::vector<Published>> paper = {
-      {"fountain-P11", {{"paper SIFT", 11, "10,004", "44K", "4.49", "0.30"}, {"paper GeoDesc", 11, "16,687", "83K", "4.99", "0.46"}}},
-      {"herzjesu-P8", {{"paper SIFT", 8, "4,916", "19K", "4.00", "0.32"}, {"paper GeoDesc", 8, "8,720", "38K", "4.34", "0.55"}}}};
+      {"fountain-P11", {{"paper SIFT", 11, "10,004", "44K", "4.49", "0.30"}, {"paper DSP-SIFT", 11, "14,785", "71K", "4.80", "0.41"},
+                        {"paper GeoDesc", 11, "16,687", "83K", "4.99", "0.46"}}},
+      {"herzjesu-P8", {{"paper SIFT", 8, "4,916", "19K", "4.00", "0.32"}, {"paper DSP-SIFT", 8, "7,760", "32K", "4.19", "0.45"},
+                       {"paper GeoDesc", 8, "8,720", "38K", "4.34", "0.55"}}}};
   std::map<std::string, LabelledResults> by_scene;
   for (const Result* r : rs) {
     json j = r->j;
@@ -269,7 +275,9 @@ std::string PublishedHPatches(const json& j) {
   const std::string d = j.value("descriptor", std::string()), name = j.value("model_name", std::string());
   if (d == "sift") return "65.0 / 25.4 / 41.8";
   if (d == "rootsift") return "58.7 / 27.2 / 42.4";
-  if (d != "geodesc") return "";
+  // The paper's figures are of 128-d descriptors: none for a PCA-compacted row.
+  const int dims = j.value("dims", 0);
+  if (d != "geodesc" || (dims > 0 && dims < 128)) return "";
   const std::map<std::string, std::string> table2 = {{"config2", "90.1 / 57.0 / 73.2 (Table 2 config 2)"},
                                                      {"config3", "89.9 / 50.2 / 70.4 (Table 2 config 3)"},
                                                      {"config4", "90.9 / 58.5 / 74.5 (Table 2 config 4)"}};

@@ -58,6 +58,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
             std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| paper GeoDesc |  | 11 | 16,687 |"), std::string::npos);
+  EXPECT_NE(r.markdown.find("| paper DSP-SIFT |  | 11 | 14,785 | 71K | 4.80 | 0.41 |"), std::string::npos);
   EXPECT_NE(r.markdown.find("| config-a | geometric | E1 + 0.2 E2 | 75.00 |"), std::string::npos) << r.markdown;
   EXPECT_EQ(BuildResultsReport(res).markdown.find("Models in the repository"), std::string::npos);
   EXPECT_NE(r.markdown.find("| GeoDesc fedcba98 (config4-geometric-e1) | 1,000 | 0.15 | 0.00 | 99.96 | 0.55 | 97.33 | 23 |"),
@@ -117,6 +118,22 @@ TEST(ResultsReport, OrientedHpatchesSetsStandApart) {
   EXPECT_EQ(r.markdown.find("| SIFT | hp | 60.0 |"), std::string::npos) << r.markdown;
   EXPECT_NE(r.markdown.find("| SIFT | 50.0 / 25.0 / 50.0 | 60.0 / 30.0 / 60.0 | +5.0 |"), std::string::npos)
       << r.markdown;
+}
+
+// The paper's figures are of 128-d descriptors: a PCA-compacted row has none.
+TEST(ResultsReport, CompactRowsHaveNoPublishedFigures) {
+  testing::ScopedTempDir dir;
+  const std::string res = dir.path() + "/results";
+  auto geodesc = [](const std::string& extra) {
+    std::string j = HpatchesJson(0.5, 0.25, R"("model": "0123456789abcdef", )" + extra);
+    return j.replace(j.find("\"sift\""), 6, "\"geodesc\"");
+  };
+  Write(res + "/hpatches-geodesc.json", geodesc(""));
+  Write(res + "/hpatches-geodesc-d64.json", geodesc(R"("dims": 64, )"));
+  ResultsReport r = BuildResultsReport(res);
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 | hp | 50.0 | 25.0 | 50.0 | 91.1 / 59.1 / 74.9 |"), std::string::npos)
+      << r.markdown;
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 64-d | hp | 50.0 | 25.0 | 50.0 |  |"), std::string::npos) << r.markdown;
 }
 
 TEST(ResultsReport, Errors) {
