@@ -5,6 +5,7 @@
 #   scripts/sanitize.sh all      every stage, LibTorch ones included (slow to build)
 #   scripts/sanitize.sh STAGE... only these (e.g. network training: what a change touched)
 # Any sanitizer report fails the run (UBSan does not recover; ASan aborts).
+# Then valgrind on the SIFT-family descriptor tests (below: what ASan cannot see).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -34,4 +35,19 @@ for s in "${stages[@]}"; do
     echo "asan+ubsan ${s}_tests: FAILED (build-asan/${s}_tests.log)"; tail -30 "build-asan/${s}_tests.log"; failed=1
   fi
 done
+# ASan sees only our instrumented code; OpenCV is Debian's uninstrumented build,
+# so its own heap overflows (the SIFT descriptor's, docs/RELIABILITY.md S4) pass
+# unseen. valgrind sees them: the SIFT-family descriptor tests (DSP-SIFT's many
+# window sizes included) under memcheck, on the regular build's binary.
+plain=$root/build/tests/features_tests
+if command -v valgrind >/dev/null && [ -x "$plain" ]; then
+  if valgrind --error-exitcode=1 --quiet "$plain" --gtest_brief=1 --gtest_filter='DspSift.*' \
+      >build-asan/valgrind_descriptors.log 2>&1; then
+    echo "valgrind features_tests (DspSift.*, with RootSIFT): passed"
+  else
+    echo "valgrind features_tests: FAILED (build-asan/valgrind_descriptors.log)"; tail -30 build-asan/valgrind_descriptors.log; failed=1
+  fi
+else
+  echo "valgrind or build/tests/features_tests missing: the descriptors' OpenCV calls not checked"
+fi
 exit $failed

@@ -78,6 +78,27 @@ TEST(DspSift, LessSensitiveToScaleErrorsThanRootSift) {
   EXPECT_LT(dsp, 0.8 * root) << "DSP-SIFT " << dsp << ", RootSIFT " << root;
 }
 
+// OpenCV 4.6 overflows a heap buffer for SIFT windows under about 1 px on their
+// level (dsp_sift.cc): COLMAP's smallest factor, 1/6, on small keypoints is
+// such a window. Widened, every row is a unit descriptor (and glibc's malloc,
+// ASan and valgrind see no overflow: this test aborted before the fix).
+TEST(DspSift, TinyWindowsDoNotOverflow) {
+  const cv::Mat img = testing::TexturedImage(200, 160, 9);
+  Keypoints kps = SomeKeypoints(img);
+  ASSERT_GT(kps.size(), 20u);
+  for (Keypoint& k : kps) {
+    k.scale = 0.7f;
+    k.octave = 0;  // level chosen from the scale: the finest ones
+  }
+  DspSiftOptions colmap;
+  colmap.min_scale = 1.0 / 6;
+  for (int round = 0; round < 3; ++round) {
+    const cv::Mat d = ComputeDspSiftDescriptors(img, kps, colmap);
+    ASSERT_EQ(d.rows, static_cast<int>(kps.size()));
+    for (int i = 0; i < d.rows; ++i) ASSERT_NEAR(cv::norm(d.row(i)), 1.0, 1e-4) << "row " << i;
+  }
+}
+
 TEST(DspSift, PatchVersionIsPooledSiftAtTheCentre) {
   const cv::Mat patch = testing::TexturedImage(65, 65, 2);
   const float size = 65 / 5.303f;
