@@ -202,8 +202,10 @@ def part2():
                          f"{acc.get('median_position_error', float('nan')):.4f}"])
     out += ["Herzjesu-P8 (`eval sfm --dims K`, no ratio test):", "",
             table(["dims", "registered", "points", "observations", "track length", "reproj. px", "median position error m"], rows), ""]
-    todo = [name for name, f in [("Oxford pairs at 64 / 32 dims", "homography-geodesc-d64.json"),
-                                 ("Herzjesu SfM at 64 / 32 dims", "sfm-herzjesu-P8-geodesc-d64.json"),
+    todo = [name for name, f in [("Oxford pairs at 64 dims", "homography-geodesc-d64.json"),
+                                 ("Oxford pairs at 32 dims", "homography-geodesc-d32.json"),
+                                 ("Herzjesu SfM at 64 dims", "sfm-herzjesu-P8-geodesc-d64.json"),
+                                 ("Herzjesu SfM at 32 dims", "sfm-herzjesu-P8-geodesc-d32.json"),
                                  ("HPatches-format 32 dims uint8", "hpatches-geodesc-d32-u8.json")]
             if not os.path.exists(os.path.join(R, f))]
     if todo:
