@@ -17,4 +17,4 @@ for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
 sections=()
 [ -f $R/study/reference/config.json ] && sections+=(--study $R/study)
 [ -f $R/reconstruction/rows.txt ] && sections+=(--reconstruction $R/reconstruction)
-"$bin" eval report ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}
+"$bin" eval report --results $R --out docs/RESULTS.md ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}
