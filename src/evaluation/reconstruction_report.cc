@@ -174,6 +174,11 @@ std::string ReconstructionReport(const std::string& dir) {
     for (const StudyRowSpec& row : rows) {
       const bool colmap = row.descriptors == std::vector<std::string>{"colmap"};
       std::vector<std::string>& previous = colmap ? previous_colmap : previous_ours;
+      // Against the row above that this scene has a record of (rows left out
+      // on a scene would otherwise hide a change).
+      bool present = false;
+      for (const std::string& d : row.descriptors) present = present || found.count(row.name + "-" + d) > 0;
+      if (!present) continue;
       const std::string change = !colmap && first_ours ? "" : Change(row.flags, previous);
       previous = row.flags;
       if (!colmap) first_ours = false;

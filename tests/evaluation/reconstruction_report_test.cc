@@ -32,7 +32,8 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   testing::ScopedTempDir tmp;
   const fs::path dir = fs::path(tmp.path()) / "docs" / "results" / "reconstruction";
   WriteText(dir / "rows.txt",
-        "# comment\ncolmap colmap --colmap-sift\npaper sift,geodesc\nratio sift,geodesc --ratio 0.8\n"
+        "# comment\ncolmap colmap --colmap-sift\npaper sift,geodesc\nunrun sift --contrast-threshold 0.02\n"
+        "ratio sift,geodesc --ratio 0.8\n"
         "guided geodesc --ratio 0.8 --guided --mapping-runs 2\nmissing geodesc --refine\n");
   WriteText(dir / "fountain" / "colmap-colmap.json", SfmRecord(10000, 50000));
   WriteText(dir / "fountain" / "paper-sift.json", SfmRecord(8000, 40000));
