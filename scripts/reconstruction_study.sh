@@ -6,6 +6,8 @@
 # pipeline as rows of the same run. Records: docs/results/reconstruction/<scene>/<row>-<descriptor>.json
 # (and a model-view picture per record); `geodesc eval report --reconstruction
 # docs/results/reconstruction` tables them in docs/RESULTS.md.
+# On scenes with ground-truth cameras, `geodesc eval consistency` measures each record's verified
+# matches and tracks against the true epipolar lines: <scene>/consistency/<row>-<descriptor>.json.
 # Resumable: a row whose JSON exists is kept, so the next session re-runs this to go on.
 #   usage: scripts/reconstruction_study.sh [SCENE...]   (default: entry-P10 fountain-P11 herzjesu-P8)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (default work/reconstruction), ROWS (only these rows),
@@ -26,6 +28,17 @@ scene_dir() {
     *) echo "$data/train/$1" ;;
   esac
 }
+# consistency SCENE IMAGES RECORD RUN: the record's model and database against the true cameras,
+# where the scene has them and the run's files are still there (kept: an existing record).
+consistency() {
+  local gt=$2/gt_dense_cameras record=$out/$1/consistency/$3.json model
+  [ -d "$gt" ] && [ ! -f "$record" ] && [ -f "$4/database.db" ] || return 0
+  model=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("model_dir", ""))' "$out/$1/$3.json")
+  [ -d "$model" ] || return 0
+  mkdir -p "$out/$1/consistency"
+  "$bin" eval consistency --model "$model" --gt-cameras "$gt" --database "$4/database.db" --json "$record" \
+    > "$4.consistency.log" 2>&1 || echo "FAILED: consistency of $1 $3 (see $4.consistency.log)" >&2
+}
 scenes=("$@")
 [ ${#scenes[@]} -gt 0 ] || scenes=(entry-P10 fountain-P11 herzjesu-P8)
 mkdir -p "$out"
@@ -39,8 +52,11 @@ for scene in "${scenes[@]}"; do
     [ -n "${ROWS:-}" ] && [[ " $ROWS " != *" $name "* ]] && continue
     for d in ${descriptors//,/ }; do
       json=$out/$scene/$name-$d.json
-      [ -f "$json" ] && continue
       run=$work/$scene/$name-$d
+      if [ -f "$json" ]; then
+        consistency "$scene" "$images" "$name-$d" "$run"
+        continue
+      fi
       rm -rf "$run"
       descriptor=()
       [ "$d" = colmap ] || descriptor=(--descriptor "$d")
@@ -54,6 +70,7 @@ for scene in "${scenes[@]}"; do
         continue
       fi
       tail -n 4 "$run.log" | grep -v '^sfm:' || true
+      consistency "$scene" "$images" "$name-$d" "$run"
     done
   done < "$rows"
 done

@@ -21,6 +21,7 @@ void RegisterEval(CLI::App& app) {
   RegisterEvalReport(eval);
   RegisterEvalTrainingData(eval);
   RegisterEvalRetrieval(eval);
+  RegisterEvalConsistency(eval);
 }
 
 }  // namespace geodesc::cli

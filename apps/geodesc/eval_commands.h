@@ -22,5 +22,6 @@ void RegisterEvalPatches(CLI::App* eval);
 void RegisterEvalReport(CLI::App* eval);
 void RegisterEvalTrainingData(CLI::App* eval);
 void RegisterEvalRetrieval(CLI::App* eval);
+void RegisterEvalConsistency(CLI::App* eval);
 
 }  // namespace geodesc::cli

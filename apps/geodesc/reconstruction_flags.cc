@@ -40,11 +40,16 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
       ->capture_default_str();
   cmd->add_option("--guided-band", guided_band_px, "the epipolar band of --guided, pixels")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--guided-min-inlier-ratio", guided_min_inlier_ratio,
+                  "--guided only guides a pair whose fundamental matrix has at least this share of its matches as "
+                  "inliers (COLMAP's SiftMatching.min_inlier_ratio; 0: every pair)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
 }
 
 void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {
   options->guided = guided;
   options->guided_matching.max_epipolar_error_px = guided_band_px;
+  options->guided_matching.min_inlier_ratio = guided_min_inlier_ratio;
   options->guided_matching.min_inliers = std::max(8, options->min_matches);
   options->guided_matching.Check();
 }

@@ -29,8 +29,9 @@ struct ReconstructionFlags {
   bool refine = false;
   bool guided = false;        // guided matching after each pair's fundamental matrix
   double guided_band_px = 4;  // its epipolar band
+  double guided_min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
 
-  // with_matching: also --guided / --guided-band (commands that match).
+  // with_matching: also --guided, --guided-band, --guided-min-inlier-ratio (commands that match).
   void Add(CLI::App* cmd, bool with_matching = true);
   colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
   void ApplyMatching(ColmapExportOptions* options) const;  // --guided

@@ -32,4 +32,14 @@ std::string Rule(size_t n) {
   return s + "\n";
 }
 
+std::string DescriptorLabel(const std::string& kind) {
+  if (kind == "sift") return "SIFT";
+  if (kind == "rootsift") return "RootSIFT";
+  if (kind == "dspsift") return "DSP-SIFT";
+  if (kind == "geodesc") return "GeoDesc";
+  if (kind == "tfeat") return "TFeat";
+  if (kind == "colmap" || kind == "colmap-sift") return "COLMAP SIFT";
+  return kind;
+}
+
 }  // namespace geodesc::markdown

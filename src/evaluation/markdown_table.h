@@ -11,5 +11,8 @@ std::string Fixed(double v, int digits);  // "0.413"
 std::string Thousands(double v);          // "14,796" (rounded)
 std::string Row(const std::vector<std::string>& cells);  // "| a | b |\n"
 std::string Rule(size_t n);                               // "| --- | --- |\n"
+// How tables name a descriptor kind: "dspsift" -> "DSP-SIFT"; "colmap" and
+// "colmap-sift" (COLMAP's own pipeline) -> "COLMAP SIFT"; others as they are.
+std::string DescriptorLabel(const std::string& kind);
 
 }  // namespace geodesc::markdown

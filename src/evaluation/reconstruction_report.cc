@@ -13,6 +13,7 @@
 namespace geodesc {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using markdown::DescriptorLabel;
 using markdown::Fixed;
 using markdown::Row;
 using markdown::Rule;
@@ -105,19 +106,22 @@ double Seconds(const json& j) {
   return total;
 }
 
+// "verified / points" share (%) off the true epipolar geometry by more than
+// 4 px, from `eval consistency` (scenes with ground-truth cameras).
+std::string OffGeometry(const fs::path& record) {
+  std::error_code ec;
+  if (!fs::is_regular_file(record, ec)) return "-";
+  const json j = ReadJson(record);
+  const json* verified = j.contains("verified_matches") ? &j.at("verified_matches") : nullptr;
+  const std::string v = verified ? Fixed(100 * verified->at("fraction_above_px").at("4").get<double>(), 1) : "-";
+  return v + " / " + Fixed(100 * j.at("tracks").at("points_above_px").at("4").get<double>(), 1);
+}
+
 std::string Ratio(double v, double ref) { return ref > 0 ? " (" + Fixed(v / ref, 2) + "x)" : ""; }
 
 std::string Accuracy(const json& j, const char* key, int digits) {
   if (!j.contains("camera_accuracy")) return "-";
   return Fixed(j.at("camera_accuracy").at(key).get<double>(), digits);
-}
-
-std::string DescriptorName(const std::string& d) {
-  if (d == "sift") return "SIFT";
-  if (d == "rootsift") return "RootSIFT";
-  if (d == "geodesc") return "GeoDesc";
-  if (d == "colmap") return "COLMAP SIFT";
-  return d;
 }
 
 // min-max over the mapping runs (or the one run) of a statistic.
@@ -153,7 +157,9 @@ std::string ReconstructionReport(const std::string& dir) {
         "default GeoDesc model, so that what keypoints and matching gain is told apart from what the descriptor "
         "gains. Points and observations in brackets: the ratio to COLMAP SIFT with its defaults (row `colmap`). "
         "Keypoints, raw matches and verified matches are counted in the database; seconds are the whole path "
-        "(features, matching, verification, mapping, refinement) on a 2-core machine shared with other jobs.\n";
+        "(features, matching, verification, mapping, refinement) on a 2-core machine shared with other jobs. "
+        "Off true geometry (scenes with ground-truth cameras; `geodesc eval consistency`): the share of verified "
+        "matches, and of 3D points with a pair of observations, more than 4 px from the true epipolar lines.\n";
   for (const fs::path& scene : scenes) {
     std::map<std::string, json> found;
     for (const auto& e : fs::directory_iterator(scene))
@@ -165,7 +171,8 @@ std::string ReconstructionReport(const std::string& dir) {
     md << "\n### " << scene.filename().string() << "\n\n";
     const std::vector<std::string> header = {"row", "change", "descriptor", "keypoints", "matches / verified",
                                              "registered", "points", "observations", "track", "reproj. px",
-                                             "position error m", "rotation error deg", "seconds"};
+                                             "position error m", "rotation error deg", "off true geometry %",
+                                             "seconds"};
     md << Row(header) << Rule(header.size());
     // COLMAP's rows are compared with COLMAP's, ours with ours; the first of each shows its flags.
     std::vector<std::string> previous_ours, previous_colmap;
@@ -187,13 +194,13 @@ std::string ReconstructionReport(const std::string& dir) {
         if (it == found.end()) continue;
         const json& j = it->second;
         const double points = j.value("sparse_points", 0.0), obs = j.value("observations", 0.0);
-        md << Row({"`" + row.name + "`", change, DescriptorName(d), Thousands(j.value("keypoints", 0.0)),
+        md << Row({"`" + row.name + "`", change, DescriptorLabel(d), Thousands(j.value("keypoints", 0.0)),
                    Thousands(j.value("matches", 0.0)) + " / " + Thousands(j.value("verified_matches", 0.0)),
                    std::to_string(j.value("registered_images", 0)) + "/" + std::to_string(j.value("images", 0)),
                    Thousands(points) + Ratio(points, ref_points), Thousands(obs) + Ratio(obs, ref_obs),
                    Fixed(j.value("mean_track_length", 0.0), 2), Fixed(j.value("mean_reprojection_error_px", 0.0), 2),
                    Accuracy(j, "median_position_error", 4), Accuracy(j, "median_rotation_error_deg", 3),
-                   Fixed(Seconds(j), 0)});
+                   OffGeometry(scene / "consistency" / (it->first + ".json")), Fixed(Seconds(j), 0)});
         if (j.contains("mapping_runs")) spread_names.push_back(it->first);
       }
     }
@@ -220,7 +227,7 @@ std::string ReconstructionReport(const std::string& dir) {
       for (const std::string& name : spread_names) {
         const json& j = found.at(name);
         const size_t dash = name.rfind('-');
-        md << Row({"`" + name.substr(0, dash) + "`", DescriptorName(name.substr(dash + 1)),
+        md << Row({"`" + name.substr(0, dash) + "`", DescriptorLabel(name.substr(dash + 1)),
                    std::to_string(j.at("mapping_runs").size()),
                    // Records made before the verification was repeated too say nothing.
                    j.value("repeats", std::string("mapping only")), Spread(j, "sparse_points", true),
@@ -236,7 +243,7 @@ std::string ReconstructionReport(const std::string& dir) {
     std::string flags;
     for (const std::string& f : row.flags) flags += (flags.empty() ? "" : " ") + f;
     std::string ds;
-    for (const std::string& d : row.descriptors) ds += (ds.empty() ? "" : ", ") + DescriptorName(d);
+    for (const std::string& d : row.descriptors) ds += (ds.empty() ? "" : ", ") + DescriptorLabel(d);
     md << "- `" << row.name << "` (" << ds << "): `" << (flags.empty() ? "(defaults)" : flags) << "`\n";
   }
   return md.str();

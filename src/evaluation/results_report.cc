@@ -17,6 +17,7 @@
 namespace geodesc {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using markdown::DescriptorLabel;
 using markdown::Fixed;
 using markdown::Row;
 using markdown::Rule;
@@ -38,20 +39,10 @@ std::string Kind(const Result& r) {
   return "";
 }
 
-std::string Pretty(const std::string& d) {
-  if (d == "sift") return "SIFT";
-  if (d == "rootsift") return "RootSIFT";
-  if (d == "dspsift") return "DSP-SIFT";
-  if (d == "geodesc") return "GeoDesc";
-  if (d == "tfeat") return "TFeat";
-  if (d == "colmap-sift") return "COLMAP SIFT";
-  return d;
-}
-
 // "GeoDesc ca7dc266 uint8": descriptor, model (GeoDesc), precision.
 std::string Label(const json& j, const std::string& descriptor_key = "descriptor") {
   const std::string d = j.value(descriptor_key, std::string("?"));
-  std::string label = Pretty(d);
+  std::string label = DescriptorLabel(d);
   const char* key = j.contains("model") ? "model" : "model_id";  // match JSONs say model_id
   std::string model = j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
   // An id is shortened to 8 hex digits; a model given as a path (older sfm JSONs) by its file name.
@@ -226,7 +217,7 @@ void Ratio(const std::vector<const Result*>& rs, std::ostringstream& md) {
     const json& j = r->j;
     const std::string d = RatioDescriptor(j);
     md << Row({RatioLabel(j), Thousands(j.at("descriptors").at(d).at("samples").get<double>()),
-               Pretty(j.at("baseline").get<std::string>()) + " at " + Fixed(j.at("baseline_ratio").get<double>(), 2),
+               DescriptorLabel(j.at("baseline").get<std::string>()) + " at " + Fixed(j.at("baseline_ratio").get<double>(), 2),
                Fixed(j.at("baseline_precision").get<double>(), 3), Fixed(j.at("matching_ratio").get<double>(), 3),
                d == "geodesc" ? "0.89 (precision 0.70 vs SIFT 0.69)" : ""});
   }

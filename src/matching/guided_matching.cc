@@ -1,7 +1,5 @@
 #include "matching/guided_matching.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,6 +13,8 @@ void GuidedMatchOptions::Check() const {
                  "guided matching: the epipolar band must be positive");
   geodesc::Check(std::isfinite(ratio), "guided matching: ratio must be finite");
   geodesc::Check(min_inliers >= 8, "guided matching: at least 8 inliers are needed for a fundamental matrix");
+  geodesc::Check(min_inlier_ratio >= 0 && min_inlier_ratio <= 1,
+                 "guided matching: the minimum inlier ratio must be in [0, 1]");
   geodesc::Check(verification.model == GeometryModel::kFundamental,
                  "guided matching: needs a fundamental matrix");
   verification.Check();
@@ -126,6 +126,8 @@ std::vector<Match> GuidedMatch(const cv::Mat& a, const cv::Mat& b, const Keypoin
   if (static_cast<int>(putative.size()) < options.min_inliers) return putative;
   const VerificationResult v = VerifyMatches(ka, kb, putative, options.verification);
   if (v.model.empty() || static_cast<int>(v.num_inliers) < options.min_inliers) return putative;
+  if (static_cast<double>(v.num_inliers) < options.min_inlier_ratio * static_cast<double>(putative.size()))
+    return putative;
   return MatchAlongEpipolarLines(a, b, ka, kb, v.model, options);
 }
 

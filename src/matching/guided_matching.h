@@ -25,6 +25,13 @@ struct GuidedMatchOptions {
   // with at least this many inliers (otherwise the pair keeps those matches).
   VerificationOptions verification;
   int min_inliers = 15;
+  // ... and at least this share of the putative matches. Below it the
+  // fundamental matrix rests on a few matches, often in one corner of the
+  // image; its band elsewhere admits wrong matches that the same geometry then
+  // "verifies" (Herzjesu's widest pairs: 92 % of guided matches off the true
+  // epipolar lines). 0.25 is COLMAP's SiftMatching.min_inlier_ratio, the
+  // smallest ratio its own RANSAC is sized for. 0 guides every pair.
+  double min_inlier_ratio = 0.25;
   void Check() const;
 };
 
@@ -37,7 +44,7 @@ std::vector<Match> MatchAlongEpipolarLines(const cv::Mat& a, const cv::Mat& b, c
 
 // `putative`: the pair's unconstrained matches. Estimates F from them and
 // returns the guided matches, or `putative` itself where F is not found with
-// options.min_inliers inliers.
+// options.min_inliers inliers and options.min_inlier_ratio of the putative matches.
 std::vector<Match> GuidedMatch(const cv::Mat& a, const cv::Mat& b, const Keypoints& ka, const Keypoints& kb,
                                const std::vector<Match>& putative, const GuidedMatchOptions& options);
 

@@ -44,6 +44,10 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
                    "mean_reprojection_error_px": 0.4}, {"sparse_points": 14000, "observations": 70000,
                    "mean_track_length": 4.4, "mean_reprojection_error_px": 0.5}])"));
   WriteText(dir / "fountain" / "colmap-colmap.png", "png");
+  // eval consistency's record of one row (the others show "-").
+  WriteText(dir / "fountain" / "consistency" / "ratio-geodesc.json",
+            R"({"tracks": {"points_above_px": {"1": 0.3, "4": 0.041}},
+                "verified_matches": {"fraction_above_px": {"4": 0.104}}})");
   const std::string md = ReconstructionReport(dir.string());
   EXPECT_NE(md.find("### fountain"), std::string::npos);
   // Pictures are linked from two folders up (docs/, for docs/results/reconstruction).
@@ -52,11 +56,12 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
       << md;
   // Ratios to COLMAP's default row, change against the row above, descriptor names.
   EXPECT_NE(md.find("| `ratio` | `--ratio 0.8` | GeoDesc | 90,112 | 1,000 / 800 | 11/11 | 12,000 (1.20x) | "
-                    "60,000 (1.20x) | 4.50 | 0.41 | 0.0074 | 0.381 | 35 |"),
+                    "60,000 (1.20x) | 4.50 | 0.41 | 0.0074 | 0.381 | 10.4 / 4.1 | 35 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| `guided` | `--guided` | GeoDesc |"), std::string::npos) << md;
   EXPECT_NE(md.find("| `paper` |  | SIFT |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.0074 | 0.381 | - | 35 |"), std::string::npos) << md;
   // A row without a record is left out; the rows list names it.
   EXPECT_EQ(md.find("| `missing` |"), std::string::npos);
   EXPECT_NE(md.find("- `missing` (GeoDesc): `--refine`"), std::string::npos);

@@ -109,6 +109,32 @@ TEST(GuidedMatching, EstimatesTheGeometryFromThePutativeMatches) {
   for (size_t k = 0; k < few.size(); ++k) EXPECT_EQ(back[k].a, few[k].a);
 }
 
+TEST(GuidedMatching, AWeakGeometryDoesNotGuide) {
+  const TwoViews v = MakeTwoViews(300, 25, 7);
+  // 100 true matches among 300 putative ones (every third; the rest pair a
+  // point with a random other): F is found, on a third of the matches.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<uint32_t> other(0, 299);
+  std::vector<Match> putative;
+  for (uint32_t i = 0; i < 300; ++i) {
+    uint32_t j = i;
+    while (i % 3 != 0 && j == i) j = other(rng);
+    putative.push_back({i, j, 0});
+  }
+  GuidedMatchOptions o;
+  o.ratio = 0.8f;
+  o.verification.threshold_px = 1;
+  // The default (a quarter) guides it: the band recovers the true matches.
+  EXPECT_GE(CountTrue(GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o)), 250u);
+  // Asking for half: the pair keeps its putative matches as they are.
+  o.min_inlier_ratio = 0.5;
+  const std::vector<Match> kept = GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o);
+  ASSERT_EQ(kept.size(), putative.size());
+  for (size_t k = 0; k < kept.size(); ++k) EXPECT_EQ(kept[k].b, putative[k].b);
+  o.min_inlier_ratio = 1.5;
+  EXPECT_THROW(o.Check(), Error);
+}
+
 TEST(GuidedMatching, RejectsBadInput) {
   const TwoViews v = MakeTwoViews(20, 30, 5);
   GuidedMatchOptions o;
