@@ -73,11 +73,8 @@ void RegisterEvalSfm(CLI::App* eval) {
     options.reconstruction = args->reconstruction.ToOptions();
     options.mapping_runs = args->mapping_runs;
     args->reconstruction.ApplyMatching(&options.export_options);
-    for (const std::string& o : args->colmap_extraction) {
-      auto option = colmap::ParseColmapOption(o);
-      Check(option.first.rfind("SiftExtraction.", 0) == 0, "--colmap-extraction-option " + o + ": expected SiftExtraction.NAME=VALUE");
-      options.colmap_extraction.push_back(option);
-    }
+    for (const std::string& o : args->colmap_extraction) options.colmap_extraction.push_back(colmap::ParseColmapOption(o));
+    colmap::CheckColmapOptions(options.colmap_extraction, "SiftExtraction");
     if (!args->no_gt && !gt.empty()) options.ground_truth = ReadStrechaCameras(gt);
     ProgressBar extract_bar("extract"), match_bar("match  ");
     options.export_options.extract_progress = extract_bar.callback();

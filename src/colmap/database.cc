@@ -777,6 +777,11 @@ int64_t Database::NumRows(DatabaseTable table) const {
   return stmt.Step() ? stmt.Int(0) : 0;
 }
 
+int64_t Database::NumKeypoints() const {
+  Statement stmt(handle(), path_, "SELECT COALESCE(SUM(rows), 0) FROM keypoints", "counting keypoints");
+  return stmt.Step() ? stmt.Int(0) : 0;
+}
+
 int64_t Database::NumVerifiedImagePairs() const {
   Statement stmt(handle(), path_, "SELECT COUNT(*) FROM two_view_geometries WHERE rows > 0",
                  "counting verified pairs");

@@ -147,6 +147,8 @@ class Database {
   std::vector<ImagePairInfo> ListTwoViewGeometries() const;
 
   int64_t NumRows(DatabaseTable table) const;
+  // Keypoints of all images together (their rows, without reading the blobs).
+  int64_t NumKeypoints() const;
   // Pairs whose two-view geometry has at least one inlier match.
   int64_t NumVerifiedImagePairs() const;
 

@@ -21,7 +21,9 @@ bool IsOptionName(const std::string& name) {
                      [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'; });
 }
 
-void CheckOptions(const ColmapOptionList& options, const std::string& section) {
+}  // namespace
+
+void CheckColmapOptions(const ColmapOptionList& options, const std::string& section) {
   for (const auto& [name, value] : options) {
     geodesc::Check(IsOptionName(name), "COLMAP option '" + name + "': expected Section.name");
     geodesc::Check(name.rfind(section + ".", 0) == 0,
@@ -30,8 +32,6 @@ void CheckOptions(const ColmapOptionList& options, const std::string& section) {
                    "COLMAP option '" + name + "': empty value or whitespace in '" + value + "'");
   }
 }
-
-}  // namespace
 
 std::pair<std::string, std::string> ParseColmapOption(const std::string& text) {
   const size_t eq = text.find('=');
@@ -43,8 +43,8 @@ std::pair<std::string, std::string> ParseColmapOption(const std::string& text) {
 }
 
 void ReconstructionOptions::Check() const {
-  CheckOptions(verification, "SiftMatching");
-  CheckOptions(mapper, "Mapper");
+  CheckColmapOptions(verification, "SiftMatching");
+  CheckColmapOptions(mapper, "Mapper");
 }
 
 std::vector<std::string> ColmapArgs(const ColmapOptionList& options) {

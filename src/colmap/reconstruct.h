@@ -19,6 +19,8 @@ using ColmapOptionList = std::vector<std::pair<std::string, std::string>>;
 
 // "Section.name=value" -> {"Section.name", "value"}; throws Error on anything else.
 std::pair<std::string, std::string> ParseColmapOption(const std::string& text);
+// Throws Error unless every option is `section`.name with a value without whitespace.
+void CheckColmapOptions(const ColmapOptionList& options, const std::string& section);
 
 struct ReconstructionOptions {
   // Geometric verification (matches_importer, or COLMAP's own matcher in the

@@ -28,8 +28,7 @@ namespace {
 
 void CountDatabase(const std::string& path, SfmBenchmarkResult* r) {
   const colmap::Database db = colmap::Database::Open(path, true);
-  r->keypoints = 0;
-  for (const colmap::DatabaseImage& image : db.ReadImages()) r->keypoints += db.ReadKeypoints(image.image_id).size();
+  r->keypoints = static_cast<size_t>(db.NumKeypoints());
   r->matched_pairs = 0;
   r->matches = 0;
   for (const colmap::ImagePairInfo& p : db.ListMatchedPairs()) {

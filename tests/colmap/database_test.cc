@@ -213,6 +213,7 @@ TEST(ColmapDatabase, RoundTrip) {
   EXPECT_EQ(db.NumRows(DatabaseTable::kCameras), 2);
   EXPECT_EQ(db.NumRows(DatabaseTable::kImages), 3);
   EXPECT_EQ(db.NumRows(DatabaseTable::kKeypoints), 2);
+  EXPECT_EQ(db.NumKeypoints(), static_cast<int64_t>(keypoints1.size() + keypoints2.size()));
   EXPECT_EQ(db.NumRows(DatabaseTable::kDescriptors), 1);
   EXPECT_EQ(db.NumRows(DatabaseTable::kMatches), 1);
   EXPECT_EQ(db.NumRows(DatabaseTable::kTwoViewGeometries), 0);
