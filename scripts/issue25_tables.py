@@ -185,7 +185,7 @@ def part2():
     rows = []
     for label, path in [("128 float", "homography-geodesc.json"), ("128 uint8", "homography-geodesc-uint8.json"),
                         ("64 float", "homography-geodesc-d64.json"), ("64 uint8", "homography-geodesc-d64-uint8.json"),
-                        ("32 float", "homography-geodesc-d32.json")]:
+                        ("32 float", "homography-geodesc-d32.json"), ("32 uint8", "homography-geodesc-d32-uint8.json")]:
         j = load(os.path.join(R, path))
         if j:
             rows.append([label, f"{100 * j['overall']['matching_score']:.1f}", f"{100 * j['overall']['recall']:.1f}"])
@@ -193,7 +193,8 @@ def part2():
             table(["dims", "matching score", "recall"], rows), ""]
     rows = []
     for label, path in [("128", "sfm-herzjesu-P8-geodesc.json"), ("128 uint8", "sfm-herzjesu-P8-geodesc-uint8.json"),
-                        ("64", "sfm-herzjesu-P8-geodesc-d64.json"), ("32", "sfm-herzjesu-P8-geodesc-d32.json")]:
+                        ("64", "sfm-herzjesu-P8-geodesc-d64.json"), ("64 uint8", "sfm-herzjesu-P8-geodesc-d64-uint8.json"),
+                        ("32", "sfm-herzjesu-P8-geodesc-d32.json"), ("32 uint8", "sfm-herzjesu-P8-geodesc-d32-uint8.json")]:
         s = load(os.path.join(R, path))
         if s:
             acc = s.get("camera_accuracy", {})
@@ -206,7 +207,11 @@ def part2():
                                  ("Oxford pairs at 32 dims", "homography-geodesc-d32.json"),
                                  ("Herzjesu SfM at 64 dims", "sfm-herzjesu-P8-geodesc-d64.json"),
                                  ("Herzjesu SfM at 32 dims", "sfm-herzjesu-P8-geodesc-d32.json"),
-                                 ("HPatches-format 32 dims uint8", "hpatches-geodesc-d32-u8.json")]
+                                 ("HPatches-format 32 dims uint8", "hpatches-geodesc-d32-u8.json"),
+                                 ("Oxford pairs at 64 dims uint8", "homography-geodesc-d64-uint8.json"),
+                                 ("Oxford pairs at 32 dims uint8", "homography-geodesc-d32-uint8.json"),
+                                 ("Herzjesu SfM at 64 dims uint8", "sfm-herzjesu-P8-geodesc-d64-uint8.json"),
+                                 ("Herzjesu SfM at 32 dims uint8", "sfm-herzjesu-P8-geodesc-d32-uint8.json")]
             if not os.path.exists(os.path.join(R, f))]
     if todo:
         out += ["Not measured yet (in `scripts/run_benchmarks.sh`, which runs them where models/geodesc.pca exists): "

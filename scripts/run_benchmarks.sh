@@ -84,13 +84,24 @@ if [ -f "$pca" ]; then
     run $R/hpatches-geodesc-d$k-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k --quantize \
       "${model[@]}" --json $R/hpatches-geodesc-d$k-u8.json
     run $R/homography-geodesc-d$k.json "$bin" eval homography --dims $k "${model[@]}" --json $R/homography-geodesc-d$k.json
-    out=$R/sfm-herzjesu-P8-geodesc-d$k.json
-    [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-d$k"
-    run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-d$k" \
-      --dims $k "${model[@]}" --json "$out"
+    run $R/homography-geodesc-d$k-uint8.json "$bin" eval homography --dims $k --quantize "${model[@]}" \
+      --json $R/homography-geodesc-d$k-uint8.json
+    for q in "" -uint8; do
+      out=$R/sfm-herzjesu-P8-geodesc-d$k$q.json
+      [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-d$k$q"
+      quantize=(); [ -n "$q" ] && quantize=(--quantize)
+      run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-d$k$q" \
+        --dims $k "${quantize[@]}" "${model[@]}" --json "$out"
+    done
   done
-  run $R/homography-geodesc-d64-uint8.json "$bin" eval homography --dims 64 --quantize "${model[@]}" \
-    --json $R/homography-geodesc-d64-uint8.json
+  # Whitening (L2-Net's "+"): its own PCA file from the same training images, HPatches-format only.
+  white=$work/geodesc-whiten.pca
+  [ -f "$white" ] || "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
+    --whiten "${model[@]}" --out "$white" | grep "^PCA of model" > $R/issue25/train-pca-whiten.log
+  for k in 64 32; do
+    run $R/issue25/hpatches-geodesc-d$k-whiten.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k \
+      --pca "$white" "${model[@]}" --json $R/issue25/hpatches-geodesc-d$k-whiten.json
+  done
 fi
 # Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
 val=()

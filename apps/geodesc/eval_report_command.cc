@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "eval_commands.h"
+#include "evaluation/markdown_table.h"
 #include "evaluation/results_report.h"
 #include "network/model_file.h"
 #include "util/atomic_file.h"
@@ -15,6 +16,7 @@ void RegisterEvalReport(CLI::App* eval) {
     std::string out = std::string(GEODESC_SOURCE_DIR) + "/docs/RESULTS.md";
     std::vector<std::string> runs;
     std::string study, reconstruction;
+    std::vector<std::string> append;
     std::string models = std::filesystem::path(DefaultModelPath()).parent_path().string();
   };
   auto args = std::make_shared<Args>();
@@ -27,6 +29,9 @@ void RegisterEvalReport(CLI::App* eval) {
   cmd->add_option("--reconstruction", args->reconstruction,
                   "reconstruction study folder (scripts/reconstruction_study.sh: docs/results/reconstruction)")
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--append", args->append,
+                  "generated Markdown documents to add at the end as sections (e.g. docs/BEYOND_THE_PAPER.md)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--models", args->models, "folder of .gdm model files to list (the default model's folder)")
       ->capture_default_str();
   cmd->callback([args] {
@@ -45,6 +50,7 @@ void RegisterEvalReport(CLI::App* eval) {
       });
     }
     ResultsReport report = BuildResultsReport(args->results, args->runs, models, args->study, args->reconstruction);
+    for (const std::string& f : args->append) report.markdown += "\n" + markdown::DemoteHeadings(ReadFileText(f));
     WriteFileAtomic(args->out, report.markdown);
     std::cout << args->out << ": " << report.used.size() << " result files\n";
     for (const std::string& s : report.skipped) std::cerr << "skipped " << s << "\n";

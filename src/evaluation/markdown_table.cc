@@ -42,4 +42,15 @@ std::string DescriptorLabel(const std::string& kind) {
   return kind;
 }
 
+std::string DemoteHeadings(const std::string& markdown) {
+  std::istringstream in(markdown);
+  std::string out, line;
+  bool code = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("```", 0) == 0) code = !code;
+    out += (!code && line.rfind("#", 0) == 0 ? "#" : "") + line + "\n";
+  }
+  return out;
+}
+
 }  // namespace geodesc::markdown

@@ -14,5 +14,8 @@ std::string Rule(size_t n);                               // "| --- | --- |\n"
 // How tables name a descriptor kind: "dspsift" -> "DSP-SIFT"; "colmap" and
 // "colmap-sift" (COLMAP's own pipeline) -> "COLMAP SIFT"; others as they are.
 std::string DescriptorLabel(const std::string& kind);
+// One more '#' on every heading line (outside ``` blocks): a generated document
+// becomes a section of another.
+std::string DemoteHeadings(const std::string& markdown);
 
 }  // namespace geodesc::markdown
