@@ -103,7 +103,10 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["colmap_extraction_options"] = args->colmap_extraction;
     j["refine"] = args->reconstruction.refine;
     j["guided"] = args->reconstruction.guided;
-    if (args->reconstruction.guided) j["guided_min_inlier_ratio"] = args->reconstruction.guided_min_inlier_ratio;
+    if (args->reconstruction.guided) {
+      j["guided_min_inlier_ratio"] = args->reconstruction.guided_min_inlier_ratio;
+      j["guided_estimator"] = args->reconstruction.guided_estimator;
+    }
     j["descriptor"] = r.method;
     if (!args->label.empty()) j["label"] = args->label;
     const colmap::ModelStatistics& s = r.statistics;

@@ -44,12 +44,18 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
                   "--guided only guides a pair whose fundamental matrix has at least this share of its matches as "
                   "inliers (COLMAP's SiftMatching.min_inlier_ratio; 0: every pair)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--guided-estimator", guided_estimator,
+                  "the fundamental matrix of --guided: usac (OpenCV's USAC_ACCURATE, refitted to its inliers) | "
+                  "ransac (classic RANSAC, a 7-point sample's F)")
+      ->check(CLI::IsMember({"usac", "ransac"}))->capture_default_str();
 }
 
 void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {
   options->guided = guided;
   options->guided_matching.max_epipolar_error_px = guided_band_px;
   options->guided_matching.min_inlier_ratio = guided_min_inlier_ratio;
+  options->guided_matching.verification.method =
+      guided_estimator == "ransac" ? RansacMethod::kRansac : RansacMethod::kUsacAccurate;
   options->guided_matching.min_inliers = std::max(8, options->min_matches);
   options->guided_matching.Check();
 }

@@ -30,8 +30,10 @@ struct ReconstructionFlags {
   bool guided = false;        // guided matching after each pair's fundamental matrix
   double guided_band_px = 4;  // its epipolar band
   double guided_min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
+  std::string guided_estimator = "usac";  // its fundamental matrix: usac | ransac
 
-  // with_matching: also --guided, --guided-band, --guided-min-inlier-ratio (commands that match).
+  // with_matching: also --guided, --guided-band, --guided-min-inlier-ratio, --guided-estimator
+  // (commands that match).
   void Add(CLI::App* cmd, bool with_matching = true);
   colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
   void ApplyMatching(ColmapExportOptions* options) const;  // --guided

@@ -33,11 +33,12 @@ VerificationResult VerifyMatches(const Keypoints& a, const Keypoints& b,
     pb.emplace_back(b[m.b].x, b[m.b].y);
   }
   cv::Mat mask;
+  const bool usac = options.method == RansacMethod::kUsacAccurate;
   if (options.model == GeometryModel::kFundamental) {
-    result.model = cv::findFundamentalMat(pa, pb, cv::FM_RANSAC, options.threshold_px,
+    result.model = cv::findFundamentalMat(pa, pb, usac ? cv::USAC_ACCURATE : cv::FM_RANSAC, options.threshold_px,
                                           options.confidence, options.max_iterations, mask);
   } else {
-    result.model = cv::findHomography(pa, pb, cv::RANSAC, options.threshold_px, mask,
+    result.model = cv::findHomography(pa, pb, usac ? cv::USAC_ACCURATE : cv::RANSAC, options.threshold_px, mask,
                                       options.max_iterations, options.confidence);
   }
   if (result.model.empty() || mask.empty()) return result;

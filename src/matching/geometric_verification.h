@@ -14,8 +14,16 @@ namespace geodesc {
 enum class GeometryModel { kFundamental, kHomography };
 GeometryModel ParseGeometryModel(const std::string& name);  // "fundamental" | "homography"
 
+// kRansac: OpenCV's classic RANSAC (the reference demo's); its fundamental
+// matrix is the best 7-point sample's, exact on 7 points and only within the
+// threshold on the others. kUsacAccurate: OpenCV's USAC (graph-cut RANSAC with
+// local optimisation, the model refitted to its inliers): a far more accurate
+// F, which guided matching needs (its band is the F's epipolar lines).
+enum class RansacMethod { kRansac, kUsacAccurate };
+
 struct VerificationOptions {
   GeometryModel model = GeometryModel::kFundamental;
+  RansacMethod method = RansacMethod::kRansac;
   double threshold_px = 4.0;  // reference demo: 4 px, confidence 0.999
   double confidence = 0.999;
   int max_iterations = 10000;

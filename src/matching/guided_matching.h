@@ -21,9 +21,11 @@ struct GuidedMatchOptions {
   // Ratio test and mutual check among the candidates inside the band.
   float ratio = 0.89f;
   bool mutual = true;
-  // The fundamental matrix: RANSAC on the unconstrained matches, kept only
+  // The fundamental matrix: USAC on the unconstrained matches, kept only
   // with at least this many inliers (otherwise the pair keeps those matches).
-  VerificationOptions verification;
+  // Classic RANSAC's 7-point F put 18 % of Herzjesu 1-6's true matches more
+  // than 4 px from its lines, USAC's none (docs/results/reconstruction/CONCLUSION.md).
+  VerificationOptions verification = {GeometryModel::kFundamental, RansacMethod::kUsacAccurate};
   int min_inliers = 15;
   // ... and at least this share of the putative matches. Below it the
   // fundamental matrix rests on a few matches, often in one corner of the
