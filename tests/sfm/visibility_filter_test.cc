@@ -124,7 +124,8 @@ TEST(VisibilityFilter, KeepsACleanRoom) {
 }
 
 // The scale the filter is meant for: 100k points, 500k observations, plus
-// 1000 planted floaters. Also the speed check (well under a minute on 2 cores).
+// 1000 planted floaters. The time is printed, not asserted: a timed test fails
+// on a loaded machine (it did once); speed belongs to benchmark commands.
 TEST(VisibilityFilter, HundredThousandPoints) {
   SceneGeometry scene = testing::TerrainScene(100000, 5, 1);
   const size_t terrain_points = scene.points.size();
@@ -141,9 +142,6 @@ TEST(VisibilityFilter, HundredThousandPoints) {
   const size_t kept_terrain = CountKept(r, 0, terrain_points);
   EXPECT_GE(removed, 0.95 * planted.size());
   EXPECT_GE(kept_terrain, 0.99 * terrain_points);
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(seconds, 60.0);  // optimised builds only: sanitizers are ~10x slower
-#endif
   EXPECT_EQ(r.stats.rays_aborted, 0u);
   std::cerr << "100k terrain: " << observations << " observations, triangulation "
             << r.stats.seconds_triangulation << " s, rays " << r.stats.seconds_rays << " s, total "
