@@ -42,12 +42,12 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--guided-min-inlier-ratio", guided_min_inlier_ratio,
                   "--guided only guides a pair whose fundamental matrix has at least this share of its matches as "
-                  "inliers (COLMAP's SiftMatching.min_inlier_ratio; 0: every pair)")
+                  "inliers (0: every pair; COLMAP's SiftMatching.min_inlier_ratio is 0.25)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--guided-estimator", guided_estimator,
-                  "the fundamental matrix of --guided: usac (OpenCV's USAC_ACCURATE, refitted to its inliers) | "
-                  "ransac (classic RANSAC, a 7-point sample's F)")
-      ->check(CLI::IsMember({"usac", "ransac"}))->capture_default_str();
+                  "the fundamental matrix of --guided: ransac (classic RANSAC, a 7-point sample's F) | usac "
+                  "(OpenCV's USAC_ACCURATE, refitted to its inliers)")
+      ->check(CLI::IsMember({"ransac", "usac"}))->capture_default_str();
 }
 
 void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {

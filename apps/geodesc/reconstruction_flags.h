@@ -30,7 +30,7 @@ struct ReconstructionFlags {
   bool guided = false;        // guided matching after each pair's fundamental matrix
   double guided_band_px = 4;  // its epipolar band
   double guided_min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
-  std::string guided_estimator = "usac";  // its fundamental matrix: usac | ransac
+  std::string guided_estimator = "ransac";  // its fundamental matrix: ransac | usac
 
   // with_matching: also --guided, --guided-band, --guided-min-inlier-ratio, --guided-estimator
   // (commands that match).

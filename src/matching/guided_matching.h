@@ -21,19 +21,20 @@ struct GuidedMatchOptions {
   // Ratio test and mutual check among the candidates inside the band.
   float ratio = 0.89f;
   bool mutual = true;
-  // The fundamental matrix: USAC on the unconstrained matches, kept only
-  // with at least this many inliers (otherwise the pair keeps those matches).
-  // Classic RANSAC's 7-point F put 18 % of Herzjesu 1-6's true matches more
-  // than 4 px from its lines, USAC's none (docs/results/reconstruction/CONCLUSION.md).
-  VerificationOptions verification = {GeometryModel::kFundamental, RansacMethod::kUsacAccurate};
+  // The fundamental matrix: RANSAC on the unconstrained matches, kept only
+  // with at least this many inliers and this share of the matches as inliers
+  // (otherwise the pair keeps those matches).
+  // Classic RANSAC's F is its best 7-point sample's; USAC's (RansacMethod::
+  // kUsacAccurate) is refitted to its inliers and far more accurate away from
+  // them. A weak F's band admits wrong matches that the same geometry then
+  // "verifies". Gating at COLMAP's min_inlier_ratio (0.25) and USAC halve the
+  // verified matches off the true epipolar lines on the Strecha scenes, but
+  // gave fewer points on the selection scene and no better cameras, so the
+  // defaults are the reconstruction study's best row: classic RANSAC, no gate
+  // (docs/results/reconstruction/CONCLUSION.md).
+  VerificationOptions verification;
   int min_inliers = 15;
-  // ... and at least this share of the putative matches. Below it the
-  // fundamental matrix rests on a few matches, often in one corner of the
-  // image; its band elsewhere admits wrong matches that the same geometry then
-  // "verifies" (Herzjesu's widest pairs: 92 % of guided matches off the true
-  // epipolar lines). 0.25 is COLMAP's SiftMatching.min_inlier_ratio, the
-  // smallest ratio its own RANSAC is sized for. 0 guides every pair.
-  double min_inlier_ratio = 0.25;
+  double min_inlier_ratio = 0;
   void Check() const;
 };
 

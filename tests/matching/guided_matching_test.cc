@@ -124,7 +124,8 @@ TEST(GuidedMatching, AWeakGeometryDoesNotGuide) {
   GuidedMatchOptions o;
   o.ratio = 0.8f;
   o.verification.threshold_px = 1;
-  // The default (a quarter) guides it: the band recovers the true matches.
+  // A gate at a quarter guides it: the band recovers the true matches.
+  o.min_inlier_ratio = 0.25;
   EXPECT_GE(CountTrue(GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o)), 250u);
   // Asking for half: the pair keeps its putative matches as they are.
   o.min_inlier_ratio = 0.5;
