@@ -33,13 +33,16 @@ VerificationResult VerifyMatches(const Keypoints& a, const Keypoints& b,
     pb.emplace_back(b[m.b].x, b[m.b].y);
   }
   cv::Mat mask;
+  // OpenCV's method constants are of different unnamed enums: pick them as ints.
   const bool usac = options.method == RansacMethod::kUsacAccurate;
   if (options.model == GeometryModel::kFundamental) {
-    result.model = cv::findFundamentalMat(pa, pb, usac ? cv::USAC_ACCURATE : cv::FM_RANSAC, options.threshold_px,
-                                          options.confidence, options.max_iterations, mask);
+    const int method = usac ? static_cast<int>(cv::USAC_ACCURATE) : static_cast<int>(cv::FM_RANSAC);
+    result.model = cv::findFundamentalMat(pa, pb, method, options.threshold_px, options.confidence,
+                                          options.max_iterations, mask);
   } else {
-    result.model = cv::findHomography(pa, pb, usac ? cv::USAC_ACCURATE : cv::RANSAC, options.threshold_px, mask,
-                                      options.max_iterations, options.confidence);
+    const int method = usac ? static_cast<int>(cv::USAC_ACCURATE) : static_cast<int>(cv::RANSAC);
+    result.model = cv::findHomography(pa, pb, method, options.threshold_px, mask, options.max_iterations,
+                                      options.confidence);
   }
   if (result.model.empty() || mask.empty()) return result;
   if (result.model.rows > 3) result.model = result.model.rowRange(0, 3).clone();  // F may return 9x3
