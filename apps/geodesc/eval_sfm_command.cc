@@ -23,7 +23,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     std::vector<std::string> colmap_extraction;
     std::string images, work, gt, json, plot, label;
     float ratio = 0;
-    bool colmap_sift = false, no_gt = false, default_ratio = false;
+    bool colmap_sift = false, no_gt = false, default_ratio = false, single_camera = false;
     int mapping_runs = 1;
   };
   auto args = std::make_shared<Args>();
@@ -35,6 +35,8 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_option("--work", args->work, "working folder: database.db, sparse/, logs/ (must be new)")->required();
   cmd->add_option("--gt", args->gt, "ground-truth .camera folder (default: the scene's gt_dense_cameras/ if any)");
   cmd->add_flag("--no-gt", args->no_gt, "skip camera accuracy");
+  cmd->add_flag("--single-camera", args->single_camera,
+                "all images share one camera (our database; with --colmap-sift, ImageReader.single_camera)");
   cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)");
   cmd->add_flag("--default-ratio", args->default_ratio,
                 "the descriptor's own ratio test: the GeoDesc model's calibrated ratio (0.89 without one), 0.8 for "
@@ -69,6 +71,7 @@ void RegisterEvalSfm(CLI::App* eval) {
         args->default_ratio ? DefaultMatchingRatio(options.export_options.extraction) : args->ratio;
     options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
     options.colmap_sift = args->colmap_sift;
+    options.export_options.single_camera = args->single_camera;
     options.colmap_max_features = args->flags.max_keypoints;
     options.reconstruction = args->reconstruction.ToOptions();
     options.mapping_runs = args->mapping_runs;
@@ -94,6 +97,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["ratio"] = args->colmap_sift ? 0.0f : options.export_options.matching.ratio;
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
+    j["single_camera"] = args->single_camera;
     if (args->flags.dims > 0) j["dims"] = args->flags.dims;
     // What the row changed: everything that is not a default is in the record.
     j["contrast_threshold"] = args->flags.contrast_threshold;

@@ -74,6 +74,8 @@ SfmBenchmarkResult RunSfmBenchmark(const std::string& image_dir, const std::stri
     r.method = "colmap-sift";
     colmap::ColmapOptionList extraction = options.colmap_extraction;
     extraction.emplace_back("SiftExtraction.max_num_features", std::to_string(options.colmap_max_features));
+    // One camera for all images, for COLMAP's pipeline as for ours (export_options.single_camera).
+    if (options.export_options.single_camera) extraction.emplace_back("ImageReader.single_camera", "1");
     runner.FeatureExtractor(database, image_dir, colmap::ColmapArgs(extraction));
     r.features_seconds = timer.Seconds();
     copy_for_runs();
