@@ -23,7 +23,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     std::vector<std::string> colmap_extraction;
     std::string images, work, gt, json, plot, label;
     float ratio = 0;
-    bool colmap_sift = false, no_gt = false, default_ratio = false, single_camera = false;
+    bool colmap_sift = false, no_gt = false, default_ratio = false, single_camera = false, no_mutual = false;
     int mapping_runs = 1;
   };
   auto args = std::make_shared<Args>();
@@ -41,6 +41,8 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_flag("--default-ratio", args->default_ratio,
                 "the descriptor's own ratio test: the GeoDesc model's calibrated ratio (0.89 without one), 0.8 for "
                 "the others (what colmap-export uses)");
+  cmd->add_flag("--no-mutual", args->no_mutual,
+                "keep a's nearest neighbour in b without asking that a be b's too (the ratio test alone)");
   cmd->add_flag("--colmap-sift", args->colmap_sift,
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
   args->reconstruction.Add(cmd);
@@ -70,6 +72,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     options.export_options.matching.ratio =
         args->default_ratio ? DefaultMatchingRatio(options.export_options.extraction) : args->ratio;
     options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
+    options.export_options.matching.mutual = !args->no_mutual;
     options.colmap_sift = args->colmap_sift;
     options.export_options.single_camera = args->single_camera;
     options.colmap_max_features = args->flags.max_keypoints;
@@ -98,6 +101,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["max_keypoints"] = args->flags.max_keypoints;
     j["quantized"] = args->flags.quantize && !args->colmap_sift;
     j["single_camera"] = args->single_camera;
+    j["mutual"] = !args->no_mutual;
     if (args->flags.dims > 0) j["dims"] = args->flags.dims;
     // What the row changed: everything that is not a default is in the record.
     j["contrast_threshold"] = args->flags.contrast_threshold;
