@@ -28,22 +28,27 @@ class ViewSynthesisCliTest : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::MakeTempDir("views"); }
   void TearDown() override { fs::remove_all(dir_); }
+  // a.png and b.png in `images`, b a tilt of 3.5 at 40 degrees of a (plain
+  // matching fails there), and the homography a -> b in dir_/H.xml.
+  void WriteTiltedPair(const std::string& images) const {
+    const cv::Mat a = testing::TexturedImage(360, 360, 50);
+    const double t = 3.5, r = 40 * CV_PI / 180;
+    const cv::Matx33d H = cv::Matx33d(1, 0, 180, 0, 1, 180, 0, 0, 1) * cv::Matx33d(1 / t, 0, 0, 0, 1, 0, 0, 0, 1) *
+                          cv::Matx33d(std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0, 0, 0, 1) *
+                          cv::Matx33d(1, 0, -180, 0, 1, -180, 0, 0, 1);
+    cv::Mat b;
+    cv::warpPerspective(a, b, cv::Mat(H), a.size(), cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(128));
+    cv::imwrite(images + "/a.png", a);
+    cv::imwrite(images + "/b.png", b);
+    cv::FileStorage fsw(dir_ + "/H.xml", cv::FileStorage::WRITE);
+    fsw << "H" << cv::Mat(H);
+    fsw.release();
+  }
   std::string dir_;
 };
 
 TEST_F(ViewSynthesisCliTest, MatchWithViewSynthesisOnAStrongTilt) {
-  const cv::Mat a = testing::TexturedImage(360, 360, 50);
-  const double t = 3.5, r = 40 * CV_PI / 180;
-  const cv::Matx33d H = cv::Matx33d(1, 0, 180, 0, 1, 180, 0, 0, 1) * cv::Matx33d(1 / t, 0, 0, 0, 1, 0, 0, 0, 1) *
-                        cv::Matx33d(std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0, 0, 0, 1) *
-                        cv::Matx33d(1, 0, -180, 0, 1, -180, 0, 0, 1);
-  cv::Mat b;
-  cv::warpPerspective(a, b, cv::Mat(H), a.size(), cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(128));
-  cv::imwrite(dir_ + "/a.png", a);
-  cv::imwrite(dir_ + "/b.png", b);
-  cv::FileStorage fsw(dir_ + "/H.xml", cv::FileStorage::WRITE);
-  fsw << "H" << cv::Mat(H);
-  fsw.release();
+  WriteTiltedPair(dir_);
   const std::string common = dir_ + "/a.png " + dir_ + "/b.png --descriptor sift --max-keypoints 1500 --geometry "
                              "homography --gt-homography " + dir_ + "/H.xml";
   testing::RunResult plain = RunCli("match " + common + " --json " + dir_ + "/p.json");
@@ -66,19 +71,8 @@ TEST_F(ViewSynthesisCliTest, MatchWithViewSynthesisOnAStrongTilt) {
 }
 
 TEST_F(ViewSynthesisCliTest, ExtractAndColmapExportAddTheViews) {
-  const cv::Mat a = testing::TexturedImage(360, 360, 50);
-  const double t = 3.5, r = 40 * CV_PI / 180;
-  const cv::Matx33d H = cv::Matx33d(1, 0, 180, 0, 1, 180, 0, 0, 1) * cv::Matx33d(1 / t, 0, 0, 0, 1, 0, 0, 0, 1) *
-                        cv::Matx33d(std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r), 0, 0, 0, 1) *
-                        cv::Matx33d(1, 0, -180, 0, 1, -180, 0, 0, 1);
-  cv::Mat b;
-  cv::warpPerspective(a, b, cv::Mat(H), a.size(), cv::INTER_AREA, cv::BORDER_CONSTANT, cv::Scalar(128));
   fs::create_directories(dir_ + "/img");
-  cv::imwrite(dir_ + "/img/a.png", a);
-  cv::imwrite(dir_ + "/img/b.png", b);
-  cv::FileStorage fsw(dir_ + "/H.xml", cv::FileStorage::WRITE);
-  fsw << "H" << cv::Mat(H);
-  fsw.release();
+  WriteTiltedPair(dir_ + "/img");
   const std::string images = dir_ + "/img/a.png " + dir_ + "/img/b.png";
   int correct[2] = {0, 0};
   for (int views = 0; views < 2; ++views) {
