@@ -24,6 +24,9 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "0.02 COLMAP's peak threshold)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");
+  cmd->add_flag("--affine-shape", affine_shape,
+                "geodesc, tfeat: cut each patch on the keypoint's affine-adapted ellipse (Baumberg iteration, as "
+                "COLMAP's estimate_affine_shape) instead of its circle");
   cmd->add_option("--tile-detection", tile_detection_mp,
                   "detect keypoints in tiles on images above this many megapixels, to bound memory "
                   "(0: never; see docs/PERFORMANCE.md)")
@@ -70,6 +73,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.quantize = quantize;
   o.dims = dims;
   o.pca_path = pca;
+  o.affine_shape = affine_shape;
   o.view_synthesis = view_synthesis;
   o.views = views;
   o.network.batch_size = batch_size;

@@ -22,6 +22,7 @@ struct ExtractionFlags {
   std::string keep_by = "scale";  // the budget's selection: scale | response
   double contrast_threshold = SiftDetectorOptions{}.contrast_threshold;
   bool upright = false;
+  bool affine_shape = false;
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;
   int batch_size = 512;

@@ -2,6 +2,7 @@
 
 #include "describe/dsp_sift.h"
 #include "describe/quantize.h"
+#include "features/affine_shape.h"
 #include "features/descriptor_pca.h"
 #include "describe/sift_descriptor.h"
 #include "describe/view_synthesis.h"
@@ -22,6 +23,12 @@ void ExtractionOptions::Check() const {
   geodesc::Check(dims == 0 || kind == DescriptorKind::kGeoDesc, "--dims (PCA) applies to --descriptor geodesc only");
   geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
   if (view_synthesis) views.Check();
+  if (affine_shape) {
+    affine.Check();
+    geodesc::Check(kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat,
+                   "--affine-shape needs a patch descriptor (geodesc or tfeat): OpenCV's SIFT descriptors take no "
+                   "affine frame");
+  }
 }
 
 DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model) {
@@ -92,6 +99,7 @@ PreparedImage FeatureExtractor::Prepare(const cv::Mat& gray) const {
   Check(!gray.empty() && gray.type() == CV_8UC1, "feature extraction needs an 8-bit grayscale image");
   Timer timer;
   Keypoints keypoints = DetectSiftKeypoints(gray, options_.detector);
+  if (options_.affine_shape) EstimateAffineShapes(gray, options_.affine, &keypoints);
   double detection = timer.Seconds();
   PreparedImage p = PrepareKeypoints(gray, keypoints);
   p.timings.detection = detection;
@@ -128,8 +136,9 @@ void FeatureExtractor::AddViews(PreparedImage* p) const {
   std::vector<cv::Mat> rows;
   for (size_t begin = 0, end; begin < v.in_view.size(); begin = end) {
     for (end = begin; end < v.in_view.size() && v.view_image[end] == v.view_image[begin]; ++end) {}
-    const Keypoints group(v.in_view.begin() + begin, v.in_view.begin() + end);
+    Keypoints group(v.in_view.begin() + begin, v.in_view.begin() + end);
     const cv::Mat& image = v.images[v.view_image[begin]];
+    if (options_.affine_shape) EstimateAffineShapes(image, options_.affine, &group);  // in the view that found them
     if (network) {
       double pyramid = 0, cropping = 0;
       const std::vector<float> patches = CropPatches(image, group, sampler(), &pyramid, &cropping);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "describe/view_synthesis_options.h"
+#include "features/affine_shape.h"
 #include "features/feature_set.h"
 #include "features/patch_sampler.h"
 #include "features/sift_detector.h"
@@ -36,6 +37,11 @@ struct ExtractionOptions {
   // serves extreme viewpoints. Off by default: 17 more views cost time.
   bool view_synthesis = false;
   ViewSynthesisOptions views;
+  // Affine shape adaptation (features/affine_shape.h; GeoDesc and TFeat): the
+  // patches are cut on each keypoint's ellipse instead of its circle, as
+  // COLMAP's SiftExtraction.estimate_affine_shape does for SIFT. Off by default.
+  bool affine_shape = false;
+  AffineShapeOptions affine;
   void Check() const;
 };
 

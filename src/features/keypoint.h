@@ -17,6 +17,12 @@ struct Keypoint {
   // OpenCV's packed SIFT octave word (octave | layer << 8 | offset << 16; octave
   // -1 is the upsampled one). 0 for keypoints from elsewhere: see SiftOctave().
   int32_t octave = 0;
+  // The affine shape (features/affine_shape.h): a symmetric 2x2 matrix
+  // [[shape_xx, shape_xy], [shape_xy, shape_yy]] of determinant 1 that maps the
+  // keypoint's circular region onto its ellipse in the image. The identity is
+  // the similarity frame of the paper; the patch sampler follows any other.
+  float shape_xx = 1, shape_xy = 0, shape_yy = 1;
+  bool HasAffineShape() const { return shape_xx != 1 || shape_xy != 0 || shape_yy != 1; }
 };
 
 using Keypoints = std::vector<Keypoint>;

@@ -86,23 +86,24 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, dou
   const ScaleLevel& level = ss.level(ss.NearestLevel(kp.scale * blur));
   const float inv_step = 1.0f / static_cast<float>(level.step);
   const float half = static_cast<float>(k * kp.scale / 2.0) * inv_step;  // k sigma / 2, level px
-  const float c = std::cos(kp.orientation) * half, s = std::sin(kp.orientation) * half;
+  const PatchFrame f = KeypointFrame(kp);
+  const float a = f.a * half, b = f.b * half, c = f.c * half, d = f.d * half;
   const float cx = kp.x * inv_step, cy = kp.y * inv_step;
   const float du = 2.0f / static_cast<float>(size);
-  const float dx = c * du, dy = s * du;
-  // The grid's extent: a square of half-diagonal sqrt(2) * half around the centre.
-  const float reach = 1.4143f * half + 1.0f;
-  const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach < level.image.cols - 1 &&
-                      cy + reach < level.image.rows - 1;
+  const float dx = a * du, dy = c * du;  // one output column: the frame's u axis
+  // The grid's extent around the centre: the frame's corners (+-1, +-1).
+  const float reach_x = std::abs(a) + std::abs(b) + 1.0f, reach_y = std::abs(c) + std::abs(d) + 1.0f;
+  const bool inside = cx - reach_x >= 0 && cy - reach_y >= 0 && cx + reach_x < level.image.cols - 1 &&
+                      cy + reach_y < level.image.rows - 1;
   const float* data = level.image.ptr<float>();
   const size_t stride = level.image.step1();
   // 32-bit gather offsets: levels up to 2^31 floats (an 8 GB level).
   simd = simd && inside && size % 16 == 0 && level.image.total() < (size_t{1} << 31);
   for (int r = 0; r < size; ++r) {
     const float v = -1.0f + du * r;
-    // Row start and per-column increment of the rotated grid.
-    float x = cx - c + (-s) * v;
-    float y = cy - s + c * v;
+    // Row start (u = -1) of the grid; columns step by (dx, dy).
+    float x = cx - a + b * v;
+    float y = cy - c + d * v;
     float* row = out + static_cast<size_t>(r) * size;
     if (simd) {
       SampleRowInside16(data, stride, x, y, dx, dy, size, row);
@@ -117,6 +118,26 @@ void SampleOne(const ScaleSpace& ss, const Keypoint& kp, int size, double k, dou
 }
 
 }  // namespace
+
+PatchFrame KeypointFrame(const Keypoint& kp) {
+  PatchFrame f;
+  if (!kp.HasAffineShape()) {  // the paper's crop, exactly as before affine shapes
+    f.a = f.d = std::cos(kp.orientation);
+    f.c = std::sin(kp.orientation);
+    f.b = -f.c;
+    return f;
+  }
+  const double sxx = kp.shape_xx, sxy = kp.shape_xy, syy = kp.shape_yy;
+  const double cs = std::cos(kp.orientation), sn = std::sin(kp.orientation);
+  // S^-1 (cos, sin) up to the positive factor 1 / det S.
+  const double phi = std::atan2(-sxy * cs + sxx * sn, syy * cs - sxy * sn);
+  const double rc = std::cos(phi), rs = std::sin(phi);
+  f.a = static_cast<float>(sxx * rc + sxy * rs);
+  f.b = static_cast<float>(-sxx * rs + sxy * rc);
+  f.c = static_cast<float>(sxy * rc + syy * rs);
+  f.d = static_cast<float>(-sxy * rs + syy * rc);
+  return f;
+}
 
 // Sums in 16 float lanes, which the compiler turns into vector adds: one
 // double accumulator is a chain of dependent adds (~4 cycles per pixel, which

@@ -2,7 +2,10 @@
 // (x, y, sigma, theta) the 32x32 output grid (u, v) in [-1, 15/16]^2 maps to
 //   image point = (x, y) + (k sigma / 2) * R(theta) * (u, v),
 // so the patch covers a k*sigma square centred on the keypoint (the keypoint is
-// at output pixel (16, 16)) and rotated by its orientation. Samples are taken
+// at output pixel (16, 16)) and rotated by its orientation. A keypoint with an
+// affine shape S (features/affine_shape.h) replaces R(theta) by its
+// KeypointFrame, S R(phi): the square becomes a parallelogram on its ellipse.
+// Samples are taken
 // bilinearly, border replicated, from the scale-space level whose blur is
 // nearest to level_blur * sigma (1 by default; the reference's half_sigma is
 // 0.5, which gives sharper patches).
@@ -36,6 +39,15 @@ struct PatchSamplerOptions {
   bool simd = true;
   void Check() const;
 };
+
+// The 2x2 matrix [[a, b], [c, d]] from patch directions (u, v) to image
+// directions. R(orientation) for a keypoint without affine shape; else S R(phi),
+// with phi chosen so that the patch's u axis still points along the keypoint's
+// orientation in the image (S^-1 (cos, sin) has angle phi).
+struct PatchFrame {
+  float a = 1, b = 0, c = 0, d = 1;
+};
+PatchFrame KeypointFrame(const Keypoint& kp);
 
 // Crops one patch (raw values 0..255, or standardised; row-major patch_size^2 floats) per
 // keypoint into `out`, which must hold keypoints.size() * patch_size^2 floats.
