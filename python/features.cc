@@ -9,9 +9,10 @@
 
 namespace geodesc::python {
 
-// The N x 4 view relies on x, y, scale, orientation being adjacent floats.
+// The N x 4 view relies on x, y, scale, orientation being adjacent floats (the
+// stride is the whole Keypoint, affine shape included).
 static_assert(offsetof(Keypoint, y) == 4 && offsetof(Keypoint, scale) == 8 && offsetof(Keypoint, orientation) == 12 &&
-              offsetof(Keypoint, response) == 16 && sizeof(Keypoint) == 24);
+              offsetof(Keypoint, response) == 16 && sizeof(Keypoint) == 36);
 
 namespace {
 
