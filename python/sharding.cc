@@ -3,6 +3,7 @@
 // CLI's `extract --shard`, `match-pairs --shard` and `colmap-merge`.
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <optional>
 
 #include "bindings.h"
@@ -58,13 +59,15 @@ py::dict ExtractShard(const std::string& images, const std::string& out, int ind
 
 py::dict MatchPairsShard(const std::string& features, const std::string& out, int index, int count,
                          const std::string& pairs, const std::optional<float>& ratio, int min_matches,
-                         int threads) {
+                         int threads, bool guided) {
   LimitProcessThreads(threads);
   PairMatchingOptions o;
   o.features_dir = features;
   o.pairs = pairs;
   o.min_matches = min_matches;
   o.shard = ShardFrom(index, count);
+  o.guided = guided;  // with match-pairs --guided's defaults
+  o.guided_matching.min_inliers = std::max(8, min_matches);
   PairMatchingResult r;
   {
     py::gil_scoped_release release;
@@ -121,10 +124,11 @@ of counts (assigned, extracted, kept, replaced, keypoints, seconds).
 )doc");
   m.def("match_pairs_shard", &MatchPairsShard, py::arg("features"), py::arg("out"), py::arg("index") = 0,
         py::arg("count") = 1, py::arg("pairs") = "exhaustive", py::arg("ratio") = py::none(),
-        py::arg("min_matches") = 15, py::arg("threads") = 0, R"doc(
+        py::arg("min_matches") = 15, py::arg("threads") = 0, py::arg("guided") = false, R"doc(
 `geodesc match-pairs --features FEATURES --pairs PAIRS --out OUT --shard
-INDEX/COUNT`: matches the pairs p with p % count == index into the .gdmatches
-file OUT (ratio None: the descriptor's default, as colmap-export).
+INDEX/COUNT [--guided]`: matches the pairs p with p % count == index into the
+.gdmatches file OUT (ratio None: the descriptor's default, as colmap-export;
+guided: guided matching after each pair's fundamental matrix, as `geodesc reconstruct`).
 )doc");
   m.def("colmap_merge", &ColmapMerge, py::arg("database"), py::arg("images"), py::arg("features"),
         py::arg("match_files"), py::arg("single_camera") = false, py::arg("min_matches") = 15, R"doc(

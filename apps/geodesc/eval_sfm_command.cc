@@ -111,10 +111,10 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;
     j["refine"] = args->reconstruction.refine;
-    j["guided"] = args->reconstruction.guided;
-    if (args->reconstruction.guided) {
-      j["guided_min_inlier_ratio"] = args->reconstruction.guided_min_inlier_ratio;
-      j["guided_estimator"] = args->reconstruction.guided_estimator;
+    j["guided"] = args->reconstruction.guided.enabled;
+    if (args->reconstruction.guided.enabled) {
+      j["guided_min_inlier_ratio"] = args->reconstruction.guided.min_inlier_ratio;
+      j["guided_estimator"] = args->reconstruction.guided.estimator;
     }
     j["descriptor"] = r.method;
     if (!args->label.empty()) j["label"] = args->label;

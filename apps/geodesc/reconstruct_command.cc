@@ -29,7 +29,7 @@ void RegisterReconstruct(CLI::App& app) {
   const ReconstructionPathOptions defaults = ReconstructionPathDefaults();
   args->flags.contrast_threshold = defaults.export_options.extraction.detector.contrast_threshold;
   args->flags.max_keypoints = defaults.export_options.extraction.detector.max_keypoints;
-  args->reconstruction.guided = defaults.export_options.guided;
+  args->reconstruction.guided.enabled = defaults.export_options.guided;
   args->reconstruction.refine = defaults.reconstruction.refine;
   CLI::App* cmd = app.add_subcommand(
       "reconstruct", "Photos to a sparse 3D model: features, matching, COLMAP verification and mapper, with the "
@@ -53,7 +53,7 @@ void RegisterReconstruct(CLI::App& app) {
       const SiftDetectorOptions reference;
       if (!cmd->count("--contrast-threshold")) flags.contrast_threshold = reference.contrast_threshold;
       if (!cmd->count("--max-keypoints")) flags.max_keypoints = reference.max_keypoints;
-      if (!cmd->count("--guided") && !cmd->count("--no-guided")) reconstruction.guided = false;
+      if (!cmd->count("--guided") && !cmd->count("--no-guided")) reconstruction.guided.enabled = false;
       if (!cmd->count("--refine") && !cmd->count("--no-refine")) reconstruction.refine = false;
     }
     o.export_options.extraction = flags.ToOptions();

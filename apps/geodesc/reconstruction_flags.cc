@@ -33,31 +33,39 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
   cmd->add_flag("--refine,!--no-refine", refine,
                 "after mapping, colmap point_triangulator + bundle_adjuster on the largest model")
       ->capture_default_str();
-  if (!with_matching) return;
-  cmd->add_flag("--guided,!--no-guided", guided,
+  if (with_matching) guided.Add(cmd);
+}
+
+void GuidedFlags::Add(CLI::App* cmd) {
+  cmd->add_flag("--guided,!--no-guided", enabled,
                 "guided matching: each pair's fundamental matrix (RANSAC on its matches), then matching again "
                 "among keypoints within --guided-band px of each other's epipolar lines")
       ->capture_default_str();
-  cmd->add_option("--guided-band", guided_band_px, "the epipolar band of --guided, pixels")
+  cmd->add_option("--guided-band", band_px, "the epipolar band of --guided, pixels")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--guided-min-inlier-ratio", guided_min_inlier_ratio,
+  cmd->add_option("--guided-min-inlier-ratio", min_inlier_ratio,
                   "--guided only guides a pair whose fundamental matrix has at least this share of its matches as "
                   "inliers (0: every pair; COLMAP's SiftMatching.min_inlier_ratio is 0.25)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--guided-estimator", guided_estimator,
+  cmd->add_option("--guided-estimator", estimator,
                   "the fundamental matrix of --guided: ransac (classic RANSAC, a 7-point sample's F) | usac "
                   "(OpenCV's USAC_ACCURATE, refitted to its inliers)")
       ->check(CLI::IsMember({"ransac", "usac"}))->capture_default_str();
 }
 
+GuidedMatchOptions GuidedFlags::ToOptions(int min_matches) const {
+  GuidedMatchOptions o;
+  o.max_epipolar_error_px = band_px;
+  o.min_inlier_ratio = min_inlier_ratio;
+  o.verification.method = estimator == "ransac" ? RansacMethod::kRansac : RansacMethod::kUsacAccurate;
+  o.min_inliers = std::max(8, min_matches);
+  o.Check();
+  return o;
+}
+
 void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {
-  options->guided = guided;
-  options->guided_matching.max_epipolar_error_px = guided_band_px;
-  options->guided_matching.min_inlier_ratio = guided_min_inlier_ratio;
-  options->guided_matching.verification.method =
-      guided_estimator == "ransac" ? RansacMethod::kRansac : RansacMethod::kUsacAccurate;
-  options->guided_matching.min_inliers = std::max(8, options->min_matches);
-  options->guided_matching.Check();
+  options->guided = guided.enabled;
+  options->guided_matching = guided.ToOptions(options->min_matches);
 }
 
 colmap::ReconstructionOptions ReconstructionFlags::ToOptions() const {

@@ -24,16 +24,26 @@ struct DatabaseFlags {
   void Apply(ColmapExportOptions* options, bool default_ratio = true) const;
 };
 
+// Guided matching after each pair's fundamental matrix (every command that
+// matches pairs: colmap-export, reconstruct, eval sfm, match-pairs).
+struct GuidedFlags {
+  bool enabled = false;
+  double band_px = 4;  // its epipolar band
+  double min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
+  std::string estimator = "ransac";  // its fundamental matrix: ransac | usac
+
+  // --guided / --no-guided, --guided-band, --guided-min-inlier-ratio, --guided-estimator
+  void Add(CLI::App* cmd);
+  // The options (ratio and mutual check are the unconstrained matching's, set by the caller).
+  GuidedMatchOptions ToOptions(int min_matches) const;
+};
+
 struct ReconstructionFlags {
   std::vector<std::string> verification, mapper;  // "Section.name=value"
   bool refine = false;
-  bool guided = false;        // guided matching after each pair's fundamental matrix
-  double guided_band_px = 4;  // its epipolar band
-  double guided_min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
-  std::string guided_estimator = "ransac";  // its fundamental matrix: ransac | usac
+  GuidedFlags guided;
 
-  // with_matching: also --guided, --guided-band, --guided-min-inlier-ratio, --guided-estimator
-  // (commands that match).
+  // with_matching: also the guided-matching flags (commands that match).
   void Add(CLI::App* cmd, bool with_matching = true);
   colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
   void ApplyMatching(ColmapExportOptions* options) const;  // --guided

@@ -2,6 +2,7 @@
 
 #include <deque>
 #include <map>
+#include <memory>
 
 #include "features/feature_file.h"
 #include "matching/match_file.h"
@@ -18,16 +19,24 @@ void PairMatchingOptions::Check() const {
   geodesc::Check(!features_dir.empty(), "no feature directory given");
   geodesc::Check(min_matches >= 0, "min_matches must be >= 0");
   geodesc::Check(cached_images >= 2, "at least two feature sets must fit in the cache");
+  if (guided) guided_matching.Check();
 }
 
 namespace {
-// The float descriptors of recently used images: a shard's pairs come in
-// the pairs list's order, where neighbours share an image.
-class DescriptorCache {
+// One image's float descriptors and keypoints (guided matching needs them).
+struct CachedFeatures {
+  cv::Mat descriptors;
+  Keypoints keypoints;
+};
+
+// The features of recently used images: a shard's pairs come in the pairs
+// list's order, where neighbours share an image.
+class FeatureCache {
  public:
-  DescriptorCache(const std::string& dir, const std::vector<std::string>& names, size_t capacity)
+  FeatureCache(const std::string& dir, const std::vector<std::string>& names, size_t capacity)
       : dir_(dir), names_(names), capacity_(capacity) {}
-  cv::Mat Get(int i) {
+  // Shared: fetching another image may evict this one while it is in use.
+  std::shared_ptr<const CachedFeatures> Get(int i) {
     auto it = cache_.find(i);
     if (it != cache_.end()) return it->second;
     if (order_.size() >= capacity_) {
@@ -43,14 +52,17 @@ class DescriptorCache {
           path + ": made by " + DescriptorKindName(f.kind) + (f.model_id.empty() ? "" : " model " + f.model_id) +
               ", unlike " + first_ + " (" + DescriptorKindName(kind_) +
               (model_id_.empty() ? "" : " model " + model_id_) + "); extract every image the same way");
-    return cache_[i] = FloatDescriptors(f);
+    auto cached = std::make_shared<CachedFeatures>();
+    cached->descriptors = FloatDescriptors(f);
+    cached->keypoints = std::move(f.keypoints);
+    return cache_[i] = cached;
   }
 
  private:
   std::string dir_;
   const std::vector<std::string>& names_;
   size_t capacity_;
-  std::map<int, cv::Mat> cache_;
+  std::map<int, std::shared_ptr<const CachedFeatures>> cache_;
   std::deque<int> order_;
   std::string first_, model_id_;
   DescriptorKind kind_ = DescriptorKind::kGeoDesc;
@@ -66,13 +78,17 @@ PairMatchingResult MatchPairsToFile(const PairMatchingOptions& options, const st
   const std::vector<std::pair<int, int>> pairs = SelectImagePairs(names, options.pairs);
   const std::vector<size_t> mine = ShardIndices(pairs.size(), options.shard);
   result.pairs_assigned = mine.size();
-  DescriptorCache cache(options.features_dir, names, options.cached_images);
+  FeatureCache cache(options.features_dir, names, options.cached_images);
+  GuidedMatchOptions guided = options.guided_matching;
+  guided.ratio = options.matching.ratio;
+  guided.mutual = options.matching.mutual;
   std::vector<PairMatches> written;
   for (size_t k = 0; k < mine.size(); ++k) {
     auto [i, j] = pairs[mine[k]];
-    // Headers by value: fetching j may evict i, and the copy keeps its data alive.
-    const cv::Mat a = cache.Get(i), b = cache.Get(j);
-    std::vector<Match> m = MatchDescriptors(a, b, options.matching);
+    const std::shared_ptr<const CachedFeatures> a = cache.Get(i), b = cache.Get(j);
+    std::vector<Match> m = MatchDescriptors(a->descriptors, b->descriptors, options.matching);
+    if (options.guided)
+      m = GuidedMatch(a->descriptors, b->descriptors, a->keypoints, b->keypoints, m, guided);
     if (static_cast<int>(m.size()) >= options.min_matches) {
       result.matches += m.size();
       written.push_back({names[i], names[j], std::move(m)});

@@ -2,12 +2,14 @@
 // one .gdmatches file (matching/match_file.h), optionally only one shard's
 // share of the pairs: `geodesc match-pairs`, run by Slurm array tasks or Dask
 // workers, each writing its own file, merged by colmap_merge.h. The matches
-// are the ones colmap-export finds for the same features and pairs.
+// are the ones colmap-export finds for the same features, pairs and matching
+// options (guided matching included).
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "matching/guided_matching.h"
 #include "matching/matcher.h"
 #include "pipeline/shard.h"
 #include "util/progress.h"
@@ -18,6 +20,10 @@ struct PairMatchingOptions {
   std::string features_dir;          // <image name>.gdf per image
   std::string pairs = "exhaustive";  // a SelectImagePairs scheme or a pairs file
   MatchOptions matching;             // ratio <= 0: no ratio test
+  // Guided matching after each pair's fundamental matrix, as colmap-export
+  // --guided (its ratio and mutual check are `matching`'s).
+  bool guided = false;
+  GuidedMatchOptions guided_matching;
   int min_matches = 15;              // pairs with fewer are not written (as colmap-export)
   Shard shard;
   size_t cached_images = 64;         // feature sets kept in memory at once

@@ -72,38 +72,49 @@ void ExpectSameDatabase(const std::string& a_path, const std::string& b_path) {
   }
 }
 
+// Plain, and with guided matching (the reconstruction path's), which must
+// change the matches for the comparison to mean anything.
 TEST_F(ShardedColmap, ShardsAndMergeGiveTheSingleProcessDatabase) {
   for (int k = 0; k < 2; ++k) {
     FeatureDirectoryResult r = ExtractFeatureDirectory(Extraction({k, 2}));
     EXPECT_EQ(r.assigned, k == 0 ? 3u : 2u);
     EXPECT_EQ(r.extracted, r.assigned);
   }
-  std::vector<std::string> match_files;
-  for (int k = 0; k < 3; ++k) {
-    PairMatchingOptions m;
-    m.features_dir = dir_ / "features";
-    m.matching.ratio = 0.8f;
-    m.shard = {k, 3};
-    m.cached_images = 2;  // evictions inside a shard
-    match_files.push_back(dir_ / ("m" + std::to_string(k) + ".gdmatches"));
-    PairMatchingResult r = MatchPairsToFile(m, match_files.back());
-    EXPECT_EQ(r.images, 5u);
-    EXPECT_EQ(r.pairs_assigned, k == 0 ? 4u : 3u);  // 10 pairs over 3 shards
-  }
-  ColmapMergeOptions merge;
-  merge.images_dir = dir_ / "images";
-  merge.features_dir = dir_ / "features";
-  merge.match_files = match_files;
-  ColmapMergeResult merged = MergeIntoColmap(dir_ / "merged.db", merge);
-  EXPECT_EQ(merged.images, 5u);
+  size_t plain_matches = 0;
+  for (bool guided : {false, true}) {
+    SCOPED_TRACE(guided ? "guided" : "plain");
+    const std::string tag = guided ? "guided" : "plain";
+    std::vector<std::string> match_files;
+    for (int k = 0; k < 3; ++k) {
+      PairMatchingOptions m;
+      m.features_dir = dir_ / "features";
+      m.matching.ratio = 0.8f;
+      m.guided = guided;
+      m.shard = {k, 3};
+      m.cached_images = 2;  // evictions inside a shard
+      match_files.push_back(dir_ / (tag + std::to_string(k) + ".gdmatches"));
+      PairMatchingResult r = MatchPairsToFile(m, match_files.back());
+      EXPECT_EQ(r.images, 5u);
+      EXPECT_EQ(r.pairs_assigned, k == 0 ? 4u : 3u);  // 10 pairs over 3 shards
+    }
+    ColmapMergeOptions merge;
+    merge.images_dir = dir_ / "images";
+    merge.features_dir = dir_ / "features";
+    merge.match_files = match_files;
+    ColmapMergeResult merged = MergeIntoColmap(dir_ / (tag + "-merged.db"), merge);
+    EXPECT_EQ(merged.images, 5u);
 
-  ColmapExportOptions single;
-  single.extraction = extraction_;
-  single.matching.ratio = 0.8f;
-  ColmapExportResult one = ExportToColmap(dir_ / "single.db", dir_ / "images", single);
-  EXPECT_EQ(merged.pairs, one.pairs_written);
-  EXPECT_EQ(merged.matches, one.matches);
-  ExpectSameDatabase(dir_ / "merged.db", dir_ / "single.db");
+    ColmapExportOptions single;
+    single.extraction = extraction_;
+    single.matching.ratio = 0.8f;
+    single.guided = guided;
+    ColmapExportResult one = ExportToColmap(dir_ / (tag + "-single.db"), dir_ / "images", single);
+    EXPECT_EQ(merged.pairs, one.pairs_written);
+    EXPECT_EQ(merged.matches, one.matches);
+    ExpectSameDatabase(dir_ / (tag + "-merged.db"), dir_ / (tag + "-single.db"));
+    if (guided) EXPECT_NE(one.matches, plain_matches);
+    plain_matches = one.matches;
+  }
 }
 
 TEST_F(ShardedColmap, ARerunRedoesOnlyMissingOrDamagedImages) {
