@@ -37,6 +37,8 @@ for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
     --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$d.json
 done
 run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
+# Patches on affine-adapted ellipses (issue 23; features/affine_shape.h).
+run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${model[@]}" --json $R/homography-geodesc-affine.json
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
 run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json

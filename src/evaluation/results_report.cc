@@ -39,7 +39,7 @@ std::string Kind(const Result& r) {
   return "";
 }
 
-// "GeoDesc ca7dc266 uint8": descriptor, model (GeoDesc), precision.
+// "GeoDesc ca7dc266 uint8": descriptor, model (GeoDesc), precision, affine patches.
 std::string Label(const json& j, const std::string& descriptor_key = "descriptor") {
   const std::string d = j.value(descriptor_key, std::string("?"));
   std::string label = DescriptorLabel(d);
@@ -55,6 +55,7 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   const int dims = j.value("dims", 0);
   if (dims > 0 && dims < 128) label += " " + std::to_string(dims) + "-d";
   if (j.value("quantized", false)) label += " uint8";
+  if (j.value("affine_shape", false)) label += " affine";
   return label;
 }
 

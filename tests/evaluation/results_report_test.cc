@@ -21,7 +21,8 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   testing::ScopedTempDir dir;
   const std::string res = dir.path() + "/results";
   Write(res + "/c.json", R"({"benchmark": "compactness", "descriptor": "geodesc", "model": "0123456789abcdef",
-        "quantized": true, "descriptors": 123456, "images": 67, "threshold": 0.9, "compact_dim": 97})");
+        "quantized": true, "affine_shape": true, "descriptors": 123456, "images": 67, "threshold": 0.9,
+        "compact_dim": 97})");
   Write(res + "/s.json", R"({"benchmark": "sfm", "method": "colmap-sift", "scene": "fountain-P11", "images": 11,
         "registered_images": 11, "sparse_points": 14796, "observations": 70348, "mean_track_length": 4.754,
         "mean_reprojection_error_px": 0.412, "camera_accuracy": {"median_position_error": 0.0073,
@@ -52,7 +53,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   EXPECT_NE(r.markdown.find("| `geodesc.gdm` | 4b9eeef9 | config5b | 1,000 | **the default model** |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| `old.gdm` | ca7dc266 | config5 | 1,850 |  |"), std::string::npos) << r.markdown;
-  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 uint8 | 123,456 | 67 | 0.90 | 97 | 100 |"), std::string::npos)
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 uint8 affine | 123,456 | 67 | 0.90 | 97 | 100 |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| fountain-P11 | COLMAP SIFT | 11 | 11 | 14,796 | 70,348 | 4.75 | 0.41 | 0.0073 | 0.382 |"),
             std::string::npos)
