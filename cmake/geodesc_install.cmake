@@ -12,7 +12,7 @@ set(GEODESC_PUBLIC_HEADERS
   colmap/camera.h colmap/database.h
   describe/feature_extractor.h describe/quantize.h describe/view_synthesis_options.h
   features/feature_file.h features/feature_set.h features/hloc_feature_file.h features/keypoint.h
-  features/patch_sampler.h features/sift_detector.h
+  features/affine_shape.h features/patch_sampler.h features/sift_detector.h
   image/image_io.h image/scale_space.h
   matching/geometric_verification.h matching/guided_matching.h matching/homography_io.h
   matching/match_visualization.h
