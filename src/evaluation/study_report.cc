@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -28,6 +29,16 @@ json ReadJsonIfPresent(const fs::path& path) {
   return j;
 }
 
+// A value as the table shows it: configs store single-precision floats
+// (0.15 is 0.15000000596046448 as a double), so six significant digits.
+std::string ValueText(const json& value) {
+  if (value.is_string()) return value.get<std::string>();
+  if (!value.is_number_float()) return value.dump();
+  std::ostringstream out;
+  out << std::setprecision(6) << value.get<double>();
+  return out.str();
+}
+
 // Keys whose value differs from the reference's; the run's name and
 // bookkeeping keys do not count as changes.
 std::string Changes(const json& config, const json& reference) {
@@ -36,7 +47,7 @@ std::string Changes(const json& config, const json& reference) {
   for (const auto& [key, value] : config.items()) {
     if (kIgnored.count(key)) continue;
     if (reference.contains(key) && reference.at(key) == value) continue;
-    s += (s.empty() ? "" : "; ") + key + ": " + (value.is_string() ? value.get<std::string>() : value.dump());
+    s += (s.empty() ? "" : "; ") + key + ": " + ValueText(value);
   }
   for (const auto& [key, value] : reference.items())
     if (!kIgnored.count(key) && !config.contains(key)) s += (s.empty() ? "" : "; ") + key + ": (unset)";

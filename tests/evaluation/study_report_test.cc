@@ -33,7 +33,9 @@ TEST(StudyReport, RowsAgainstTheReference) {
   testing::ScopedTempDir tmp;
   const fs::path dir(tmp.path());
   WriteRow(dir / "reference", R"({"name": "ref", "optimizer": "adam", "steps": 3000, "lr": 0.001})", 0.30);
-  WriteRow(dir / "adamw", R"({"name": "x", "optimizer": "adamw", "steps": 3000, "lr": 0.001})", 0.335);
+  // A float as configs store it (single precision, 0.15 as a double).
+  WriteRow(dir / "adamw", R"({"name": "x", "optimizer": "adamw", "steps": 3000, "lr": 0.001,
+           "jitter_shift": 0.15000000596046448})", 0.335);
   Write(dir / "adamw" / "patches.json", R"({"metrics": {"matchset_accuracy": 0.97}})");
   Write(dir / "k12" / "config.json", R"({"name": "ref", "optimizer": "adam", "steps": 3000, "lr": 0.001})");
   Write(dir / "k12" / "data.txt", "/w/scenes-k12/a/dataset\n");
@@ -44,7 +46,7 @@ TEST(StudyReport, RowsAgainstTheReference) {
   EXPECT_EQ(rows[0].name, "reference");  // first, whatever its name sorts as
   EXPECT_EQ(rows[0].changes, "");
   EXPECT_EQ(rows[1].name, "adamw");
-  EXPECT_EQ(rows[1].changes, "optimizer: adamw");  // the name is not a change
+  EXPECT_EQ(rows[1].changes, "jitter_shift: 0.15; optimizer: adamw");  // the name is not a change
   EXPECT_DOUBLE_EQ(rows[1].matching, 0.335);
   EXPECT_DOUBLE_EQ(rows[1].top1, 0.97);
   EXPECT_TRUE(std::isnan(rows[0].top1));
@@ -53,7 +55,8 @@ TEST(StudyReport, RowsAgainstTheReference) {
 
   Write(dir / "CONCLUSION.md", "The conclusion.\n");
   const std::string md = StudyReport(dir.string());
-  EXPECT_NE(md.find("| adamw | optimizer: adamw | 2 scenes | 3000 | 80.0 / 33.5 (+3.5) / 55.0 | 21.0 / 50.0 | 812 | 97.0 |"),
+  EXPECT_NE(md.find("| adamw | jitter_shift: 0.15; optimizer: adamw | 2 scenes | 3000 | 80.0 / 33.5 (+3.5) / 55.0 | "
+                    "21.0 / 50.0 | 812 | 97.0 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| k12 | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"), std::string::npos)

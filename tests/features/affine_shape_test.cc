@@ -128,7 +128,8 @@ TEST(AffineShape, CircularBlobStaysCircular) {
 // No gradient, or an edge (infinitely anisotropic): the keypoint keeps its circular frame.
 TEST(AffineShape, FlatWindowsAndEdgesKeepTheSimilarityFrame) {
   Keypoints flat = {{50, 50, 3, 0, 0, 0}};
-  const AffineShapeStats a = EstimateAffineShapes(cv::Mat(100, 100, CV_8U, cv::Scalar(90)), AffineShapeOptions{}, &flat);
+  const cv::Mat grey(100, 100, CV_8U, cv::Scalar(90));
+  const AffineShapeStats a = EstimateAffineShapes(grey, AffineShapeOptions{}, &flat);
   EXPECT_EQ(a.flat, 1u);
   EXPECT_FALSE(flat[0].HasAffineShape());
   cv::Mat edge(120, 120, CV_32F, cv::Scalar(20));
