@@ -57,6 +57,17 @@ Sym2 GradientMoments(const float* w, int n, const std::vector<double>& weight) {
 }
 
 // kActive after the last iteration: not converged.
+// An n x n Gaussian weight of `sigma` samples about the window's centre (n / 2, n / 2).
+std::vector<double> CentredGaussian(int n, double sigma) {
+  std::vector<double> weight(static_cast<size_t>(n) * n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double dr = r - n / 2, dc = c - n / 2;
+      weight[static_cast<size_t>(r * n + c)] = std::exp(-(dr * dr + dc * dc) / (2 * sigma * sigma));
+    }
+  return weight;
+}
+
 // Windows of `n` x `n` samples spanning `window_k` keypoint sigmas of each
 // keypoint's frame, smoothed to one keypoint sigma in that frame. The
 // derivative scale must be isotropic in the normalised frame, not in the
@@ -94,7 +105,7 @@ void NormalisedOrientations(const ScaleSpace& scale_space, Keypoints* keypoints)
   for (Keypoint& kp : frames)  // the u axis along S e1: window angles are normalised-frame angles
     kp.orientation = static_cast<float>(std::atan2(kp.shape_xy, kp.shape_xx));
   const std::vector<float> windows = NormalisedWindows(scale_space, frames, n, kWindowK);
-  const double weight_sigma = 1.5 * n / kWindowK;
+  const std::vector<double> weight = CentredGaussian(n, 1.5 * n / kWindowK);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < static_cast<long>(frames.size()); ++i) {
     Keypoint& kp = (*keypoints)[static_cast<size_t>(i)];
@@ -103,11 +114,10 @@ void NormalisedOrientations(const ScaleSpace& scale_space, Keypoints* keypoints)
     for (int r = 1; r + 1 < n; ++r)
       for (int c = 1; c + 1 < n; ++c) {
         const double gx = w[r * n + c + 1] - w[r * n + c - 1], gy = w[(r + 1) * n + c] - w[(r - 1) * n + c];
-        const double dr = r - n / 2, dc = c - n / 2;
-        const double weight = std::exp(-(dr * dr + dc * dc) / (2 * weight_sigma * weight_sigma));
         double angle = std::atan2(gy, gx);
         if (angle < 0) angle += kTwoPi;
-        hist[static_cast<int>(angle / kTwoPi * kBins) % kBins] += weight * std::sqrt(gx * gx + gy * gy);
+        hist[static_cast<int>(angle / kTwoPi * kBins) % kBins] +=
+            weight[static_cast<size_t>(r * n + c)] * std::sqrt(gx * gx + gy * gy);
       }
     double smooth[kBins];
     for (int b = 0; b < kBins; ++b)
@@ -150,13 +160,7 @@ AffineShapeStats EstimateAffineShapes(const ScaleSpace& scale_space, const Affin
   const size_t area = static_cast<size_t>(n) * n;
   // The window reaches three integration sigmas.
   const double window_k = 6 * options.integration_sigma;
-  const double weight_sigma = options.integration_sigma * n / window_k;  // window samples
-  std::vector<double> weight(area);
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) {
-      const double dr = r - n / 2, dc = c - n / 2;
-      weight[static_cast<size_t>(r * n + c)] = std::exp(-(dr * dr + dc * dc) / (2 * weight_sigma * weight_sigma));
-    }
+  const std::vector<double> weight = CentredGaussian(n, options.integration_sigma * n / window_k);
 
   Keypoints current = *keypoints;
   for (Keypoint& kp : current) kp.shape_xx = 1, kp.shape_xy = 0, kp.shape_yy = 1;
