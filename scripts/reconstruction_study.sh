@@ -4,8 +4,8 @@
 # training data: the reconstruction path's defaults are chosen there) and the
 # evaluation scenes (Strecha fountain-P11, herzjesu-P8), with COLMAP's own SIFT
 # pipeline as rows of the same run. Records: docs/results/reconstruction/<scene>/<row>-<descriptor>.json
-# (and a model-view picture per record); `geodesc eval report --reconstruction
-# docs/results/reconstruction` tables them in docs/RESULTS.md.
+# (and a model-view picture per record); `scripts/results_report.sh` (with `geodesc eval report --reconstruction
+# docs/results/reconstruction`) tables them in docs/RESULTS.md.
 # On scenes with ground-truth cameras, `geodesc eval consistency` measures each record's verified
 # matches and tracks against the true epipolar lines: <scene>/consistency/<row>-<descriptor>.json.
 # Resumable: a row whose JSON exists is kept, so the next session re-runs this to go on.

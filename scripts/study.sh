@@ -6,7 +6,7 @@
 # set), Oxford matching score / recall, graf 1-3 correct matches, match-set
 # top-1 on the held-out scenes. Each row's record goes to
 # docs/results/study/<row>/ (config.json, log.csv, one JSON per benchmark) and
-# `geodesc eval report --study docs/results/study` tables it in docs/RESULTS.md.
+# scripts/results_report.sh tables it in docs/RESULTS.md.
 # Resumable: a killed run continues from its checkpoint, and finished
 # evaluations are kept, so the next session re-runs this to go on.
 #   usage: scripts/study.sh [ROW...]   (default: every row, in file order)

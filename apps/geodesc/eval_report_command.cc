@@ -13,7 +13,7 @@ namespace geodesc::cli {
 void RegisterEvalReport(CLI::App* eval) {
   struct Args {
     std::string results = std::string(GEODESC_SOURCE_DIR) + "/docs/results";
-    std::string out = std::string(GEODESC_SOURCE_DIR) + "/docs/RESULTS.md";
+    std::string out;
     std::vector<std::string> runs;
     std::string study, reconstruction;
     std::vector<std::string> append;
@@ -22,7 +22,12 @@ void RegisterEvalReport(CLI::App* eval) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand("report", "Collect the benchmarks' JSON files into docs/RESULTS.md");
   cmd->add_option("--results", args->results, "folder of benchmark JSON files (and PNG plots)")->capture_default_str();
-  cmd->add_option("--out", args->out, "Markdown file to write")->capture_default_str();
+  // No default: docs/RESULTS.md is the whole report, and a run given only some sections
+  // (say --study) would replace it with a partial one. scripts/results_report.sh passes every
+  // section and --out docs/RESULTS.md.
+  cmd->add_option("--out", args->out,
+                  "Markdown file to write (docs/RESULTS.md is made whole by scripts/results_report.sh)")
+      ->required();
   cmd->add_option("--runs", args->runs, "training run folders for the ablation table (config.json + log.csv)");
   cmd->add_option("--study", args->study, "training study folder (scripts/study.sh: docs/results/study)")
       ->check(CLI::ExistingDirectory);

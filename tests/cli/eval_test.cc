@@ -150,6 +150,14 @@ TEST_F(EvalTest, MissingDataIsAClearError) {
   EXPECT_FALSE(fs::exists(dir_ + "/R.md"));
 }
 
+// --out has no default: a report of some sections must not replace the whole docs/RESULTS.md.
+TEST_F(EvalTest, ReportNeedsAnOutputPath) {
+  fs::create_directories(dir_ + "/results");
+  testing::RunResult r = RunCli("eval report --results " + dir_ + "/results");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--out is required"), std::string::npos) << r.output;
+}
+
 TEST_F(EvalTest, PatchesOnPreparedScenes) {
   testing::WriteTinyScene(dir_ + "/scene", "tiny", 40, 3, 1);  // window k = 12
   auto r = RunCli("eval patches --data " + dir_ + "/scene --descriptor sift --set-size 8 --json " + dir_ +
