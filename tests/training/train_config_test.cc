@@ -78,7 +78,9 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
     std::vector<std::string> overrides;
     for (std::string kv; words >> kv;) overrides.push_back(kv);
     EXPECT_NO_THROW(TrainConfig::FromJson(ApplyConfigOverrides(reference, overrides)).Check()) << line;
-    EXPECT_TRUE(overrides.empty() == (name == "reference" || data != "all")) << "one factor per row: " << line;
+    // Only the reference and its re-runs (reference-*: the spread between runs) change nothing.
+    const bool is_reference = name.rfind("reference", 0) == 0;
+    EXPECT_TRUE(overrides.empty() == (is_reference || data != "all")) << "one factor per row: " << line;
   }
   EXPECT_GE(names.size(), 10u);
 }
