@@ -82,15 +82,36 @@ std::vector<std::string> ConfigurationGroups(const std::vector<std::string>& wor
   return groups;
 }
 
-// What a row changes against the one before it: groups added (+) and removed (-).
-std::string Change(const std::vector<std::string>& now, const std::vector<std::string>& before) {
+// What a row changes against another: groups added (+) and removed (-).
+std::vector<std::string> ChangedGroups(const std::vector<std::string>& now, const std::vector<std::string>& before) {
   const std::vector<std::string> a = ConfigurationGroups(now), b = ConfigurationGroups(before);
-  std::string s;
+  std::vector<std::string> changes;
   for (const std::string& g : a)
-    if (std::find(b.begin(), b.end(), g) == b.end()) s += (s.empty() ? "" : ", ") + ("`" + g + "`");
+    if (std::find(b.begin(), b.end(), g) == b.end()) changes.push_back("`" + g + "`");
   for (const std::string& g : b)
-    if (std::find(a.begin(), a.end(), g) == a.end()) s += (s.empty() ? "" : ", ") + ("drops `" + g + "`");
-  return s.empty() ? "(as the row above)" : s;
+    if (std::find(a.begin(), a.end(), g) == a.end()) changes.push_back("drops `" + g + "`");
+  return changes;
+}
+
+struct ShownRow {
+  std::string name;
+  std::vector<std::string> flags;
+};
+
+// The change against the closest row above (fewest changed groups; the later
+// one on a tie), so that a side row reads against the row it varies, not the
+// side row before it. A row other than the one just above is named.
+std::string Change(const std::vector<std::string>& now, const std::vector<ShownRow>& above) {
+  size_t best = above.size() - 1;
+  std::vector<std::string> changes = ChangedGroups(now, above[best].flags);
+  for (size_t i = above.size() - 1; i-- > 0;) {
+    std::vector<std::string> c = ChangedGroups(now, above[i].flags);
+    if (c.size() < changes.size()) best = i, changes = std::move(c);
+  }
+  std::string s;
+  for (const std::string& c : changes) s += (s.empty() ? "" : ", ") + c;
+  if (best + 1 == above.size()) return s.empty() ? "(as the row above)" : s;
+  return "against `" + above[best].name + "`: " + (s.empty() ? "(the same)" : s);
 }
 
 json ReadJson(const fs::path& path) {
@@ -153,7 +174,8 @@ std::string ReconstructionReport(const std::string& dir) {
      << "`scripts/reconstruction_study.sh` runs every row of `configs/reconstruction/rows.txt` through `geodesc eval "
         "sfm` (our features and matching, COLMAP's verification and mapper) and COLMAP's own SIFT pipeline "
         "(`--colmap-sift`: feature_extractor + exhaustive_matcher + mapper) in the same run. Each row changes one "
-        "thing against the row above (the change column); every row is measured with SIFT descriptors and with the "
+        "thing against a row above (the change column: against the closest one, named when it is not the row just "
+        "above); every row is measured with SIFT descriptors and with the "
         "default GeoDesc model, so that what keypoints and matching gain is told apart from what the descriptor "
         "gains. Points and observations in brackets: the ratio to COLMAP SIFT with its defaults (row `colmap`). "
         "Keypoints, raw matches and verified matches are counted in the database; seconds are the whole path "
@@ -175,20 +197,19 @@ std::string ReconstructionReport(const std::string& dir) {
                                              "seconds"};
     md << Row(header) << Rule(header.size());
     // COLMAP's rows are compared with COLMAP's, ours with ours; the first of each shows its flags.
-    std::vector<std::string> previous_ours, previous_colmap;
-    bool first_ours = true;
+    std::vector<ShownRow> above_ours, above_colmap;
     std::vector<std::string> spread_names;
     for (const StudyRowSpec& row : rows) {
       const bool colmap = row.descriptors == std::vector<std::string>{"colmap"};
-      std::vector<std::string>& previous = colmap ? previous_colmap : previous_ours;
+      std::vector<ShownRow>& above = colmap ? above_colmap : above_ours;
       // Against the row above that this scene has a record of (rows left out
       // on a scene would otherwise hide a change).
       bool present = false;
       for (const std::string& d : row.descriptors) present = present || found.count(row.name + "-" + d) > 0;
       if (!present) continue;
-      const std::string change = !colmap && first_ours ? "" : Change(row.flags, previous);
-      previous = row.flags;
-      if (!colmap) first_ours = false;
+      const std::string change =
+          !colmap && above.empty() ? "" : Change(row.flags, above.empty() ? std::vector<ShownRow>{{}} : above);
+      above.push_back({row.name, row.flags});
       for (const std::string& d : row.descriptors) {
         const auto it = found.find(row.name + "-" + d);
         if (it == found.end()) continue;

@@ -34,7 +34,8 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   WriteText(dir / "rows.txt",
         "# comment\ncolmap colmap --colmap-sift\npaper sift,geodesc\nunrun sift --contrast-threshold 0.02\n"
         "ratio sift,geodesc --ratio 0.8\n"
-        "guided geodesc --ratio 0.8 --guided --mapping-runs 2\nmissing geodesc --refine\n");
+        "guided geodesc --ratio 0.8 --guided --mapping-runs 2\nmissing geodesc --refine\n"
+        "side-a geodesc --ratio 0.8 --guided --keep-by response\nside-b geodesc --ratio 0.8 --guided --refine\n");
   WriteText(dir / "fountain" / "colmap-colmap.json", SfmRecord(10000, 50000));
   WriteText(dir / "fountain" / "paper-sift.json", SfmRecord(8000, 40000));
   WriteText(dir / "fountain" / "ratio-geodesc.json", SfmRecord(12000, 60000));
@@ -43,6 +44,8 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
                R"(, "mapping_runs": [{"sparse_points": 15000, "observations": 75000, "mean_track_length": 4.5,
                    "mean_reprojection_error_px": 0.4}, {"sparse_points": 14000, "observations": 70000,
                    "mean_track_length": 4.4, "mean_reprojection_error_px": 0.5}])"));
+  WriteText(dir / "fountain" / "side-a-geodesc.json", SfmRecord(15000, 75000));
+  WriteText(dir / "fountain" / "side-b-geodesc.json", SfmRecord(15000, 75000));
   WriteText(dir / "fountain" / "colmap-colmap.png", "png");
   // eval consistency's record of one row (the others show "-").
   WriteText(dir / "fountain" / "consistency" / "ratio-geodesc.json",
@@ -62,6 +65,9 @@ TEST(ReconstructionReport, RowsChangesRatiosAndSpreads) {
   EXPECT_NE(md.find("| `guided` | `--guided` | GeoDesc |"), std::string::npos) << md;
   EXPECT_NE(md.find("| `paper` |  | SIFT |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 0.0074 | 0.381 | - | 35 |"), std::string::npos) << md;
+  // A side row reads against the closest row above, named when it is not the row just above.
+  EXPECT_NE(md.find("| `side-a` | `--keep-by response` | GeoDesc |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `side-b` | against `guided`: `--refine` | GeoDesc |"), std::string::npos) << md;
   // A row without a record is left out; the rows list names it.
   EXPECT_EQ(md.find("| `missing` |"), std::string::npos);
   EXPECT_NE(md.find("- `missing` (GeoDesc): `--refine`"), std::string::npos);
