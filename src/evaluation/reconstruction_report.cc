@@ -100,8 +100,10 @@ struct ShownRow {
 
 // The change against the closest row above (fewest changed groups; the later
 // one on a tie), so that a side row reads against the row it varies, not the
-// side row before it. A row other than the one just above is named.
+// side row before it. A row other than the one just above is named; with no
+// row above, every flag is a change.
 std::string Change(const std::vector<std::string>& now, const std::vector<ShownRow>& above) {
+  if (above.empty()) return Change(now, {ShownRow{}});
   size_t best = above.size() - 1;
   std::vector<std::string> changes = ChangedGroups(now, above[best].flags);
   for (size_t i = above.size() - 1; i-- > 0;) {
@@ -207,8 +209,7 @@ std::string ReconstructionReport(const std::string& dir) {
       bool present = false;
       for (const std::string& d : row.descriptors) present = present || found.count(row.name + "-" + d) > 0;
       if (!present) continue;
-      const std::string change =
-          !colmap && above.empty() ? "" : Change(row.flags, above.empty() ? std::vector<ShownRow>{{}} : above);
+      const std::string change = !colmap && above.empty() ? "" : Change(row.flags, above);
       above.push_back({row.name, row.flags});
       for (const std::string& d : row.descriptors) {
         const auto it = found.find(row.name + "-" + d);
