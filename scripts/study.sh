@@ -5,7 +5,8 @@
 # then scores its last model on the proxies: HPatches-format V/M/R (upright
 # set), Oxford matching score / recall, graf 1-3 correct matches, match-set
 # top-1 on the held-out scenes. Each row's record goes to
-# docs/results/study/<row>/ (config.json, log.csv, one JSON per benchmark) and
+# docs/results/study/<row>/ (config.json, log.csv, data.txt, scenes.json: which
+# preparation of the scenes, one JSON per benchmark) and
 # scripts/results_report.sh tables it in docs/RESULTS.md.
 # Resumable: a killed run continues from its checkpoint, and finished
 # evaluations are kept, so the next session re-runs this to go on.
@@ -58,6 +59,10 @@ run_row() {  # run_row NAME DATA [KEY=VALUE...]
   mkdir -p "$record"
   cp "$run/config.json" "$run/log.csv" "$record/"
   printf '%s\n' "${dirs[@]}" > "$record/data.txt"
+  # Variants are cut from the SfM models of work/scenes, so that preparation names them too.
+  python3 scripts/study_scenes_record.py "$work/scenes" "$record/data.txt" > "$record/scenes.json.tmp"
+  mv "$record/scenes.json.tmp" "$record/scenes.json"
+  cp "$rows_file" docs/results/study/rows.txt  # the table's row order
   [ -f "$run/weights.csv" ] && cp "$run/weights.csv" "$record/"
   local model=$run/last.gdm val=()
   for s in "${validation[@]}"; do val+=("$work/scenes/$s/dataset"); done

@@ -101,6 +101,49 @@ std::string Delta(double v, double ref) {
   return s.str();
 }
 
+// Row names in a study's rows file ("name data overrides...", # comments).
+std::vector<std::string> RowsFileOrder(const fs::path& rows_txt) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  if (!fs::is_regular_file(rows_txt, ec)) return names;
+  std::istringstream in(ReadFileText(rows_txt.string()));
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string name;
+    if (words >> name && name[0] != '#') names.push_back(name);
+  }
+  return names;
+}
+
+bool IsReference(const std::string& name) { return name == "reference" || name.rfind("reference-", 0) == 0; }
+
+// Numbers the distinct preparations of the scenes as rows are read: a row's
+// scenes.json joins the first preparation that agrees with it on every scene
+// both name (a 10-scene row shares the preparation of the 25-scene rows).
+class Preparations {
+ public:
+  int Of(const json& scenes) {
+    Check(scenes.is_object() && !scenes.empty(), "study: scenes.json names no scene");
+    for (size_t i = 0; i < known_.size(); ++i) {
+      bool agrees = true, overlaps = false;
+      for (const auto& [scene, counts] : scenes.items()) {
+        if (!known_[i].contains(scene)) continue;
+        overlaps = true;
+        agrees = agrees && known_[i].at(scene) == counts;
+      }
+      if (agrees && overlaps) {
+        known_[i].update(scenes);
+        return static_cast<int>(i) + 1;
+      }
+    }
+    known_.push_back(scenes);
+    return static_cast<int>(known_.size());
+  }
+
+ private:
+  std::vector<json> known_;
+};
+
 }  // namespace
 
 std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
@@ -112,10 +155,18 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
   std::vector<fs::path> dirs;
   for (const auto& e : fs::directory_iterator(root))
     if (e.is_directory() && fs::is_regular_file(e.path() / "config.json")) dirs.push_back(e.path());
-  std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) {
-    const bool ra = a.filename() == "reference", rb = b.filename() == "reference";
-    return ra != rb ? ra : a.filename() < b.filename();
+  const std::vector<std::string> order = RowsFileOrder(root / "rows.txt");
+  auto rank = [&](const fs::path& d) {
+    const std::string name = d.filename().string();
+    if (name == "reference") return -1L;
+    const auto it = std::find(order.begin(), order.end(), name);
+    return static_cast<long>(it - order.begin());  // order.size() for rows not in the file
+  };
+  std::sort(dirs.begin(), dirs.end(), [&](const fs::path& a, const fs::path& b) {
+    const long ra = rank(a), rb = rank(b);
+    return ra != rb ? ra < rb : a.filename() < b.filename();
   });
+  Preparations preparations;
   std::vector<StudyRow> rows;
   for (const fs::path& d : dirs) {
     const json config = ReadJsonIfPresent(d / "config.json");
@@ -125,6 +176,8 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
     r.name = d.filename().string();
     r.changes = Changes(config, reference);
     r.data = DataLabel(d / "data.txt");
+    const json scenes = ReadJsonIfPresent(d / "scenes.json");
+    if (!scenes.is_null()) r.preparation = preparations.Of(scenes);
     r.steps = config.value("steps", 0);
     r.verification = Number(hp, {"mean", "verification"});
     r.matching = Number(hp, {"mean", "matching"});
@@ -135,26 +188,51 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
     r.top1 = Number(patches, {"metrics", "matchset_accuracy"});
     rows.push_back(std::move(r));
   }
+  for (StudyRow& r : rows) {
+    r.baseline = "reference";
+    if (r.preparation == 0) continue;
+    for (const StudyRow& b : rows)
+      if (IsReference(b.name) && b.preparation == r.preparation) {
+        r.baseline = b.name;
+        break;
+      }
+  }
   return rows;
 }
 
 std::string StudyReport(const std::string& study_dir) {
   const std::vector<StudyRow> rows = ReadStudy(study_dir);
-  const StudyRow& ref = rows.front();
+  auto row_named = [&](const std::string& name) -> const StudyRow& {
+    return *std::find_if(rows.begin(), rows.end(), [&](const StudyRow& r) { return r.name == name; });
+  };
+  // Which reference each preparation's rows are read against.
+  std::string baselines;
+  for (const StudyRow& r : rows)
+    if (r.preparation > 0 && r.baseline == r.name)
+      baselines += (baselines.empty() ? "" : ", ") + std::string("`") + r.name + "` on preparation " +
+                   std::to_string(r.preparation);
   std::ostringstream md;
   md << "## Training study (issue 22: what holds generalisation back)\n\n"
         "`scripts/study.sh` trains `configs/study/reference.json` once per row of `configs/study/rows.txt`, each "
         "row changing one factor (`geodesc train --set`), for the same number of steps with the same seed and the "
         "same held-out scenes, and scores each run's last model. Columns: HPatches-format mAP in % on the upright "
-        "Oxford-made set (verification / matching / retrieval; matching's change against the reference in "
-        "brackets), Oxford matching score / recall in %, correct matches of graf 1 -> 3 through `geodesc match`, "
-        "match-set top-1 in % on the held-out scenes. \"-\": not scored yet. Records: `docs/results/study/<row>/`.\n\n"
-        "| row | changes against the reference | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | "
+        "Oxford-made set (verification / matching / retrieval; matching's change in brackets, against the "
+        "reference trained on the same preparation of the scenes), Oxford matching score / recall in %, correct "
+        "matches of graf 1 -> 3 through `geodesc match`, match-set top-1 in % on the held-out scenes. \"-\": not "
+        "scored yet. Records: `docs/results/study/<row>/`.\n\n"
+        "COLMAP's mapper is not deterministic, so each fresh preparation of the scenes (a new machine) gives "
+        "slightly different data; the data column numbers the preparations in the order rows first used them";
+  md << (baselines.empty() ? "" : " (references: " + baselines + ")") << ".\n\n";
+  md << "| row | changes against the reference | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | "
         "held-out top-1 |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const StudyRow& r : rows) {
+    // A preparation's own reference is read against the first one: their difference is the spread.
+    const StudyRow& base = row_named(r.baseline == r.name ? "reference" : r.baseline);
     const std::string hp = Cell(r.verification, 100, 1) + " / " + Cell(r.matching, 100, 1) +
-                           (&r == &ref ? "" : Delta(r.matching, ref.matching)) + " / " + Cell(r.retrieval, 100, 1);
-    md << "| " << r.name << " | " << (r.changes.empty() ? "(none)" : r.changes) << " | " << r.data << " | "
+                           (&r == &base ? "" : Delta(r.matching, base.matching)) + " / " + Cell(r.retrieval, 100, 1);
+    const std::string data =
+        r.data + (r.preparation > 0 ? ", preparation " + std::to_string(r.preparation) : std::string());
+    md << "| " << r.name << " | " << (r.changes.empty() ? "(none)" : r.changes) << " | " << data << " | "
        << r.steps << " | " << hp << " | " << Cell(r.matching_score, 100, 1) << " / " << Cell(r.recall, 100, 1)
        << " | " << Cell(r.graf_correct, 1, 0) << " | " << Cell(r.top1, 100, 1) << " |\n";
   }

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <tuple>
+#include <vector>
 
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
@@ -62,6 +64,57 @@ TEST(StudyReport, RowsAgainstTheReference) {
   EXPECT_NE(md.find("| k12 | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"), std::string::npos)
       << md;
   EXPECT_NE(md.find("The conclusion."), std::string::npos);
+}
+
+// Rows follow the rows file; each is read against the reference trained on the
+// same preparation of the scenes, and a 1-scene row shares its preparation.
+TEST(StudyReport, OrderAndPreparations) {
+  testing::ScopedTempDir tmp;
+  const fs::path dir(tmp.path());
+  const std::string config = R"({"name": "ref", "optimizer": "adam", "steps": 3000})";
+  const std::string first = R"({"a": {"patches": 10}, "b": {"patches": 20}})";
+  const std::string second = R"({"a": {"patches": 11}, "b": {"patches": 20}})";
+  for (const auto& [row, scenes, matching] :
+       std::vector<std::tuple<std::string, std::string, double>>{{"reference", first, 0.30},
+                                                                 {"zeta", first, 0.32},
+                                                                 {"reference-rerun", second, 0.28},
+                                                                 {"alpha", second, 0.35},
+                                                                 {"one-scene", R"({"a": {"patches": 11}})", 0.29},
+                                                                 {"unprepared", "", 0.31}}) {
+    WriteRow(dir / row, config, matching);
+    if (!scenes.empty()) Write(dir / row / "scenes.json", scenes);
+  }
+  Write(dir / "rows.txt", "# comment\nreference all\nzeta all x=1\nreference-rerun all\n\nalpha all\n");
+  const std::vector<StudyRow> rows = ReadStudy(dir.string());
+  std::vector<std::string> names, baselines;
+  std::vector<int> preparations;
+  for (const StudyRow& r : rows) {
+    names.push_back(r.name);
+    baselines.push_back(r.baseline);
+    preparations.push_back(r.preparation);
+  }
+  // Rows not in the file follow by name.
+  EXPECT_EQ(names, (std::vector<std::string>{"reference", "zeta", "reference-rerun", "alpha", "one-scene",
+                                             "unprepared"}));
+  EXPECT_EQ(preparations, (std::vector<int>{1, 1, 2, 2, 2, 0}));
+  EXPECT_EQ(baselines, (std::vector<std::string>{"reference", "reference", "reference-rerun", "reference-rerun",
+                                                 "reference-rerun", "reference"}));
+  const std::string md = StudyReport(dir.string());
+  EXPECT_NE(md.find("(references: `reference` on preparation 1, `reference-rerun` on preparation 2)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| alpha | (none) | 2 scenes, preparation 2 | 3000 | 80.0 / 35.0 (+7.0) / 55.0 |"),
+            std::string::npos)
+      << md;
+  // The second reference against the first: the spread between preparations.
+  EXPECT_NE(md.find("| reference-rerun | (none) | 2 scenes, preparation 2 | 3000 | 80.0 / 28.0 (-2.0) / 55.0 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| unprepared | (none) | 2 scenes | 3000 | 80.0 / 31.0 (+1.0) / 55.0 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| reference | (none) | 2 scenes, preparation 1 | 3000 | 80.0 / 30.0 / 55.0 |"),
+            std::string::npos)
+      << md;
 }
 
 TEST(StudyReport, Errors) {
