@@ -65,7 +65,11 @@ run_row() {  # run_row NAME DATA [KEY=VALUE...]
   cp "$rows_file" docs/results/study/rows.txt  # the table's row order
   [ -f "$run/weights.csv" ] && cp "$run/weights.csv" "$record/"
   local model=$run/last.gdm val=()
-  for s in "${validation[@]}"; do val+=("$work/scenes/$s/dataset"); done
+  # The held-out scenes as this row's data cut them (a variant's patches match its model's sampling).
+  for s in "${validation[@]}"; do
+    for d in "${dirs[@]}"; do [[ $d == */$s/dataset ]] && val+=("$d"); done
+  done
+  [ ${#val[@]} -eq ${#validation[@]} ] || { echo "study: row $name lacks a validation scene" >&2; return 1; }
   score() {  # score NAME COMMAND...: skip if the row has it (the JSONs are written atomically)
     local json=$record/$1.json; shift
     [ -f "$json" ] || "$@" --json "$json"
