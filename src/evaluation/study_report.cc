@@ -39,18 +39,24 @@ std::string ValueText(const json& value) {
   return out.str();
 }
 
-// Keys whose value differs from the reference's; the run's name and
-// bookkeeping keys do not count as changes.
-std::string Changes(const json& config, const json& reference) {
+// Keys whose value differs from the baseline's, as "key: value"; the run's
+// name and bookkeeping keys do not count as changes.
+std::vector<std::string> Changes(const json& config, const json& baseline) {
   static const std::set<std::string> kIgnored = {"name", "comment", "threads", "checkpoint_every_s", "precision"};
-  std::string s;
+  std::vector<std::string> changes;
   for (const auto& [key, value] : config.items()) {
     if (kIgnored.count(key)) continue;
-    if (reference.contains(key) && reference.at(key) == value) continue;
-    s += (s.empty() ? "" : "; ") + key + ": " + ValueText(value);
+    if (baseline.contains(key) && baseline.at(key) == value) continue;
+    changes.push_back(key + ": " + ValueText(value));
   }
-  for (const auto& [key, value] : reference.items())
-    if (!kIgnored.count(key) && !config.contains(key)) s += (s.empty() ? "" : "; ") + key + ": (unset)";
+  for (const auto& [key, value] : baseline.items())
+    if (!kIgnored.count(key) && !config.contains(key)) changes.push_back(key + ": (unset)");
+  return changes;
+}
+
+std::string Join(const std::vector<std::string>& parts) {
+  std::string s;
+  for (const std::string& p : parts) s += (s.empty() ? "" : "; ") + p;
   return s;
 }
 
@@ -115,8 +121,6 @@ std::vector<std::string> RowsFileOrder(const fs::path& rows_txt) {
   return names;
 }
 
-bool IsReference(const std::string& name) { return name == "reference" || name.rfind("reference-", 0) == 0; }
-
 // Numbers the distinct preparations of the scenes as rows are read: a row's
 // scenes.json joins the first preparation that agrees with it on every scene
 // both name (a 10-scene row shares the preparation of the 25-scene rows).
@@ -168,17 +172,17 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
   });
   Preparations preparations;
   std::vector<StudyRow> rows;
+  std::vector<json> configs;
   for (const fs::path& d : dirs) {
-    const json config = ReadJsonIfPresent(d / "config.json");
+    configs.push_back(ReadJsonIfPresent(d / "config.json"));
     const json hp = ReadJsonIfPresent(d / "hpatches.json"), oxford = ReadJsonIfPresent(d / "homography.json"),
                graf = ReadJsonIfPresent(d / "graf1-3.json"), patches = ReadJsonIfPresent(d / "patches.json");
     StudyRow r;
     r.name = d.filename().string();
-    r.changes = Changes(config, reference);
     r.data = DataLabel(d / "data.txt");
     const json scenes = ReadJsonIfPresent(d / "scenes.json");
     if (!scenes.is_null()) r.preparation = preparations.Of(scenes);
-    r.steps = config.value("steps", 0);
+    r.steps = configs.back().value("steps", 0);
     r.verification = Number(hp, {"mean", "verification"});
     r.matching = Number(hp, {"mean", "matching"});
     r.retrieval = Number(hp, {"mean", "retrieval"});
@@ -188,14 +192,24 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
     r.top1 = Number(patches, {"metrics", "matchset_accuracy"});
     rows.push_back(std::move(r));
   }
-  for (StudyRow& r : rows) {
-    r.baseline = "reference";
-    if (r.preparation == 0) continue;
-    for (const StudyRow& b : rows)
-      if (IsReference(b.name) && b.preparation == r.preparation) {
-        r.baseline = b.name;
-        break;
-      }
+  // Each row against the closest scored row above it: fewest configuration
+  // keys and data changed, on the same preparation where one is above.
+  for (size_t i = 1; i < rows.size(); ++i) {
+    auto distance = [&](size_t j) {
+      return Changes(configs[i], configs[j]).size() + (rows[i].data != rows[j].data ? 1 : 0);
+    };
+    std::vector<size_t> candidates;
+    for (size_t j = 0; j < i; ++j)
+      if (!std::isnan(rows[j].matching) && rows[j].preparation == rows[i].preparation && rows[i].preparation > 0)
+        candidates.push_back(j);
+    if (candidates.empty())
+      for (size_t j = 0; j < i; ++j)
+        if (!std::isnan(rows[j].matching) || j == 0) candidates.push_back(j);
+    size_t best = candidates.front();
+    for (size_t j : candidates)
+      if (distance(j) < distance(best)) best = j;
+    rows[i].baseline = rows[best].name;
+    rows[i].changes = Join(Changes(configs[i], configs[best]));
   }
   return rows;
 }
@@ -205,36 +219,31 @@ std::string StudyReport(const std::string& study_dir) {
   auto row_named = [&](const std::string& name) -> const StudyRow& {
     return *std::find_if(rows.begin(), rows.end(), [&](const StudyRow& r) { return r.name == name; });
   };
-  // Which reference each preparation's rows are read against.
-  std::string baselines;
-  for (const StudyRow& r : rows)
-    if (r.preparation > 0 && r.baseline == r.name)
-      baselines += (baselines.empty() ? "" : ", ") + std::string("`") + r.name + "` on preparation " +
-                   std::to_string(r.preparation);
   std::ostringstream md;
   md << "## Training study (issue 22: what holds generalisation back)\n\n"
         "`scripts/study.sh` trains `configs/study/reference.json` once per row of `configs/study/rows.txt`, each "
         "row changing one factor (`geodesc train --set`), for the same number of steps with the same seed and the "
-        "same held-out scenes, and scores each run's last model. Columns: HPatches-format mAP in % on the upright "
-        "Oxford-made set (verification / matching / retrieval; matching's change in brackets, against the "
-        "reference trained on the same preparation of the scenes), Oxford matching score / recall in %, correct "
-        "matches of graf 1 -> 3 through `geodesc match`, match-set top-1 in % on the held-out scenes. \"-\": not "
-        "scored yet. Records: `docs/results/study/<row>/`.\n\n"
-        "COLMAP's mapper is not deterministic, so each fresh preparation of the scenes (a new machine) gives "
-        "slightly different data; the data column numbers the preparations in the order rows first used them";
-  md << (baselines.empty() ? "" : " (references: " + baselines + ")") << ".\n\n";
-  md << "| row | changes against the reference | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | "
-        "held-out top-1 |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+        "same held-out scenes, and scores each run's last model. Each row is read against the closest scored row "
+        "above it (the fewest configuration keys and data changed), trained on the same preparation of the scenes "
+        "where there is one: COLMAP's mapper is not deterministic, so each fresh preparation (a new machine) gives "
+        "slightly different data, and the data column numbers the preparations in the order rows first used them. "
+        "Columns: HPatches-format mAP in % on the upright Oxford-made set (verification / matching / retrieval; "
+        "matching's change against the row read against in brackets), Oxford matching score / recall in %, "
+        "correct matches of graf 1 -> 3 through `geodesc match`, match-set top-1 in % on the held-out scenes. "
+        "\"-\": not scored yet. Records: `docs/results/study/<row>/`.\n\n"
+        "| row | against | changes | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | held-out top-1 |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const StudyRow& r : rows) {
-    // A preparation's own reference is read against the first one: their difference is the spread.
-    const StudyRow& base = row_named(r.baseline == r.name ? "reference" : r.baseline);
-    const std::string hp = Cell(r.verification, 100, 1) + " / " + Cell(r.matching, 100, 1) +
-                           (&r == &base ? "" : Delta(r.matching, base.matching)) + " / " + Cell(r.retrieval, 100, 1);
+    const bool first = r.baseline.empty();
+    const std::string delta = first ? "" : Delta(r.matching, row_named(r.baseline).matching);
+    const std::string hp = Cell(r.verification, 100, 1) + " / " + Cell(r.matching, 100, 1) + delta + " / " +
+                           Cell(r.retrieval, 100, 1);
     const std::string data =
         r.data + (r.preparation > 0 ? ", preparation " + std::to_string(r.preparation) : std::string());
-    md << "| " << r.name << " | " << (r.changes.empty() ? "(none)" : r.changes) << " | " << data << " | "
-       << r.steps << " | " << hp << " | " << Cell(r.matching_score, 100, 1) << " / " << Cell(r.recall, 100, 1)
-       << " | " << Cell(r.graf_correct, 1, 0) << " | " << Cell(r.top1, 100, 1) << " |\n";
+    md << "| " << r.name << " | " << (first ? "" : "`" + r.baseline + "`") << " | "
+       << (r.changes.empty() ? "(none)" : r.changes) << " | " << data << " | " << r.steps << " | " << hp << " | "
+       << Cell(r.matching_score, 100, 1) << " / " << Cell(r.recall, 100, 1) << " | " << Cell(r.graf_correct, 1, 0)
+       << " | " << Cell(r.top1, 100, 1) << " |\n";
   }
   md << "\n";
   const fs::path conclusion = fs::path(study_dir) / "CONCLUSION.md";

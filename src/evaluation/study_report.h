@@ -1,6 +1,6 @@
 // The controlled training study's table (issue 22; scripts/study.sh): one row
 // per run record in a study folder, with the configuration keys it changes
-// against the `reference` row, its data, and the proxies it was scored on
+// against the closest row above it, its data, and the proxies it was scored on
 // (HPatches-format mAP, Oxford matching score / recall, graf 1-3 correct,
 // held-out match-set top-1). Part of `geodesc eval report --study`.
 #pragma once
@@ -12,13 +12,13 @@ namespace geodesc {
 
 struct StudyRow {
   std::string name;
-  std::string changes;   // "optimizer: adamw; jitter_shift: 2", or "" for the reference
+  std::string baseline;  // the row it is read against ("" for the first row, the reference)
+  std::string changes;   // against the baseline: "optimizer: adamw; jitter_shift: 2", or ""
   std::string data;      // "29 scenes" / "10 scenes" / "29 scenes, scenes-k12"
   // Which preparation of the scenes the row trained on: 1, 2, ... in table
   // order of first use (COLMAP's mapper is not deterministic, so every fresh
   // preparation differs); 0 where the row has no scenes.json.
   int preparation = 0;
-  std::string baseline;  // the reference row its change is read against
   int steps = 0;
   // NaN where the row has not been scored on that benchmark yet.
   double verification, matching, retrieval, matching_score, recall, graf_correct, top1;
@@ -27,13 +27,14 @@ struct StudyRow {
 // Reads `study_dir`/<row>/{config.json, data.txt, scenes.json, patches.json,
 // hpatches.json, homography.json, graf1-3.json}. Rows come in the order of
 // `study_dir`/rows.txt (the rows file the study ran; rows not in it follow by
-// name), with "reference" first. Configuration changes are read against
-// "reference"; results against the reference row ("reference" or
-// "reference-*") trained on the same preparation, falling back to
-// "reference". Two rows share a preparation when their scenes.json (each
-// scene's registered images, SfM points and patches) agree on every scene
-// both have. Throws Error on a folder without a reference row or on
-// unreadable JSON.
+// name), with "reference" first. Each later row is read against the
+// closest scored row above it: the fewest configuration keys changed (plus
+// one where the data differs), among the rows trained on the same
+// preparation of the scenes where there is one above; ties go to the higher
+// row. Two rows share a preparation when their scenes.json (each scene's
+// registered images, SfM points and patches) agree on every scene both
+// have. Throws Error on a folder without a reference row or on unreadable
+// JSON.
 std::vector<StudyRow> ReadStudy(const std::string& study_dir);
 
 // The study as a Markdown section; `study_dir`/CONCLUSION.md, where it

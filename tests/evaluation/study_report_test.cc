@@ -57,34 +57,41 @@ TEST(StudyReport, RowsAgainstTheReference) {
 
   Write(dir / "CONCLUSION.md", "The conclusion.\n");
   const std::string md = StudyReport(dir.string());
-  EXPECT_NE(md.find("| adamw | jitter_shift: 0.15; optimizer: adamw | 2 scenes | 3000 | 80.0 / 33.5 (+3.5) / 55.0 | "
-                    "21.0 / 50.0 | 812 | 97.0 |"),
+  EXPECT_NE(md.find("| adamw | `reference` | jitter_shift: 0.15; optimizer: adamw | 2 scenes | 3000 | "
+                    "80.0 / 33.5 (+3.5) / 55.0 | 21.0 / 50.0 | 812 | 97.0 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| k12 | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"), std::string::npos)
+  EXPECT_NE(md.find("| k12 | `reference` | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"),
+            std::string::npos)
       << md;
   EXPECT_NE(md.find("The conclusion."), std::string::npos);
 }
 
-// Rows follow the rows file; each is read against the reference trained on the
-// same preparation of the scenes, and a 1-scene row shares its preparation.
-TEST(StudyReport, OrderAndPreparations) {
+// Rows follow the rows file. Each is read against the closest scored row above
+// it, on the same preparation of the scenes where there is one: a 1-scene row
+// shares its preparation, and a combination is read against its nearest part.
+TEST(StudyReport, OrderPreparationsAndBaselines) {
   testing::ScopedTempDir tmp;
   const fs::path dir(tmp.path());
-  const std::string config = R"({"name": "ref", "optimizer": "adam", "steps": 3000})";
+  const std::string ref = R"({"name": "ref", "optimizer": "adam", "jitter": 0, "steps": 3000})";
+  const std::string adamw = R"({"name": "a", "optimizer": "adamw", "jitter": 0, "steps": 3000})";
+  const std::string both = R"({"name": "b", "optimizer": "adamw", "jitter": 2, "steps": 3000})";
   const std::string first = R"({"a": {"patches": 10}, "b": {"patches": 20}})";
   const std::string second = R"({"a": {"patches": 11}, "b": {"patches": 20}})";
-  for (const auto& [row, scenes, matching] :
-       std::vector<std::tuple<std::string, std::string, double>>{{"reference", first, 0.30},
-                                                                 {"zeta", first, 0.32},
-                                                                 {"reference-rerun", second, 0.28},
-                                                                 {"alpha", second, 0.35},
-                                                                 {"one-scene", R"({"a": {"patches": 11}})", 0.29},
-                                                                 {"unprepared", "", 0.31}}) {
+  for (const auto& [row, config, scenes, matching] :
+       std::vector<std::tuple<std::string, std::string, std::string, double>>{
+           {"reference", ref, first, 0.30},
+           {"zeta", adamw, first, 0.32},
+           {"reference-rerun", ref, second, 0.28},
+           {"alpha", adamw, second, 0.35},
+           {"both", both, second, 0.36},
+           {"one-scene", both, R"({"a": {"patches": 11}})", 0.29},
+           {"unprepared", both, "", 0.31}}) {
     WriteRow(dir / row, config, matching);
     if (!scenes.empty()) Write(dir / row / "scenes.json", scenes);
   }
-  Write(dir / "rows.txt", "# comment\nreference all\nzeta all x=1\nreference-rerun all\n\nalpha all\n");
+  Write(dir / "one-scene" / "data.txt", "/w/scenes/a/dataset\n");
+  Write(dir / "rows.txt", "# comment\nreference all\nzeta all x=1\nreference-rerun all\n\nalpha all\nboth all\n");
   const std::vector<StudyRow> rows = ReadStudy(dir.string());
   std::vector<std::string> names, baselines;
   std::vector<int> preparations;
@@ -94,25 +101,30 @@ TEST(StudyReport, OrderAndPreparations) {
     preparations.push_back(r.preparation);
   }
   // Rows not in the file follow by name.
-  EXPECT_EQ(names, (std::vector<std::string>{"reference", "zeta", "reference-rerun", "alpha", "one-scene",
+  EXPECT_EQ(names, (std::vector<std::string>{"reference", "zeta", "reference-rerun", "alpha", "both", "one-scene",
                                              "unprepared"}));
-  EXPECT_EQ(preparations, (std::vector<int>{1, 1, 2, 2, 2, 0}));
-  EXPECT_EQ(baselines, (std::vector<std::string>{"reference", "reference", "reference-rerun", "reference-rerun",
-                                                 "reference-rerun", "reference"}));
+  EXPECT_EQ(preparations, (std::vector<int>{1, 1, 2, 2, 2, 2, 0}));
+  // reference-rerun: no row of its preparation above, so the closest of all
+  // (reference, unchanged); "both" is one change from alpha; one-scene
+  // differs from "both" only in its data; unprepared is read among all rows.
+  EXPECT_EQ(baselines, (std::vector<std::string>{"", "reference", "reference", "reference-rerun", "alpha", "both",
+                                                 "both"}));
+  EXPECT_EQ(rows[4].changes, "jitter: 2");
+  EXPECT_EQ(rows[5].changes, "");
   const std::string md = StudyReport(dir.string());
-  EXPECT_NE(md.find("(references: `reference` on preparation 1, `reference-rerun` on preparation 2)"),
-            std::string::npos)
-      << md;
-  EXPECT_NE(md.find("| alpha | (none) | 2 scenes, preparation 2 | 3000 | 80.0 / 35.0 (+7.0) / 55.0 |"),
+  EXPECT_NE(md.find("| reference |  | (none) | 2 scenes, preparation 1 | 3000 | 80.0 / 30.0 / 55.0 |"),
             std::string::npos)
       << md;
   // The second reference against the first: the spread between preparations.
-  EXPECT_NE(md.find("| reference-rerun | (none) | 2 scenes, preparation 2 | 3000 | 80.0 / 28.0 (-2.0) / 55.0 |"),
+  EXPECT_NE(md.find("| reference-rerun | `reference` | (none) | 2 scenes, preparation 2 | 3000 | "
+                    "80.0 / 28.0 (-2.0) / 55.0 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| unprepared | (none) | 2 scenes | 3000 | 80.0 / 31.0 (+1.0) / 55.0 |"), std::string::npos)
+  EXPECT_NE(md.find("| alpha | `reference-rerun` | optimizer: adamw | 2 scenes, preparation 2 | 3000 | "
+                    "80.0 / 35.0 (+7.0) / 55.0 |"),
+            std::string::npos)
       << md;
-  EXPECT_NE(md.find("| reference | (none) | 2 scenes, preparation 1 | 3000 | 80.0 / 30.0 / 55.0 |"),
+  EXPECT_NE(md.find("| one-scene | `both` | (none) | 1 scenes, preparation 2 | 3000 | 80.0 / 29.0 (-7.0) / 55.0 |"),
             std::string::npos)
       << md;
 }

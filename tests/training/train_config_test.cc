@@ -78,9 +78,11 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
     std::vector<std::string> overrides;
     for (std::string kv; words >> kv;) overrides.push_back(kv);
     EXPECT_NO_THROW(TrainConfig::FromJson(ApplyConfigOverrides(reference, overrides)).Check()) << line;
-    // Only the reference and its re-runs (reference-*: the spread between runs) change nothing.
+    // The reference and its re-runs (reference-*: the spread between runs)
+    // change nothing; a row on the same data changes something.
     const bool is_reference = name.rfind("reference", 0) == 0;
-    EXPECT_TRUE(overrides.empty() == (is_reference || data != "all")) << "one factor per row: " << line;
+    if (is_reference) EXPECT_TRUE(overrides.empty() && data == "all") << line;
+    if (!is_reference && data == "all") EXPECT_FALSE(overrides.empty()) << "a row that changes nothing: " << line;
   }
   EXPECT_GE(names.size(), 10u);
 }
