@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "evaluation/markdown_table.h"
+#include "evaluation/rows_file.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -27,13 +28,6 @@ struct StudyRowSpec {
   std::vector<std::string> flags;        // words, as the script passes them
 };
 
-std::vector<std::string> Words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> w;
-  for (std::string s; in >> s;) w.push_back(s);
-  return w;
-}
-
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::string cur;
@@ -52,12 +46,9 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 std::vector<StudyRowSpec> ReadRows(const fs::path& path) {
   std::error_code ec;
   Check(fs::is_regular_file(path, ec), path.string() + ": no rows file (scripts/reconstruction_study.sh writes it)");
-  std::istringstream in(ReadFileText(path.string()));
   std::vector<StudyRowSpec> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> w = Words(line);
-    if (w.empty() || w[0][0] == '#') continue;
-    Check(w.size() >= 2, path.string() + ": a row needs a name and its descriptors: '" + line + "'");
+  for (const std::vector<std::string>& w : RowsFileWords(ReadFileText(path.string()))) {
+    Check(w.size() >= 2, path.string() + ": a row needs a name and its descriptors: '" + w[0] + "'");
     rows.push_back({w[0], Split(w[1], ','), std::vector<std::string>(w.begin() + 2, w.end())});
   }
   return rows;

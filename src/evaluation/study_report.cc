@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "evaluation/rows_file.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -107,17 +108,13 @@ std::string Delta(double v, double ref) {
   return s.str();
 }
 
-// Row names in a study's rows file ("name data overrides...", # comments).
+// Row names in a study's rows file ("name data overrides...").
 std::vector<std::string> RowsFileOrder(const fs::path& rows_txt) {
   std::vector<std::string> names;
   std::error_code ec;
   if (!fs::is_regular_file(rows_txt, ec)) return names;
-  std::istringstream in(ReadFileText(rows_txt.string()));
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream words(line);
-    std::string name;
-    if (words >> name && name[0] != '#') names.push_back(name);
-  }
+  for (const std::vector<std::string>& words : RowsFileWords(ReadFileText(rows_txt.string())))
+    names.push_back(words[0]);
   return names;
 }
 
@@ -205,9 +202,9 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
     if (candidates.empty())
       for (size_t j = 0; j < i; ++j)
         if (!std::isnan(rows[j].matching) || j == 0) candidates.push_back(j);
-    size_t best = candidates.front();
+    size_t best = candidates.front(), best_distance = distance(best);
     for (size_t j : candidates)
-      if (distance(j) < distance(best)) best = j;
+      if (const size_t d = distance(j); d < best_distance) best = j, best_distance = d;
     rows[i].baseline = rows[best].name;
     rows[i].changes = Join(Changes(configs[i], configs[best]));
   }
