@@ -3,12 +3,12 @@
 # twice, continues each copy for N steps (same batches: the sampler's rng is
 # in the checkpoint), one in fp32 and one in bf16, and compares their logged
 # losses step by step. Use it before trusting a long bf16 run.
-#   usage: scripts/precision_ab.sh [N] [RUN_DIR]   (default 300 steps, work/runs/geodesc-e2mean-2)
-#   env:   GEODESC_BIN, EXCLUDE (as scripts/train_shipped_model.sh), OUT (default work/precision-ab)
+#   usage: scripts/precision_ab.sh [N] [RUN_DIR]   (default 300 steps, work/runs/geodesc-fixed-hardnet)
+#   env:   GEODESC_BIN, WORK (as scripts/train_shipped_model.sh), OUT (default work/precision-ab)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 n=${1:-300}
-run=${2:-$here/work/runs/geodesc-e2mean-2}
+run=${2:-$here/work/runs/geodesc-fixed-hardnet}
 out=${OUT:-$here/work/precision-ab}
 [ -f "$run/checkpoint.pt" ] || { echo "$run: no checkpoint" >&2; exit 1; }
 bin=${GEODESC_BIN:-$here/build/geodesc}

@@ -17,15 +17,16 @@
 #  5. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
 #     result files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
-#   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-e2mean-2)
-#   env:   GEODESC_BIN, KEEP_AS (default l2net-geodesc-e2mean-1k.gdm), FORCE=1 (ship an
+#   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-fixed-hardnet)
+#   env:   GEODESC_BIN, KEEP_AS (default l2net-geodesc-e2mean.gdm: the default
+#          before the study, geodesc-e2mean-2 at step 12,250), FORCE=1 (ship an
 #          unfinished run), EVAL_ONLY=1 (stop after step 1)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
-run=${1:-work/runs/geodesc-e2mean-2}
+run=${1:-work/runs/geodesc-fixed-hardnet}
 bin=${GEODESC_BIN:-$here/build/geodesc}
-keep=models/${KEEP_AS:-l2net-geodesc-e2mean-1k.gdm}
+keep=models/${KEEP_AS:-l2net-geodesc-e2mean.gdm}
 out=docs/results/restart
 for f in best.gdm last.gdm; do
   [ -f "$run/$f" ] || { echo "$run: no $f (not a training run folder)" >&2; exit 1; }

@@ -11,7 +11,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 mode=${1:?usage: training_state.sh save|restore [RUN_DIR]}
-run=$(realpath -m "${2:-$here/work/runs/geodesc-e2mean-2}")
+run=$(realpath -m "${2:-$here/work/runs/geodesc-fixed-hardnet}")
 bin=${GEODESC_BIN:-$here/build/geodesc}
 state=${STATE_ROOT:-$here/models/training-state}/$(basename "$run")
 # last.gdm too: resuming a finished run writes nothing, so a run restored at its

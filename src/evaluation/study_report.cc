@@ -43,7 +43,8 @@ std::string ValueText(const json& value) {
 // Keys whose value differs from the baseline's, as "key: value"; the run's
 // name and bookkeeping keys do not count as changes.
 std::vector<std::string> Changes(const json& config, const json& baseline) {
-  static const std::set<std::string> kIgnored = {"name", "comment", "threads", "checkpoint_every_s", "precision"};
+  static const std::set<std::string> kIgnored = {"name", "comment", "threads", "checkpoint_every_s",
+                                                 "snapshot_every", "precision"};
   std::vector<std::string> changes;
   for (const auto& [key, value] : config.items()) {
     if (kIgnored.count(key)) continue;

@@ -17,6 +17,7 @@ void TrainConfig::Check() const {
                  "config: invalid learning-rate schedule");
   geodesc::Check(steps >= 1, "config: steps must be >= 1");
   geodesc::Check(validate_every >= 1 && checkpoint_every_s > 0, "config: invalid validation/checkpoint interval");
+  geodesc::Check(snapshot_every >= 0, "config: snapshot_every must be >= 0 (0: no snapshots)");
   geodesc::Check(window_k >= 0, "config: window_k must be >= 0");
   geodesc::Check(precision != Precision::kAuto, "config: precision must be fp32 or bf16");
   set_sampling.Check();
@@ -41,7 +42,7 @@ nlohmann::json TrainConfig::ToJson() const {
           {"jitter_scale", augmentation.jitter_scale}, {"jitter_rotation", augmentation.jitter_rotation},
           {"jitter_anisotropy", augmentation.jitter_anisotropy},
           {"validation_scenes", validation_scenes}, {"validate_every", validate_every},
-          {"checkpoint_every_s", checkpoint_every_s}, {"threads", threads},
+          {"checkpoint_every_s", checkpoint_every_s}, {"snapshot_every", snapshot_every}, {"threads", threads},
           {"precision", PrecisionName(precision)}};
 }
 
@@ -112,6 +113,7 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.validation_scenes = j.value("validation_scenes", c.validation_scenes);
     c.validate_every = Integer(j, "validate_every", c.validate_every);
     c.checkpoint_every_s = Number(j, "checkpoint_every_s", c.checkpoint_every_s);
+    c.snapshot_every = Integer(j, "snapshot_every", c.snapshot_every);
     c.threads = Integer(j, "threads", c.threads);
     std::string precision = j.value("precision", PrecisionName(c.precision));
     geodesc::Check(precision == "fp32" || precision == "bf16", "config: precision must be fp32 or bf16");

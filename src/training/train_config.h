@@ -40,6 +40,10 @@ struct TrainConfig {
   std::vector<std::string> validation_scenes;  // held-out scene names
   int validate_every = 500;
   double checkpoint_every_s = 180;
+  // > 0: also keep the checkpoint and the model of every snapshot_every-th step
+  // in snapshots/, so that a loss spike can be studied (and resumed) from just
+  // before it; the rolling checkpoint.pt keeps only the latest.
+  int snapshot_every = 0;
   int threads = 0;
   // Convolution arithmetic of the steps, fp32 or bf16 (training/autocast.h).
   // An execution setting: a run may switch it on --resume, and the run

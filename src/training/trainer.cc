@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -309,6 +310,17 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       csv.flush();
       DrawTrainingCurves(csv_path, (fs::path(options.out_dir) / "curves.png").string());
       log("step " + std::to_string(step) + ": val FPR95 " + val_fpr + ", match-set top-1 " + val_acc);
+    }
+    if (config.snapshot_every > 0 && step % config.snapshot_every == 0) {
+      const double seconds = seconds_before + run_timer.Seconds();
+      char stem[32];
+      std::snprintf(stem, sizeof(stem), "step-%06d", step);
+      const fs::path dir = fs::path(options.out_dir) / "snapshots";
+      fs::create_directories(dir);
+      ExportModel((dir / (std::string(stem) + ".gdm")).string(), net, config, window_k, level_blur, step, seconds,
+                  validation, data, precision_log, init);
+      WriteCheckpoint((dir / (std::string(stem) + ".pt")).string(), net, optimizer, step, rng, seconds, best,
+                      precision_log, init);
     }
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
       csv.flush();

@@ -7,7 +7,7 @@
 // checkpoint and model cards then record where it came from ("init").
 //
 // Run directory: config.json, checkpoint.pt, log.csv, curves.png, best.gdm,
-// last.gdm.
+// last.gdm, and with snapshot_every snapshots/step-NNNNNN.{pt,gdm}.
 #pragma once
 
 #include <functional>

@@ -20,6 +20,7 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.validation_scenes = {"x"};
   c.precision = Precision::kBf16;
   c.optimizer = OptimizerKind::kAdamW;
+  c.snapshot_every = 250;
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).optimizer, OptimizerKind::kAdamW);
   // Configurations written before the key existed use Adam, as they did.
@@ -106,7 +107,8 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
            {R"({"batch": "tiny"})", "batch must be geometric or random"},
            {R"({"precision": "fp16"})", "precision must be fp32 or bf16"},
            {R"({"precision": "auto"})", "precision must be fp32 or bf16"},
-           {R"({"optimizer": "sgd"})", "optimizer must be adam or adamw"}}) {
+           {R"({"optimizer": "sgd"})", "optimizer must be adam or adamw"},
+           {R"({"snapshot_every": -1})", "snapshot_every must be >= 0"}}) {
     const std::string err =
         testing::ErrorOf([&] { TrainConfig::FromJson(nlohmann::json::parse(c.json)); });
     EXPECT_NE(err.find(c.message), std::string::npos) << c.json << " -> " << err;

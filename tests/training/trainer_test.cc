@@ -150,6 +150,34 @@ TEST_F(TrainerTest, CheckpointIsWrittenOnlyAfterTheLastModel) {
   EXPECT_EQ(ReadModelFile(out + "/last.gdm").card["steps"], 6);
 }
 
+// Snapshots keep every snapshot_every-th step's checkpoint and model beside the
+// rolling checkpoint; the last one is the final checkpoint, and a run resumed
+// from an earlier one (copied in as checkpoint.pt) ends where the straight run did.
+TEST_F(TrainerTest, SnapshotsKeepEveryNthStepAndResumeFromThere) {
+  namespace fs = std::filesystem;
+  TrainConfig config = config_;
+  config.snapshot_every = 2;
+  const std::string out = dir_ + "/snap";
+  Train(config, Options(out));
+  for (int step : {2, 4, 6}) {
+    const std::string stem = out + "/snapshots/step-00000" + std::to_string(step);
+    ASSERT_TRUE(fs::exists(stem + ".pt")) << stem;
+    EXPECT_EQ(ReadModelFile(stem + ".gdm").card["steps"], step);
+  }
+  EXPECT_FALSE(fs::exists(out + "/snapshots/step-000003.pt"));
+  EXPECT_EQ(ReadModelFile(out + "/snapshots/step-000006.gdm").tensors.at("conv0.weight").values,
+            ReadModelFile(out + "/last.gdm").tensors.at("conv0.weight").values);
+  const std::string again = dir_ + "/from-snapshot";
+  fs::create_directories(again);
+  fs::copy_file(out + "/config.json", again + "/config.json");
+  fs::copy_file(out + "/snapshots/step-000002.pt", again + "/checkpoint.pt");
+  TrainOptions o = Options(again);
+  o.resume = true;
+  EXPECT_EQ(Train(config, o).step, 6);
+  EXPECT_EQ(ReadModelFile(again + "/last.gdm").tensors.at("conv0.weight").values,
+            ReadModelFile(out + "/last.gdm").tensors.at("conv0.weight").values);
+}
+
 TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
   TrainOptions o = Options(dir_ + "/run");
   o.stop_at_step = 1;
