@@ -105,9 +105,12 @@ if [ -f "$pca" ]; then
       --pca "$white" "${model[@]}" --json $R/issue25/hpatches-geodesc-d$k-whiten.json
   done
 fi
-# Held-out validation pairs of the training scenes (the runs' validation scenes, never eval/).
+# Held-out validation pairs of the training scenes (the model's own validation scenes, read from
+# its card, so that a model trained on other scenes is never scored on its training data; never eval/).
 val=()
-for s in entry-P10 bundler_kermit; do [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset); done
+for s in $("$bin" info ${1:+"$1"} --get /config/validation_scenes); do
+  [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset)
+done
 if [ ${#val[@]} -gt 0 ]; then
   for d in sift rootsift geodesc "${tfeat[@]}"; do
     m=(); [ $d = geodesc ] && m=("${model[@]}")
