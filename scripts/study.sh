@@ -25,24 +25,18 @@ graf=$eval_data/oxford/graf
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
 json_get() { python3 -c "import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print('\n'.join(v) if isinstance(v, list) else v)" "$@"; }
 steps=${STUDY_STEPS:-$(json_get "$reference" steps)}
-mapfile -t accepted < <(grep -v '^#' configs/training_scenes.txt | awk 'NF {print $1}')
 mapfile -t validation < <(json_get "$reference" validation_scenes)
 
 # The scene folders of a data keyword: all (the accepted scenes), ten (the 10
 # training scenes of the models before the 29-scene data, plus the validation
 # scenes), or a variant cut from the same SfM models (scripts/prepare_variant.sh).
 data_dirs() {
-  local root=$work/scenes names=("${accepted[@]}")
   case $1 in
-    all) ;;
-    ten) names=(berlin bundler_et castle-P19 castle-P30 co3d_apple co3d_teddybear co3d_toytrain monstree
-                sacre_coeur sceaux_castle "${validation[@]}") ;;
-    *) root=$work/scenes-$1 ;;
-  esac
-  for s in "${names[@]}"; do
-    [ -f "$root/$s/dataset/index.bin" ] || { echo "study: $root/$s is not prepared (data '$1')" >&2; return 1; }
-    echo "$root/$s/dataset"
-  done
+    all) scripts/scene_datasets.sh "$work/scenes" ;;
+    ten) scripts/scene_datasets.sh "$work/scenes" berlin bundler_et castle-P19 castle-P30 co3d_apple co3d_teddybear \
+           co3d_toytrain monstree sacre_coeur sceaux_castle "${validation[@]}" ;;
+    *) scripts/scene_datasets.sh "$work/scenes-$1" ;;
+  esac || { echo "study: data '$1' is not prepared" >&2; return 1; }
 }
 
 run_row() {  # run_row NAME DATA [KEY=VALUE...]

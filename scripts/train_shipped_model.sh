@@ -20,13 +20,8 @@ work=${WORK:-$here/work}
 run=${1:-$work/runs/geodesc-fixed-hardnet}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}
-mapfile -t accepted < <(grep -v '^#' "$here/configs/training_scenes.txt" | awk 'NF {print $1}')
-data=()
-for s in "${accepted[@]}"; do
-  d=$work/scenes/$s/dataset
-  [ -f "$d/index.bin" ] || { echo "$d is not prepared: run scripts/prepare_training_data.sh" >&2; exit 1; }
-  data+=("$d")
-done
+dirs=$("$here/scripts/scene_datasets.sh" "$work/scenes")
+mapfile -t data <<< "$dirs"
 "$here/scripts/training_state.sh" restore "$run"
 precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo bf16 || echo fp32)}
 init=()
