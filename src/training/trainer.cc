@@ -313,14 +313,14 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     }
     if (config.snapshot_every > 0 && step % config.snapshot_every == 0) {
       const double seconds = seconds_before + run_timer.Seconds();
-      char stem[32];
-      std::snprintf(stem, sizeof(stem), "step-%06d", step);
+      char name[32];
+      std::snprintf(name, sizeof(name), "step-%06d", step);
       const fs::path dir = fs::path(options.out_dir) / "snapshots";
       fs::create_directories(dir);
-      ExportModel((dir / (std::string(stem) + ".gdm")).string(), net, config, window_k, level_blur, step, seconds,
-                  validation, data, precision_log, init);
-      WriteCheckpoint((dir / (std::string(stem) + ".pt")).string(), net, optimizer, step, rng, seconds, best,
-                      precision_log, init);
+      const std::string stem = (dir / name).string();
+      ExportModel(stem + ".gdm", net, config, window_k, level_blur, step, seconds, validation, data, precision_log,
+                  init);
+      WriteCheckpoint(stem + ".pt", net, optimizer, step, rng, seconds, best, precision_log, init);
     }
     if (checkpoint_timer.Seconds() >= config.checkpoint_every_s || step == last_step) {
       csv.flush();
