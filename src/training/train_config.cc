@@ -15,6 +15,8 @@ void TrainConfig::Check() const {
   geodesc::Check(lambda >= 0 && margin > 0, "config: lambda >= 0 and margin > 0 required");
   geodesc::Check(lr > 0 && weight_decay >= 0 && lr_decay > 0 && lr_decay <= 1 && lr_decay_every > 0,
                  "config: invalid learning-rate schedule");
+  geodesc::Check(lr_linear_from >= -1 && lr_linear_from < steps,
+                 "config: lr_linear_from must be -1 (off) or a step in [0, steps)");
   geodesc::Check(steps >= 1, "config: steps must be >= 1");
   geodesc::Check(validate_every >= 1 && checkpoint_every_s > 0, "config: invalid validation/checkpoint interval");
   geodesc::Check(snapshot_every >= 0, "config: snapshot_every must be >= 0 (0: no snapshots)");
@@ -32,6 +34,7 @@ nlohmann::json TrainConfig::ToJson() const {
           {"alpha", alpha}, {"lambda", lambda}, {"use_e2", use_e2}, {"margin", margin},
           {"optimizer", OptimizerKindName(optimizer)}, {"lr", lr}, {"weight_decay", weight_decay},
           {"lr_decay", lr_decay}, {"lr_decay_every", lr_decay_every},
+          {"lr_linear_from", lr_linear_from},
           {"steps", steps}, {"seed", seed}, {"include_too_similar", include_too_similar},
           {"balanced_pairs", set_sampling.balanced}, {"set_min_separation", set_sampling.min_separation},
           {"window_k", window_k},
@@ -92,6 +95,7 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.weight_decay = Number(j, "weight_decay", c.weight_decay);
     c.lr_decay = Number(j, "lr_decay", c.lr_decay);
     c.lr_decay_every = Integer(j, "lr_decay_every", c.lr_decay_every);
+    c.lr_linear_from = Integer(j, "lr_linear_from", c.lr_linear_from);
     c.steps = Integer(j, "steps", c.steps);
     c.seed = Integer(j, "seed", c.seed);
     c.include_too_similar = j.value("include_too_similar", c.include_too_similar);
@@ -123,6 +127,13 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
   }
   c.Check();
   return c;
+}
+
+double ScheduledLearningRate(const TrainConfig& config, int step) {
+  const auto stepped = [&](int s) { return config.lr * std::pow(config.lr_decay, s / config.lr_decay_every); };
+  if (config.lr_linear_from < 0 || step < config.lr_linear_from) return stepped(step);
+  const int from = config.lr_linear_from;
+  return stepped(from) * static_cast<double>(config.steps - step) / (config.steps - from);
 }
 
 nlohmann::json ApplyConfigOverrides(nlohmann::json config, const std::vector<std::string>& overrides) {

@@ -31,6 +31,11 @@ struct TrainConfig {
   OptimizerKind optimizer = OptimizerKind::kAdam;  // the paper's; see training/optimizer.h
   double lr = 1e-3, weight_decay = 1e-4, lr_decay = 0.9;
   int lr_decay_every = 10000;
+  // >= 0: from this step on the learning rate falls linearly to 0 at `steps`
+  // (HardNet's schedule, there from step 0); -1: the step decay alone. A run
+  // may set or move it on --resume while it still lies ahead: the steps taken
+  // ran under the same rate either way (Train()).
+  int lr_linear_from = -1;
   int steps = 20000;
   uint64_t seed = 1;
   bool include_too_similar = false;
@@ -59,6 +64,10 @@ struct TrainConfig {
 // file's keys before the configuration is checked; VALUE is read as JSON
 // (0.5, true, ["a", "b"]) and otherwise taken as a string (adamw). The
 // controlled training study varies one key of one reference file this way.
+// The learning rate of `step` (0-based): lr x lr_decay^(step / lr_decay_every),
+// then, from lr_linear_from, that step's rate falling linearly towards 0.
+double ScheduledLearningRate(const TrainConfig& config, int step);
+
 TrainConfig ReadTrainConfig(const std::string& path, const std::vector<std::string>& overrides = {});
 nlohmann::json ApplyConfigOverrides(nlohmann::json config, const std::vector<std::string>& overrides);
 

@@ -140,14 +140,37 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   Check(!have_checkpoint || options.resume,
         options.out_dir + ": holds a checkpoint already; pass --resume to continue it or choose another --out");
   Precision stored_precision = config.precision;
+  torch::serialize::InputArchive archive;
+  int checkpoint_step = 0;
   if (have_checkpoint) {
+    try {
+      archive.load_from(checkpoint_path);
+      c10::IValue v;
+      archive.read("step", v);
+      checkpoint_step = static_cast<int>(v.toInt());
+    } catch (const c10::Error& e) {
+      throw Error(checkpoint_path + ": unreadable checkpoint (" + e.what_without_backtrace() + ")");
+    }
     nlohmann::json stored = nlohmann::json::parse(ReadFileText(config_path), nullptr, false);
     Check(!stored.is_discarded() && stored.is_object(), config_path + ": not a JSON object");
     TrainConfig before = TrainConfig::FromJson(stored);  // defaults for keys added since the run began
     stored_precision = before.precision;
     before.precision = config.precision;  // an execution setting, free to change (recorded below)
+    // The linear decay may be set or moved while both starts lie ahead: every
+    // step taken had the same rate, so the run equals one begun with the new value.
+    const auto ahead = [&](int from) { return from < 0 || from >= checkpoint_step; };
+    const bool schedule_moved = before.lr_linear_from != config.lr_linear_from;
+    if (schedule_moved) {
+      Check(ahead(before.lr_linear_from) && ahead(config.lr_linear_from),
+            config_path + ": lr_linear_from cannot change to " + std::to_string(config.lr_linear_from) +
+                " at step " + std::to_string(checkpoint_step) + " (the steps taken would have had another rate)");
+      before.lr_linear_from = config.lr_linear_from;
+    }
     Check(before.ToJson() == config.ToJson(), config_path + ": the run was started with a different configuration");
-    if (stored_precision != config.precision) WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
+    if (stored_precision != config.precision || schedule_moved)
+      WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
+    if (schedule_moved)
+      log("lr_linear_from " + std::to_string(config.lr_linear_from) + " from step " + std::to_string(checkpoint_step));
   } else {
     WriteFileAtomic(config_path, config.ToJson().dump(2) + "\n");
   }
@@ -195,18 +218,13 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   nlohmann::json precision_log = nlohmann::json::array();
   nlohmann::json init;  // null, or the model file the run started from
   if (have_checkpoint) {
-    torch::serialize::InputArchive archive, model_archive, optim_archive;
-    try {
-      archive.load_from(checkpoint_path);
-    } catch (const c10::Error& e) {
-      throw Error(checkpoint_path + ": unreadable checkpoint (" + e.what_without_backtrace() + ")");
-    }
+    torch::serialize::InputArchive model_archive, optim_archive;
     archive.read("model", model_archive);
     archive.read("optimizer", optim_archive);
     net->load(model_archive);
     optimizer.load(optim_archive);
     c10::IValue v;
-    archive.read("step", v); step = static_cast<int>(v.toInt());
+    step = checkpoint_step;
     archive.read("rng", v); { std::istringstream s(v.toStringRef()); s >> rng; }
     archive.read("seconds", v); seconds_before = v.toDouble();
     archive.read("best", v); best = nlohmann::json::parse(v.toStringRef());
@@ -268,7 +286,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
   const int warmup = init.is_null() ? 0 : init.value("lr_warmup_steps", 0);
   while (step < last_step) {
     Timer step_timer;
-    double lr = config.lr * std::pow(config.lr_decay, step / config.lr_decay_every);
+    double lr = ScheduledLearningRate(config, step);
     // Ramp up after a start from a model file (TrainOptions::init_warmup_steps).
     if (step - init_step < warmup) lr *= static_cast<double>(step - init_step + 1) / (warmup + 1);
     SetLearningRate(optimizer, lr);

@@ -21,6 +21,7 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.precision = Precision::kBf16;
   c.optimizer = OptimizerKind::kAdamW;
   c.snapshot_every = 250;
+  c.lr_linear_from = 1000;
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).optimizer, OptimizerKind::kAdamW);
   // Configurations written before the key existed use Adam, as they did.
@@ -28,6 +29,28 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).precision, Precision::kBf16);
   // Configurations written before the key existed train in fp32.
   EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).precision, Precision::kFp32);
+}
+
+TEST(TrainConfig, LearningRateStepsDownThenFallsLinearlyToZero) {
+  TrainConfig c;
+  c.lr = 1e-3;
+  c.lr_decay = 0.5;
+  c.lr_decay_every = 10;
+  c.steps = 40;
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 0), 1e-3);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 9), 1e-3);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 10), 5e-4);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 39), 1.25e-4);  // off: the step decay alone
+  c.lr_linear_from = 20;  // from 2.5e-4 at step 20 to 0 at step 40
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 19), 5e-4);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 20), 2.5e-4);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 30), 1.25e-4);  // no step decay once linear
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 39), 2.5e-4 / 20);
+  c.lr_linear_from = 0;  // HardNet's: linear over the whole run
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 0), 1e-3);
+  EXPECT_DOUBLE_EQ(ScheduledLearningRate(c, 30), 2.5e-4);
+  // Configurations written before the key existed keep the step decay.
+  EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).lr_linear_from, -1);
 }
 
 TEST(TrainConfig, ShippedConfigurationsParse) {
@@ -108,7 +131,9 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
            {R"({"precision": "fp16"})", "precision must be fp32 or bf16"},
            {R"({"precision": "auto"})", "precision must be fp32 or bf16"},
            {R"({"optimizer": "sgd"})", "optimizer must be adam or adamw"},
-           {R"({"snapshot_every": -1})", "snapshot_every must be >= 0"}}) {
+           {R"({"snapshot_every": -1})", "snapshot_every must be >= 0"},
+           {R"({"lr_linear_from": -2})", "lr_linear_from must be -1 (off) or a step in [0, steps)"},
+           {R"({"steps": 100, "lr_linear_from": 100})", "lr_linear_from must be -1"}}) {
     const std::string err =
         testing::ErrorOf([&] { TrainConfig::FromJson(nlohmann::json::parse(c.json)); });
     EXPECT_NE(err.find(c.message), std::string::npos) << c.json << " -> " << err;

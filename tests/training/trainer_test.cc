@@ -188,6 +188,30 @@ TEST_F(TrainerTest, ChangedConfigurationIsRefusedOnResume) {
   EXPECT_THROW(Train(other, o), Error);
 }
 
+// The linear decay may be set on resume while it lies ahead: the result is the
+// run that had it from the start. Once a step it would change is taken, it may not.
+TEST_F(TrainerTest, LinearDecaySetOnResumeEqualsTheRunThatHadItFromTheStart) {
+  TrainConfig decayed = config_;
+  decayed.lr_linear_from = 3;
+  Train(decayed, Options(dir_ + "/straight"));
+  TrainOptions o = Options(dir_ + "/moved");
+  o.stop_at_step = 2;
+  Train(config_, o);
+  o.resume = true;
+  o.stop_at_step = 0;
+  EXPECT_EQ(Train(decayed, o).step, 6);
+  EXPECT_EQ(ReadModelFile(dir_ + "/moved/last.gdm").tensors.at("conv0.weight").values,
+            ReadModelFile(dir_ + "/straight/last.gdm").tensors.at("conv0.weight").values);
+  EXPECT_EQ(ReadModelFile(dir_ + "/moved/last.gdm").card["config"]["lr_linear_from"], 3);
+  TrainOptions late = Options(dir_ + "/late");
+  late.stop_at_step = 4;
+  Train(config_, late);
+  late.resume = true;
+  late.stop_at_step = 0;
+  const std::string e = testing::ErrorOf([&] { Train(decayed, late); });
+  EXPECT_NE(e.find("lr_linear_from cannot change to 3 at step 4"), std::string::npos) << e;
+}
+
 // Where oneDNN cannot run bf16, a bf16 run is refused before it writes anything.
 TEST_F(TrainerTest, Bf16RefusedBeforeAnythingIsWritten) {
   GEODESC_SKIP_WITH_BF16();
