@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """A Markdown table of a training run's checkpoints, one row per step, from the
 JSON files that scripts/eval_checkpoint.sh leaves in a folder
-(<benchmark>-step<N>.json): held-out top-1, HPatches-format V / M / R, Oxford
+(<benchmark>-step<N>.json): held-out top-1, matching on warps of the held-out
+scenes' photos (our AP and nearest-neighbour accuracy, SIFT's AP on the same
+warps), HPatches-format V / M / R, Oxford
 matching score / recall, graf 1-3 correct matches, and the two Strecha SfM
 scenes (registered / images, points). A benchmark not run at a step shows "-".
 Prints to stdout.
@@ -34,12 +36,31 @@ def cell(r, name, fmt):
     return fmt(r[name]) if name in r else "-"
 
 
+def warps_ap(curve, samples):
+    """Matching AP of the keypoints' nearest neighbours ranked by their ratio, as
+    HPatches' matching task ranks them: precision at each correct match over
+    all judged keypoints (a keypoint has one true match), on the ratio grid of
+    `eval ratio` (0.50 ... 1.00; what lies below 0.50 counts at 0.50's precision)."""
+    ap, before = 0.0, 0
+    for p in curve:
+        ap += p["precision"] * (p["correct"] - before)
+        before = p["correct"]
+    return ap / samples
+
+
+def warps(d, descriptor):
+    c = d["descriptors"][descriptor]
+    return warps_ap(c["curve"], c["samples"]), c["curve"][-1]["precision"]
+
+
 def sfm(d):
     return f"{d['registered_images']}/{d['images']}, {d['sparse_points']:,}"
 
 
 columns = [
     ("held-out top-1 %", lambda r: cell(r, "patches", lambda d: f"{100 * d['metrics']['matchset_accuracy']:.2f}")),
+    ("held-out warps AP / NN % (SIFT AP)", lambda r: cell(r, "warps", lambda d: "{:.1f} / {:.1f} ({:.1f})".format(
+        100 * warps(d, "geodesc")[0], 100 * warps(d, "geodesc")[1], 100 * warps(d, "sift")[0]))),
     ("HPatches-format V / M / R", lambda r: cell(r, "hpatches", lambda d: " / ".join(
         f"{100 * d['mean'][k]:.1f}" for k in ("verification", "matching", "retrieval")))),
     ("Oxford MS / recall %", lambda r: cell(r, "homography", lambda d: " / ".join(

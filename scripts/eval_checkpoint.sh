@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # A short benchmark of one training checkpoint, for following a long run
 # (models/README.md, "The continuation"): held-out validation with 512 match
-# sets, HPatches-format mAP, Oxford matching score, graf 1-3 through `geodesc
-# match`, and both Strecha SfM scenes. About 5 minutes on 2 cores. Results go
-# to OUT_DIR/<benchmark>-step<N>.json (N read from the model file); existing
-# ones are kept, so it can be re-run after an interruption.
+# sets; image matching on random warps of the held-out scenes' photos (`eval
+# ratio --synthetic`, SIFT on the same keypoints beside it: a held-out measure
+# of whole-image matching like the benchmarks'); HPatches-format mAP, Oxford
+# matching score, graf 1-3 through `geodesc match`, and both Strecha SfM
+# scenes. About 8 minutes on 2 cores. Results go to
+# OUT_DIR/<benchmark>-step<N>.json (N read from the model file; tabled by
+# scripts/checkpoint_table.py); existing ones are kept, so it can be re-run
+# after an interruption.
 #   usage: scripts/eval_checkpoint.sh MODEL.gdm [OUT_DIR]   (default docs/results/continuation)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval),
-#          HELD_OUT_ONLY=1 (only the held-out validation: scripts/ship_model.sh's choice)
+#          HELD_OUT_ONLY=1 (only the two held-out measures: scripts/ship_model.sh's choice)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -21,8 +25,11 @@ graf=/usr/share/doc/opencv-doc/examples/data
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
 step=$("$bin" info "$model" --get /steps)
 # Held out by the model's own training run (its card's configuration).
-val=()
-while read -r s; do val+=("$here/work/scenes/$s/dataset"); done < <("$bin" info "$model" --get /config/validation_scenes)
+val=() val_images=()
+while read -r s; do
+  val+=("$here/work/scenes/$s/dataset")
+  val_images+=("$here/../shared/data/train/$s/images")
+done < <("$bin" info "$model" --get /config/validation_scenes)
 [ ${#val[@]} -gt 0 ] || { echo "$model: its card names no validation scenes" >&2; exit 1; }
 mkdir -p "$out"
 run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
@@ -32,6 +39,9 @@ run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
   "$@" --json "$json"
 }
 run patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
+# 2,048 keypoints at most 768 px wide: a fifth of the default's cost, for a measure taken at every snapshot.
+run warps "$bin" eval ratio --model "$model" --data '' --synthetic "${val_images[@]}" --max-keypoints 2048 \
+  --max-side 768
 [ "${HELD_OUT_ONLY:-0}" = 1 ] && exit 0
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
 run hpatches "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford"

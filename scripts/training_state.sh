@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A training run's resumable state (checkpoint with the Adam state, config,
-# log, the best-so-far and the latest model) kept in models/training-state/<run>/ so that it
+# log, the best-so-far and the latest model, and the models of its snapshots:
+# the candidates scripts/ship_model.sh chooses among) kept in models/training-state/<run>/ so that it
 # can be committed: a new machine keeps only the repository.
 #   save:    copies RUN's state there (stop the run first, after a checkpoint)
 #   restore: copies it back into RUN if RUN has no checkpoint of its own
@@ -23,6 +24,15 @@ copy() {  # copy FROM TO: each state file that exists, through a temporary name
   for f in "${files[@]}"; do
     [ -f "$1/$f" ] || continue
     cp "$1/$f" "$2/.$f.tmp" && mv "$2/.$f.tmp" "$2/$f"
+  done
+  # Snapshot models (2.7 MB each; their 16 MB checkpoints stay behind).
+  for f in "$1"/snapshots/step-*.gdm; do
+    [ -f "$f" ] || continue
+    mkdir -p "$2/snapshots"
+    local name
+    name=$(basename "$f")
+    [ -f "$2/snapshots/$name" ] && cmp -s "$f" "$2/snapshots/$name" && continue
+    cp "$f" "$2/snapshots/.$name.tmp" && mv "$2/snapshots/.$name.tmp" "$2/snapshots/$name"
   done
 }
 
