@@ -48,9 +48,12 @@ def warps_ap(curve, samples):
     return ap / samples
 
 
-def warps(d, descriptor):
-    c = d["descriptors"][descriptor]
-    return warps_ap(c["curve"], c["samples"]), c["curve"][-1]["precision"]
+def warps(d):
+    """Our AP / nearest-neighbour accuracy (the curve's end, ratio 1.00), and SIFT's AP."""
+    ours, sift = d["descriptors"]["geodesc"], d["descriptors"]["sift"]
+    return "{:.1f} / {:.1f} ({:.1f})".format(100 * warps_ap(ours["curve"], ours["samples"]),
+                                             100 * ours["curve"][-1]["precision"],
+                                             100 * warps_ap(sift["curve"], sift["samples"]))
 
 
 def sfm(d):
@@ -59,8 +62,7 @@ def sfm(d):
 
 columns = [
     ("held-out top-1 %", lambda r: cell(r, "patches", lambda d: f"{100 * d['metrics']['matchset_accuracy']:.2f}")),
-    ("held-out warps AP / NN % (SIFT AP)", lambda r: cell(r, "warps", lambda d: "{:.1f} / {:.1f} ({:.1f})".format(
-        100 * warps(d, "geodesc")[0], 100 * warps(d, "geodesc")[1], 100 * warps(d, "sift")[0]))),
+    ("held-out warps AP / NN % (SIFT AP)", lambda r: cell(r, "warps", warps)),
     ("HPatches-format V / M / R", lambda r: cell(r, "hpatches", lambda d: " / ".join(
         f"{100 * d['mean'][k]:.1f}" for k in ("verification", "matching", "retrieval")))),
     ("Oxford MS / recall %", lambda r: cell(r, "homography", lambda d: " / ".join(

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A training run's resumable state (checkpoint with the Adam state, config,
-# log, the best-so-far and the latest model, and the models of its snapshots:
-# the candidates scripts/ship_model.sh chooses among) kept in models/training-state/<run>/ so that it
+# log, the best-so-far and the latest model, and the models of its snapshots,
+# so that they can still be measured after work/ is gone) kept in models/training-state/<run>/ so that it
 # can be committed: a new machine keeps only the repository.
 #   save:    copies RUN's state there (stop the run first, after a checkpoint)
 #   restore: copies it back into RUN if RUN has no checkpoint of its own
@@ -19,21 +19,24 @@ state=${STATE_ROOT:-$here/models/training-state}/$(basename "$run")
 # last step would otherwise have no last.gdm for scripts/ship_model.sh.
 files=(checkpoint.pt config.json log.csv best.gdm last.gdm ORIGIN.txt)
 
-copy() {  # copy FROM TO: each state file that exists, through a temporary name
+put() {  # put FILE DIR: FILE into DIR through a temporary name, unless DIR holds it unchanged
+  local name
+  name=$(basename "$1")
+  mkdir -p "$2"
+  cmp -s "$1" "$2/$name" && return
+  cp "$1" "$2/.$name.tmp" && mv "$2/.$name.tmp" "$2/$name"
+}
+
+copy() {  # copy FROM TO: each state file that exists
   mkdir -p "$2"
   for f in "${files[@]}"; do
-    [ -f "$1/$f" ] || continue
-    cp "$1/$f" "$2/.$f.tmp" && mv "$2/.$f.tmp" "$2/$f"
+    [ -f "$1/$f" ] && put "$1/$f" "$2"
   done
   # Snapshot models (2.7 MB each; their 16 MB checkpoints stay behind).
   for f in "$1"/snapshots/step-*.gdm; do
-    [ -f "$f" ] || continue
-    mkdir -p "$2/snapshots"
-    local name
-    name=$(basename "$f")
-    [ -f "$2/snapshots/$name" ] && cmp -s "$f" "$2/snapshots/$name" && continue
-    cp "$f" "$2/snapshots/.$name.tmp" && mv "$2/snapshots/.$name.tmp" "$2/snapshots/$name"
+    [ -f "$f" ] && put "$f" "$2/snapshots"
   done
+  return 0
 }
 
 case $mode in

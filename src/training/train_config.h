@@ -60,14 +60,14 @@ struct TrainConfig {
   static TrainConfig FromJson(const nlohmann::json& j);  // unknown keys are an error
 };
 
-// `overrides` are KEY=VALUE strings (`geodesc train --set`), applied over the
-// file's keys before the configuration is checked; VALUE is read as JSON
-// (0.5, true, ["a", "b"]) and otherwise taken as a string (adamw). The
-// controlled training study varies one key of one reference file this way.
 // The learning rate of `step` (0-based): lr x lr_decay^(step / lr_decay_every),
 // then, from lr_linear_from, that step's rate falling linearly towards 0.
 double ScheduledLearningRate(const TrainConfig& config, int step);
 
+// `overrides` are KEY=VALUE strings (`geodesc train --set`), applied over the
+// file's keys before the configuration is checked; VALUE is read as JSON
+// (0.5, true, ["a", "b"]) and otherwise taken as a string (adamw). The
+// controlled training study varies one key of one reference file this way.
 TrainConfig ReadTrainConfig(const std::string& path, const std::vector<std::string>& overrides = {});
 nlohmann::json ApplyConfigOverrides(nlohmann::json config, const std::vector<std::string>& overrides);
 
