@@ -307,19 +307,22 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
     const double patches_per_s = 2.0 * b / step_timer.Seconds();
 
     std::string val_fpr, val_acc;
-    bool validated = false;
+    bool validated = false, improved = false;
     if (!val_scenes.empty() && (step % config.validate_every == 0 || step == last_step)) {
       validation = ValidateNetwork(net, val_scenes, val);
       validation["step"] = step;
       val_fpr = std::to_string(validation["fpr95"].get<double>());
       val_acc = std::to_string(validation["matchset_accuracy"].get<double>());
       validated = true;
-      if (validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>()) {
-        best = validation;
-        ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, level_blur, step,
-                    seconds_before + run_timer.Seconds(), validation, data, precision_log, init);
-      }
+      improved = validation["matchset_accuracy"].get<double>() > best["matchset_accuracy"].get<double>();
+      if (improved) best = validation;
     }
+    // One time for every file this step writes: the same weights then make the
+    // same model file (and id) whether written as best, snapshot or last.
+    const double seconds = seconds_before + run_timer.Seconds();
+    if (improved)
+      ExportModel((fs::path(options.out_dir) / "best.gdm").string(), net, config, window_k, level_blur, step, seconds,
+                  validation, data, precision_log, init);
     csv << step << ',' << loss.item<double>() << ',' << e1.item<double>() << ',' << e2.item<double>() << ',' << lr
         << ',' << patches_per_s << ',' << val_fpr << ',' << val_acc << '\n';
     if (validated) {
@@ -330,7 +333,6 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       log("step " + std::to_string(step) + ": val FPR95 " + val_fpr + ", match-set top-1 " + val_acc);
     }
     if (config.snapshot_every > 0 && step % config.snapshot_every == 0) {
-      const double seconds = seconds_before + run_timer.Seconds();
       char name[32];
       std::snprintf(name, sizeof(name), "step-%06d", step);
       const fs::path dir = fs::path(options.out_dir) / "snapshots";
@@ -346,7 +348,6 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
       // two writes, a resume redoes these steps and rewrites last.gdm. The other
       // order could leave a final checkpoint with a stale last.gdm (the kill tests
       // found one), and resuming at the last step writes nothing.
-      const double seconds = seconds_before + run_timer.Seconds();  // one time for both files
       ExportModel((fs::path(options.out_dir) / "last.gdm").string(), net, config, window_k, level_blur, step, seconds,
                   validation, data, precision_log, init);
       WriteCheckpoint(checkpoint_path, net, optimizer, step, rng, seconds, best, precision_log, init);

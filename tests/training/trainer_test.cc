@@ -165,8 +165,8 @@ TEST_F(TrainerTest, SnapshotsKeepEveryNthStepAndResumeFromThere) {
     EXPECT_EQ(ReadModelFile(stem + ".gdm").card["steps"], step);
   }
   EXPECT_FALSE(fs::exists(out + "/snapshots/step-000003.pt"));
-  EXPECT_EQ(ReadModelFile(out + "/snapshots/step-000006.gdm").tensors.at("conv0.weight").values,
-            ReadModelFile(out + "/last.gdm").tensors.at("conv0.weight").values);
+  // The last snapshot and last.gdm are one model: the same file, so the same id.
+  EXPECT_EQ(ReadModelFile(out + "/snapshots/step-000006.gdm").id, ReadModelFile(out + "/last.gdm").id);
   const std::string again = dir_ + "/from-snapshot";
   fs::create_directories(again);
   fs::copy_file(out + "/config.json", again + "/config.json");
