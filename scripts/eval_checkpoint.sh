@@ -24,6 +24,7 @@ eval_data=$here/../shared/data/eval
 graf=/usr/share/doc/opencv-doc/examples/data
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
 step=$("$bin" info "$model" --get /steps)
+id=$("$bin" info "$model" | awk '$1 == "id:" {print $2}')
 # Held out by the model's own training run (its card's configuration).
 val=() val_images=()
 while read -r s; do
@@ -32,9 +33,14 @@ while read -r s; do
 done < <("$bin" info "$model" --get /config/validation_scenes)
 [ ${#val[@]} -gt 0 ] || { echo "$model: its card names no validation scenes" >&2; exit 1; }
 mkdir -p "$out"
-run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists
+run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists (of this model: another's is refused)
   local json=$out/$1-step$step.json; shift
-  [ -f "$json" ] && { echo "have $json"; return; }
+  if [ -f "$json" ]; then
+    local had
+    had=$(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print(j.get("model") or j.get("model_id") or "")' "$json")
+    [ -z "$had" ] || [ "$had" = "$id" ] || { echo "$json: of model $had, not $id (another run at step $step: use another OUT_DIR)" >&2; exit 1; }
+    echo "have $json"; return
+  fi
   echo "== $json"
   "$@" --json "$json"
 }

@@ -112,6 +112,12 @@ for s in $("$bin" info ${1:+"$1"} --get /config/validation_scenes); do
   [ -f work/scenes/$s/dataset/index.bin ] && val+=(work/scenes/$s/dataset)
 done
 if [ ${#val[@]} -gt 0 ]; then
+  # A held-out figure measured on other scenes (an earlier default's validation scenes) is not
+  # comparable: it is measured again here, or left out where its model is gone.
+  for f in $R/patches-*.json; do
+    python3 -c 'import json,sys; sys.exit(json.load(open(sys.argv[1]))["scenes"] != sys.argv[2:])' "$f" \
+      $("$bin" info ${1:+"$1"} --get /config/validation_scenes) || { echo "$f: other scenes, measured again"; rm -f "$f" "${f%.json}.png"; }
+  done
   for d in sift rootsift geodesc "${tfeat[@]}"; do
     m=(); [ $d = geodesc ] && m=("${model[@]}")
     run $R/patches-$d.json "$bin" eval patches --data "${val[@]}" --match-sets 256 --descriptor $d "${m[@]}" \

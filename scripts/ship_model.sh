@@ -2,20 +2,24 @@
 # Makes a finished training run's model the default (issue 4; models/README.md):
 #  1. chooses between the run's best.gdm (its best 250-step validation) and last.gdm by
 #     the held-out evaluation of scripts/eval_checkpoint.sh (512 match sets of the
-#     validation scenes: top-1 within match sets, ties to the later step). Only held-out
-#     training scenes decide, never eval/, so the benchmarks below cannot pick the model;
+#     validation scenes: top-1 within match sets, ties to the later step; the JSONs go to
+#     docs/results/ship/<run>/). Only held-out training scenes decide, never eval/, so the
+#     benchmarks below cannot pick the model;
 #  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
 #     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
 #     on random warps of the images of its own held-out validation scenes
 #     (../shared/data/train/SCENE/images; `geodesc eval ratio --synthetic ... --store-in`),
-#     never on eval/; the figures go to docs/results/restart/ratio-calibration.json;
+#     never on eval/; the figures go to docs/results/issue25/ratio-calibration.json (where
+#     docs/BEYOND_THE_PAPER.md reads them);
 #  3. keeps the current default as models/$KEEP_AS (unless that file exists), and installs
 #     the calibrated choice as models/geodesc.gdm (copy to a temporary file, then rename);
 #  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims; issue 25)
 #     on training-scene images only (`geodesc train-pca`), and its VLAD retrieval codebook
 #     (models/geodesc-vlad64.gdv, `geodesc train-codebook`; issue 26);
-#  5. runs scripts/run_benchmarks.sh, which measures the new default into the "-geodesc"
-#     result files and regenerates docs/RESULTS.md.
+#  5. renames the old default's "-geodesc" result files after its id
+#     (scripts/retire_default_results.py: it stays in docs/RESULTS.md beside the new one),
+#     then runs scripts/run_benchmarks.sh, which measures the new default into new
+#     "-geodesc" files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
 #   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-fixed-hardnet)
 #   env:   GEODESC_BIN, KEEP_AS (default l2net-geodesc-e2mean.gdm: the default
@@ -27,7 +31,9 @@ cd "$here"
 run=${1:-work/runs/geodesc-fixed-hardnet}
 bin=${GEODESC_BIN:-$here/build/geodesc}
 keep=models/${KEEP_AS:-l2net-geodesc-e2mean.gdm}
-out=docs/results/restart
+# Its own folder: eval_checkpoint.sh keeps a result that exists, and another run's at the
+# same step must not stand for this one's (it also refuses a file of another model).
+out=docs/results/ship/$(basename "$run")
 for f in best.gdm last.gdm; do
   [ -f "$run/$f" ] || { echo "$run: no $f (not a training run folder)" >&2; exit 1; }
 done
@@ -61,11 +67,13 @@ for s in $("$bin" info "$choice" --get /config/validation_scenes); do
 done
 [ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
 "$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
-  --json "$out/ratio-calibration.json"
+  --json docs/results/issue25/ratio-calibration.json
 choice=$tmp/calibrated.gdm
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"
 cp "$choice" models/geodesc.gdm.tmp
 mv models/geodesc.gdm.tmp models/geodesc.gdm
+new_id=$("$bin" info models/geodesc.gdm | awk '$1 == "id:" {print $2}')
+python3 scripts/retire_default_results.py "$new_id"
 "$bin" info | head -5
 "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
   --out models/geodesc.pca
