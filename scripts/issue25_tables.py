@@ -41,9 +41,9 @@ def part3():
     if not cal:
         return out + ["(not measured)", ""]
     out += [
-        "`geodesc eval ratio --data '' --synthetic ../shared/data/train/entry-P10/images "
-        "../shared/data/train/bundler_kermit/images --store-in M.gdm` (what `scripts/ship_model.sh` now runs "
-        "for the model it ships, on that model's own validation scenes, held out from its training): each of "
+        "`geodesc eval ratio --data '' --synthetic ../shared/data/train/SCENE/images ... --store-in M.gdm` "
+        "(what `scripts/ship_model.sh` runs for the model it ships, on the photos of that model's own "
+        "validation scenes, held out from its training): each of "
         f"the {cal['synthetic_images']} images against {cal['synthetic_warps']} random warps of itself "
         "(rotation up to 30 degrees, scale 2^±0.5, corners moved by up to 8 % of the shorter side, gain ±20 %, "
         "offset ±15, noise σ 2; `evaluation/synthetic_pairs.h`), nearest-neighbour matches correct within 3 px "
@@ -62,8 +62,8 @@ def part3():
     stored = round(cal["matching_ratio"], 3)
     rows = []
     for k in range(2, 7):
-        a = load(os.path.join(I, f"graf1-{k}-r089.json"))
-        b = load(os.path.join(I, f"graf1-{k}-rcal.json"))
+        a = load(os.path.join(I, f"graf1-{k}-geodesc-r089.json"))
+        b = load(os.path.join(I, f"graf1-{k}-geodesc-rcal.json"))
         if not a or not b:
             continue
         cells = [f"1 -> {k}"]
@@ -78,8 +78,8 @@ def part3():
                 table(["pair", "ratio 0.89", f"ratio {stored}"], rows), ""]
     rows = []
     for label, path in [("none (the paper's protocol, docs/RESULTS.md)", os.path.join(R, "sfm-herzjesu-P8-geodesc.json")),
-                        ("0.89", os.path.join(I, "sfm-herzjesu-ratio-0.89.json")),
-                        (str(stored), os.path.join(I, f"sfm-herzjesu-ratio-{stored}.json"))]:
+                        ("0.89", os.path.join(I, "sfm-herzjesu-P8-geodesc-r089.json")),
+                        (str(stored), os.path.join(I, "sfm-herzjesu-P8-geodesc-rcal.json"))]:
         s = load(path)
         if not s:
             continue
@@ -234,6 +234,9 @@ def part1():
     names = sorted(k for k, v in views.items() if "views" in v)
     if not names:
         return out + ["(not measured)", ""]
+    # views.json names no model: it was measured once, before the default changed.
+    out += ["Measured in December 2026 with the default of then, model 0269be25 (now "
+            "`models/l2net-geodesc-e2mean.gdm`). It has not been measured again for the current default.", ""]
     out += ["`geodesc match img1 imgN --geometry homography --gt-homography H1toNp --view-synthesis`: the plain "
             "match first; where it verifies fewer than 50 inliers, 17 synthetic views of each image (tilts √2, 2, "
             "2√2, rotations every 72/t degrees, 2,048 keypoints each; `describe/view_synthesis.h`) are matched "

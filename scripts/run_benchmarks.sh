@@ -105,6 +105,25 @@ if [ -f "$pca" ]; then
       --pca "$white" "${model[@]}" --json $R/issue25/hpatches-geodesc-d$k-whiten.json
   done
 fi
+# The shipped model's stored ratio against the paper's 0.89 (docs/BEYOND_THE_PAPER.md, part 3):
+# graf 1 -> k through `geodesc match`, and Herzjesu SfM with a ratio test. Only for the shipped
+# model: its files are "-geodesc" ones, renamed after its id when another ships.
+if [ $# -eq 0 ]; then
+  for k in 2 3 4 5 6; do
+    for r in r089 rcal; do
+      a=(); [ $r = r089 ] && a=(--ratio 0.89)
+      run $R/issue25/graf1-$k-geodesc-$r.json "$bin" match "$graf/img1.png" "$graf/img$k.png" "${a[@]}" \
+        --geometry homography --gt-homography "$graf/H1to${k}p.xml" --json $R/issue25/graf1-$k-geodesc-$r.json
+    done
+  done
+  for r in r089 rcal; do
+    a=(--default-ratio); [ $r = r089 ] && a=(--ratio 0.89)
+    out=$R/issue25/sfm-herzjesu-P8-geodesc-$r.json
+    [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-$r"
+    run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-$r" \
+      "${a[@]}" --json "$out"
+  done
+fi
 # Held-out validation pairs of the training scenes (the model's own validation scenes, read from
 # its card, so that a model trained on other scenes is never scored on its training data; never eval/).
 val=()

@@ -67,7 +67,7 @@ for s in $("$bin" info "$choice" --get /config/validation_scenes); do
 done
 [ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
 "$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
-  --json docs/results/issue25/ratio-calibration.json
+  --json docs/results/issue25/ratio-calibration.json --plot docs/results/issue25/ratio-calibration.png
 choice=$tmp/calibrated.gdm
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"
 cp "$choice" models/geodesc.gdm.tmp
