@@ -34,8 +34,10 @@ def test_match_is_the_cli_match(cli_outputs, features):
     np.testing.assert_array_equal(result["matches"], expected[:, :2].astype(np.int64))
     np.testing.assert_allclose(result["distances"], expected[:, 2], rtol=1e-5)
     np.testing.assert_array_equal(result["inliers"], expected[:, 3] != 0)
-    # The bare matcher gives the same putative matches.
-    matches, distances = geodesc.match(features[0].descriptors, features[1].descriptors)
+    # The bare matcher gives the same putative matches at the model's ratio (bare arrays carry
+    # no model, so it is passed; the CLI used the shipped model's, or 0.89 without one).
+    ratio = geodesc.Model().matching_ratio or 0.89
+    matches, distances = geodesc.match(features[0].descriptors, features[1].descriptors, ratio=ratio)
     np.testing.assert_array_equal(matches, result["matches"])
     np.testing.assert_array_equal(distances, result["distances"])
 
