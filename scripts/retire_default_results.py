@@ -26,6 +26,8 @@ def main():
     new_id = sys.argv[1]
     results = sys.argv[2] if len(sys.argv) == 3 else os.path.join(os.path.dirname(__file__), "..", "docs", "results")
     files = glob.glob(os.path.join(results, "*-geodesc*.json")) + glob.glob(os.path.join(results, "issue25", "*-geodesc*.json"))
+    # Every file is checked before any moves, so that a refusal leaves the folder as it was.
+    moves = []
     for path in sorted(files):
         old = model_id(path)
         if not old:
@@ -39,9 +41,10 @@ def main():
             dst = os.path.join(folder, name.replace("-geodesc", "-" + old[:8], 1))
             if os.path.exists(dst):
                 sys.exit(f"{dst}: exists already, not overwritten")
-            os.rename(src, dst)
-            print(f"{src} -> {dst}")
-
+            moves.append((src, dst))
+    for src, dst in moves:
+        os.rename(src, dst)
+        print(f"{src} -> {dst}")
 
 if __name__ == "__main__":
     main()
