@@ -11,7 +11,8 @@
 #     (../shared/data/train/SCENE/images; `geodesc eval ratio --synthetic ... --store-in`),
 #     never on eval/; the figures go to docs/results/issue25/ratio-calibration.json (where
 #     docs/BEYOND_THE_PAPER.md reads them);
-#  3. keeps the current default as models/$KEEP_AS (unless that file exists), and installs
+#  3. keeps the current default as models/$KEEP_AS (refused where that file exists, unless the
+#     choice is installed already: a resumed ship), and installs
 #     the calibrated choice as models/geodesc.gdm (copy to a temporary file, then rename);
 #  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims; issue 25)
 #     on training-scene images only (`geodesc train-pca`), and its VLAD retrieval codebook
@@ -22,8 +23,9 @@
 #     "-geodesc" files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
 #   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-fixed-hardnet)
-#   env:   GEODESC_BIN, KEEP_AS (default l2net-geodesc-e2mean.gdm: the default
-#          before the study, geodesc-e2mean-2 at step 12,250), FORCE=1 (ship an
+#   env:   GEODESC_BIN, KEEP_AS (the file name the current default is kept under; default
+#          l2net-geodesc-e2mean.gdm, which holds the default before the study, so the next
+#          ship must name another), FORCE=1 (ship an
 #          unfinished run), EVAL_ONLY=1 (stop after step 1)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -69,7 +71,10 @@ done
 "$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
   --json docs/results/issue25/ratio-calibration.json --plot docs/results/issue25/ratio-calibration.png
 choice=$tmp/calibrated.gdm
-[ -f "$keep" ] || cp models/geodesc.gdm "$keep"
+if ! cmp -s "$choice" models/geodesc.gdm; then
+  [ -f "$keep" ] && { echo "$keep exists: set KEEP_AS to a new file name for the current default" >&2; exit 1; }
+  cp models/geodesc.gdm "$keep"
+fi
 cp "$choice" models/geodesc.gdm.tmp
 mv models/geodesc.gdm.tmp models/geodesc.gdm
 new_id=$("$bin" info models/geodesc.gdm | awk '$1 == "id:" {print $2}')
