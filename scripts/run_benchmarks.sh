@@ -43,6 +43,7 @@ run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${mode
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
 run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json
 run $R/ratio-dspsift.json "$bin" eval ratio --descriptor dspsift --json $R/ratio-dspsift.json
+for d in "${tfeat[@]}"; do run $R/ratio-$d.json "$bin" eval ratio --descriptor $d --json $R/ratio-$d.json; done
 run $R/ratio-geodesc-uint8.json "$bin" eval ratio --quantize "${model[@]}" --json $R/ratio-geodesc-uint8.json
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
 for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
