@@ -44,6 +44,12 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cp "$run/best.gdm" "$run/last.gdm" "$tmp/"
 steps=$("$bin" info "$tmp/last.gdm" --get /config/steps)
+# Before anything is written: the current default needs a free KEEP_AS, unless it is this run's
+# model already (a resumed ship).
+if [ -f "$keep" ] && [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$tmp/last.gdm" --get /name)" ]; then
+  echo "$keep exists: set KEEP_AS to a new file name for the current default" >&2
+  exit 1
+fi
 last_step=$("$bin" info "$tmp/last.gdm" --get /steps)
 best_step=$("$bin" info "$tmp/best.gdm" --get /steps)
 if [ "$last_step" -lt "$steps" ] && [ "${FORCE:-0}" != 1 ]; then
