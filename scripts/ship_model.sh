@@ -77,10 +77,8 @@ done
 "$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
   --json docs/results/issue25/ratio-calibration.json --plot docs/results/issue25/ratio-calibration.png
 choice=$tmp/calibrated.gdm
-if ! cmp -s "$choice" models/geodesc.gdm; then
-  [ -f "$keep" ] && { echo "$keep exists: set KEEP_AS to a new file name for the current default" >&2; exit 1; }
-  cp models/geodesc.gdm "$keep"
-fi
+# The check above left $keep in place only where the current default is this run's already.
+[ -f "$keep" ] || cp models/geodesc.gdm "$keep"
 cp "$choice" models/geodesc.gdm.tmp
 mv models/geodesc.gdm.tmp models/geodesc.gdm
 new_id=$("$bin" info models/geodesc.gdm | awk '$1 == "id:" {print $2}')
