@@ -24,7 +24,7 @@ eval_data=$here/../shared/data/eval
 graf=/usr/share/doc/opencv-doc/examples/data
 [ -d "$eval_data" ] || { echo "no evaluation data at $eval_data" >&2; exit 1; }
 step=$("$bin" info "$model" --get /steps)
-id=$("$bin" info "$model" | awk '$1 == "id:" {print $2}')
+id=$("$bin" info "$model" --id)
 # Held out by the model's own training run (its card's configuration).
 val=() val_images=()
 while read -r s; do

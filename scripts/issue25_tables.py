@@ -40,25 +40,61 @@ def part3():
     ev = load(os.path.join(R, "ratio-geodesc.json"))
     if not cal:
         return out + ["(not measured)", ""]
-    out += [
-        "`geodesc eval ratio --data '' --synthetic ../shared/data/train/SCENE/images ... --store-in M.gdm` "
-        "(what `scripts/ship_model.sh` runs for the model it ships, on the photos of that model's own "
-        "validation scenes, held out from its training): each of "
-        f"the {cal['synthetic_images']} images against {cal['synthetic_warps']} random warps of itself "
-        "(rotation up to 30 degrees, scale 2^±0.5, corners moved by up to 8 % of the shorter side, gain ±20 %, "
-        "offset ±15, noise σ 2; `evaluation/synthetic_pairs.h`), nearest-neighbour matches correct within 3 px "
-        "of the warp. The ratio is where the model's precision equals SIFT's at Lowe's 0.8. The evaluation sets "
-        "give almost the same value, shown for comparison only (never used: `--store-in` refuses them).",
-        "",
-    ]
-    rows = [["held-out training scenes, synthetic warps (stored)", n(cal["descriptors"]["sift"]["samples"]),
+    if cal.get("sfm_scenes"):
+        out += [
+            "`geodesc eval ratio --data '' --sfm work/scenes/SCENE ... --store-in M.gdm` (what "
+            "`scripts/ship_model.sh` ran for the model it shipped, on that model's own validation scenes, held out "
+            f"from its training): {cal['sfm_pairs']} image pairs of each scene's SfM model, spread from near to "
+            "wide, nearest-neighbour matches correct within "
+            f"{cal['epipolar_px']:g} px of the epipolar lines of the reconstructed cameras (distortion undone; "
+            "`evaluation/sfm_pair_ground_truth.h`). The ratio is where the model's precision equals SIFT's at Lowe's "
+            "0.8. The evaluation sets are shown for comparison only (never used: `--store-in` refuses them).",
+            "",
+        ]
+    else:
+        out += [
+            "`geodesc eval ratio --data '' --synthetic ../shared/data/train/SCENE/images ... --store-in M.gdm` "
+            "(what `scripts/ship_model.sh` ran for the model it shipped, on the photos of that model's own "
+            "validation scenes, held out from its training): each of "
+            f"the {cal['synthetic_images']} images against {cal['synthetic_warps']} random warps of itself "
+            "(rotation up to 30 degrees, scale 2^±0.5, corners moved by up to 8 % of the shorter side, gain ±20 %, "
+            "offset ±15, noise σ 2; `evaluation/synthetic_pairs.h`), nearest-neighbour matches correct within 3 px "
+            "of the warp. The ratio is where the model's precision equals SIFT's at Lowe's 0.8. The evaluation sets "
+            "give almost the same value, shown for comparison only (never used: `--store-in` refuses them).",
+            "",
+        ]
+    def real_pairs(j):
+        return f"real pairs ({j['sfm_pairs']} per scene, correct within {j['epipolar_px']:g} px of the SfM " \
+               f"cameras' epipolar lines; `eval ratio --sfm`)"
+    # What the stored ratio was calibrated on: real pairs of the held-out scenes (`--sfm`, from
+    # the ship after 7dbf9215) or random warps of their photos (`--synthetic`).
+    kind = real_pairs(cal) if cal.get("sfm_scenes") else "synthetic warps"
+    rows = [[f"held-out training scenes, {kind} (stored)", n(cal["descriptors"]["sift"]["samples"]),
              f"{cal['baseline_precision']:.3f}", f"**{cal['matching_ratio']:.3f}**"]]
+    # The other kind of held-out data, measured for comparison only.
+    sfm = load(os.path.join(I, "ratio-calibration-sfm.json"))
+    if sfm and not cal.get("sfm_scenes"):
+        rows.append([f"held-out training scenes, {real_pairs(sfm)}; model {sfm['model'][:8]}, comparison only",
+                     n(sfm["descriptors"]["sift"]["samples"]), f"{sfm['baseline_precision']:.3f}",
+                     f"{sfm['matching_ratio']:.3f}"])
     if ev:
         rows.append(["Oxford + Strecha (eval/, `eval ratio` default; comparison only)",
                      n(ev["descriptors"]["sift"]["samples"]), f"{ev['baseline_precision']:.3f}",
                      f"{ev['matching_ratio']:.3f}"])
     out += [f"Model {cal['model'][:8]} ({cal.get('model_name', '')}):", "",
             table(["data", "samples (SIFT)", "SIFT precision at 0.8", "GeoDesc ratio at that precision"], rows), ""]
+    if sfm and not cal.get("sfm_scenes"):
+        def at(descriptor, ratio=0.8):
+            return next(p for p in sfm["descriptors"][descriptor]["curve"] if abs(p["ratio"] - ratio) < 1e-6)
+        g, t = at("geodesc"), at("sift")
+        out += [f"On real pairs the target is far lower than on warps (SIFT's precision at 0.8: "
+                f"{sfm['baseline_precision']:.3f} against {cal['baseline_precision']:.3f}), so the warps' ratio is "
+                f"strict for real photos. There GeoDesc's nearest neighbours are the more precise at every ratio: at "
+                f"0.8, {g['precision']:.3f} ({n(g['correct'])} correct of {n(g['putative'])}) against SIFT's "
+                f"{t['precision']:.3f} ({n(t['correct'])} of {n(t['putative'])}; the epipolar check passes a wrong match "
+                "along the line, for both). The next shipped model is "
+                "calibrated on these real pairs (`scripts/ship_model.sh` passes `--sfm` for prepared validation "
+                "scenes); the shipped one keeps its stored ratio, which its benchmarks were measured with.", ""]
     stored = round(cal["matching_ratio"], 3)
     rows = []
     for k in range(2, 7):

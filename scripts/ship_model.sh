@@ -7,9 +7,9 @@
 #     benchmarks below cannot pick the model;
 #  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
 #     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
-#     on random warps of the images of its own held-out validation scenes
-#     (../shared/data/train/SCENE/images; `geodesc eval ratio --synthetic ... --store-in`),
-#     never on eval/; the figures go to docs/results/issue25/ratio-calibration.json (where
+#     on real image pairs of its own held-out validation scenes, judged by their SfM cameras
+#     (work/scenes/SCENE; `geodesc eval ratio --sfm ... --store-in`), or where those are not
+#     prepared on random warps of their photos (`--synthetic`), never on eval/; the figures go to docs/results/issue25/ratio-calibration.json (where
 #     docs/BEYOND_THE_PAPER.md reads them);
 #  3. keeps the current default as models/$KEEP_AS (refused where that file exists, unless the
 #     choice is installed already: a resumed ship), and installs
@@ -23,7 +23,7 @@
 #     "-geodesc" files and regenerates docs/RESULTS.md.
 # The model card (models/README.md) is then written by hand from those files.
 #   usage: scripts/ship_model.sh [RUN_DIR]   (default work/runs/geodesc-fixed-hardnet)
-#   env:   GEODESC_BIN, KEEP_AS (the file name the current default is kept under; default
+#   env:   GEODESC_BIN, WORK (default work), KEEP_AS (the file name the current default is kept under; default
 #          l2net-geodesc-e2mean.gdm, which holds the default before the study, so the next
 #          ship must name another), FORCE=1 (ship an
 #          unfinished run), EVAL_ONLY=1 (stop after step 1)
@@ -32,6 +32,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
 run=${1:-work/runs/geodesc-fixed-hardnet}
 bin=${GEODESC_BIN:-$here/build/geodesc}
+work=${WORK:-$here/work}  # the prepared training scenes (work/scenes/SCENE)
 keep=models/${KEEP_AS:-l2net-geodesc-e2mean.gdm}
 # Its own folder: eval_checkpoint.sh keeps a result that exists, and another run's at the
 # same step must not stand for this one's (it also refuses a file of another model).
@@ -69,19 +70,29 @@ python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) el
   choice=$tmp/best.gdm
 echo "shipping $(basename "$choice") of $run"
 [ "${EVAL_ONLY:-0}" = 1 ] && exit 0
-held_out=()
+held_out=() prepared=()
 for s in $("$bin" info "$choice" --get /config/validation_scenes); do
   [ -d "$here/../shared/data/train/$s/images" ] && held_out+=("$here/../shared/data/train/$s/images")
+  [ -f "$work/scenes/$s/dataset/summary.json" ] && prepared+=("$work/scenes/$s")
 done
-[ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
-"$bin" eval ratio --model "$choice" --data '' --synthetic "${held_out[@]}" --store-in "$tmp/calibrated.gdm" \
+# Real pairs of the prepared validation scenes where every one is prepared (the warps are far
+# easier than real photos, so their ratio is strict: docs/BEYOND_THE_PAPER.md, part 3);
+# otherwise warps of their photos.
+if [ ${#prepared[@]} -gt 0 ] && [ ${#prepared[@]} -eq ${#held_out[@]} ]; then
+  calibration=(--sfm "${prepared[@]}")
+else
+  [ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
+  echo "ship: validation scenes not prepared in $work/scenes: the ratio is calibrated on warps of their photos" >&2
+  calibration=(--synthetic "${held_out[@]}")
+fi
+"$bin" eval ratio --model "$choice" --data '' "${calibration[@]}" --store-in "$tmp/calibrated.gdm" \
   --json docs/results/issue25/ratio-calibration.json --plot docs/results/issue25/ratio-calibration.png
 choice=$tmp/calibrated.gdm
 # The check above left $keep in place only where the current default is this run's already.
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"
 cp "$choice" models/geodesc.gdm.tmp
 mv models/geodesc.gdm.tmp models/geodesc.gdm
-new_id=$("$bin" info models/geodesc.gdm | awk '$1 == "id:" {print $2}')
+new_id=$("$bin" info models/geodesc.gdm --id)
 python3 scripts/retire_default_results.py "$new_id"
 "$bin" info | head -5
 "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \

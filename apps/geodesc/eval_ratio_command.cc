@@ -20,7 +20,7 @@ void RegisterEvalRatio(CLI::App* eval) {
   struct Args {
     ExtractionFlags flags;
     std::string baseline = "sift", oxford = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford";
-    std::vector<std::string> strecha, synthetic;
+    std::vector<std::string> strecha, synthetic, sfm;
     bool no_strecha = false;
     std::string store_in;
     float baseline_ratio = 0.8f;
@@ -41,6 +41,14 @@ void RegisterEvalRatio(CLI::App* eval) {
   cmd->add_option("--synthetic", args->synthetic,
                   "image folders (or images) whose random warps are a data set of their own (e.g. held-out "
                   "training scenes: ../shared/data/train/SCENE/images)");
+  cmd->add_option("--sfm", args->sfm,
+                  "prepared training scenes (geodesc prepare --work: sparse/best, dataset/summary.json) whose real "
+                  "image pairs are a data set each, correct within --epipolar-px of the SfM cameras' epipolar lines")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--sfm-pairs", args->options.sfm_pairs, "--sfm: pairs per scene, spread from near to wide")
+      ->check(CLI::Range(1, 10000))->capture_default_str();
+  cmd->add_option("--sfm-min-shared", args->options.sfm_min_shared, "--sfm: 3D points a pair must share")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--warps", args->options.synthetic_warps, "--synthetic: warps per image")
       ->check(CLI::Range(1, 100))->capture_default_str();
   cmd->add_option("--max-side", args->options.synthetic_max_side, "--synthetic: images scaled to this longer side")
@@ -48,10 +56,11 @@ void RegisterEvalRatio(CLI::App* eval) {
   cmd->add_option("--seed", args->options.synthetic_seed, "--synthetic: seed of the warps")->capture_default_str();
   cmd->add_option("--store-in", args->store_in,
                   "write a copy of the GeoDesc model with the ratio found in its card (matching_ratio), the "
-                  "default of match, colmap-export and the Python API; needs --synthetic data only (--data '')");
+                  "default of match, colmap-export and the Python API; needs --synthetic or --sfm data only "
+                  "(--data '')");
   cmd->add_option("--homography-px", args->options.homography_px, "Oxford: correct within this many pixels")
       ->capture_default_str();
-  cmd->add_option("--epipolar-px", args->options.epipolar_px, "Strecha: correct within this epipolar distance")
+  cmd->add_option("--epipolar-px", args->options.epipolar_px, "Strecha, --sfm: correct within this epipolar distance")
       ->capture_default_str();
   cmd->add_option("--json", args->json, "write all figures as JSON");
   cmd->add_option("--plot", args->plot, "write the precision curves as PNG");
@@ -69,12 +78,23 @@ void RegisterEvalRatio(CLI::App* eval) {
         options.synthetic_images.push_back(s);
       }
     }
+    for (const std::string& dir : args->sfm) {
+      const fs::path root(dir), summary = root / "dataset" / "summary.json";
+      Check(fs::is_regular_file(summary, ec), dir + ": not a prepared scene (no dataset/summary.json; --sfm)");
+      const nlohmann::json j = nlohmann::json::parse(ReadFileText(summary.string()), nullptr, false);
+      Check(j.is_object() && j.contains("images_dir") && j["images_dir"].is_string(),
+            summary.string() + ": no images_dir");
+      Check(fs::is_directory(root / "sparse" / "best", ec), dir + ": no SfM model (sparse/best; --sfm)");
+      options.sfm_scenes.push_back({root.lexically_normal().filename().string(), j["images_dir"].get<std::string>(),
+                                    (root / "sparse" / "best").string()});
+    }
     if (!args->store_in.empty()) {
       Check(args->flags.descriptor == "geodesc", "--store-in needs --descriptor geodesc");
-      Check(!options.synthetic_images.empty(), "--store-in needs --synthetic images to calibrate on");
+      Check(!options.synthetic_images.empty() || !options.sfm_scenes.empty(),
+            "--store-in needs --synthetic images or --sfm scenes to calibrate on");
       Check(args->oxford.empty() && args->strecha.empty(),
-            "--store-in calibrates on --synthetic data only: pass --data '' (a model's own ratio must not come "
-            "from the evaluation sets)");
+            "--store-in calibrates on --synthetic and --sfm data only: pass --data '' (a model's own ratio must "
+            "not come from the evaluation sets)");
     }
     if (options.strecha_scenes.empty() && !args->no_strecha && !args->oxford.empty()) {
       const fs::path root = fs::path(args->oxford).parent_path() / "strecha";
@@ -85,7 +105,9 @@ void RegisterEvalRatio(CLI::App* eval) {
     }
     const std::vector<double> grid = DefaultRatioGrid();
     nlohmann::json j = {{"benchmark", "ratio"}, {"synthetic_images", options.synthetic_images.size()},
-                        {"synthetic_warps", options.synthetic_warps}, {"synthetic_seed", options.synthetic_seed}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
+                        {"synthetic_warps", options.synthetic_warps}, {"synthetic_seed", options.synthetic_seed},
+                        {"sfm_scenes", args->sfm}, {"sfm_pairs", options.sfm_pairs},
+                        {"sfm_min_shared", options.sfm_min_shared}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
                         {"homography_px", options.homography_px}, {"epipolar_px", options.epipolar_px},
                         {"quantized", args->flags.quantize}};
     std::map<std::string, std::vector<PrecisionPoint>> overall;
@@ -146,14 +168,21 @@ void RegisterEvalRatio(CLI::App* eval) {
     if (!args->store_in.empty()) {
       const std::string source = args->flags.model.empty() ? DefaultModelPath() : args->flags.model;
       ModelFile m = ReadModelFile(source);
-      std::vector<std::string> folders;
+      std::vector<std::string> folders, sfm;
       for (const std::string& s : args->synthetic) folders.push_back(fs::path(s).lexically_normal().string());
+      for (const auto& s : options.sfm_scenes) sfm.push_back(s.name);
+      std::string data;
+      if (!options.synthetic_images.empty())
+        data = "synthetic warps of " + std::to_string(options.synthetic_images.size()) + " images";
+      if (!sfm.empty())
+        data += (data.empty() ? "" : " and ") + std::string("real pairs of ") + std::to_string(sfm.size()) +
+                " SfM scenes";
       m.card["matching_ratio"] = std::round(chosen * 1000.0) / 1000.0;
       m.card["matching_ratio_calibration"] = {
           {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
           {"baseline_precision", target_precision}, {"quantized", args->flags.quantize},
-          {"data", "synthetic warps of " + std::to_string(options.synthetic_images.size()) + " images"},
-          {"folders", folders}, {"warps", options.synthetic_warps}, {"seed", options.synthetic_seed},
+          {"data", data}, {"folders", folders}, {"sfm_scenes", sfm}, {"sfm_pairs", options.sfm_pairs},
+          {"sfm_min_shared", options.sfm_min_shared}, {"epipolar_px", options.epipolar_px}, {"warps", options.synthetic_warps}, {"seed", options.synthetic_seed},
           {"max_side", options.synthetic_max_side}, {"homography_px", options.homography_px},
           {"samples", baseline_samples.size()}};
       WriteModelFile(args->store_in, m, m.stored_half);

@@ -6,6 +6,7 @@
 #include "evaluation/markdown_table.h"
 #include "evaluation/results_report.h"
 #include "network/model_file.h"
+#include "training/train_config.h"
 #include "util/atomic_file.h"
 
 namespace geodesc::cli {
@@ -54,7 +55,14 @@ void RegisterEvalReport(CLI::App* eval) {
         return a.is_default != b.is_default ? a.is_default : a.file < b.file;
       });
     }
-    ResultsReport report = BuildResultsReport(args->results, args->runs, models, args->study, args->reconstruction);
+    ResultsReportOptions options;
+    options.results_dir = args->results;
+    options.runs = args->runs;
+    options.models = std::move(models);
+    options.study_dir = args->study;
+    options.study_config_defaults = TrainConfig().ToJson();
+    options.reconstruction_dir = args->reconstruction;
+    ResultsReport report = BuildResultsReport(options);
     for (const std::string& f : args->append) report.markdown += "\n" + markdown::DemoteHeadings(ReadFileText(f));
     WriteFileAtomic(args->out, report.markdown);
     std::cout << args->out << ": " << report.used.size() << " result files\n";

@@ -76,12 +76,19 @@ std::string WeightScales(const ModelFile& m) {
 void RegisterInfo(CLI::App& app) {
   auto model = std::make_shared<std::string>();
   auto get = std::make_shared<std::string>();
+  auto id_only = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand("info", "Print a model file's metadata (default: the shipped model)");
   cmd->add_option("MODEL", *model, "model file (.gdm)");
   cmd->add_option("--get", *get, "print only this card value, a JSON pointer (/steps, /config/validation_scenes)");
-  cmd->callback([model, get] {
+  // The id is a hash of the file's contents, not a card value, so it has its own flag.
+  cmd->add_flag("--id", *id_only, "print only the model id (16 hex digits)")->excludes("--get");
+  cmd->callback([model, get, id_only] {
     std::string path = model->empty() ? DefaultModelPath() : *model;
     ModelFile m = LoadModel(path);
+    if (*id_only) {
+      std::cout << m.id << "\n";
+      return;
+    }
     if (!get->empty()) return PrintCardValue(m.card, *get, path);
     size_t weights = 0;
     for (const auto& [name, t] : m.tensors)

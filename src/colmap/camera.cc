@@ -121,4 +121,41 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& poin
   throw Error("projection is not implemented for camera model " + CameraModelName(camera.model_id));
 }
 
+double FocalLengthPx(const Camera& camera) {
+  Check(CanProjectCameraModel(camera.model_id),
+        "no focal length for camera model " + CameraModelName(camera.model_id));
+  Check(static_cast<int>(camera.params.size()) == CameraModelNumParams(camera.model_id),
+        "camera " + std::to_string(camera.camera_id) + ": wrong number of parameters");
+  const bool two_focals = camera.model_id == kPinhole || camera.model_id == kOpenCV;
+  return two_focals ? 0.5 * (camera.params[0] + camera.params[1]) : camera.params[0];
+}
+
+Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool two_focals = camera.model_id == kPinhole || camera.model_id == kOpenCV;
+  FocalLengthPx(camera);  // checks the model and the parameter count
+  const double fx = camera.params[0];
+  const double fy = two_focals ? camera.params[1] : camera.params[0];
+  const double cx = camera.params[two_focals ? 2 : 1], cy = camera.params[two_focals ? 3 : 2];
+  // Start from the undistorted guess; the Jacobian by central differences
+  // keeps this exact for every model ProjectToPixel knows.
+  Eigen::Vector2d uv((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
+  auto project = [&](const Eigen::Vector2d& q) { return ProjectToPixel(camera, Eigen::Vector3d(q.x(), q.y(), 1)); };
+  constexpr double kStep = 1e-7;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Eigen::Vector2d residual = project(uv) - pixel;
+    if (!residual.allFinite()) return {nan, nan};
+    if (residual.norm() < 1e-6) return uv;
+    Eigen::Matrix2d J;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::Vector2d d = Eigen::Vector2d::Zero();
+      d[k] = kStep;
+      J.col(k) = (project(uv + d) - project(uv - d)) / (2 * kStep);
+    }
+    if (!(std::abs(J.determinant()) > 1e-12)) return {nan, nan};
+    uv -= J.inverse() * residual;
+  }
+  return project(uv).allFinite() && (project(uv) - pixel).norm() < 1e-6 ? uv : Eigen::Vector2d(nan, nan);
+}
+
 }  // namespace geodesc::colmap

@@ -56,4 +56,14 @@ void ValidateCamera(const Camera& camera, const std::string& context);
 // Points at or behind the camera (z <= 0) give NaN.
 Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& point_in_camera);
 
+// The inverse for z = 1: the normalised coordinates (x/z, y/z) that project to
+// `pixel`, the distortion undone by Gauss-Newton on ProjectToPixel (a few
+// steps: COLMAP's distortions are mild). NaN where it does not converge to
+// within 1e-6 px, e.g. outside the range where the distortion is invertible.
+Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel);
+
+// The focal length in pixels (the mean of fx and fy for the two-focal models):
+// converts distances on the normalised image plane into pixels.
+double FocalLengthPx(const Camera& camera);
+
 }  // namespace geodesc::colmap

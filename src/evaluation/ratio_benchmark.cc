@@ -1,11 +1,14 @@
 #include "evaluation/ratio_benchmark.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "evaluation/epipolar_ground_truth.h"
 #include "evaluation/ground_truth_cameras.h"
 #include "evaluation/homography_benchmark.h"
+#include "evaluation/sfm_pair_ground_truth.h"
 #include "image/image_io.h"
 #include "matching/homography_io.h"
 #include "util/error.h"
@@ -35,8 +38,11 @@ std::vector<RatioSample> HomographySamples(const FeatureSet& a, const FeatureSet
 std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
                                                                       const Describe& describe,
                                                                       const ProgressCallback& progress) {
-  Check(!options.oxford_root.empty() || !options.strecha_scenes.empty() || !options.synthetic_images.empty(),
+  Check(!options.oxford_root.empty() || !options.strecha_scenes.empty() || !options.synthetic_images.empty() ||
+            !options.sfm_scenes.empty(),
         "ratio benchmark: no data sets given");
+  Check(options.sfm_pairs >= 1 && options.sfm_min_shared >= 1,
+        "ratio benchmark: SfM pairs and shared points must be at least 1");
   Check(options.synthetic_warps >= 1 && options.synthetic_warps <= 100, "ratio benchmark: warps must be in [1, 100]");
   options.synthetic_warp.Check();
   std::vector<std::string> oxford;
@@ -61,8 +67,22 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
     Check(s.images.size() >= 2, dir + ": needs at least two images with cameras");
     scenes.push_back(std::move(s));
   }
+  struct Reconstruction {
+    colmap::SparseModel model;
+    std::vector<SfmPair> pairs;
+  };
+  std::vector<Reconstruction> reconstructions;
+  for (const RatioBenchmarkOptions::SfmScene& scene : options.sfm_scenes) {
+    Reconstruction r;
+    r.model = colmap::ReadSparseModel(scene.sparse_dir);
+    r.pairs = SelectSfmPairs(r.model, options.sfm_pairs, options.sfm_min_shared);
+    Check(!r.pairs.empty(), scene.sparse_dir + ": no image pair shares " + std::to_string(options.sfm_min_shared) +
+                                " points (SfM data set '" + scene.name + "')");
+    reconstructions.push_back(std::move(r));
+  }
   size_t total = oxford.size() * 5 + options.synthetic_images.size() * options.synthetic_warps, done = 0;
   for (const Scene& s : scenes) total += s.images.size() - 1;
+  for (const Reconstruction& r : reconstructions) total += r.pairs.size();
   auto step = [&] {
     if (progress) progress(++done, total);
   };
@@ -91,6 +111,36 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
       };
       Append(&out[s.name], CollectRatioSamples(a, b, judge));
       a = std::move(b);
+      step();
+    }
+  }
+  for (size_t k = 0; k < reconstructions.size(); ++k) {
+    const RatioBenchmarkOptions::SfmScene& scene = options.sfm_scenes[k];
+    const Reconstruction& r = reconstructions[k];
+    std::map<uint32_t, FeatureSet> described;  // each image once, whatever pairs it is in
+    auto features = [&](uint32_t id) -> const FeatureSet& {
+      auto it = described.find(id);
+      if (it != described.end()) return it->second;
+      const colmap::Image& image = r.model.images.at(id);
+      const colmap::Camera& camera = r.model.cameras.at(image.camera_id);
+      const std::string path = (fs::path(scene.images_dir) / image.name).string();
+      const cv::Mat gray = LoadGrayImage(path);
+      Check(gray.cols == camera.width && gray.rows == camera.height,
+            path + ": " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+                " pixels, but the reconstruction's camera is " + std::to_string(camera.width) + "x" +
+                std::to_string(camera.height));
+      return described.emplace(id, describe(gray)).first->second;
+    };
+    for (const SfmPair& pair : r.pairs) {
+      const SfmEpipolarJudge truth(r.model, pair.image_a, pair.image_b);
+      const FeatureSet& a = features(pair.image_a);
+      const FeatureSet& b = features(pair.image_b);
+      auto judge = [&](size_t i, size_t j) {
+        const double d = truth.Distance({a.keypoints[i].x, a.keypoints[i].y}, {b.keypoints[j].x, b.keypoints[j].y});
+        if (std::isnan(d)) return -1;
+        return d <= options.epipolar_px ? 1 : 0;
+      };
+      Append(&out["sfm " + scene.name], CollectRatioSamples(a, b, judge));
       step();
     }
   }

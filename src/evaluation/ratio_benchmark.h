@@ -3,8 +3,10 @@
 // `homography_px` under the true homography) and consecutive image pairs of
 // Strecha scenes (correct within `epipolar_px` of the true epipolar lines);
 // and synthetic pairs, each image against random warps of itself
-// (evaluation/synthetic_pairs.h: correct within `homography_px`), which let a
-// model's ratio be calibrated on training images rather than on eval/.
+// (evaluation/synthetic_pairs.h: correct within `homography_px`), and real
+// pairs of SfM reconstructions (evaluation/sfm_pair_ground_truth.h: correct
+// within `epipolar_px`); the last two let a model's ratio be calibrated on
+// held-out training scenes rather than on eval/.
 #pragma once
 
 #include <functional>
@@ -31,6 +33,15 @@ struct RatioBenchmarkOptions {
   int synthetic_max_side = 1024;
   uint64_t synthetic_seed = 1;
   SyntheticWarpOptions synthetic_warp;
+  // Data sets "sfm <scene>": pairs of each reconstruction's registered images
+  // (SelectSfmPairs: `sfm_pairs` of those sharing at least `sfm_min_shared`
+  // points), read from `images_dir` at the size the model was made from.
+  struct SfmScene {
+    std::string name, images_dir, sparse_dir;
+  };
+  std::vector<SfmScene> sfm_scenes;
+  int sfm_pairs = 30;
+  int sfm_min_shared = 50;
 };
 
 // Samples per data set ("oxford", and each Strecha scene by folder name).

@@ -502,11 +502,17 @@ void Ablation(const std::vector<std::string>& runs, std::ostringstream& md) {
 
 }  // namespace
 
-ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs,
-                                 const std::vector<ReportedModel>& models, const std::string& study_dir,
-                                 const std::string& reconstruction_dir) {
+void ResultsReportOptions::Check() const {
   std::error_code ec;
-  Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
+  geodesc::Check(fs::is_directory(results_dir, ec), results_dir + ": no such results folder");
+  geodesc::Check(study_config_defaults.is_null() || study_config_defaults.is_object(),
+                 "eval report: the study's configuration defaults must be a JSON object");
+}
+
+ResultsReport BuildResultsReport(const ResultsReportOptions& options) {
+  options.Check();
+  const std::string& results_dir = options.results_dir;
+  const std::vector<ReportedModel>& models = options.models;
   std::vector<Result> results;
   ResultsReport report;
   std::vector<std::string> files, plots;
@@ -569,9 +575,9 @@ ResultsReport BuildResultsReport(const std::string& results_dir, const std::vect
   }
   for (const auto& [kind, rs] : by_kind)
     for (const Result* r : rs) report.skipped.push_back(r->file + " (unknown benchmark \"" + kind + "\")");
-  if (!runs.empty()) Ablation(runs, md);
-  if (!study_dir.empty()) md << StudyReport(study_dir);
-  if (!reconstruction_dir.empty()) md << ReconstructionReport(reconstruction_dir);
+  if (!options.runs.empty()) Ablation(options.runs, md);
+  if (!options.study_dir.empty()) md << StudyReport(options.study_dir, options.study_config_defaults);
+  if (!options.reconstruction_dir.empty()) md << ReconstructionReport(options.reconstruction_dir);
   if (!plots.empty()) {
     md << "## Plots\n\n";
     for (const std::string& p : plots) md << "- [" << p << "](results/" << p << ")\n";

@@ -5,6 +5,7 @@
 // file names do not matter; unknown files are listed, not guessed at.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,14 +24,22 @@ struct ReportedModel {
   bool is_default = false;
 };
 
-// Reads every *.json in `results_dir`; `runs` are training run folders
-// (config.json + log.csv, see training/trainer.h) whose validation metrics
-// make the ablation table (paper Table 2), compared at every validation step
-// that all of them reached.
-// `study_dir`, where given, adds the training study's table (study_report.h);
-// `reconstruction_dir` the reconstruction study's (reconstruction_report.h).
-ResultsReport BuildResultsReport(const std::string& results_dir, const std::vector<std::string>& runs = {},
-                                 const std::vector<ReportedModel>& models = {}, const std::string& study_dir = "",
-                                 const std::string& reconstruction_dir = "");
+struct ResultsReportOptions {
+  std::string results_dir;  // every *.json here is read
+  // Training run folders (config.json + log.csv, see training/trainer.h) whose
+  // validation metrics make the ablation table (paper Table 2), compared at
+  // every validation step that all of them reached.
+  std::vector<std::string> runs;
+  std::vector<ReportedModel> models;
+  // Where given, the training study's table (study_report.h), read with the
+  // trainer's configuration defaults.
+  std::string study_dir;
+  nlohmann::json study_config_defaults;
+  std::string reconstruction_dir;  // where given, the reconstruction study's table (reconstruction_report.h)
+
+  void Check() const;
+};
+
+ResultsReport BuildResultsReport(const ResultsReportOptions& options);
 
 }  // namespace geodesc

@@ -41,18 +41,29 @@ std::string ValueText(const json& value) {
 }
 
 // Keys whose value differs from the baseline's, as "key: value"; the run's
-// name and bookkeeping keys do not count as changes.
-std::vector<std::string> Changes(const json& config, const json& baseline) {
+// name and bookkeeping keys do not count as changes. A key one record lacks
+// (the trainer wrote fewer keys then) has its value in `defaults`, where that
+// holds it.
+std::vector<std::string> Changes(const json& config, const json& baseline, const json& defaults) {
   static const std::set<std::string> kIgnored = {"name", "comment", "threads", "checkpoint_every_s",
                                                  "snapshot_every", "precision"};
+  auto value_in = [&](const json& record, const std::string& key) -> const json* {
+    if (record.contains(key)) return &record.at(key);
+    if (defaults.is_object() && defaults.contains(key)) return &defaults.at(key);
+    return nullptr;
+  };
   std::vector<std::string> changes;
   for (const auto& [key, value] : config.items()) {
     if (kIgnored.count(key)) continue;
-    if (baseline.contains(key) && baseline.at(key) == value) continue;
+    if (const json* before = value_in(baseline, key); before && *before == value) continue;
     changes.push_back(key + ": " + ValueText(value));
   }
-  for (const auto& [key, value] : baseline.items())
-    if (!kIgnored.count(key) && !config.contains(key)) changes.push_back(key + ": (unset)");
+  for (const auto& [key, value] : baseline.items()) {
+    if (kIgnored.count(key) || config.contains(key)) continue;
+    const json* now = value_in(config, key);
+    if (!now) changes.push_back(key + ": (unset)");
+    else if (*now != value) changes.push_back(key + ": " + ValueText(*now));
+  }
   return changes;
 }
 
@@ -148,7 +159,7 @@ class Preparations {
 
 }  // namespace
 
-std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
+std::vector<StudyRow> ReadStudy(const std::string& study_dir, const json& config_defaults) {
   std::error_code ec;
   Check(fs::is_directory(study_dir, ec), study_dir + ": no such study folder");
   const fs::path root(study_dir);
@@ -194,7 +205,7 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
   // keys and data changed, on the same preparation where one is above.
   for (size_t i = 1; i < rows.size(); ++i) {
     auto distance = [&](size_t j) {
-      return Changes(configs[i], configs[j]).size() + (rows[i].data != rows[j].data ? 1 : 0);
+      return Changes(configs[i], configs[j], config_defaults).size() + (rows[i].data != rows[j].data ? 1 : 0);
     };
     std::vector<size_t> candidates;
     for (size_t j = 0; j < i; ++j)
@@ -207,13 +218,13 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir) {
     for (size_t j : candidates)
       if (const size_t d = distance(j); d < best_distance) best = j, best_distance = d;
     rows[i].baseline = rows[best].name;
-    rows[i].changes = Join(Changes(configs[i], configs[best]));
+    rows[i].changes = Join(Changes(configs[i], configs[best], config_defaults));
   }
   return rows;
 }
 
-std::string StudyReport(const std::string& study_dir) {
-  const std::vector<StudyRow> rows = ReadStudy(study_dir);
+std::string StudyReport(const std::string& study_dir, const json& config_defaults) {
+  const std::vector<StudyRow> rows = ReadStudy(study_dir, config_defaults);
   auto row_named = [&](const std::string& name) -> const StudyRow& {
     return *std::find_if(rows.begin(), rows.end(), [&](const StudyRow& r) { return r.name == name; });
   };

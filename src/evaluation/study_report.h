@@ -5,6 +5,7 @@
 // held-out match-set top-1). Part of `geodesc eval report --study`.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -34,11 +35,13 @@ struct StudyRow {
 // row. Two rows share a preparation when their scenes.json (each scene's
 // registered images, SfM points and patches) agree on every scene both
 // have. Throws Error on a folder without a reference row or on unreadable
-// JSON.
-std::vector<StudyRow> ReadStudy(const std::string& study_dir);
+// JSON. `config_defaults` (the trainer's TrainConfig().ToJson(); evaluation/
+// does not link the trainer) gives the value of a key that an older row's
+// config.json lacks, so that a key the trainer began to write is no change.
+std::vector<StudyRow> ReadStudy(const std::string& study_dir, const nlohmann::json& config_defaults = nullptr);
 
 // The study as a Markdown section; `study_dir`/CONCLUSION.md, where it
 // exists, follows the table.
-std::string StudyReport(const std::string& study_dir);
+std::string StudyReport(const std::string& study_dir, const nlohmann::json& config_defaults = nullptr);
 
 }  // namespace geodesc

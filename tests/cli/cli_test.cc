@@ -186,6 +186,12 @@ TEST_F(CliTest, InfoPrintsTheCard) {
   r = RunCli("info " + dir_ + "/random.gdm --get steps");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("not a JSON pointer"), std::string::npos) << r.output;
+  // The id alone, as the full listing shows it.
+  const RunResult full = RunCli("info " + dir_ + "/random.gdm");
+  r = RunCli("info " + dir_ + "/random.gdm --id");
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.output.size(), 17u) << r.output;
+  EXPECT_NE(full.output.find("id:             " + r.output), std::string::npos) << full.output;
 }
 
 // colmap-export --hloc-features/--hloc-matches: hloc's two files hold the

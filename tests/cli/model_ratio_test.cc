@@ -86,13 +86,18 @@ TEST_F(ModelRatioTest, TheCalibratedRatioTravelsWithTheModel) {
 TEST_F(ModelRatioTest, CalibrationRefusesTheEvaluationSetsAndOtherDescriptors) {
   testing::RunResult r = RunCli("eval ratio --synthetic " + dir_ + "/train --store-in " + dir_ + "/x.gdm");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.output.find("calibrates on --synthetic data only"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("calibrates on --synthetic and --sfm data only"), std::string::npos) << r.output;
   r = RunCli("eval ratio --descriptor rootsift --data '' --synthetic " + dir_ + "/train --store-in " + dir_ + "/x.gdm");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("--store-in needs --descriptor geodesc"), std::string::npos) << r.output;
   r = RunCli("eval ratio --data '' --synthetic " + dir_ + "/nothing");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("nothing: no such image or folder"), std::string::npos) << r.output;
+  // --sfm takes prepared scenes (geodesc prepare --work), not image folders.
+  r = RunCli("eval ratio --data '' --sfm " + dir_ + "/train --store-in " + dir_ + "/x.gdm");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("train: not a prepared scene (no dataset/summary.json; --sfm)"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir_ + "/x.gdm"));
 }
 

@@ -49,7 +49,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   }
   const std::vector<ReportedModel> models = {{"geodesc.gdm", "4b9eeef96d9b443d", "config5b", 1000, true},
                                              {"old.gdm", "ca7dc266246eb436", "config5", 1850, false}};
-  ResultsReport r = BuildResultsReport(res, {dir.path() + "/runs/a", dir.path() + "/runs/b"}, models);
+  ResultsReport r = BuildResultsReport({res, {dir.path() + "/runs/a", dir.path() + "/runs/b"}, models});
   EXPECT_NE(r.markdown.find("| `geodesc.gdm` | 4b9eeef9 | config5b | 1,000 | **the default model** |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| `old.gdm` | ca7dc266 | config5 | 1,850 |  |"), std::string::npos) << r.markdown;
@@ -61,7 +61,7 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
   EXPECT_NE(r.markdown.find("| paper GeoDesc |  | 11 | 16,687 |"), std::string::npos);
   EXPECT_NE(r.markdown.find("| paper DSP-SIFT |  | 11 | 14,785 | 71K | 4.80 | 0.41 |"), std::string::npos);
   EXPECT_NE(r.markdown.find("| config-a | geometric | E1 + 0.2 E2 | 75.00 |"), std::string::npos) << r.markdown;
-  EXPECT_EQ(BuildResultsReport(res).markdown.find("Models in the repository"), std::string::npos);
+  EXPECT_EQ(BuildResultsReport({res}).markdown.find("Models in the repository"), std::string::npos);
   EXPECT_NE(r.markdown.find("| GeoDesc fedcba98 (config4-geometric-e1) | 1,000 | 0.15 | 0.00 | 99.96 | 0.55 | 97.33 | 23 |"),
             std::string::npos)
       << r.markdown;
@@ -108,7 +108,7 @@ TEST(ResultsReport, OrientedHpatchesSetsStandApart) {
   const std::string res = dir.path() + "/results";
   Write(res + "/hpatches-sift.json", HpatchesJson(0.5, 0.25, ""));
   Write(res + "/hpatches-oriented-sift.json", HpatchesJson(0.6, 0.30, R"("oriented": true, )"));
-  ResultsReport r = BuildResultsReport(res);
+  ResultsReport r = BuildResultsReport({res});
   EXPECT_EQ(r.used.size(), 2u);
   const size_t side = r.markdown.find("## Every descriptor on every benchmark");
   ASSERT_NE(side, std::string::npos) << r.markdown;
@@ -131,7 +131,7 @@ TEST(ResultsReport, CompactRowsHaveNoPublishedFigures) {
   };
   Write(res + "/hpatches-geodesc.json", geodesc(""));
   Write(res + "/hpatches-geodesc-d64.json", geodesc(R"("dims": 64, )"));
-  ResultsReport r = BuildResultsReport(res);
+  ResultsReport r = BuildResultsReport({res});
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 | hp | 50.0 | 25.0 | 50.0 | 91.1 / 59.1 / 74.9 |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 64-d | hp | 50.0 | 25.0 | 50.0 |  |"), std::string::npos) << r.markdown;
@@ -139,14 +139,14 @@ TEST(ResultsReport, CompactRowsHaveNoPublishedFigures) {
 
 TEST(ResultsReport, Errors) {
   testing::ScopedTempDir dir;
-  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/none"); }).find("no such results folder"),
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport({dir.path() + "/none"}); }).find("no such results folder"),
             std::string::npos);
   Write(dir.path() + "/r/x.json", R"({"benchmark": "compactness", "descriptor": "sift"})");
-  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/r"); }).find("lacks a field"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport({dir.path() + "/r"}); }).find("lacks a field"), std::string::npos);
   fs::remove(dir.path() + "/r/x.json");
   Write(dir.path() + "/run/config.json", "{}");
   Write(dir.path() + "/run/log.csv", "a,b\n");
-  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport(dir.path() + "/r", {dir.path() + "/run"}); })
+  EXPECT_NE(testing::ErrorOf([&] { BuildResultsReport({dir.path() + "/r", {dir.path() + "/run"}}); })
                 .find("not a geodesc training log"),
             std::string::npos);
 }

@@ -129,6 +129,30 @@ TEST(StudyReport, OrderPreparationsAndBaselines) {
       << md;
 }
 
+// A key the trainer began to write later: an older record lacks it, and the
+// trainer's default stands for it, so only a value away from the default is a change.
+TEST(StudyReport, KeysAnOlderRecordLacks) {
+  testing::ScopedTempDir tmp;
+  const fs::path dir(tmp.path());
+  WriteRow(dir / "reference", R"({"name": "ref", "steps": 3000})", 0.30);
+  WriteRow(dir / "same", R"({"name": "s", "steps": 3000, "lr_linear_from": -1})", 0.31);
+  WriteRow(dir / "moved", R"({"name": "m", "steps": 3000, "lr_linear_from": 1000})", 0.32);
+  Write(dir / "rows.txt", "reference all\nsame all\nmoved all\n");
+  const nlohmann::json defaults = {{"lr_linear_from", -1}, {"steps", 20000}};
+  std::vector<StudyRow> rows = ReadStudy(dir.string(), defaults);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].changes, "");
+  EXPECT_EQ(rows[2].baseline, "reference");  // one change from either: ties go to the higher row
+  EXPECT_EQ(rows[2].changes, "lr_linear_from: 1000");
+  // Without the defaults the new key reads as a change.
+  rows = ReadStudy(dir.string());
+  EXPECT_EQ(rows[1].changes, "lr_linear_from: -1");
+  // A key the newer record lacks: the default stands for it there too.
+  WriteRow(dir / "reference", R"({"name": "ref", "steps": 3000, "lr_linear_from": 1000})", 0.30);
+  rows = ReadStudy(dir.string(), defaults);
+  EXPECT_EQ(rows[1].changes, "lr_linear_from: -1");
+}
+
 TEST(StudyReport, Errors) {
   testing::ScopedTempDir tmp;
   const fs::path dir(tmp.path());

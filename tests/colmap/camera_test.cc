@@ -1,0 +1,50 @@
+// PixelToNormalized undoes ProjectToPixel for every model it supports, with
+// real distortion; FocalLengthPx reads the right parameters.
+#include "colmap/camera.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/error_of.h"
+
+namespace geodesc::colmap {
+namespace {
+
+Camera MakeCamera(int model_id, std::vector<double> params) {
+  Camera c;
+  c.model_id = model_id;
+  c.width = 800;
+  c.height = 600;
+  c.params = std::move(params);
+  return c;
+}
+
+TEST(Camera, PixelToNormalizedInvertsTheProjection) {
+  const std::vector<Camera> cameras = {
+      MakeCamera(kSimplePinhole, {700, 400, 300}), MakeCamera(kPinhole, {700, 650, 401, 299}),
+      MakeCamera(kSimpleRadial, {700, 400, 300, -0.08}), MakeCamera(kRadial, {700, 400, 300, 0.05, -0.02}),
+      MakeCamera(kOpenCV, {700, 690, 400, 300, -0.1, 0.03, 0.001, -0.002})};
+  for (const Camera& camera : cameras) {
+    for (double x = -0.5; x <= 0.5; x += 0.25) {
+      for (double y = -0.4; y <= 0.4; y += 0.2) {
+        const Eigen::Vector2d pixel = ProjectToPixel(camera, Eigen::Vector3d(x, y, 1));
+        const Eigen::Vector2d n = PixelToNormalized(camera, pixel);
+        ASSERT_TRUE(n.allFinite()) << CameraModelName(camera.model_id) << " " << x << " " << y;
+        EXPECT_NEAR(n.x(), x, 1e-8) << CameraModelName(camera.model_id);
+        EXPECT_NEAR(n.y(), y, 1e-8) << CameraModelName(camera.model_id);
+      }
+    }
+  }
+}
+
+TEST(Camera, FocalLengthAndUnsupportedModels) {
+  EXPECT_DOUBLE_EQ(FocalLengthPx(MakeCamera(kSimpleRadial, {700, 400, 300, 0.01})), 700);
+  EXPECT_DOUBLE_EQ(FocalLengthPx(MakeCamera(kPinhole, {700, 600, 400, 300})), 650);
+  const Camera fisheye = MakeCamera(kOpenCVFisheye, {700, 700, 400, 300, 0, 0, 0, 0});
+  EXPECT_NE(testing::ErrorOf([&] { FocalLengthPx(fisheye); }).find("OPENCV_FISHEYE"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { PixelToNormalized(fisheye, {1, 1}); }).find("OPENCV_FISHEYE"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace geodesc::colmap
