@@ -20,6 +20,16 @@
 namespace geodesc {
 namespace {
 
+colmap::Camera MakeCamera(uint32_t id, int model_id, int width, int height, std::vector<double> params) {
+  colmap::Camera camera;
+  camera.camera_id = id;
+  camera.model_id = model_id;
+  camera.width = width;
+  camera.height = height;
+  camera.params = std::move(params);
+  return camera;
+}
+
 colmap::Image PosedImage(uint32_t id, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, uint32_t camera_id) {
   colmap::Image image;
   image.image_id = id;
@@ -53,13 +63,7 @@ void AddPoint(colmap::SparseModel* model, const Eigen::Vector3d& X, const std::v
 
 TEST(SfmPairs, SpreadOverSharedPoints) {
   colmap::SparseModel model;
-  colmap::Camera camera;
-  camera.camera_id = 1;
-  camera.model_id = colmap::kSimplePinhole;
-  camera.width = 640;
-  camera.height = 480;
-  camera.params = {500, 320, 240};
-  model.cameras[1] = camera;
+  model.cameras[1] = MakeCamera(1, colmap::kSimplePinhole, 640, 480, {500, 320, 240});
   for (uint32_t id = 1; id <= 4; ++id) model.images[id] = PosedImage(id, RotationY(0), {0.1 * id, 0, 0}, 1);
   // Pairs (1,2): 5 points, (2,3): 4, (3,4): 3, (1,4): 1 (below the minimum of 2).
   for (int k = 0; k < 5; ++k) AddPoint(&model, {0.1 * k, 0, 5}, {1, 2});
@@ -84,12 +88,7 @@ TEST(SfmPairs, SpreadOverSharedPoints) {
 // lines; a keypoint of another 3D point does not.
 TEST(SfmEpipolarJudge, TrueCorrespondencesThroughDistortion) {
   colmap::SparseModel model;
-  colmap::Camera camera;
-  camera.camera_id = 1;
-  camera.model_id = colmap::kRadial;
-  camera.width = 800;
-  camera.height = 600;
-  camera.params = {650, 400, 300, -0.12, 0.03};
+  const colmap::Camera camera = MakeCamera(1, colmap::kRadial, 800, 600, {650, 400, 300, -0.12, 0.03});
   model.cameras[1] = camera;
   model.images[1] = PosedImage(1, RotationY(0), {0, 0, 0}, 1);
   model.images[2] = PosedImage(2, RotationY(-15), {1.2, 0.1, 0.2}, 1);
@@ -119,14 +118,9 @@ void WriteReconstruction(const testing::SyntheticScene& scene, const std::string
   for (int v = 0; v < n; ++v) {
     const testing::SyntheticView& view = scene.views[v];
     const testing::SyntheticView& pose = scene.views[wrong_poses ? (v + 1) % n : v];
-    colmap::Camera camera;
-    camera.camera_id = v + 1;
-    camera.model_id = colmap::kPinhole;
-    camera.width = view.image.cols;
-    camera.height = view.image.rows;
     // COLMAP's principal point is half a pixel from OpenCV's.
-    camera.params = {view.K(0, 0), view.K(1, 1), view.K(0, 2) + 0.5, view.K(1, 2) + 0.5};
-    model.cameras[v + 1] = camera;
+    model.cameras[v + 1] = MakeCamera(v + 1, colmap::kPinhole, view.image.cols, view.image.rows,
+                                      {view.K(0, 0), view.K(1, 1), view.K(0, 2) + 0.5, view.K(1, 2) + 0.5});
     colmap::Image image = PosedImage(v + 1, pose.R, pose.t, v + 1);
     image.name = view.name;
     model.images[v + 1] = image;
