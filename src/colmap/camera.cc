@@ -1,5 +1,6 @@
 #include "colmap/camera.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
