@@ -122,25 +122,25 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& poin
   throw Error("projection is not implemented for camera model " + CameraModelName(camera.model_id));
 }
 
-double FocalLengthPx(const Camera& camera) {
+Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
   Check(CanProjectCameraModel(camera.model_id),
-        "no focal length for camera model " + CameraModelName(camera.model_id));
+        "projection is not implemented for camera model " + CameraModelName(camera.model_id));
   Check(static_cast<int>(camera.params.size()) == CameraModelNumParams(camera.model_id),
         "camera " + std::to_string(camera.camera_id) + ": wrong number of parameters");
+  const std::vector<double>& p = camera.params;
   const bool two_focals = camera.model_id == kPinhole || camera.model_id == kOpenCV;
-  return two_focals ? 0.5 * (camera.params[0] + camera.params[1]) : camera.params[0];
+  const int c = two_focals ? 2 : 1;  // where the principal point starts
+  Eigen::Matrix3d K;
+  K << p[0], 0, p[c], 0, two_focals ? p[1] : p[0], p[c + 1], 0, 0, 1;
+  return K;
 }
 
 Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const bool two_focals = camera.model_id == kPinhole || camera.model_id == kOpenCV;
-  FocalLengthPx(camera);  // checks the model and the parameter count
-  const double fx = camera.params[0];
-  const double fy = two_focals ? camera.params[1] : camera.params[0];
-  const double cx = camera.params[two_focals ? 2 : 1], cy = camera.params[two_focals ? 3 : 2];
+  const Eigen::Matrix3d K = CalibrationMatrix(camera);
   // Start from the undistorted guess; the Jacobian by central differences
   // keeps this exact for every model ProjectToPixel knows.
-  Eigen::Vector2d uv((pixel.x() - cx) / fx, (pixel.y() - cy) / fy);
+  Eigen::Vector2d uv((pixel.x() - K(0, 2)) / K(0, 0), (pixel.y() - K(1, 2)) / K(1, 1));
   auto project = [&](const Eigen::Vector2d& q) { return ProjectToPixel(camera, Eigen::Vector3d(q.x(), q.y(), 1)); };
   constexpr double kStep = 1e-7;
   for (int iteration = 0; iteration < 20; ++iteration) {
@@ -156,7 +156,8 @@ Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& p
     if (!(std::abs(J.determinant()) > 1e-12)) return {nan, nan};
     uv -= J.inverse() * residual;
   }
-  return project(uv).allFinite() && (project(uv) - pixel).norm() < 1e-6 ? uv : Eigen::Vector2d(nan, nan);
+  const Eigen::Vector2d residual = project(uv) - pixel;
+  return residual.allFinite() && residual.norm() < 1e-6 ? uv : Eigen::Vector2d(nan, nan);
 }
 
 }  // namespace geodesc::colmap

@@ -62,8 +62,9 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& poin
 // within 1e-6 px, e.g. outside the range where the distortion is invertible.
 Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel);
 
-// The focal length in pixels (the mean of fx and fy for the two-focal models):
-// converts distances on the normalised image plane into pixels.
-double FocalLengthPx(const Camera& camera);
+// The pinhole part of the model, K = [fx 0 cx; 0 fy cy; 0 0 1] in COLMAP's
+// pixel convention (fy = fx for the one-focal models); the distortion is left
+// out. Throws Error for models without projection support.
+Eigen::Matrix3d CalibrationMatrix(const Camera& camera);
 
 }  // namespace geodesc::colmap

@@ -29,11 +29,8 @@ const colmap::Camera& CameraOf(const colmap::SparseModel& model, const colmap::I
 // The reconstructed camera as a pinhole one: its focal lengths and principal
 // point (COLMAP's pixel convention), no distortion.
 GroundTruthCamera PinholeOf(const colmap::Camera& camera, const colmap::Image& image) {
-  colmap::FocalLengthPx(camera);  // checks the model and its parameters
-  const bool two_focals = camera.model_id == colmap::kPinhole || camera.model_id == colmap::kOpenCV;
-  const std::vector<double>& p = camera.params;
   GroundTruthCamera c;
-  c.K << p[0], 0, p[two_focals ? 2 : 1], 0, two_focals ? p[1] : p[0], p[two_focals ? 3 : 2], 0, 0, 1;
+  c.K = colmap::CalibrationMatrix(camera);
   c.R_world_to_camera = colmap::QvecToRotation(image.qvec);
   c.center = colmap::CameraCenter(image);
   c.width = camera.width;

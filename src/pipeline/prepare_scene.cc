@@ -213,10 +213,10 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   for (const auto& [id, image] : model.images) {
     const colmap::Camera& cam = model.cameras.at(image.camera_id);
     ViewCamera vc;
-    double fx = cam.params[0], fy = cam.model_id == colmap::kPinhole || cam.model_id == colmap::kOpenCV
-                                        ? cam.params[1] : cam.params[0];
-    int c0 = cam.model_id == colmap::kPinhole || cam.model_id == colmap::kOpenCV ? 2 : 1;
-    vc.K << fx, 0, cam.params[c0] - 0.5, 0, fy, cam.params[c0 + 1] - 0.5, 0, 0, 1;
+    // OpenCV's pixel convention: the principal point half a pixel from COLMAP's.
+    vc.K = colmap::CalibrationMatrix(cam);
+    vc.K(0, 2) -= 0.5;
+    vc.K(1, 2) -= 0.5;
     vc.R = colmap::QvecToRotation(image.qvec);
     vc.t = image.tvec;
     vc.width = cam.width;

@@ -1,5 +1,5 @@
 // PixelToNormalized undoes ProjectToPixel for every model it supports, with
-// real distortion; FocalLengthPx reads the right parameters.
+// real distortion; CalibrationMatrix reads the right parameters.
 #include "colmap/camera.h"
 
 #include <gtest/gtest.h>
@@ -38,11 +38,16 @@ TEST(Camera, PixelToNormalizedInvertsTheProjection) {
   }
 }
 
-TEST(Camera, FocalLengthAndUnsupportedModels) {
-  EXPECT_DOUBLE_EQ(FocalLengthPx(MakeCamera(kSimpleRadial, {700, 400, 300, 0.01})), 700);
-  EXPECT_DOUBLE_EQ(FocalLengthPx(MakeCamera(kPinhole, {700, 600, 400, 300})), 650);
+TEST(Camera, CalibrationMatrixAndUnsupportedModels) {
+  Eigen::Matrix3d K;
+  K << 700, 0, 400, 0, 700, 300, 0, 0, 1;
+  EXPECT_EQ(CalibrationMatrix(MakeCamera(kSimpleRadial, {700, 400, 300, 0.01})), K);
+  K << 700, 0, 401, 0, 600, 299, 0, 0, 1;
+  EXPECT_EQ(CalibrationMatrix(MakeCamera(kPinhole, {700, 600, 401, 299})), K);
+  K << 700, 0, 402, 0, 690, 298, 0, 0, 1;
+  EXPECT_EQ(CalibrationMatrix(MakeCamera(kOpenCV, {700, 690, 402, 298, -0.1, 0.03, 0.001, -0.002})), K);
   const Camera fisheye = MakeCamera(kOpenCVFisheye, {700, 700, 400, 300, 0, 0, 0, 0});
-  EXPECT_NE(testing::ErrorOf([&] { FocalLengthPx(fisheye); }).find("OPENCV_FISHEYE"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { CalibrationMatrix(fisheye); }).find("OPENCV_FISHEYE"), std::string::npos);
   EXPECT_NE(testing::ErrorOf([&] { PixelToNormalized(fisheye, {1, 1}); }).find("OPENCV_FISHEYE"), std::string::npos);
 }
 
