@@ -19,6 +19,7 @@ L2NetImpl::L2NetImpl() {
 
 torch::Tensor L2NetImpl::forward(torch::Tensor x) {
   for (int i = 0; i < 6; ++i) x = torch::relu(bns[i]->forward(convs[i]->forward(x)));
+  if (dropout_rate > 0 && is_training()) x = torch::dropout(x, dropout_rate, /*train=*/true);
   // Normalised in fp32 also under bf16 autocast (training/autocast.h): bf16's
   // rounding (~4e-3) is larger than the losses' margins between similarities.
   x = convs[6]->forward(x).flatten(1).to(torch::kFloat32);

@@ -3,6 +3,8 @@
 // parameters and ReLU (channels 32, 32, 64 s2, 64, 128 s2, 128), then an 8x8
 // convolution to 128 without BN/ReLU, then L2 normalisation.
 // Input N x 1 x 32 x 32 standardised patches, output N x 128 unit vectors.
+// HardNet adds dropout before the 8x8 convolution in training; dropout_rate
+// (0: none, the paper's tower) does the same and has no weights to store.
 #pragma once
 
 #include <torch/torch.h>
@@ -24,6 +26,7 @@ class L2NetImpl : public torch::nn::Module {
 
   std::vector<torch::nn::Conv2d> convs;      // 7, conv0..conv6
   std::vector<torch::nn::BatchNorm2d> bns;   // 6, bn0..bn5
+  double dropout_rate = 0;                   // in training mode only
 };
 TORCH_MODULE(L2Net);
 

@@ -13,6 +13,7 @@ void TrainConfig::Check() const {
   geodesc::Check(match_sets >= 1 && set_size >= 2 && random_batch >= 2, "config: batch sizes too small");
   geodesc::Check(alpha > 0 && alpha < 1, "config: alpha must be in (0, 1)");
   geodesc::Check(lambda >= 0 && margin > 0, "config: lambda >= 0 and margin > 0 required");
+  geodesc::Check(dropout >= 0 && dropout < 1, "config: dropout must be in [0, 1)");
   geodesc::Check(lr > 0 && weight_decay >= 0 && lr_decay > 0 && lr_decay <= 1 && lr_decay_every > 0,
                  "config: invalid learning-rate schedule");
   geodesc::Check(lr_linear_from >= -1 && lr_linear_from < steps,
@@ -31,7 +32,7 @@ nlohmann::json TrainConfig::ToJson() const {
           {"batch", batch == BatchKind::kGeometric ? "geometric" : "random"},
           {"loss", loss == LossKind::kGeoDesc ? "geodesc" : "hardnet"},
           {"match_sets", match_sets}, {"set_size", set_size}, {"random_batch", random_batch},
-          {"alpha", alpha}, {"lambda", lambda}, {"use_e2", use_e2}, {"margin", margin},
+          {"alpha", alpha}, {"lambda", lambda}, {"use_e2", use_e2}, {"margin", margin}, {"dropout", dropout},
           {"optimizer", OptimizerKindName(optimizer)}, {"lr", lr}, {"weight_decay", weight_decay},
           {"lr_decay", lr_decay}, {"lr_decay_every", lr_decay_every},
           {"lr_linear_from", lr_linear_from},
@@ -90,6 +91,7 @@ TrainConfig TrainConfig::FromJson(const nlohmann::json& j) {
     c.lambda = Number(j, "lambda", c.lambda);
     c.use_e2 = j.value("use_e2", c.use_e2);
     c.margin = Number(j, "margin", c.margin);
+    c.dropout = Number(j, "dropout", c.dropout);
     c.optimizer = ParseOptimizerKind(j.value("optimizer", std::string(OptimizerKindName(c.optimizer))));
     c.lr = Number(j, "lr", c.lr);
     c.weight_decay = Number(j, "weight_decay", c.weight_decay);

@@ -28,6 +28,7 @@ struct TrainConfig {
   double lambda = 0.2;         // weight of E2
   bool use_e2 = true;
   double margin = 1.0;         // HardNet margin
+  double dropout = 0;          // before the last convolution, as HardNet (0.3); the paper: none
   OptimizerKind optimizer = OptimizerKind::kAdam;  // the paper's; see training/optimizer.h
   double lr = 1e-3, weight_decay = 1e-4, lr_decay = 0.9;
   int lr_decay_every = 10000;

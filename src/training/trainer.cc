@@ -207,6 +207,7 @@ TrainResult Train(const TrainConfig& config, const TrainOptions& options) {
 
   torch::manual_seed(config.seed);
   L2Net net;
+  net->dropout_rate = config.dropout;
   std::unique_ptr<torch::optim::Optimizer> optimizer_owner =
       MakeOptimizer(config.optimizer, net->parameters(), config.lr, config.weight_decay);
   torch::optim::Optimizer& optimizer = *optimizer_owner;

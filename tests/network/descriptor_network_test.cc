@@ -96,6 +96,28 @@ TEST_F(BackendTest, Bf16RefusedWhereTheCpuCannotRunIt) {
   EXPECT_LT((Run(true, Precision::kAuto) - expected_).abs().max().item<float>(), 1e-4);  // fp32
 }
 
+// Dropout (TrainConfig::dropout) acts in training only: the model a run
+// exports describes as the paper's tower does.
+TEST(L2NetDropout, ActsInTrainingModeOnly) {
+  ModelFile m = StatisticsModel();
+  L2Net plain, dropped;
+  LoadL2Net(m, plain);
+  LoadL2Net(m, dropped);
+  dropped->dropout_rate = 0.3;
+  torch::manual_seed(4);
+  torch::Tensor x = torch::randn({16, 1, 32, 32});
+  torch::NoGradGuard g;
+  plain->eval();
+  dropped->eval();
+  EXPECT_TRUE(torch::equal(plain->forward(x), dropped->forward(x)));
+  plain->train();
+  dropped->train();
+  EXPECT_TRUE(torch::equal(plain->forward(x), plain->forward(x)));  // batch statistics alone: deterministic
+  torch::Tensor a = dropped->forward(x), b = dropped->forward(x);
+  EXPECT_FALSE(torch::allclose(a, b, 1e-3, 1e-3));  // a new mask each call
+  EXPECT_FALSE(torch::allclose(a, plain->forward(x), 1e-3, 1e-3));
+}
+
 TEST(Precision, Parse) {
   EXPECT_EQ(ParsePrecision("fp32"), Precision::kFp32);
   EXPECT_EQ(ParsePrecision("bf16"), Precision::kBf16);

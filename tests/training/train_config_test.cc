@@ -22,7 +22,10 @@ TEST(TrainConfig, RoundTripsThroughJson) {
   c.optimizer = OptimizerKind::kAdamW;
   c.snapshot_every = 250;
   c.lr_linear_from = 1000;
+  c.dropout = 0.3;
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).ToJson(), c.ToJson());
+  // Configurations written before the key existed train the paper's tower, without dropout.
+  EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).dropout, 0.0);
   EXPECT_EQ(TrainConfig::FromJson(c.ToJson()).optimizer, OptimizerKind::kAdamW);
   // Configurations written before the key existed use Adam, as they did.
   EXPECT_EQ(TrainConfig::FromJson(nlohmann::json::object()).optimizer, OptimizerKind::kAdam);
@@ -132,6 +135,8 @@ TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
            {R"({"precision": "auto"})", "precision must be fp32 or bf16"},
            {R"({"optimizer": "sgd"})", "optimizer must be adam or adamw"},
            {R"({"snapshot_every": -1})", "snapshot_every must be >= 0"},
+           {R"({"dropout": 1})", "dropout must be in [0, 1)"},
+           {R"({"dropout": -0.1})", "dropout must be in [0, 1)"},
            {R"({"lr_linear_from": -2})", "lr_linear_from must be -1 (off) or a step in [0, steps)"},
            {R"({"steps": 100, "lr_linear_from": 100})", "lr_linear_from must be -1"}}) {
     const std::string err =
