@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The controlled training study (issue 22): every row of configs/study/rows.txt
 # trains configs/study/reference.json, with that row's overrides (`geodesc
-# train --set`), for the same number of steps on the same validation scenes,
+# train --set`; a word against=ROW names the row it is read against in the table), for the same number of steps on the same validation scenes,
 # then scores its last model on the proxies: HPatches-format V/M/R (upright
 # set), Oxford matching score / recall, graf 1-3 correct matches, match-set
 # top-1 on the held-out scenes. Each row's record goes to
@@ -42,7 +42,7 @@ data_dirs() {
 run_row() {  # run_row NAME DATA [KEY=VALUE...]
   local name=$1 data=$2; shift 2
   local run=$work/study/$name record=docs/results/study/$name sets=()
-  for kv in "$@"; do sets+=(--set "$kv"); done
+  for kv in "$@"; do [[ $kv == against=* ]] || sets+=(--set "$kv"); done  # against=ROW: the table's comparator
   local dirs
   dirs=$(data_dirs "$data") || return 1
   mapfile -t dirs <<< "$dirs"

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -121,13 +122,21 @@ std::string Delta(double v, double ref) {
 }
 
 // Row names in a study's rows file ("name data overrides...").
-std::vector<std::string> RowsFileOrder(const fs::path& rows_txt) {
-  std::vector<std::string> names;
+struct RowsFile {
+  std::vector<std::string> order;                      // row names, in file order
+  std::map<std::string, std::string> against;          // a row's against=ROW, where it names one
+};
+
+RowsFile ReadRowsFile(const fs::path& rows_txt) {
+  RowsFile file;
   std::error_code ec;
-  if (!fs::is_regular_file(rows_txt, ec)) return names;
-  for (const std::vector<std::string>& words : RowsFileWords(ReadFileText(rows_txt.string())))
-    names.push_back(words[0]);
-  return names;
+  if (!fs::is_regular_file(rows_txt, ec)) return file;
+  for (const std::vector<std::string>& words : RowsFileWords(ReadFileText(rows_txt.string()))) {
+    file.order.push_back(words[0]);
+    for (size_t i = 2; i < words.size(); ++i)
+      if (words[i].rfind(kStudyAgainstPrefix, 0) == 0) file.against[words[0]] = words[i].substr(kStudyAgainstPrefix.size());
+  }
+  return file;
 }
 
 // Numbers the distinct preparations of the scenes as rows are read: a row's
@@ -168,7 +177,8 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir, const json& config
   std::vector<fs::path> dirs;
   for (const auto& e : fs::directory_iterator(root))
     if (e.is_directory() && fs::is_regular_file(e.path() / "config.json")) dirs.push_back(e.path());
-  const std::vector<std::string> order = RowsFileOrder(root / "rows.txt");
+  const RowsFile rows_file = ReadRowsFile(root / "rows.txt");
+  const std::vector<std::string>& order = rows_file.order;
   auto rank = [&](const fs::path& d) {
     const std::string name = d.filename().string();
     if (name == "reference") return -1L;
@@ -204,6 +214,15 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir, const json& config
   // Each row against the closest scored row above it: fewest configuration
   // keys and data changed, on the same preparation where one is above.
   for (size_t i = 1; i < rows.size(); ++i) {
+    // A row that names its comparator (against=ROW) is read against it, once that row has a record.
+    if (const auto named = rows_file.against.find(rows[i].name); named != rows_file.against.end()) {
+      const auto it = std::find_if(rows.begin(), rows.end(), [&](const StudyRow& r) { return r.name == named->second; });
+      if (it != rows.end() && it != rows.begin() + i) {
+        rows[i].baseline = it->name;
+        rows[i].changes = Join(Changes(configs[i], configs[it - rows.begin()], config_defaults));
+        continue;
+      }
+    }
     auto distance = [&](size_t j) {
       return Changes(configs[i], configs[j], config_defaults).size() + (rows[i].data != rows[j].data ? 1 : 0);
     };

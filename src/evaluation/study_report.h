@@ -11,6 +11,10 @@
 
 namespace geodesc {
 
+// The word of a rows.txt line that names the row's comparator: against=ROW
+// (scripts/study.sh does not pass it to the trainer).
+inline const std::string kStudyAgainstPrefix = "against=";
+
 struct StudyRow {
   std::string name;
   std::string baseline;  // the row it is read against ("" for the first row, the reference)
@@ -32,7 +36,8 @@ struct StudyRow {
 // closest scored row above it: the fewest configuration keys changed (plus
 // one where the data differs), among the rows trained on the same
 // preparation of the scenes where there is one above; ties go to the higher
-// row. Two rows share a preparation when their scenes.json (each scene's
+// row. A row whose line in rows.txt has the word against=ROW is read
+// against that row instead, once ROW has a record. Two rows share a preparation when their scenes.json (each scene's
 // registered images, SfM points and patches) agree on every scene both
 // have. Throws Error on a folder without a reference row or on unreadable
 // JSON. `config_defaults` (the trainer's TrainConfig().ToJson(); evaluation/

@@ -129,6 +129,33 @@ TEST(StudyReport, OrderPreparationsAndBaselines) {
       << md;
 }
 
+// A row that names its comparator in rows.txt (against=ROW) is read against
+// it, also across preparations; one whose named row has no record yet falls
+// back to the closest row above.
+TEST(StudyReport, ExplicitComparator) {
+  testing::ScopedTempDir tmp;
+  const fs::path dir(tmp.path());
+  const std::string ref = R"({"name": "ref", "optimizer": "adam", "jitter": 0, "steps": 3000})";
+  const std::string adamw = R"({"name": "a", "optimizer": "adamw", "jitter": 0, "steps": 3000})";
+  const std::string both = R"({"name": "b", "optimizer": "adamw", "jitter": 2, "steps": 3000})";
+  for (const auto& [row, config, matching] : std::vector<std::tuple<std::string, std::string, double>>{
+           {"reference", ref, 0.30}, {"alpha", adamw, 0.35}, {"both", both, 0.36}, {"later", both, 0.37}}) {
+    WriteRow(dir / row, config, matching);
+  }
+  Write(dir / "rows.txt",
+        "reference all\nalpha all optimizer=adamw\nboth all jitter=2 optimizer=adamw against=reference\n"
+        "later all jitter=2 optimizer=adamw against=not-run-yet\n");
+  const std::vector<StudyRow> rows = ReadStudy(dir.string());
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[1].baseline, "reference");
+  EXPECT_EQ(rows[2].baseline, "reference");  // named, though alpha is one change closer
+  EXPECT_EQ(rows[2].changes, "jitter: 2; optimizer: adamw");
+  EXPECT_EQ(rows[3].baseline, "both");  // the named row has no record: the closest above
+  EXPECT_NE(StudyReport(dir.string()).find("| both | `reference` | jitter: 2; optimizer: adamw | 2 scenes | 3000 | "
+                                           "80.0 / 36.0 (+6.0) / 55.0 |"),
+            std::string::npos);
+}
+
 // A key the trainer began to write later: an older record lacks it, and the
 // trainer's default stands for it, so only a value away from the default is a change.
 TEST(StudyReport, KeysAnOlderRecordLacks) {

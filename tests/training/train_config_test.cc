@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "evaluation/study_report.h"
 #include "support/error_of.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -94,6 +95,7 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
   std::istringstream rows(ReadFileText(dir + "/rows.txt"));
   const nlohmann::json reference = nlohmann::json::parse(ReadFileText(dir + "/reference.json"));
   std::set<std::string> names;
+  std::vector<std::pair<std::string, std::string>> against;  // row, the row it names as its comparator
   for (std::string line; std::getline(rows, line);) {
     std::istringstream words(line);
     std::string name, data;
@@ -103,7 +105,13 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
     if (names.empty()) EXPECT_EQ(name, "reference");  // the first row, what the others are measured against
     EXPECT_TRUE(names.insert(name).second) << "row " << name << " twice";
     std::vector<std::string> overrides;
-    for (std::string kv; words >> kv;) overrides.push_back(kv);
+    for (std::string kv; words >> kv;) {
+      if (kv.rfind(kStudyAgainstPrefix, 0) == 0) {
+        against.emplace_back(name, kv.substr(kStudyAgainstPrefix.size()));  // not a key: the table's comparator
+        continue;
+      }
+      overrides.push_back(kv);
+    }
     EXPECT_NO_THROW(TrainConfig::FromJson(ApplyConfigOverrides(reference, overrides)).Check()) << line;
     // The reference and its re-runs (reference-*: the spread between runs)
     // change nothing; a row on the same data changes something.
@@ -112,6 +120,9 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
     if (!is_reference && data == "all") EXPECT_FALSE(overrides.empty()) << "a row that changes nothing: " << line;
   }
   EXPECT_GE(names.size(), 10u);
+  for (const auto& [row, other] : against) {
+    EXPECT_TRUE(names.count(other) == 1 && other != row) << row << ": against=" << other << " names no other row";
+  }
 }
 
 TEST(TrainConfig, OutOfRangeOrFractionalIntegersAreClearErrors) {
