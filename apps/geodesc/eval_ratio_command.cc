@@ -123,9 +123,10 @@ void RegisterEvalRatio(CLI::App* eval) {
       bar.Finish();
       std::vector<RatioSample> all;
       nlohmann::json sets;
-      for (const auto& [name, s] : samples) {
-        sets[name] = {{"samples", s.size()}, {"curve", ToJson(PrecisionCurve(s, grid))}};
-        all.insert(all.end(), s.begin(), s.end());
+      for (const auto& [name, set] : samples) {
+        sets[name] = {{"image_pairs", set.image_pairs}, {"samples", set.samples.size()},
+                      {"curve", ToJson(PrecisionCurve(set.samples, grid))}};
+        all.insert(all.end(), set.samples.begin(), set.samples.end());
       }
       overall[descriptor] = PrecisionCurve(all, grid);
       if (descriptor == args->baseline) baseline_samples = all;

@@ -17,8 +17,9 @@ namespace geodesc {
 namespace fs = std::filesystem;
 namespace {
 
-void Append(std::vector<RatioSample>* to, const std::vector<RatioSample>& from) {
-  to->insert(to->end(), from.begin(), from.end());
+void Append(RatioDataSet* to, const std::vector<RatioSample>& from) {
+  to->samples.insert(to->samples.end(), from.begin(), from.end());
+  ++to->image_pairs;
 }
 
 // Samples of a pair with a ground-truth homography a -> b.
@@ -35,7 +36,7 @@ std::vector<RatioSample> HomographySamples(const FeatureSet& a, const FeatureSet
 
 }  // namespace
 
-std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
+std::map<std::string, RatioDataSet> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
                                                                       const Describe& describe,
                                                                       const ProgressCallback& progress) {
   Check(!options.oxford_root.empty() || !options.strecha_scenes.empty() || !options.synthetic_images.empty() ||
@@ -87,7 +88,7 @@ std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const Rati
     if (progress) progress(++done, total);
   };
 
-  std::map<std::string, std::vector<RatioSample>> out;
+  std::map<std::string, RatioDataSet> out;
   for (const std::string& seq : oxford) {
     const FeatureSet a = describe(LoadGrayImage((fs::path(seq) / "img1.png").string()));
     for (int n = 2; n <= 6; ++n) {

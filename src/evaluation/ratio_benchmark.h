@@ -44,9 +44,16 @@ struct RatioBenchmarkOptions {
   int sfm_min_shared = 50;
 };
 
-// Samples per data set ("oxford", and each Strecha scene by folder name).
+// A data set's samples, and how many image pairs gave them (an SfM scene may
+// have fewer pairs than `sfm_pairs` asks for).
+struct RatioDataSet {
+  std::vector<RatioSample> samples;
+  int image_pairs = 0;
+};
+
+// Per data set: "oxford", each Strecha scene by folder name, "sfm <scene>", "synthetic".
 using Describe = std::function<FeatureSet(const cv::Mat& gray)>;
-std::map<std::string, std::vector<RatioSample>> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
+std::map<std::string, RatioDataSet> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
                                                                       const Describe& describe,
                                                                       const ProgressCallback& progress = nullptr);
 

@@ -96,6 +96,7 @@ TEST_F(EvalTest, RatioCompactnessAndReport) {
   nlohmann::json j = ReadJson(dir_ + "/results/ratio.json");
   EXPECT_GT(j["descriptors"]["sift"]["samples"].get<int>(), 1000);
   EXPECT_TRUE(j["descriptors"]["sift"]["data_sets"].contains("corner"));
+  EXPECT_EQ(j["descriptors"]["sift"]["data_sets"]["corner"]["image_pairs"], 2);  // 3 images in a chain
   const double p = j["baseline_precision"].get<double>();
   EXPECT_GT(p, 0.5);  // easy synthetic pairs
   EXPECT_LE(p, 1.0);

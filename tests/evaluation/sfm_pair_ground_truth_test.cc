@@ -175,12 +175,13 @@ TEST(RatioBenchmark, SfmPairsOfARenderedScene) {
   options.sfm_scenes = {{"room", tmp.path() + "/images", tmp.path() + "/true"}};
   auto truth = CollectRatioBenchmark(options, describe);
   ASSERT_EQ(truth.count("sfm room"), 1u);
-  const std::vector<RatioSample>& right = truth.at("sfm room");
+  const std::vector<RatioSample>& right = truth.at("sfm room").samples;
   ASSERT_GT(right.size(), 300u);
+  EXPECT_EQ(truth.at("sfm room").image_pairs, 4);  // the cap: 6 pairs of 4 views share 10 points
   EXPECT_GT(PrecisionAt(right, 0.8), 0.8);
   // The same matches judged against the wrong poses are mostly "wrong".
   options.sfm_scenes = {{"room", tmp.path() + "/images", tmp.path() + "/wrong"}};
-  const std::vector<RatioSample> wrong = CollectRatioBenchmark(options, describe).at("sfm room");
+  const std::vector<RatioSample> wrong = CollectRatioBenchmark(options, describe).at("sfm room").samples;
   EXPECT_LT(PrecisionAt(wrong, 0.8), 0.5);
   // An image whose size is not the reconstruction's is refused.
   cv::imwrite(tmp.path() + "/images/" + scene.views[0].name, cv::Mat(100, 100, CV_8U, cv::Scalar(128)));
