@@ -3,7 +3,7 @@
 # trains configs/study/reference.json, with that row's overrides (`geodesc
 # train --set`; a word against=ROW names the row it is read against in the table), for the same number of steps on the same validation scenes,
 # then scores its last model on the proxies: HPatches-format V/M/R (upright
-# set), Oxford matching score / recall, graf 1-3 correct matches, match-set
+# set; again with the patches blurred to the model's training blur), Oxford matching score / recall, graf 1-3 correct matches, match-set
 # top-1 on the held-out scenes. Each row's record goes to
 # docs/results/study/<row>/ (config.json, log.csv, data.txt, scenes.json: which
 # preparation of the scenes, one JSON per benchmark) and
@@ -71,6 +71,8 @@ run_row() {  # run_row NAME DATA [KEY=VALUE...]
   score patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
   [ -d "$work/eval/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/eval/hpatches-oxford"
   score hpatches "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford"
+  # The same patches blurred to the model's training blur (its own extraction's).
+  score hpatches-blurred "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford" --input-blur
   score homography "$bin" eval homography --model "$model"
   score graf1-3 "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$model" --geometry homography \
     --gt-homography "$graf/H1to3p.xml"

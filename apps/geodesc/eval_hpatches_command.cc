@@ -91,6 +91,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     bool quantize = false, raw = false;
     int batch_size = 512, dims = 0;
     std::string pca;
+    bool input_blur = false;
     HPatchesTaskOptions tasks;
   };
   auto a = std::make_shared<Args>();
@@ -106,6 +107,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
       ->check(CLI::Range(0, 128))->capture_default_str();
   h->add_option("--pca", a->pca, "the PCA file for --dims (default: the model's MODEL.pca)");
   h->add_flag("--raw", a->raw, "TFeat only: its outputs as they are, not unit-normalised (as its authors match them)");
+  h->add_flag("--input-blur", a->input_blur,
+              "GeoDesc: blur each resized patch to the model's training-patch blur (32 level_blur / k px), as the "
+              "model sees patches it cuts itself");
   h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
   h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
   h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised)");
@@ -123,7 +127,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
     a->tasks.Check();
     Check(!a->raw || a->descriptor == "tfeat", "--raw applies to --descriptor tfeat only");
     Check(!(a->raw && a->quantize), "--raw and --quantize exclude each other (quantising needs unit rows)");
-    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "");
+    Check(!a->input_blur || (a->descriptor == "geodesc" && a->descriptors_in.empty()),
+          "--input-blur applies to --descriptor geodesc, described here");
+    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "") + (a->input_blur ? "-blurred" : "");
     std::vector<std::string> seqs = HPatchesSplit(a->split, ListHPatchesSequences(a->data));
     std::unique_ptr<PatchDescriber> describer;
     if (a->descriptors_in.empty()) {
@@ -133,6 +139,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
       describer =
           std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize, !a->raw);
       describer->UsePca(a->dims, a->pca);
+      if (a->input_blur) describer->SetInputBlur(ModelInputBlur(describer->network()->model()));
     }
     std::vector<HPatchesDescribed> described;
     {
@@ -170,6 +177,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     r["quantized"] = a->quantize;
     if (a->dims > 0) r["dims"] = a->dims;
     r["normalized"] = !a->raw;
+    r["input_blur"] = a->input_blur ? ModelInputBlur(describer->network()->model()) : 0.0;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
     r["model"] = "";
     if (describer && describer->network()) TagModel(describer->network()->model(), &r);

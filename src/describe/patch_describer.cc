@@ -77,6 +77,7 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
         cv::Mat small, f(kSize, kSize, CV_32F, patches.data() + static_cast<size_t>(k) * kSize * kSize);
         cv::resize(column.rowRange(k * side, (k + 1) * side), small, cv::Size(kSize, kSize), 0, 0, cv::INTER_LINEAR);
         small.convertTo(f, CV_32F);
+        if (input_blur_ > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), input_blur_, input_blur_, cv::BORDER_REFLECT_101);
         if (standardize) StandardizePatch(f.ptr<float>(), static_cast<size_t>(kSize) * kSize);
       }
     });
@@ -91,6 +92,11 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
   }
   if (pca_) out = pca_->Project(out, dims_);
   return quantize_ ? QuantizeDescriptors(out) : out;
+}
+
+double ModelInputBlur(const ModelFile& model) {
+  Check(model.window_k > 0 && model.level_blur > 0, "model: no window k or level blur recorded");
+  return 32.0 * model.level_blur / model.window_k;
 }
 
 }  // namespace geodesc

@@ -43,6 +43,11 @@ class PatchDescriber {
   // that SIFT assumes: 10.606 (HPatches, the default) or a scene's window k.
   void SetSiftPatchSpan(double sigmas) { sift_patch_sigmas_ = sigmas; }
 
+  // Learned descriptors: a Gaussian blur of this sigma (pixels of the 32x32
+  // input) after the resize, so that ready-cut sharp patches look as blurred
+  // as the patches a model was trained on (ModelInputBlur); 0: none.
+  void SetInputBlur(double sigma) { input_blur_ = sigma; }
+
   // GeoDesc: project onto `dims` PCA directions (ExtractionOptions::dims,
   // pca_path), before any quantisation.
   void UsePca(int dims, const std::string& pca_path);
@@ -53,11 +58,17 @@ class PatchDescriber {
   DescriptorKind kind_;
   bool quantize_;
   double sift_patch_sigmas_ = 10.606;
+  double input_blur_ = 0;
   std::unique_ptr<DescriptorNetwork> network_;
   std::unique_ptr<TfeatNetwork> tfeat_;
   std::string model_path_;
   int dims_ = 0;
   std::shared_ptr<const DescriptorPca> pca_;
 };
+
+// The blur of a model's training patches in pixels of its 32x32 input: the
+// scale-space level's blur (level_blur x sigma) over the window's k x sigma
+// image pixels per 32 patch pixels, i.e. 32 level_blur / k (1.51 at k = 21.2).
+double ModelInputBlur(const ModelFile& model);
 
 }  // namespace geodesc

@@ -205,6 +205,10 @@ std::vector<StudyRow> ReadStudy(const std::string& study_dir, const json& config
     r.verification = Number(hp, {"mean", "verification"});
     r.matching = Number(hp, {"mean", "matching"});
     r.retrieval = Number(hp, {"mean", "retrieval"});
+    const json blurred = ReadJsonIfPresent(d / "hpatches-blurred.json");
+    r.blurred_verification = Number(blurred, {"mean", "verification"});
+    r.blurred_matching = Number(blurred, {"mean", "matching"});
+    r.blurred_retrieval = Number(blurred, {"mean", "retrieval"});
     r.matching_score = Number(oxford, {"overall", "matching_score"});
     r.recall = Number(oxford, {"overall", "recall"});
     r.graf_correct = Number(graf, {"correct"});
@@ -257,10 +261,13 @@ std::string StudyReport(const std::string& study_dir, const json& config_default
         "slightly different data, and the data column numbers the preparations in the order rows first used them. "
         "Columns: HPatches-format mAP in % on the upright Oxford-made set (verification / matching / retrieval; "
         "matching's change against the row read against in brackets), Oxford matching score / recall in %, "
-        "correct matches of graf 1 -> 3 through `geodesc match`, match-set top-1 in % on the held-out scenes. "
-        "\"-\": not scored yet. Records: `docs/results/study/<row>/`.\n\n"
-        "| row | against | changes | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | held-out top-1 |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+        "correct matches of graf 1 -> 3 through `geodesc match`, match-set top-1 in % on the held-out scenes, "
+        "then HPatches-format again with each patch blurred to the model's training blur after the resize "
+        "(`eval hpatches --input-blur`: 32 level_blur / k pixels, the blur of the patches the model was trained on "
+        "and cuts itself). \"-\": not scored yet. Records: `docs/results/study/<row>/`.\n\n"
+        "| row | against | changes | data | steps | V / M / R | Oxford MS / recall | graf 1-3 | held-out top-1 | "
+        "V / M / R, input blurred |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const StudyRow& r : rows) {
     const bool first = r.baseline.empty();
     const std::string delta = first ? "" : Delta(r.matching, row_named(r.baseline).matching);
@@ -271,7 +278,10 @@ std::string StudyReport(const std::string& study_dir, const json& config_default
     md << "| " << r.name << " | " << (first ? "" : "`" + r.baseline + "`") << " | "
        << (r.changes.empty() ? "(none)" : r.changes) << " | " << data << " | " << r.steps << " | " << hp << " | "
        << Cell(r.matching_score, 100, 1) << " / " << Cell(r.recall, 100, 1) << " | " << Cell(r.graf_correct, 1, 0)
-       << " | " << Cell(r.top1, 100, 1) << " |\n";
+       << " | " << Cell(r.top1, 100, 1) << " | " << Cell(r.blurred_verification, 100, 1) << " / "
+       << Cell(r.blurred_matching, 100, 1)
+       << (first ? "" : Delta(r.blurred_matching, row_named(r.baseline).blurred_matching)) << " / "
+       << Cell(r.blurred_retrieval, 100, 1) << " |\n";
   }
   md << "\n";
   const fs::path conclusion = fs::path(study_dir) / "CONCLUSION.md";

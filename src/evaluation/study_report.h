@@ -27,10 +27,12 @@ struct StudyRow {
   int steps = 0;
   // NaN where the row has not been scored on that benchmark yet.
   double verification, matching, retrieval, matching_score, recall, graf_correct, top1;
+  // HPatches-format with each patch blurred to the model's training blur (eval hpatches --input-blur).
+  double blurred_verification, blurred_matching, blurred_retrieval;
 };
 
 // Reads `study_dir`/<row>/{config.json, data.txt, scenes.json, patches.json,
-// hpatches.json, homography.json, graf1-3.json}. Rows come in the order of
+// hpatches.json, hpatches-blurred.json, homography.json, graf1-3.json}. Rows come in the order of
 // `study_dir`/rows.txt (the rows file the study ran; rows not in it follow by
 // name), with "reference" first. Each later row is read against the
 // closest scored row above it: the fewest configuration keys changed (plus

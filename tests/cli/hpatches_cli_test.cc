@@ -72,6 +72,19 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   for (const char* task : {"verification", "matching", "retrieval"})
     EXPECT_NEAR(r2["mean"][task].get<double>(), r["mean"][task].get<double>(), 1e-4) << task;
 
+  // GeoDesc with the patches blurred to its training blur: recorded in the JSON and the name.
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --json " + dir / "b.json" +
+                                   " --plots " + dir / "plots" + small);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in3(dir / "b.json");
+  nlohmann::json b = nlohmann::json::parse(in3);
+  EXPECT_NEAR(b["input_blur"].get<double>(), 32.0 / 21.21, 0.01);  // the shipped model: k = 21.2, level blur 1
+  EXPECT_EQ(b["name"], "geodesc-blurred");
+  EXPECT_TRUE(fs::exists(dir / "plots/hpatches-geodesc-blurred.png"));
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur");
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("--input-blur applies to --descriptor geodesc"), std::string::npos) << out;
+
   std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "missing" + " --descriptor sift");
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.find("no such directory"), std::string::npos) << out;

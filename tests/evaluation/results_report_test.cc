@@ -131,7 +131,11 @@ TEST(ResultsReport, CompactRowsHaveNoPublishedFigures) {
   };
   Write(res + "/hpatches-geodesc.json", geodesc(""));
   Write(res + "/hpatches-geodesc-d64.json", geodesc(R"("dims": 64, )"));
+  // Patches blurred to the model's training blur: a row of its own, labelled.
+  Write(res + "/hpatches-geodesc-blurred.json", geodesc(R"("input_blur": 1.51, )"));
   ResultsReport r = BuildResultsReport({res});
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 (input blurred) | hp | 50.0 | 25.0 | 50.0 |"), std::string::npos)
+      << r.markdown;
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 | hp | 50.0 | 25.0 | 50.0 | 91.1 / 59.1 / 74.9 |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 64-d | hp | 50.0 | 25.0 | 50.0 |  |"), std::string::npos) << r.markdown;

@@ -55,13 +55,15 @@ TEST(StudyReport, RowsAgainstTheReference) {
   EXPECT_EQ(rows[2].data, "1 scenes, scenes-k12");
   EXPECT_TRUE(std::isnan(rows[2].matching));
 
+  Write(dir / "adamw" / "hpatches-blurred.json", R"({"mean": {"verification": 0.9, "matching": 0.45, "retrieval": 0.8}})");
+  Write(dir / "reference" / "hpatches-blurred.json", R"({"mean": {"verification": 0.9, "matching": 0.4, "retrieval": 0.8}})");
   Write(dir / "CONCLUSION.md", "The conclusion.\n");
   const std::string md = StudyReport(dir.string());
   EXPECT_NE(md.find("| adamw | `reference` | jitter_shift: 0.15; optimizer: adamw | 2 scenes | 3000 | "
-                    "80.0 / 33.5 (+3.5) / 55.0 | 21.0 / 50.0 | 812 | 97.0 |"),
+                    "80.0 / 33.5 (+3.5) / 55.0 | 21.0 / 50.0 | 812 | 97.0 | 90.0 / 45.0 (+5.0) / 80.0 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| k12 | `reference` | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - |"),
+  EXPECT_NE(md.find("| k12 | `reference` | (none) | 1 scenes, scenes-k12 | 3000 | - / - / - | - / - | - | - | - / - / - |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("The conclusion."), std::string::npos);
