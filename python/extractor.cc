@@ -8,6 +8,7 @@
 
 #include "bindings.h"
 #include "describe/feature_extractor.h"
+#include "describe/patch_describer.h"
 #include "describe/quantize.h"
 #include "features/patch_sampler.h"
 #include "util/error.h"
@@ -65,7 +66,7 @@ class Extractor {
     return extractor_->Describe(gray, k);
   }
 
-  py::array DescribePatches(const py::object& patches) {
+  py::array DescribePatches(const py::object& patches, bool input_blur) {
     const DescriptorNetwork* network = extractor_->network();
     if (!network) throw py::value_error("describe_patches needs a GeoDesc extractor (descriptor='geodesc')");
     if (extractor_->options().dims > 0) throw py::value_error("describe_patches gives the full descriptors: dims applies to extract() and describe()");
@@ -85,6 +86,7 @@ class Extractor {
     {
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(mutex_);
+      if (input_blur) BlurPatches(input.data(), count, size, ModelInputBlur(network->model()));
       StandardizePatches(input.data(), count, size);
       if (count > 0) network->Describe(input.data(), count, descriptors.ptr<float>());
       if (extractor_->options().quantize) descriptors = QuantizeDescriptors(descriptors);
@@ -161,11 +163,14 @@ angle in degrees), an N x 4 float array (x, y, scale = sigma in pixels,
 orientation in radians), or a Features object.
 Returns Features with these keypoints in this order (scores 0 for arrays).
 )doc")
-      .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), R"doc(
+      .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), py::arg("input_blur") = false, R"doc(
 Describes patches already cropped: N x 32 x 32, uint8 or float32 intensities
 0..255 (each is standardised to zero mean, unit deviation, as the extractor's
 own crops are). Returns N x 128 float32 unit rows (uint8 with quantize=True).
-GeoDesc extractors only.
+input_blur=True first blurs each patch to the blur of the model's training
+patches (32 level_blur / k pixels, 1.51 for the shipped model): for sharp
+patches cut elsewhere (HPatches' 65 x 65 resized, say), not for crops the
+extractor made. GeoDesc extractors only.
 )doc")
       .def_property_readonly("model_id", [](const Extractor& e) {
         const DescriptorNetwork* n = e.impl().network();

@@ -53,6 +53,9 @@ for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
 done
 run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --quantize "${model[@]}" \
   --json $R/hpatches-geodesc-u8.json --plots $R
+# The same patches blurred to the model's training blur (eval hpatches --input-blur), upright and oriented.
+run $R/hpatches-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford" --input-blur "${model[@]}" \
+  --json $R/hpatches-geodesc-blurred.json --plots $R
 # The same sequences cut in each region's dominant orientation, as the HPatches release is
 # (hpatches-make --oriented); the report sets them beside the upright figures.
 [ -d "$work/hpatches-oxford-oriented" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" \
@@ -62,6 +65,8 @@ for d in sift rootsift dspsift geodesc "${tfeat[@]}" config2; do
   run $R/hpatches-oriented-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" "${m[@]}" \
     --json $R/hpatches-oriented-$d.json
 done
+run $R/hpatches-oriented-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" --input-blur \
+  "${model[@]}" --json $R/hpatches-oriented-geodesc-blurred.json
 for scene in fountain-P11 herzjesu-P8; do
   for m in colmap sift dspsift geodesc "${tfeat[@]}"; do
     out=$R/sfm-$scene-$m.json

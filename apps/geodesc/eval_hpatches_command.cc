@@ -3,6 +3,7 @@
 // such a set built from image sequences with ground-truth homographies.
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "describe/patch_describer.h"
 #include "eval_commands.h"
@@ -92,6 +93,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     int batch_size = 512, dims = 0;
     std::string pca;
     bool input_blur = false;
+    double input_blur_px = 0;
     HPatchesTaskOptions tasks;
   };
   auto a = std::make_shared<Args>();
@@ -110,6 +112,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
   h->add_flag("--input-blur", a->input_blur,
               "GeoDesc: blur each resized patch to the model's training-patch blur (32 level_blur / k px), as the "
               "model sees patches it cuts itself");
+  h->add_option("--input-blur-px", a->input_blur_px,
+                "any descriptor: blur each patch by this sigma in pixels of a 32x32 patch (a control for --input-blur)")
+      ->check(CLI::Range(0.0, 16.0));
   h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
   h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
   h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised)");
@@ -129,7 +134,11 @@ void RegisterEvalHPatches(CLI::App* eval) {
     Check(!(a->raw && a->quantize), "--raw and --quantize exclude each other (quantising needs unit rows)");
     Check(!a->input_blur || (a->descriptor == "geodesc" && a->descriptors_in.empty()),
           "--input-blur applies to --descriptor geodesc, described here");
-    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "") + (a->input_blur ? "-blurred" : "");
+    Check(!(a->input_blur && a->input_blur_px > 0), "--input-blur and --input-blur-px exclude each other");
+    Check(a->input_blur_px == 0 || a->descriptors_in.empty(), "--input-blur-px needs patches described here");
+    std::ostringstream blur_px;
+    blur_px << a->input_blur_px;
+    const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "") + (a->input_blur ? "-blurred" : "") + (a->input_blur_px > 0 ? "-blur" + blur_px.str() : "");
     std::vector<std::string> seqs = HPatchesSplit(a->split, ListHPatchesSequences(a->data));
     std::unique_ptr<PatchDescriber> describer;
     if (a->descriptors_in.empty()) {
@@ -140,6 +149,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
           std::make_unique<PatchDescriber>(ParseDescriptorKind(a->descriptor), a->model, net, a->quantize, !a->raw);
       describer->UsePca(a->dims, a->pca);
       if (a->input_blur) describer->SetInputBlur(ModelInputBlur(describer->network()->model()));
+      if (a->input_blur_px > 0) describer->SetInputBlur(a->input_blur_px);
     }
     std::vector<HPatchesDescribed> described;
     {
@@ -177,7 +187,7 @@ void RegisterEvalHPatches(CLI::App* eval) {
     r["quantized"] = a->quantize;
     if (a->dims > 0) r["dims"] = a->dims;
     r["normalized"] = !a->raw;
-    r["input_blur"] = a->input_blur ? ModelInputBlur(describer->network()->model()) : 0.0;
+    r["input_blur"] = a->input_blur ? ModelInputBlur(describer->network()->model()) : a->input_blur_px;
     r["descriptors_from"] = a->descriptors_in.empty() ? "computed" : a->descriptors_in;
     r["model"] = "";
     if (describer && describer->network()) TagModel(describer->network()->model(), &r);

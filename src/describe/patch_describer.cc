@@ -77,7 +77,7 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
         cv::Mat small, f(kSize, kSize, CV_32F, patches.data() + static_cast<size_t>(k) * kSize * kSize);
         cv::resize(column.rowRange(k * side, (k + 1) * side), small, cv::Size(kSize, kSize), 0, 0, cv::INTER_LINEAR);
         small.convertTo(f, CV_32F);
-        if (input_blur_ > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), input_blur_, input_blur_, cv::BORDER_REFLECT_101);
+        BlurPatches(f.ptr<float>(), 1, kSize, input_blur_);
         if (standardize) StandardizePatch(f.ptr<float>(), static_cast<size_t>(kSize) * kSize);
       }
     });
@@ -87,11 +87,31 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
     } else {
       network_->Describe(patches.data(), static_cast<size_t>(n), out.ptr<float>());
     }
+  } else if (input_blur_ > 0) {
+    // The same blur at the patch's own resolution (sigma scaled from 32 pixels to `side`).
+    cv::Mat f;
+    column.convertTo(f, CV_32F);
+    cv::Mat blurred(column.size(), CV_8U);
+    for (int k = 0; k < n; ++k) {
+      cv::Mat p = f.rowRange(k * side, (k + 1) * side);
+      const double sigma = input_blur_ * side / 32.0;
+      cv::GaussianBlur(p, p, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+    }
+    f.convertTo(blurred, CV_8U);
+    out = DescribeSift(blurred, kind_, sift_patch_sigmas_);
   } else {
     out = DescribeSift(column, kind_, sift_patch_sigmas_);
   }
   if (pca_) out = pca_->Project(out, dims_);
   return quantize_ ? QuantizeDescriptors(out) : out;
+}
+
+void BlurPatches(float* patches, size_t count, int size, double sigma) {
+  if (sigma <= 0) return;
+  for (size_t k = 0; k < count; ++k) {
+    cv::Mat f(size, size, CV_32F, patches + k * static_cast<size_t>(size) * size);
+    cv::GaussianBlur(f, f, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
+  }
 }
 
 double ModelInputBlur(const ModelFile& model) {

@@ -43,9 +43,10 @@ class PatchDescriber {
   // that SIFT assumes: 10.606 (HPatches, the default) or a scene's window k.
   void SetSiftPatchSpan(double sigmas) { sift_patch_sigmas_ = sigmas; }
 
-  // Learned descriptors: a Gaussian blur of this sigma (pixels of the 32x32
-  // input) after the resize, so that ready-cut sharp patches look as blurred
-  // as the patches a model was trained on (ModelInputBlur); 0: none.
+  // A Gaussian blur of this sigma (pixels of the 32x32 input; learned
+  // descriptors: after the resize, SIFT: on the patch, the sigma scaled to its
+  // side), so that ready-cut sharp patches look as blurred as the patches a
+  // model was trained on (ModelInputBlur), or as a control; 0: none.
   void SetInputBlur(double sigma) { input_blur_ = sigma; }
 
   // GeoDesc: project onto `dims` PCA directions (ExtractionOptions::dims,
@@ -70,5 +71,10 @@ class PatchDescriber {
 // scale-space level's blur (level_blur x sigma) over the window's k x sigma
 // image pixels per 32 patch pixels, i.e. 32 level_blur / k (1.51 at k = 21.2).
 double ModelInputBlur(const ModelFile& model);
+
+// A Gaussian blur of `sigma` pixels on each of `count` float patches of
+// side `size` stored one after another (PatchDescriber::SetInputBlur, the
+// Python describe_patches(input_blur=True)); nothing where sigma is 0.
+void BlurPatches(float* patches, size_t count, int size, double sigma);
 
 }  // namespace geodesc

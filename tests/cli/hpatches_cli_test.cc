@@ -81,6 +81,18 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   EXPECT_NEAR(b["input_blur"].get<double>(), 32.0 / 21.21, 0.01);  // the shipped model: k = 21.2, level blur 1
   EXPECT_EQ(b["name"], "geodesc-blurred");
   EXPECT_TRUE(fs::exists(dir / "plots/hpatches-geodesc-blurred.png"));
+  // The control: any descriptor with a blur given in pixels; SIFT on blurred patches differs from SIFT.
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur-px 1.5 --json " +
+                                   dir / "s.json" + small);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in4(dir / "s.json");
+  nlohmann::json s = nlohmann::json::parse(in4);
+  EXPECT_EQ(s["name"], "sift-blur1.5");
+  EXPECT_DOUBLE_EQ(s["input_blur"].get<double>(), 1.5);
+  EXPECT_NE(s["mean"]["matching"].get<double>(), r["mean"]["matching"].get<double>());
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --input-blur-px 1");
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("exclude each other"), std::string::npos) << out;
   std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur");
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.find("--input-blur applies to --descriptor geodesc"), std::string::npos) << out;
