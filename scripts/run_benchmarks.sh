@@ -67,6 +67,14 @@ for d in sift rootsift dspsift geodesc "${tfeat[@]}" config2; do
 done
 run $R/hpatches-oriented-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" --input-blur \
   "${model[@]}" --json $R/hpatches-oriented-geodesc-blurred.json
+# The control: the baselines' patches given the same blur (1.51 px, the shipped model's), and
+# the config-2 HardNet model at its own training blur.
+for d in sift rootsift "${tfeat[@]}"; do
+  run $R/hpatches-$d-blur1.51.json "$bin" eval hpatches --data "$work/hpatches-oxford" --descriptor $d \
+    --input-blur-px 1.5085 --json $R/hpatches-$d-blur1.51.json
+done
+run $R/hpatches-config2-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford" \
+  --model models/l2net-sfm-hardnet.gdm --input-blur --json $R/hpatches-config2-blurred.json
 for scene in fountain-P11 herzjesu-P8; do
   for m in colmap sift dspsift geodesc "${tfeat[@]}"; do
     out=$R/sfm-$scene-$m.json

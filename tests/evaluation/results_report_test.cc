@@ -134,7 +134,7 @@ TEST(ResultsReport, CompactRowsHaveNoPublishedFigures) {
   // Patches blurred to the model's training blur: a row of its own, labelled.
   Write(res + "/hpatches-geodesc-blurred.json", geodesc(R"("input_blur": 1.51, )"));
   ResultsReport r = BuildResultsReport({res});
-  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 (input blurred) | hp | 50.0 | 25.0 | 50.0 |"), std::string::npos)
+  EXPECT_NE(r.markdown.find("| GeoDesc 01234567 (input blurred 1.51 px) | hp | 50.0 | 25.0 | 50.0 |"), std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| GeoDesc 01234567 | hp | 50.0 | 25.0 | 50.0 | 91.1 / 59.1 / 74.9 |"), std::string::npos)
       << r.markdown;
