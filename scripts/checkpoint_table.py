@@ -3,7 +3,8 @@
 JSON files that scripts/eval_checkpoint.sh leaves in a folder
 (<benchmark>-step<N>.json): held-out top-1, matching on warps of the held-out
 scenes' photos (our AP and nearest-neighbour accuracy, SIFT's AP on the same
-warps), HPatches-format V / M / R, Oxford
+warps), HPatches-format V / M / R (as cut, and blurred to the model's training
+blur: eval hpatches --input-blur), Oxford
 matching score / recall, graf 1-3 correct matches, and the two Strecha SfM
 scenes (registered / images, points). A benchmark not run at a step shows "-".
 Prints to stdout.
@@ -64,6 +65,8 @@ columns = [
     ("held-out top-1 %", lambda r: cell(r, "patches", lambda d: f"{100 * d['metrics']['matchset_accuracy']:.2f}")),
     ("held-out warps AP / NN % (SIFT AP)", lambda r: cell(r, "warps", warps)),
     ("HPatches-format V / M / R", lambda r: cell(r, "hpatches", lambda d: " / ".join(
+        f"{100 * d['mean'][k]:.1f}" for k in ("verification", "matching", "retrieval")))),
+    ("HPatches-format, input blurred", lambda r: cell(r, "hpatches-blurred", lambda d: " / ".join(
         f"{100 * d['mean'][k]:.1f}" for k in ("verification", "matching", "retrieval")))),
     ("Oxford MS / recall %", lambda r: cell(r, "homography", lambda d: " / ".join(
         f"{100 * d['overall'][k]:.1f}" for k in ("matching_score", "recall")))),
