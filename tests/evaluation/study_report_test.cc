@@ -72,12 +72,14 @@ TEST(StudyReport, RowsAgainstTheReference) {
 // Rows follow the rows file. Each is read against the closest scored row above
 // it, on the same preparation of the scenes where there is one: a 1-scene row
 // shares its preparation, and a combination is read against its nearest part.
+// Three configurations: the reference, one change (optimizer), two changes.
+const std::string ref = R"({"name": "ref", "optimizer": "adam", "jitter": 0, "steps": 3000})";
+const std::string adamw = R"({"name": "a", "optimizer": "adamw", "jitter": 0, "steps": 3000})";
+const std::string both = R"({"name": "b", "optimizer": "adamw", "jitter": 2, "steps": 3000})";
+
 TEST(StudyReport, OrderPreparationsAndBaselines) {
   testing::ScopedTempDir tmp;
   const fs::path dir(tmp.path());
-  const std::string ref = R"({"name": "ref", "optimizer": "adam", "jitter": 0, "steps": 3000})";
-  const std::string adamw = R"({"name": "a", "optimizer": "adamw", "jitter": 0, "steps": 3000})";
-  const std::string both = R"({"name": "b", "optimizer": "adamw", "jitter": 2, "steps": 3000})";
   const std::string first = R"({"a": {"patches": 10}, "b": {"patches": 20}})";
   const std::string second = R"({"a": {"patches": 11}, "b": {"patches": 20}})";
   for (const auto& [row, config, scenes, matching] :
@@ -137,9 +139,6 @@ TEST(StudyReport, OrderPreparationsAndBaselines) {
 TEST(StudyReport, ExplicitComparator) {
   testing::ScopedTempDir tmp;
   const fs::path dir(tmp.path());
-  const std::string ref = R"({"name": "ref", "optimizer": "adam", "jitter": 0, "steps": 3000})";
-  const std::string adamw = R"({"name": "a", "optimizer": "adamw", "jitter": 0, "steps": 3000})";
-  const std::string both = R"({"name": "b", "optimizer": "adamw", "jitter": 2, "steps": 3000})";
   for (const auto& [row, config, matching] : std::vector<std::tuple<std::string, std::string, double>>{
            {"reference", ref, 0.30}, {"alpha", adamw, 0.35}, {"both", both, 0.36}, {"later", both, 0.37}}) {
     WriteRow(dir / row, config, matching);
