@@ -89,14 +89,9 @@ cv::Mat PatchDescriber::Describe(const cv::Mat& column) const {
     }
   } else if (input_blur_ > 0) {
     // The same blur at the patch's own resolution (sigma scaled from 32 pixels to `side`).
-    cv::Mat f;
-    column.convertTo(f, CV_32F);
-    cv::Mat blurred(column.size(), CV_8U);
-    for (int k = 0; k < n; ++k) {
-      cv::Mat p = f.rowRange(k * side, (k + 1) * side);
-      const double sigma = input_blur_ * side / 32.0;
-      cv::GaussianBlur(p, p, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT_101);
-    }
+    cv::Mat f, blurred;
+    column.convertTo(f, CV_32F);  // continuous: the patches lie one after another
+    BlurPatches(f.ptr<float>(), static_cast<size_t>(n), side, input_blur_ * side / 32.0);
     f.convertTo(blurred, CV_8U);
     out = DescribeSift(blurred, kind_, sift_patch_sigmas_);
   } else {

@@ -37,8 +37,8 @@ std::vector<RatioSample> HomographySamples(const FeatureSet& a, const FeatureSet
 }  // namespace
 
 std::map<std::string, RatioDataSet> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
-                                                                      const Describe& describe,
-                                                                      const ProgressCallback& progress) {
+                                                          const Describe& describe,
+                                                          const ProgressCallback& progress) {
   Check(!options.oxford_root.empty() || !options.strecha_scenes.empty() || !options.synthetic_images.empty() ||
             !options.sfm_scenes.empty(),
         "ratio benchmark: no data sets given");

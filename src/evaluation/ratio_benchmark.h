@@ -54,7 +54,7 @@ struct RatioDataSet {
 // Per data set: "oxford", each Strecha scene by folder name, "sfm <scene>", "synthetic".
 using Describe = std::function<FeatureSet(const cv::Mat& gray)>;
 std::map<std::string, RatioDataSet> CollectRatioBenchmark(const RatioBenchmarkOptions& options,
-                                                                      const Describe& describe,
-                                                                      const ProgressCallback& progress = nullptr);
+                                                          const Describe& describe,
+                                                          const ProgressCallback& progress = nullptr);
 
 }  // namespace geodesc

@@ -121,7 +121,8 @@ std::string Delta(double v, double ref) {
   return s.str();
 }
 
-// Row names in a study's rows file ("name data overrides...").
+// A study's rows file ("name data overrides... [against=ROW]"): the row
+// names in order, and the comparators rows name.
 struct RowsFile {
   std::vector<std::string> order;                      // row names, in file order
   std::map<std::string, std::string> against;          // a row's against=ROW, where it names one
