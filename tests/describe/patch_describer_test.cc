@@ -56,5 +56,33 @@ TEST(PatchDescriber, InputBlurEqualsBlurringThePatchFirst) {
   }
 }
 
+// Each patch is blurred on its own: its descriptor does not depend on the
+// patches stacked above and below it (a blur over a row range of the column
+// would read them, and neighbouring HPatches patches correspond too).
+TEST(PatchDescriber, InputBlurDoesNotReadNeighbouringPatches) {
+  testing::ScopedTempDir dir;
+  const std::string model = dir.path() + "/m.gdm";
+  WriteModelFile(model, RandomL2NetModel(3, 21.21), true);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> value(0, 255);
+  for (const int side : {32, 65}) {
+    cv::Mat a(3 * side, side, CV_8U);
+    for (int y = 0; y < a.rows; ++y)
+      for (int x = 0; x < a.cols; ++x) a.at<uint8_t>(y, x) = static_cast<uint8_t>(value(rng));
+    cv::Mat b = a.clone();
+    b.rowRange(side, 2 * side).setTo(cv::Scalar(0));  // another middle patch
+    NetworkOptions net;
+    net.device = Device::kCpu;
+    for (const DescriptorKind kind : {DescriptorKind::kGeoDesc, DescriptorKind::kSift}) {
+      PatchDescriber describer(kind, model, net, false);
+      describer.SetInputBlur(1.5);
+      const cv::Mat da = describer.Describe(a), db = describer.Describe(b);
+      for (const int k : {0, 2})
+        EXPECT_LT(cv::norm(da.row(k), db.row(k)), 1e-6) << "side " << side << ", kind " << static_cast<int>(kind)
+                                                          << ", patch " << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace geodesc
