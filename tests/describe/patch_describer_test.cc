@@ -15,6 +15,22 @@
 namespace geodesc {
 namespace {
 
+// A column of `count` random side x side patches, as the describers take them.
+cv::Mat RandomPatchColumn(int count, int side, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> value(0, 255);
+  cv::Mat column(count * side, side, CV_8U);
+  for (int y = 0; y < column.rows; ++y)
+    for (int x = 0; x < column.cols; ++x) column.at<uint8_t>(y, x) = static_cast<uint8_t>(value(rng));
+  return column;
+}
+
+NetworkOptions CpuNetwork() {
+  NetworkOptions net;
+  net.device = Device::kCpu;
+  return net;
+}
+
 TEST(ModelInputBlur, TrainingBlurInInputPixels) {
   ModelFile m = RandomL2NetModel(1, 21.21);
   m.level_blur = 1.0;
@@ -31,13 +47,8 @@ TEST(PatchDescriber, InputBlurEqualsBlurringThePatchFirst) {
   testing::ScopedTempDir dir;
   const std::string model = dir.path() + "/m.gdm";
   WriteModelFile(model, RandomL2NetModel(3, 21.21), true);
-  std::mt19937 rng(5);
-  std::uniform_int_distribution<int> value(0, 255);
-  cv::Mat column(4 * 32, 32, CV_8U);
-  for (int y = 0; y < column.rows; ++y)
-    for (int x = 0; x < column.cols; ++x) column.at<uint8_t>(y, x) = static_cast<uint8_t>(value(rng));
-  NetworkOptions net;
-  net.device = Device::kCpu;
+  const cv::Mat column = RandomPatchColumn(4, 32, 5);
+  const NetworkOptions net = CpuNetwork();
   PatchDescriber plain(DescriptorKind::kGeoDesc, model, net, false), blurred(DescriptorKind::kGeoDesc, model, net, false);
   blurred.SetInputBlur(1.5);
   // 32x32 patches: the resize is the identity, so the blur comes right after.
@@ -63,16 +74,11 @@ TEST(PatchDescriber, InputBlurDoesNotReadNeighbouringPatches) {
   testing::ScopedTempDir dir;
   const std::string model = dir.path() + "/m.gdm";
   WriteModelFile(model, RandomL2NetModel(3, 21.21), true);
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> value(0, 255);
+  const NetworkOptions net = CpuNetwork();
   for (const int side : {32, 65}) {
-    cv::Mat a(3 * side, side, CV_8U);
-    for (int y = 0; y < a.rows; ++y)
-      for (int x = 0; x < a.cols; ++x) a.at<uint8_t>(y, x) = static_cast<uint8_t>(value(rng));
+    const cv::Mat a = RandomPatchColumn(3, side, 7);
     cv::Mat b = a.clone();
     b.rowRange(side, 2 * side).setTo(cv::Scalar(0));  // another middle patch
-    NetworkOptions net;
-    net.device = Device::kCpu;
     for (const DescriptorKind kind : {DescriptorKind::kGeoDesc, DescriptorKind::kSift}) {
       PatchDescriber describer(kind, model, net, false);
       describer.SetInputBlur(1.5);
