@@ -29,12 +29,16 @@ mapfile -t validation < <(json_get "$reference" validation_scenes)
 
 # The scene folders of a data keyword: all (the accepted scenes), ten (the 10
 # training scenes of the models before the 29-scene data, plus the validation
-# scenes), or a variant cut from the same SfM models (scripts/prepare_variant.sh).
+# scenes), warps (all, plus the warp match sets), or a variant cut from the same SfM models (scripts/prepare_variant.sh).
 data_dirs() {
   case $1 in
     all) scripts/scene_datasets.sh "$work/scenes" ;;
     ten) scripts/scene_datasets.sh "$work/scenes" berlin bundler_et castle-P19 castle-P30 co3d_apple co3d_teddybear \
            co3d_toytrain monstree sacre_coeur sceaux_castle "${validation[@]}" ;;
+    # all, plus warp match sets of the training scenes' photos (scripts/prepare_warps.sh).
+    warps) scripts/scene_datasets.sh "$work/scenes" &&
+           scripts/scene_datasets.sh "$work/warps" $(grep -v '^#' configs/training_scenes.txt | awk 'NF {print $1}' |
+                                                     grep -vxF "$(printf '%s\n' "${validation[@]}")") ;;
     *) scripts/scene_datasets.sh "$work/scenes-$1" ;;
   esac || { echo "study: data '$1' is not prepared" >&2; return 1; }
 }

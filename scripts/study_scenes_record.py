@@ -16,6 +16,8 @@ if len(sys.argv) != 3:
 summaries, data_txt = (pathlib.Path(a) for a in sys.argv[1:])
 record = {}
 for line in data_txt.read_text().split():
+    if "/warps/" in line:  # warp match sets: no SfM, the same for the same photos and seed
+        continue
     scene = pathlib.Path(line).parent.name  # <root>/<scene>/dataset
     for name in (f"{scene}.summary.json", f"{scene}.json"):
         if (summaries / name).is_file():

@@ -19,6 +19,7 @@ void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app);
 void RegisterTrainPca(CLI::App& app);
 void RegisterPrepare(CLI::App& app);
+void RegisterPrepareWarps(CLI::App& app);
 void RegisterEval(CLI::App& app);
 void RegisterModelView(CLI::App& app);
 

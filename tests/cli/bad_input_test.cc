@@ -130,6 +130,17 @@ TEST_F(BadInput, DirectoryWithoutImages) {
               {"empty_dir", "no images found"}, {P("out")});
   ExpectError("colmap-export --descriptor sift --database " + P("db.db") + " --images " + P("empty_dir"),
               {"empty_dir", "no images found"}, {P("db.db")});
+  ExpectError("prepare-warps --out " + P("warps") + " --images " + P("empty_dir"), {"empty_dir", "no images found"},
+              {P("warps")});
+}
+
+// Photos without keypoints: no warp pair to keep, and no half-made dataset.
+TEST_F(BadInput, PrepareWarpsWithoutCorrespondences) {
+  cv::imwrite(P("grey.png"), cv::Mat(240, 320, CV_8U, cv::Scalar(128)));
+  ExpectError("prepare-warps --out " + P("warps") + " --images " + P("grey.png"),
+              {"warps", "no warp kept enough correspondences"}, {P("warps")});
+  ExpectError("prepare-warps --out " + P("warps") + " --images " + P("gone.png"), {"gone.png", "no such image"},
+              {P("warps")});
 }
 
 TEST_F(BadInput, NonImageWithImageExtension) {

@@ -17,6 +17,7 @@
 #include "features/feature_file.h"
 #include "network/l2net.h"
 #include "network/model_file.h"
+#include "dataset/scene_dataset.h"
 #include "pipeline/colmap_export.h"
 #include "support/run_cli.h"
 #include "support/synthetic_scene.h"
@@ -70,6 +71,24 @@ TEST_F(CliTest, MatchSiftWritesJsonAndPicture) {
   EXPECT_GT(j["correct"].get<double>(), 0.8 * j["putative"].get<double>());
   cv::Mat viz = cv::imread(dir_ + "/m.png");
   EXPECT_EQ(viz.cols, 960);
+}
+
+// prepare-warps: a directory of photos -> a dataset the trainer reads, its
+// summary on stdout and in summary.json, and the match-set picture.
+TEST_F(CliTest, PrepareWarpsWritesADataset) {
+  fs::create_directories(dir_ + "/photos");
+  fs::copy_file(dir_ + "/a.png", dir_ + "/photos/a.png");
+  RunResult r = RunCli("prepare-warps --images " + dir_ + "/photos --out " + dir_ + "/warps --warps 3 " +
+                       "--max-pair-matches 100");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFileText(dir_ + "/warps/summary.json"));
+  EXPECT_EQ(summary["photos"], 1);
+  EXPECT_GE(summary["pairs"].get<int>(), 2) << r.output;
+  EXPECT_LE(summary["correspondences"].get<int>(), 300);
+  const SceneDataset d = ReadSceneDataset(dir_ + "/warps");
+  EXPECT_EQ(d.pairs.size(), summary["pairs"].get<size_t>());
+  EXPECT_TRUE(fs::exists(dir_ + "/warps/match_sets.png"));
+  EXPECT_NE(r.output.find("\"correspondences\""), std::string::npos);
 }
 
 TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {

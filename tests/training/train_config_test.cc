@@ -101,7 +101,7 @@ TEST(TrainConfig, StudyRowsMakeValidConfigurations) {
     std::string name, data;
     if (!(words >> name) || name[0] == '#') continue;
     ASSERT_TRUE(words >> data) << line;
-    EXPECT_TRUE(data == "all" || data == "ten" || data == "k12" || data == "blur0.5") << line;
+    EXPECT_TRUE(data == "all" || data == "ten" || data == "warps" || data == "k12" || data == "blur0.5") << line;
     if (names.empty()) EXPECT_EQ(name, "reference");  // the first row, what the others are measured against
     EXPECT_TRUE(names.insert(name).second) << "row " << name << " twice";
     std::vector<std::string> overrides;

@@ -1,0 +1,175 @@
+// Training pairs from warps: correspondences given by the homography, and the
+// dataset the trainer reads.
+#include "dataset/warp_pairs.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "support/error_of.h"
+#include "support/scoped_temp_dir.h"
+#include "support/test_images.h"
+
+namespace geodesc {
+namespace {
+
+// Rotation by `degrees` and scaling by `s` about (cx, cy).
+cv::Mat Similarity(double degrees, double s, double cx, double cy) {
+  cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)), degrees, s), H;
+  H = cv::Mat::eye(3, 3, CV_64F);
+  m.copyTo(H.rowRange(0, 2));
+  return H;
+}
+
+Keypoint At(float x, float y, float scale, float orientation) {
+  Keypoint k;
+  k.x = x;
+  k.y = y;
+  k.scale = scale;
+  k.orientation = orientation;
+  return k;
+}
+
+// b = a carried by H: position by H, scale by the local scale, orientation by the local rotation.
+Keypoint Carried(const Keypoint& a, const cv::Mat& H) {
+  const cv::Matx33d h = H;
+  const double w = h(2, 0) * a.x + h(2, 1) * a.y + h(2, 2);
+  const cv::Matx22d J = HomographyJacobian(H, a.x, a.y);
+  const cv::Vec2d d = J * cv::Vec2d(std::cos(a.orientation), std::sin(a.orientation));
+  return At(static_cast<float>((h(0, 0) * a.x + h(0, 1) * a.y + h(0, 2)) / w),
+            static_cast<float>((h(1, 0) * a.x + h(1, 1) * a.y + h(1, 2)) / w),
+            static_cast<float>(a.scale * std::sqrt(cv::determinant(cv::Matx22d(J)))),
+            static_cast<float>(std::atan2(d[1], d[0])));
+}
+
+TEST(HomographyJacobian, MatchesFiniteDifferences) {
+  cv::Mat H = (cv::Mat_<double>(3, 3) << 1.1, 0.2, 5, -0.1, 0.9, 3, 2e-4, -1e-4, 1);
+  const cv::Matx33d h = H;
+  auto map = [&](double x, double y) {
+    const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
+    return cv::Vec2d((h(0, 0) * x + h(0, 1) * y + h(0, 2)) / w, (h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w);
+  };
+  const double x = 120, y = 80, e = 1e-4;
+  const cv::Matx22d J = HomographyJacobian(H, x, y);
+  const cv::Vec2d dx = (map(x + e, y) - map(x - e, y)) / (2 * e), dy = (map(x, y + e) - map(x, y - e)) / (2 * e);
+  EXPECT_NEAR(J(0, 0), dx[0], 1e-6);
+  EXPECT_NEAR(J(1, 0), dx[1], 1e-6);
+  EXPECT_NEAR(J(0, 1), dy[0], 1e-6);
+  EXPECT_NEAR(J(1, 1), dy[1], 1e-6);
+}
+
+TEST(WarpCorrespondences, FindsTheCarriedKeypointsAndRejectsWrongScaleOrOrientation) {
+  const cv::Size size(400, 300);
+  const cv::Mat H = Similarity(30, 1.3, 200, 150);
+  Keypoints a, b;
+  for (int i = 0; i < 5; ++i) a.push_back(At(150.f + 20 * i, 120.f + 10 * i, 1.5f, 0.3f * i));
+  for (const Keypoint& k : a) b.push_back(Carried(k, H));
+  b[1].scale *= 1.6f;         // scale off by 2^0.68
+  b[2].orientation += 0.6f;   // 34 degrees off
+  b[3].x += 2.5f;             // too far
+  b.push_back(At(b[4].x + 0.8f, b[4].y, b[4].scale, b[4].orientation));  // a second, farther candidate of a[4]
+  WarpCorrespondenceOptions o;
+  o.window_k = 12;
+  const std::vector<WarpCorrespondence> c = WarpCorrespondences(a, size, b, size, H, o);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].a, 0u);
+  EXPECT_EQ(c[0].b, 0u);
+  EXPECT_EQ(c[1].a, 4u);
+  EXPECT_EQ(c[1].b, 4u);  // the nearer of the two
+  EXPECT_NEAR(c[0].s_patch, 1.0, 1e-6);  // a similarity has no tilt
+}
+
+TEST(WarpCorrespondences, OneToOneAndInsideBothImages) {
+  const cv::Size size(400, 300);
+  const cv::Mat H = Similarity(0, 1.0, 200, 150);
+  // Two photo keypoints near one warp keypoint: only the nearer keeps it.
+  Keypoints a = {At(200, 150, 2, 0), At(200.9f, 150, 2, 0), At(10, 150, 2, 0)};
+  Keypoints b = {At(200.2f, 150, 2, 0), At(10, 150, 2, 0)};
+  WarpCorrespondenceOptions o;
+  o.window_k = 12;
+  std::vector<WarpCorrespondence> c = WarpCorrespondences(a, size, b, size, H, o);
+  ASSERT_EQ(c.size(), 1u) << "the keypoint at x = 10 has a patch (12 sigma = 24 px) leaving the image";
+  EXPECT_EQ(c[0].a, 0u);
+  EXPECT_EQ(c[0].b, 0u);
+  // A tilted view: s_patch falls with the tilt.
+  cv::Mat T = (cv::Mat_<double>(3, 3) << 0.6, 0, 80, 0, 1, 0, 0, 0, 1);  // x squeezed: cos tilt = 0.6
+  Keypoints at = {At(200, 150, 2, 0)};
+  Keypoints bt = {Carried(at[0], T)};
+  o.max_scale_log2 = 0.5;
+  c = WarpCorrespondences(at, size, bt, size, T, o);
+  ASSERT_EQ(c.size(), 1u);
+  const double tilt = std::acos(0.6) * 180 / M_PI;  // 53 degrees
+  EXPECT_NEAR(c[0].s_patch, std::exp(-tilt * tilt / (2 * 15.0 * 15.0)), 1e-5);
+}
+
+TEST(WarpCorrespondences, RejectsBadInput) {
+  WarpCorrespondenceOptions o;
+  o.max_distance_px = 0;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check(); }).find("distance"), std::string::npos);
+  WarpPairsOptions p;
+  EXPECT_NE(testing::ErrorOf([&] { p.Check(); }).find("no images"), std::string::npos);
+  p.images = {"x.png"};
+  p.warps_per_image = 0;
+  EXPECT_NE(testing::ErrorOf([&] { p.Check(); }).find("warps per image"), std::string::npos);
+  p.warps_per_image = 2;
+  p.max_pair_matches = 10;
+  EXPECT_NE(testing::ErrorOf([&] { p.Check(); }).find("the cap"), std::string::npos);
+}
+
+// Two generated photos -> a dataset whose corresponding patches look alike
+// (far more than patches of different points), written and read back.
+TEST(WarpPairs, CorrespondingPatchesMatchAndTheDatasetReadsBack) {
+  testing::ScopedTempDir dir;
+  WarpPairsOptions o;
+  for (int i = 0; i < 2; ++i) {
+    o.images.push_back(dir.path() + "/photo" + std::to_string(i) + ".png");
+    cv::imwrite(o.images.back(), testing::TexturedImage(480, 360, 11 + i));
+  }
+  o.warp.noise_sigma = 0;
+  o.min_pair_matches = 16;
+  o.max_pair_matches = 40;
+  const WarpPairs w = MakeWarpPairs(o);
+  const SceneDataset& d = w.dataset;
+  ASSERT_GE(d.pairs.size(), 2u);
+  for (const ImagePairSet& pair : d.pairs) EXPECT_LE(pair.correspondences.size(), o.max_pair_matches);
+  ASSERT_EQ(w.pixels.size(), d.records.size() * 1024);
+  EXPECT_EQ(w.summary["pairs"], d.pairs.size());
+  double same = 0, other = 0;
+  size_t n = 0;
+  auto ncc = [&](uint32_t i, uint32_t j) {
+    cv::Mat p(32, 32, CV_8U, const_cast<uint8_t*>(&w.pixels[size_t{i} * 1024])),
+        q(32, 32, CV_8U, const_cast<uint8_t*>(&w.pixels[size_t{j} * 1024])), r;
+    cv::matchTemplate(p, q, r, cv::TM_CCOEFF_NORMED);
+    return static_cast<double>(r.at<float>(0, 0));
+  };
+  for (const ImagePairSet& pair : d.pairs) {
+    EXPECT_NE(d.images[pair.image_b].find("#warp"), std::string::npos);
+    for (size_t k = 0; k < pair.correspondences.size(); ++k) {
+      const Correspondence& c = pair.correspondences[k];
+      EXPECT_EQ(d.records[c.patch_a].image, pair.image_a);
+      EXPECT_EQ(d.records[c.patch_b].image, pair.image_b);
+      EXPECT_EQ(d.records[c.patch_a].point, d.records[c.patch_b].point);
+      const Correspondence& next = pair.correspondences[(k + 1) % pair.correspondences.size()];
+      same += ncc(c.patch_a, c.patch_b);
+      other += ncc(c.patch_a, next.patch_b);
+      ++n;
+    }
+  }
+  EXPECT_GT(same / n, 0.6) << "corresponding patches should show the same texture";
+  EXPECT_LT(other / n, 0.3);
+  WriteWarpPairs(w, dir.path() + "/dataset");
+  const SceneDataset back = ReadSceneDataset(dir.path() + "/dataset");
+  EXPECT_EQ(back.records.size(), d.records.size());
+  EXPECT_EQ(back.pairs.size(), d.pairs.size());
+  EXPECT_EQ(back.num_points(), d.num_points());
+  EXPECT_NEAR(back.window_k, o.correspondence.window_k, 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() + "/dataset/match_sets.png"));
+  EXPECT_EQ(back.summary["correspondences"], w.summary["correspondences"]);
+}
+
+}  // namespace
+}  // namespace geodesc
