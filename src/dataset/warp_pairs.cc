@@ -194,7 +194,8 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
     if (per_warp.empty()) continue;
     // The photo's kept keypoints once, whatever warps share them.
     const uint32_t image_a = static_cast<uint32_t>(d.images.size());
-    d.images.push_back(options.images[i]);
+    const std::string photo = std::filesystem::path(options.images[i]).filename().string();
+    d.images.push_back(photo);
     Keypoints kept;
     std::vector<uint32_t> a_record(a.size(), 0);
     for (size_t k = 0; k < a.size(); ++k)
@@ -209,7 +210,7 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
         d.records.push_back({image_a, static_cast<uint32_t>(a_point[k]), a[k].x, a[k].y, a[k].scale, a[k].orientation});
     for (size_t w = 0; w < per_warp.size(); ++w) {
       const uint32_t image_b = static_cast<uint32_t>(d.images.size());
-      d.images.push_back(options.images[i] + "#warp" + std::to_string(w + 1));
+      d.images.push_back(photo + "#warp" + std::to_string(w + 1));
       Keypoints kb;
       for (const WarpCorrespondence& k : per_warp[w]) kb.push_back(b_keypoints[w][k.b]);
       const std::vector<uint8_t> pb = CutPatches(b_images[w], kb, sampler);

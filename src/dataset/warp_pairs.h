@@ -78,7 +78,7 @@ struct WarpPairsOptions {
 };
 
 struct WarpPairs {
-  SceneDataset dataset;          // images: each photo, then "<photo>#warpN"; no patches array
+  SceneDataset dataset;          // images: each photo's file name, then "<name>#warpN"; no patches array
   std::vector<uint8_t> pixels;   // records.size() x 32 x 32
   nlohmann::json summary;
 };
