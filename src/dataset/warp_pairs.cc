@@ -11,6 +11,7 @@
 #include "features/patch_sampler.h"
 #include "image/image_io.h"
 #include "image/scale_space.h"
+#include "matching/homography_io.h"
 #include "matching/match_visualization.h"
 #include "sfm/similarity.h"
 #include "util/atomic_file.h"
@@ -51,11 +52,6 @@ cv::Matx22d HomographyJacobian(const cv::Mat& H, double x, double y) {
 
 namespace {
 
-cv::Point2d Apply(const cv::Matx33d& h, double x, double y) {
-  const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
-  return {(h(0, 0) * x + h(0, 1) * y + h(0, 2)) / w, (h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w};
-}
-
 bool Inside(cv::Point2d p, cv::Size size) { return p.x >= 0 && p.y >= 0 && p.x <= size.width - 1 && p.y <= size.height - 1; }
 
 double WrapRadians(double a) { return std::remainder(a, 2 * M_PI); }
@@ -67,7 +63,6 @@ std::vector<WarpCorrespondence> WarpCorrespondences(const Keypoints& a, cv::Size
                                                     const WarpCorrespondenceOptions& options) {
   options.Check();
   Check(H.rows == 3 && H.cols == 3 && H.type() == CV_64F, "warp pairs: H must be 3 x 3 CV_64F");
-  const cv::Matx33d h = H;
   // b sorted by x: the candidates of a point are a slice of it.
   std::vector<uint32_t> by_x(b.size());
   std::iota(by_x.begin(), by_x.end(), 0u);
@@ -81,17 +76,19 @@ std::vector<WarpCorrespondence> WarpCorrespondences(const Keypoints& a, cv::Size
   std::vector<Candidate> candidates;
   for (uint32_t i = 0; i < a.size(); ++i) {
     const Keypoint& ka = a[i];
-    // The patch square (half side k sigma / 2, so half diagonal k sigma / sqrt 2), a little
-    // larger for the scale tolerance, inside a and, carried by H, inside b.
+    // The axis-aligned square of the patch's half side (k sigma / 2), a little larger for the
+    // scale tolerance, inside a and, carried by H, inside b. (A patch turned by its orientation
+    // reaches up to sqrt 2 of that at its corners, so those may still touch the warp's black
+    // outside.)
     const double half = options.window_k * ka.scale / 2 * std::exp2(options.max_scale_log2);
     bool inside = true;
     for (const double dx : {-half, half})
       for (const double dy : {-half, half}) {
         const cv::Point2d corner(ka.x + dx, ka.y + dy);
-        inside = inside && Inside(corner, size_a) && Inside(Apply(h, corner.x, corner.y), size_b);
+        inside = inside && Inside(corner, size_a) && Inside(ApplyHomography(H, corner.x, corner.y), size_b);
       }
     if (!inside) continue;
-    const cv::Point2d p = Apply(h, ka.x, ka.y);
+    const cv::Point2d p = ApplyHomography(H, ka.x, ka.y);
     const cv::Matx22d J = HomographyJacobian(H, ka.x, ka.y);
     const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
     if (!(det > 0)) continue;  // a fold of the warp: no correspondence

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "matching/homography_io.h"
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
 #include "support/test_images.h"
@@ -36,22 +37,19 @@ Keypoint At(float x, float y, float scale, float orientation) {
 
 // b = a carried by H: position by H, scale by the local scale, orientation by the local rotation.
 Keypoint Carried(const Keypoint& a, const cv::Mat& H) {
-  const cv::Matx33d h = H;
-  const double w = h(2, 0) * a.x + h(2, 1) * a.y + h(2, 2);
+  const cv::Point2d p = ApplyHomography(H, a.x, a.y);
   const cv::Matx22d J = HomographyJacobian(H, a.x, a.y);
   const cv::Vec2d d = J * cv::Vec2d(std::cos(a.orientation), std::sin(a.orientation));
-  return At(static_cast<float>((h(0, 0) * a.x + h(0, 1) * a.y + h(0, 2)) / w),
-            static_cast<float>((h(1, 0) * a.x + h(1, 1) * a.y + h(1, 2)) / w),
+  return At(static_cast<float>(p.x), static_cast<float>(p.y),
             static_cast<float>(a.scale * std::sqrt(cv::determinant(cv::Matx22d(J)))),
             static_cast<float>(std::atan2(d[1], d[0])));
 }
 
 TEST(HomographyJacobian, MatchesFiniteDifferences) {
   cv::Mat H = (cv::Mat_<double>(3, 3) << 1.1, 0.2, 5, -0.1, 0.9, 3, 2e-4, -1e-4, 1);
-  const cv::Matx33d h = H;
   auto map = [&](double x, double y) {
-    const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
-    return cv::Vec2d((h(0, 0) * x + h(0, 1) * y + h(0, 2)) / w, (h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w);
+    const cv::Point2d p = ApplyHomography(H, x, y);
+    return cv::Vec2d(p.x, p.y);
   };
   const double x = 120, y = 80, e = 1e-4;
   const cv::Matx22d J = HomographyJacobian(H, x, y);
