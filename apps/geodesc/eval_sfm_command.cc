@@ -107,6 +107,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["contrast_threshold"] = args->flags.contrast_threshold;
     j["keep_by"] = args->flags.keep_by;
     j["affine_shape"] = args->flags.affine_shape;
+    j["domain_pooling"] = args->flags.domain_pooling;
     j["verification_options"] = args->reconstruction.verification;
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;

@@ -27,6 +27,11 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_flag("--affine-shape", affine_shape,
                 "geodesc, tfeat: cut each patch on the keypoint's affine-adapted ellipse (Baumberg iteration, as "
                 "COLMAP's estimate_affine_shape) instead of its circle");
+  cmd->add_option("--domain-pooling", domain_pooling,
+                  "geodesc, tfeat: each descriptor the renormalised mean over this many windows, sigmas 2^0.25 "
+                  "apart around the detected one (domain-size pooling, as DSP-SIFT; N times the network's work; "
+                  "1: off)")
+      ->capture_default_str();  // the range is DomainPoolingOptions::Check's, in geodesc's one-line form
   cmd->add_option("--tile-detection", tile_detection_mp,
                   "detect keypoints in tiles on images above this many megapixels, to bound memory "
                   "(0: never; see docs/PERFORMANCE.md)")
@@ -74,6 +79,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.dims = dims;
   o.pca_path = pca;
   o.affine_shape = affine_shape;
+  o.pooling.sizes = domain_pooling;
   o.view_synthesis = view_synthesis;
   o.views = views;
   o.network.batch_size = batch_size;

@@ -23,6 +23,7 @@ struct ExtractionFlags {
   double contrast_threshold = SiftDetectorOptions{}.contrast_threshold;
   bool upright = false;
   bool affine_shape = false;
+  int domain_pooling = 1;  // windows a descriptor is pooled over (1: off)
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;
   int batch_size = 512;

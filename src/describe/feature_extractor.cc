@@ -23,6 +23,9 @@ void ExtractionOptions::Check() const {
   geodesc::Check(dims == 0 || kind == DescriptorKind::kGeoDesc, "--dims (PCA) applies to --descriptor geodesc only");
   geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
   if (view_synthesis) views.Check();
+  pooling.Check();
+  geodesc::Check(pooling.sizes == 1 || kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat,
+                 "--domain-pooling needs a patch descriptor (geodesc or tfeat); --descriptor dspsift is SIFT's");
   if (affine_shape) {
     affine.Check();
     geodesc::Check(kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat,
@@ -116,13 +119,19 @@ PatchSamplerOptions FeatureExtractor::sampler() const {
   return sampler;
 }
 
+std::vector<float> FeatureExtractor::Crop(const cv::Mat& gray, const Keypoints& keypoints, double* pyramid,
+                                          double* cropping) const {
+  if (options_.pooling.sizes == 1) return CropPatches(gray, keypoints, sampler(), pyramid, cropping);
+  return CropPatches(gray, PoolingKeypoints(keypoints, options_.pooling), sampler(), pyramid, cropping);
+}
+
 PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keypoints& keypoints) const {
   Check(!gray.empty() && gray.type() == CV_8UC1, "feature extraction needs an 8-bit grayscale image");
   PreparedImage p;
   p.gray = gray;
   p.keypoints = keypoints;
   if ((options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat) && !keypoints.empty())
-    p.patches = CropPatches(gray, keypoints, sampler(), &p.timings.pyramid, &p.timings.cropping);
+    p.patches = Crop(gray, keypoints, &p.timings.pyramid, &p.timings.cropping);
   return p;
 }
 
@@ -141,7 +150,7 @@ void FeatureExtractor::AddViews(PreparedImage* p) const {
     if (options_.affine_shape) EstimateAffineShapes(image, options_.affine, &group);  // in the view that found them
     if (network) {
       double pyramid = 0, cropping = 0;
-      const std::vector<float> patches = CropPatches(image, group, sampler(), &pyramid, &cropping);
+      const std::vector<float> patches = Crop(image, group, &pyramid, &cropping);
       p->patches.insert(p->patches.end(), patches.begin(), patches.end());
       p->timings.pyramid += pyramid;
       p->timings.cropping += cropping;
@@ -164,13 +173,18 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   const size_t count = p.keypoints.size() + p.view_keypoints.size();  // the views' patches follow in p.patches
   cv::Mat descriptors(static_cast<int>(count), 128, CV_32F);
   Timer timer;
-  if (options_.kind == DescriptorKind::kGeoDesc) {
-    f.model_id = network_->model().id;
-    f.model_ratio = network_->model().matching_ratio();
-    if (count > 0) network_->Describe(p.patches.data(), count, descriptors.ptr<float>());
-  } else if (options_.kind == DescriptorKind::kTfeat) {
-    f.model_id = tfeat_->id();
-    if (count > 0) tfeat_->Describe(p.patches.data(), count, descriptors.ptr<float>());
+  const int sizes = options_.pooling.sizes;
+  cv::Mat rows = sizes == 1 ? descriptors : cv::Mat(static_cast<int>(count) * sizes, 128, CV_32F);
+  if (options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat) {
+    if (network_) {
+      f.model_id = network_->model().id;
+      f.model_ratio = network_->model().matching_ratio();
+      if (count > 0) network_->Describe(p.patches.data(), count * sizes, rows.ptr<float>());
+    } else {
+      f.model_id = tfeat_->id();
+      if (count > 0) tfeat_->Describe(p.patches.data(), count * sizes, rows.ptr<float>());
+    }
+    if (sizes > 1) descriptors = PoolDescriptorRows(rows.ptr<float>(), count, sizes, 128);
   } else {
     descriptors = options_.kind == DescriptorKind::kDspSift
                       ? ComputeDspSiftDescriptors(p.gray, p.keypoints)

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "describe/domain_pooling.h"
 #include "describe/view_synthesis_options.h"
 #include "features/affine_shape.h"
 #include "features/feature_set.h"
@@ -42,6 +43,10 @@ struct ExtractionOptions {
   // COLMAP's SiftExtraction.estimate_affine_shape does for SIFT. Off by default.
   bool affine_shape = false;
   AffineShapeOptions affine;
+  // Domain-size pooling (describe/domain_pooling.h; GeoDesc and TFeat): each
+  // descriptor the renormalised mean over pooling.sizes windows. Off (1) by
+  // default: it costs that many times the network's work.
+  DomainPoolingOptions pooling;
   void Check() const;
 };
 
@@ -55,7 +60,9 @@ struct ExtractionTimings {
 struct PreparedImage {
   cv::Mat gray;
   Keypoints keypoints;
-  std::vector<float> patches;  // keypoints.size() x 32 x 32, GeoDesc (standardised) and TFeat (raw)
+  // keypoints.size() x 32 x 32, GeoDesc (standardised) and TFeat (raw); with
+  // domain pooling, pooling.sizes patches a keypoint (PoolingKeypoints' order).
+  std::vector<float> patches;
   // With view synthesis: the keypoints the views add (original coordinates),
   // which follow `keypoints` in the features. Their patches, cut in their
   // views, follow the others in `patches`; for the SIFT kinds their
@@ -100,6 +107,8 @@ class FeatureExtractor {
 
  private:
   PatchSamplerOptions sampler() const;  // GeoDesc's or TFeat's patches
+  // CropPatches with this extractor's sampler, one patch per pooled window.
+  std::vector<float> Crop(const cv::Mat& gray, const Keypoints& keypoints, double* pyramid, double* cropping) const;
   // Adds the synthetic views' keypoints, and their patches or descriptors, to `p`.
   void AddViews(PreparedImage* p) const;
 

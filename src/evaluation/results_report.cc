@@ -56,6 +56,7 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   if (dims > 0 && dims < 128) label += " " + std::to_string(dims) + "-d";
   if (j.value("quantized", false)) label += " uint8";
   if (j.value("affine_shape", false)) label += " affine";
+  if (const int pool = j.value("domain_pooling", 1); pool > 1) label += " pooled x" + std::to_string(pool);
   // HPatches patches blurred before describing (eval hpatches --input-blur / --input-blur-px).
   if (const double blur = j.value("input_blur", 0.0); blur > 0) label += " (input blurred " + Fixed(blur, 2) + " px)";
   return label;

@@ -143,6 +143,14 @@ TEST_F(BadInput, PrepareWarpsWithoutCorrespondences) {
               {P("warps")});
 }
 
+// Domain pooling pools a patch network's descriptors: SIFT's pooled kind is dspsift.
+TEST_F(BadInput, DomainPoolingOutOfRangeOrOnSift) {
+  ExpectError("extract " + P("a.png") + " --descriptor sift --domain-pooling 3 --out " + P("out"),
+              {"--domain-pooling", "patch descriptor"}, {P("out/a.png.gdf")});
+  ExpectError("extract " + P("a.png") + " --model " + P("random.gdm") + " --domain-pooling 10 --out " + P("out"),
+              {"--domain-pooling", "[1, 9]"}, {P("out/a.png.gdf")});
+}
+
 TEST_F(BadInput, NonImageWithImageExtension) {
   WriteFileAtomic(P("fake.jpg"), std::string("this is not an image, whatever the name says\n"));
   ExpectError(Extract(P("fake.jpg")), {"fake.jpg", "not a readable image"}, {P("out/fake.jpg.gdf")});
