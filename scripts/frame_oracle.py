@@ -16,7 +16,7 @@ the detector's frames were exact: the difference is what the frames cost, and
 what is left is the descriptor's (with the viewpoint's affine distortion still
 in the patches). Also prints how far the detected frames are off.
 
-  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--json OUT]
+  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--domain-pooling N] [--json OUT]
          (../shared/data/eval/oxford by default; needs `import geodesc`, numpy, cv2)
 """
 import argparse
@@ -91,13 +91,15 @@ def main():
     ap.add_argument("--oxford", default=str(pathlib.Path(__file__).resolve().parents[1] / "../shared/data/eval/oxford"))
     ap.add_argument("--descriptor", default="geodesc")
     ap.add_argument("--model", default=None)
+    ap.add_argument("--domain-pooling", type=int, default=1, help="geodesc, tfeat: windows pooled (1: off)")
     ap.add_argument("--threshold", type=float, default=3.0)
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     root = pathlib.Path(args.oxford)
     if not root.is_dir():
         sys.exit(f"frame_oracle: no Oxford sequences at {root}")
-    ex = geodesc.Extractor(model=args.model if args.descriptor == "geodesc" else None, descriptor=args.descriptor)
+    ex = geodesc.Extractor(model=args.model if args.descriptor == "geodesc" else None, descriptor=args.descriptor,
+                           domain_pooling=args.domain_pooling)
     rows, turn, scale = [], [], []
     for seq in sorted(p for p in root.iterdir() if (p / "img1.png").exists()):
         img1 = cv2.imread(str(seq / "img1.png"), cv2.IMREAD_GRAYSCALE)
@@ -144,7 +146,7 @@ def main():
     print("detected frames of the true partners: " + ", ".join(f"{k} {v:.3g}" for k, v in frames.items()))
     if args.json:
         out = {"benchmark": "frame_oracle", "descriptor": args.descriptor, "model_id": ex.model_id if args.descriptor == "geodesc" else "",
-               "threshold_px": args.threshold, "mean": mean, "frames": frames, "pairs": rows}
+               "threshold_px": args.threshold, "domain_pooling": args.domain_pooling, "mean": mean, "frames": frames, "pairs": rows}
         pathlib.Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
 
 

@@ -39,6 +39,18 @@ done
 run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
 # Patches on affine-adapted ellipses (issue 23; features/affine_shape.h).
 run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${model[@]}" --json $R/homography-geodesc-affine.json
+# Descriptors pooled over 5 window sizes (describe/domain_pooling.h; chosen on held-out warps:
+# docs/results/pooling/CONCLUSION.md), on the image benchmarks.
+run $R/homography-geodesc-pool5.json "$bin" eval homography --domain-pooling 5 "${model[@]}" \
+  --json $R/homography-geodesc-pool5.json
+run $R/graf1-3-geodesc-pool5.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling 5 "${model[@]}" \
+  --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-geodesc-pool5.json
+for scene in fountain-P11 herzjesu-P8; do
+  out=$R/sfm-$scene-geodesc-pool5.json
+  [ -f "$out" ] || rm -rf "$work/sfm-$scene-geodesc-pool5"
+  run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-geodesc-pool5" \
+    --domain-pooling 5 "${model[@]}" --json "$out"
+done
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png
 run $R/ratio-rootsift.json "$bin" eval ratio --descriptor rootsift --json $R/ratio-rootsift.json
