@@ -418,6 +418,23 @@ void RegisterExtractBench(CLI::App* bench) {
     std::printf("  inference-only bound            %8.2f s  %.3f images/s  -> pipelined / bound = %.2f\n", infer,
                 n / infer, infer / pipe);
     std::printf("  pipelined descriptors identical to sequential: %s\n", identical ? "yes" : "NO");
+    if (args->flags.domain_pooling > 1) {
+      // The cost of pooling: the same images one after another without it,
+      // interleaved with the pooled extractor in this process.
+      ExtractionFlags plain_flags = args->flags;
+      plain_flags.domain_pooling = 1;
+      FeatureExtractor plain(plain_flags.ToOptions());
+      std::vector<double> t_plain, t_pooled;
+      for (int r = 0; r < std::max(1, args->repeat); ++r) {
+        for (FeatureExtractor* e : {&plain, &extractor}) {
+          Timer wall;
+          for (size_t i = 0; i < n; ++i) e->Extract(LoadGrayImage(images[i]));
+          (e == &plain ? t_plain : t_pooled).push_back(wall.Seconds());
+        }
+      }
+      std::printf("  sequential, %d windows pooled   %8.2f s against %.2f s with one -> x%.2f the time\n",
+                  args->flags.domain_pooling, Median(t_pooled), Median(t_plain), Median(t_pooled) / Median(t_plain));
+    }
   });
 }
 

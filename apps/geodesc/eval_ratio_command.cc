@@ -109,13 +109,16 @@ void RegisterEvalRatio(CLI::App* eval) {
                         {"sfm_scenes", args->sfm}, {"sfm_pairs", options.sfm_pairs},
                         {"sfm_min_shared", options.sfm_min_shared}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
                         {"homography_px", options.homography_px}, {"epipolar_px", options.epipolar_px},
-                        {"quantized", args->flags.quantize}};
+                        {"quantized", args->flags.quantize}, {"domain_pooling", args->flags.domain_pooling}};
     std::map<std::string, std::vector<PrecisionPoint>> overall;
     std::vector<RatioSample> baseline_samples;
     for (const std::string& descriptor : {args->baseline, args->flags.descriptor}) {
       ExtractionFlags flags = args->flags;
       flags.descriptor = descriptor;
-      if (descriptor == args->baseline) flags.quantize = false;  // the baseline stays as pipelines use it
+      if (descriptor == args->baseline) {  // the baseline stays as pipelines use it
+        flags.quantize = false;
+        flags.domain_pooling = 1;
+      }
       FeatureExtractor extractor(flags.ToOptions());
       ProgressBar bar("ratio " + descriptor);
       auto samples = CollectRatioBenchmark(
@@ -182,6 +185,7 @@ void RegisterEvalRatio(CLI::App* eval) {
       m.card["matching_ratio_calibration"] = {
           {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
           {"baseline_precision", target_precision}, {"quantized", args->flags.quantize},
+          {"domain_pooling", args->flags.domain_pooling},
           {"data", data}, {"folders", folders}, {"sfm_scenes", sfm}, {"sfm_pairs", options.sfm_pairs},
           {"sfm_min_shared", options.sfm_min_shared}, {"epipolar_px", options.epipolar_px}, {"warps", options.synthetic_warps}, {"seed", options.synthetic_seed},
           {"max_side", options.synthetic_max_side}, {"homography_px", options.homography_px},

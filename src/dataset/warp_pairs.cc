@@ -76,15 +76,14 @@ std::vector<WarpCorrespondence> WarpCorrespondences(const Keypoints& a, cv::Size
   std::vector<Candidate> candidates;
   for (uint32_t i = 0; i < a.size(); ++i) {
     const Keypoint& ka = a[i];
-    // The axis-aligned square of the patch's half side (k sigma / 2), a little larger for the
-    // scale tolerance, inside a and, carried by H, inside b. (A patch turned by its orientation
-    // reaches up to sqrt 2 of that at its corners, so those may still touch the warp's black
-    // outside.)
+    // The patch's square (k sigma, a little larger for the scale tolerance), turned by the
+    // keypoint's orientation as the sampler cuts it, inside a and, carried by H, inside b.
     const double half = options.window_k * ka.scale / 2 * std::exp2(options.max_scale_log2);
+    const double c = std::cos(ka.orientation), s = std::sin(ka.orientation);
     bool inside = true;
     for (const double dx : {-half, half})
       for (const double dy : {-half, half}) {
-        const cv::Point2d corner(ka.x + dx, ka.y + dy);
+        const cv::Point2d corner(ka.x + c * dx - s * dy, ka.y + s * dx + c * dy);
         inside = inside && Inside(corner, size_a) && Inside(ApplyHomography(H, corner.x, corner.y), size_b);
       }
     if (!inside) continue;

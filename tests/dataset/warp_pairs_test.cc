@@ -104,6 +104,21 @@ TEST(WarpCorrespondences, OneToOneAndInsideBothImages) {
   EXPECT_NEAR(c[0].s_patch, std::exp(-tilt * tilt / (2 * 15.0 * 15.0)), 1e-5);
 }
 
+// The patch is cut turned by its orientation: at 45 degrees its corners reach
+// sqrt 2 further than the axis-aligned square's.
+TEST(WarpCorrespondences, TheTurnedPatchMustFitTheImage) {
+  const cv::Size size(400, 300);
+  const cv::Mat H = Similarity(0, 1.0, 200, 150);
+  WarpCorrespondenceOptions o;
+  o.window_k = 12;  // sigma 2: half side 12 x 2^0.25 = 14.3 px, turned 45 degrees 20.2 px
+  const Keypoints upright = {At(17, 150, 2, 0)};
+  const Keypoints turned = {At(17, 150, 2, static_cast<float>(M_PI / 4))};
+  EXPECT_EQ(WarpCorrespondences(upright, size, upright, size, H, o).size(), 1u);
+  EXPECT_EQ(WarpCorrespondences(turned, size, turned, size, H, o).size(), 0u);
+  const Keypoints turned_inside = {At(22, 150, 2, static_cast<float>(M_PI / 4))};
+  EXPECT_EQ(WarpCorrespondences(turned_inside, size, turned_inside, size, H, o).size(), 1u);
+}
+
 TEST(WarpCorrespondences, RejectsBadInput) {
   WarpCorrespondenceOptions o;
   o.max_distance_px = 0;
