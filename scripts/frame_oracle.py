@@ -16,7 +16,7 @@ the detector's frames were exact: the difference is what the frames cost, and
 what is left is the descriptor's (with the viewpoint's affine distortion still
 in the patches). Also prints how far the detected frames are off.
 
-  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--domain-pooling N] [--json OUT]
+  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--domain-pooling N] [--sequences S ...] [--json OUT]
          (../shared/data/eval/oxford by default; needs `import geodesc`, numpy, cv2)
 """
 import argparse
@@ -92,6 +92,7 @@ def main():
     ap.add_argument("--descriptor", default="geodesc")
     ap.add_argument("--model", default=None)
     ap.add_argument("--domain-pooling", type=int, default=1, help="geodesc, tfeat: windows pooled (1: off)")
+    ap.add_argument("--sequences", nargs="*", default=None, help="only these Oxford sequences (default: all)")
     ap.add_argument("--threshold", type=float, default=3.0)
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
@@ -102,6 +103,8 @@ def main():
                            domain_pooling=args.domain_pooling)
     rows, turn, scale = [], [], []
     for seq in sorted(p for p in root.iterdir() if (p / "img1.png").exists()):
+        if args.sequences and seq.name not in args.sequences:
+            continue
         img1 = cv2.imread(str(seq / "img1.png"), cv2.IMREAD_GRAYSCALE)
         fa = ex.extract(img1)
         for n in range(2, 7):
@@ -146,7 +149,8 @@ def main():
     print("detected frames of the true partners: " + ", ".join(f"{k} {v:.3g}" for k, v in frames.items()))
     if args.json:
         out = {"benchmark": "frame_oracle", "descriptor": args.descriptor, "model_id": ex.model_id if args.descriptor == "geodesc" else "",
-               "threshold_px": args.threshold, "domain_pooling": args.domain_pooling, "mean": mean, "frames": frames, "pairs": rows}
+               "threshold_px": args.threshold, "domain_pooling": args.domain_pooling,
+               "sequences": args.sequences or "all", "mean": mean, "frames": frames, "pairs": rows}
         pathlib.Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
 
 
