@@ -10,7 +10,7 @@ include(CMakePackageConfigHelpers)
 # a header missing here fails its build).
 set(GEODESC_PUBLIC_HEADERS
   colmap/camera.h colmap/database.h
-  describe/feature_extractor.h describe/quantize.h describe/view_synthesis_options.h
+  describe/domain_pooling.h describe/feature_extractor.h describe/quantize.h describe/view_synthesis_options.h
   features/feature_file.h features/feature_set.h features/hloc_feature_file.h features/keypoint.h
   features/affine_shape.h features/patch_sampler.h features/sift_detector.h
   image/image_io.h image/scale_space.h
