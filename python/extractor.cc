@@ -22,7 +22,7 @@ class Extractor {
   Extractor(const std::optional<std::string>& model, int max_keypoints, const std::string& device,
             const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size,
             int dims, const std::optional<std::string>& pca, bool view_synthesis, int view_keypoints,
-            bool affine_shape, int domain_pooling) {
+            bool affine_shape, int domain_pooling, double pooling_step) {
     ExtractionOptions o;
     o.kind = ParseDescriptorKind(descriptor);
     o.model_path = model.value_or("");
@@ -38,6 +38,7 @@ class Extractor {
     o.views.max_keypoints_per_view = view_keypoints;
     o.affine_shape = affine_shape;
     o.pooling.sizes = domain_pooling;
+    o.pooling.step_log2 = pooling_step;
     o.Check();
     // The model file is read once here only to raise OSError for a missing
     // or damaged file (every other construction error is a ValueError).
@@ -119,7 +120,7 @@ patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
 Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
           quantize=False, descriptor="geodesc", upright=False, batch_size=512,
           dims=0, pca=None, view_synthesis=False, view_keypoints=2048,
-          affine_shape=False, domain_pooling=1)
+          affine_shape=False, domain_pooling=1, pooling_step=0.25)
   model          path of a .gdm model file; None: the shipped models/geodesc.gdm
                  (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
   max_keypoints  keypoint budget, largest first (0: none, -1: all)
@@ -138,17 +139,18 @@ Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
   affine_shape   geodesc, tfeat: cut each patch on the keypoint's affine-adapted
                  ellipse (`geodesc extract --affine-shape`)
   domain_pooling geodesc, tfeat: each descriptor the renormalised mean over this
-                 many windows, sigmas 2^0.25 apart (`geodesc extract --domain-pooling`)
+                 many windows, sigmas 2^pooling_step apart (`geodesc extract --domain-pooling`)
+  pooling_step   log2 of the ratio between neighbouring windows (`--pooling-step`)
 Raises OSError for a missing or damaged model file, ValueError for bad options.
 Calls release the GIL; one call at a time runs per Extractor.
 )doc")
       .def(py::init<const std::optional<std::string>&, int, const std::string&, const std::string&, bool,
-                    const std::string&, bool, int, int, const std::optional<std::string>&, bool, int, bool, int>(),
+                    const std::string&, bool, int, int, const std::optional<std::string>&, bool, int, bool, int, double>(),
            py::arg("model") = py::none(), py::arg("max_keypoints") = 8192, py::arg("device") = "auto",
            py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
            py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
            py::arg("pca") = py::none(), py::arg("view_synthesis") = false, py::arg("view_keypoints") = 2048,
-           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1)
+           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = 0.25)
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 

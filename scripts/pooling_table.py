@@ -30,18 +30,19 @@ def main():
     for f in root.glob("warps-ratio-pool*.json"):
         j = json.loads(f.read_text())
         n = j.get("domain_pooling", int(re.search(r"pool(\d+)", f.name).group(1)))
+        step = j.get("pooling_step", 0.25)  # the default, before the step was recorded
         ratio, correct = at_precision(j["descriptors"]["geodesc"]["curve"], j["baseline_precision"])
         _, sift = at_precision(j["descriptors"]["sift"]["curve"], j["baseline_precision"])
-        rows.append((n, ratio, correct, sift))
+        rows.append((n > 1, step, n, ratio, correct, sift))
     if not rows:
         sys.exit(f"pooling_table: no warps-ratio-pool*.json in {root}")
     rows.sort()
-    base = rows[0][2] if rows[0][0] == 1 else None
-    print("| windows | ratio at SIFT's precision | correct matches there | vs 1 window | SIFT at 0.8 |")
-    print("| --- | --- | --- | --- | --- |")
-    for n, ratio, correct, sift in rows:
+    base = rows[0][4] if rows[0][2] == 1 else None
+    print("| windows | step (log2) | ratio at SIFT's precision | correct matches there | vs 1 window | SIFT at 0.8 |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for _, step, n, ratio, correct, sift in rows:
         rel = f"{correct / base:.3f}x" if base else ""
-        print(f"| {n} | {ratio:.3f} | {correct:,.0f} | {rel} | {sift:,.0f} |")
+        print(f"| {n} | {step if n > 1 else ''} | {ratio:.3f} | {correct:,.0f} | {rel} | {sift:,.0f} |")
 
 
 if __name__ == "__main__":

@@ -39,17 +39,22 @@ done
 run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
 # Patches on affine-adapted ellipses (issue 23; features/affine_shape.h).
 run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${model[@]}" --json $R/homography-geodesc-affine.json
-# Descriptors pooled over 5 window sizes (describe/domain_pooling.h; chosen on held-out warps:
-# docs/results/pooling/CONCLUSION.md), on the image benchmarks.
-run $R/homography-geodesc-pool5.json "$bin" eval homography --domain-pooling 5 "${model[@]}" \
-  --json $R/homography-geodesc-pool5.json
-run $R/graf1-3-geodesc-pool5.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling 5 "${model[@]}" \
-  --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-geodesc-pool5.json
-for scene in fountain-P11 herzjesu-P8; do
-  out=$R/sfm-$scene-geodesc-pool5.json
-  [ -f "$out" ] || rm -rf "$work/sfm-$scene-geodesc-pool5"
-  run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-geodesc-pool5" \
-    --domain-pooling 5 "${model[@]}" --json "$out"
+# Descriptors pooled over window sizes (describe/domain_pooling.h; docs/results/pooling/CONCLUSION.md):
+# 5 windows 2^0.25 apart (the option's default step; 5 chosen on held-out warps), and 3 windows
+# 2^0.125 apart (as good on those warps, at 3/5 of the cost).
+for p in "5 0.25" "3 0.125"; do
+  set -- $p
+  tag=geodesc-pool$1; [ $1 = 3 ] && tag=geodesc-pool3-step$2
+  run $R/homography-$tag.json "$bin" eval homography --domain-pooling $1 --pooling-step $2 "${model[@]}" \
+    --json $R/homography-$tag.json
+  run $R/graf1-3-$tag.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling $1 --pooling-step $2 \
+    "${model[@]}" --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$tag.json
+  for scene in fountain-P11 herzjesu-P8; do
+    out=$R/sfm-$scene-$tag.json
+    [ -f "$out" ] || rm -rf "$work/sfm-$scene-$tag"
+    run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$tag" \
+      --domain-pooling $1 --pooling-step $2 "${model[@]}" --json "$out"
+  done
 done
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json
 run $R/ratio-geodesc.json "$bin" eval ratio "${model[@]}" --json $R/ratio-geodesc.json --plot $R/ratio-geodesc.png

@@ -66,7 +66,10 @@ void RegisterEvalHomography(CLI::App* eval) {
     summary["descriptor"] = args->flags.descriptor;
     summary["quantized"] = args->flags.quantize;
     if (args->flags.affine_shape) summary["affine_shape"] = true;
-    if (args->flags.domain_pooling > 1) summary["domain_pooling"] = args->flags.domain_pooling;
+    if (args->flags.domain_pooling > 1) {
+      summary["domain_pooling"] = args->flags.domain_pooling;
+      summary["pooling_step"] = args->flags.pooling_step;
+    }
     if (args->flags.dims > 0) summary["dims"] = args->flags.dims;
     summary["model"] = "";
     if (extractor.network()) TagModel(extractor.network()->model(), &summary);

@@ -108,6 +108,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["keep_by"] = args->flags.keep_by;
     j["affine_shape"] = args->flags.affine_shape;
     j["domain_pooling"] = args->flags.domain_pooling;
+    if (args->flags.domain_pooling > 1) j["pooling_step"] = args->flags.pooling_step;
     j["verification_options"] = args->reconstruction.verification;
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;

@@ -28,10 +28,12 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                 "geodesc, tfeat: cut each patch on the keypoint's affine-adapted ellipse (Baumberg iteration, as "
                 "COLMAP's estimate_affine_shape) instead of its circle");
   cmd->add_option("--domain-pooling", domain_pooling,
-                  "geodesc, tfeat: each descriptor the renormalised mean over this many windows, sigmas 2^0.25 "
-                  "apart around the detected one (domain-size pooling, as DSP-SIFT; N times the network's work; "
+                  "geodesc, tfeat: each descriptor the renormalised mean over this many windows around the "
+                  "detected one, their sigmas --pooling-step apart (log2) (domain-size pooling, as DSP-SIFT; N times the network's work; "
                   "1: off)")
       ->capture_default_str();  // the range is DomainPoolingOptions::Check's, in geodesc's one-line form
+  cmd->add_option("--pooling-step", pooling_step, "--domain-pooling: log2 of the ratio between neighbouring windows")
+      ->capture_default_str();
   cmd->add_option("--tile-detection", tile_detection_mp,
                   "detect keypoints in tiles on images above this many megapixels, to bound memory "
                   "(0: never; see docs/PERFORMANCE.md)")
@@ -80,6 +82,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.pca_path = pca;
   o.affine_shape = affine_shape;
   o.pooling.sizes = domain_pooling;
+  o.pooling.step_log2 = pooling_step;
   o.view_synthesis = view_synthesis;
   o.views = views;
   o.network.batch_size = batch_size;

@@ -24,6 +24,7 @@ struct ExtractionFlags {
   bool upright = false;
   bool affine_shape = false;
   int domain_pooling = 1;  // windows a descriptor is pooled over (1: off)
+  double pooling_step = DomainPoolingOptions{}.step_log2;
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;
   bool quantize = false;
   int batch_size = 512;

@@ -17,7 +17,10 @@ namespace geodesc {
 
 struct DomainPoolingOptions {
   int sizes = 1;            // 1: off (the detected window only)
-  double step_log2 = 0.25;  // the windows' sigma ratio, log2
+  // The windows' sigma ratio, log2: the scale error beyond which the frame oracle
+  // counts a partner as off (held-out warps cannot tell it from 0.125:
+  // docs/results/pooling/CONCLUSION.md).
+  double step_log2 = 0.25;
   void Check() const;
   // The sigma factors, ascending, symmetric about 1 in log scale.
   std::vector<double> Factors() const;

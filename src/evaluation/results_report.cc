@@ -56,7 +56,9 @@ std::string Label(const json& j, const std::string& descriptor_key = "descriptor
   if (dims > 0 && dims < 128) label += " " + std::to_string(dims) + "-d";
   if (j.value("quantized", false)) label += " uint8";
   if (j.value("affine_shape", false)) label += " affine";
-  if (const int pool = j.value("domain_pooling", 1); pool > 1) label += " pooled x" + std::to_string(pool);
+  // Results written before the step was recorded used 2^0.25.
+  if (const int pool = j.value("domain_pooling", 1); pool > 1)
+    label += " pooled x" + std::to_string(pool) + " (2^" + Fixed(j.value("pooling_step", 0.25), 3) + ")";
   // HPatches patches blurred before describing (eval hpatches --input-blur / --input-blur-px).
   if (const double blur = j.value("input_blur", 0.0); blur > 0) label += " (input blurred " + Fixed(blur, 2) + " px)";
   return label;

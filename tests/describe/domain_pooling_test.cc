@@ -18,6 +18,7 @@ TEST(DomainPooling, FactorsAreSymmetricInLogScale) {
   DomainPoolingOptions o;
   EXPECT_EQ(o.Factors(), std::vector<double>{1.0});
   o.sizes = 5;
+  o.step_log2 = 0.25;
   const std::vector<double> f = o.Factors();
   ASSERT_EQ(f.size(), 5u);
   EXPECT_NEAR(f[0], std::exp2(-0.5), 1e-12);
@@ -25,6 +26,9 @@ TEST(DomainPooling, FactorsAreSymmetricInLogScale) {
   EXPECT_NEAR(f[4], std::exp2(0.5), 1e-12);
   o.sizes = 2;
   EXPECT_NEAR(o.Factors()[0] * o.Factors()[1], 1.0, 1e-12);
+  o.sizes = 3;
+  o.step_log2 = 0.5;
+  EXPECT_NEAR(o.Factors()[2], std::sqrt(2.0), 1e-12);
 }
 
 TEST(DomainPooling, BadOptionsAreRejected) {

@@ -19,7 +19,7 @@ def test_pooling_keeps_keypoints_and_is_the_mean_over_sizes(pair):
     pooled = geodesc.Extractor(max_keypoints=BUDGET, precision="fp32", domain_pooling=3).extract(image)
     np.testing.assert_array_equal(pooled.keypoints, plain.keypoints)
     total = 0
-    for f in (2 ** -0.25, 1.0, 2 ** 0.25):
+    for f in (2 ** -0.25, 1.0, 2 ** 0.25):  # the default step
         k = plain.keypoints.copy()
         k[:, 2] *= f
         total = total + plain_extractor.describe(image, k).descriptors
@@ -42,3 +42,5 @@ def test_pooling_needs_a_patch_descriptor_and_a_range():
         geodesc.Extractor(descriptor="sift", domain_pooling=3)
     with pytest.raises(ValueError, match=r"\[1, 9\]"):
         geodesc.Extractor(domain_pooling=0)
+    with pytest.raises(ValueError, match="--pooling-step"):
+        geodesc.Extractor(domain_pooling=3, pooling_step=0)
