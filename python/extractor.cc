@@ -150,7 +150,7 @@ Calls release the GIL; one call at a time runs per Extractor.
            py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
            py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
            py::arg("pca") = py::none(), py::arg("view_synthesis") = false, py::arg("view_keypoints") = 2048,
-           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = 0.25)
+           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = DomainPoolingOptions{}.step_log2)
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 

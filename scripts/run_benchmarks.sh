@@ -42,9 +42,9 @@ run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${m
 # Descriptors pooled over window sizes (describe/domain_pooling.h; docs/results/pooling/CONCLUSION.md):
 # 5 windows 2^0.25 apart (the option's default step; 5 chosen on held-out warps), and 3 windows
 # 2^0.125 apart (as good on those warps, at 3/5 of the cost).
-for p in "5 0.25" "3 0.125"; do
+for p in "5 0.25 geodesc-pool5" "3 0.125 geodesc-pool3-step0.125"; do
   set -- $p
-  tag=geodesc-pool$1; [ $1 = 3 ] && tag=geodesc-pool3-step$2
+  tag=$3
   run $R/homography-$tag.json "$bin" eval homography --domain-pooling $1 --pooling-step $2 "${model[@]}" \
     --json $R/homography-$tag.json
   run $R/graf1-3-$tag.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling $1 --pooling-step $2 \

@@ -24,11 +24,11 @@ void ExtractionOptions::Check() const {
   geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
   if (view_synthesis) views.Check();
   pooling.Check();
-  geodesc::Check(pooling.sizes == 1 || kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat,
+  geodesc::Check(pooling.sizes == 1 || IsLearned(kind),
                  "--domain-pooling needs a patch descriptor (geodesc or tfeat); --descriptor dspsift is SIFT's");
   if (affine_shape) {
     affine.Check();
-    geodesc::Check(kind == DescriptorKind::kGeoDesc || kind == DescriptorKind::kTfeat,
+    geodesc::Check(IsLearned(kind),
                    "--affine-shape needs a patch descriptor (geodesc or tfeat): OpenCV's SIFT descriptors take no "
                    "affine frame");
   }
@@ -130,7 +130,7 @@ PreparedImage FeatureExtractor::PrepareKeypoints(const cv::Mat& gray, const Keyp
   PreparedImage p;
   p.gray = gray;
   p.keypoints = keypoints;
-  if ((options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat) && !keypoints.empty())
+  if (IsLearned(options_.kind) && !keypoints.empty())
     p.patches = Crop(gray, keypoints, &p.timings.pyramid, &p.timings.cropping);
   return p;
 }
@@ -141,7 +141,7 @@ void FeatureExtractor::AddViews(PreparedImage* p) const {
   p->timings.detection += timer.Seconds();
   // Each keypoint is described in the view that found it (that is the point of
   // the views); they come view by view, so one crop or SIFT call per view.
-  const bool network = options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat;
+  const bool network = IsLearned(options_.kind);
   std::vector<cv::Mat> rows;
   for (size_t begin = 0, end; begin < v.in_view.size(); begin = end) {
     for (end = begin; end < v.in_view.size() && v.view_image[end] == v.view_image[begin]; ++end) {}
@@ -175,7 +175,7 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   Timer timer;
   const int sizes = options_.pooling.sizes;
   cv::Mat rows = sizes == 1 ? descriptors : cv::Mat(static_cast<int>(count) * sizes, 128, CV_32F);
-  if (options_.kind == DescriptorKind::kGeoDesc || options_.kind == DescriptorKind::kTfeat) {
+  if (IsLearned(options_.kind)) {
     if (network_) {
       f.model_id = network_->model().id;
       f.model_ratio = network_->model().matching_ratio();
