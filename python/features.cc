@@ -53,6 +53,10 @@ Attributes (read-only NumPy views, valid while this object lives):
   image_size   (width, height)
   descriptor   'geodesc', 'sift', 'rootsift', 'dspsift' or 'tfeat'
   model_id     the model file's checksum ('' for SIFT)
+  pooling_windows, pooling_step, affine_shape
+               how the patches were described (domain_pooling, pooling_step,
+               affine_shape of the Extractor; 1, 0.0, False for SIFT); match()
+               refuses features described differently
 
 Unpacks as a tuple: keypoints, scores, descriptors = features.
 )doc")
@@ -63,6 +67,9 @@ Unpacks as a tuple: keypoints, scores, descriptors = features.
       .def_property_readonly("descriptor", [](const FeatureSet& f) { return std::string(DescriptorKindName(f.kind)); })
       .def_property_readonly("model_id", [](const FeatureSet& f) { return f.model_id; })
       .def_property_readonly("quantized", &FeatureSet::quantized)
+      .def_property_readonly("pooling_windows", [](const FeatureSet& f) { return f.description.pooling_windows; })
+      .def_property_readonly("pooling_step", [](const FeatureSet& f) { return f.description.pooling_step; })
+      .def_property_readonly("affine_shape", [](const FeatureSet& f) { return f.description.affine_shape; })
       .def("__len__", &FeatureSet::size, "the number of keypoints N")
       .def("__iter__", [](const py::object& self) {
         return py::iter(py::make_tuple(KeypointArray(self), ScoreArray(self), DescriptorArray(self)));

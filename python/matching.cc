@@ -37,6 +37,9 @@ float ModelRatioOf(const py::handle& h) {
 
 py::tuple Match(const py::object& a, const py::object& b, const std::optional<float>& ratio, bool mutual,
                 const std::string& device) {
+  // Two Features objects say what made them: refuse another model or description.
+  if (py::isinstance<FeatureSet>(a) && py::isinstance<FeatureSet>(b))
+    CheckComparable(a.cast<const FeatureSet&>(), b.cast<const FeatureSet&>(), "desc_a", "desc_b");
   py::object keep_a, keep_b;
   const cv::Mat da = FloatDescriptorsFrom(a, &keep_a), db = FloatDescriptorsFrom(b, &keep_b);
   if (!da.empty() && !db.empty() && da.cols != db.cols)
@@ -121,7 +124,8 @@ void RegisterMatching(py::module_& m) {
 Nearest-neighbour matching of two descriptor sets (the CLI's matcher).
 
 desc_a: N x D, desc_b: M x D, float32 unit rows or uint8 (de-quantised), or
-Features objects.
+Features objects (two Features of different descriptors, models or
+descriptions, e.g. pooled and not, raise ValueError).
 ratio: Lowe's ratio test d1 <= ratio * d2; None: the descriptor's default, as
 `geodesc match`: for GeoDesc Features the model's calibrated ratio
 (Model.matching_ratio), 0.89 for a model without one or for bare arrays; 0.8

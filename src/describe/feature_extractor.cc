@@ -73,6 +73,15 @@ std::string FeatureExtractor::model_id() const {
   return {};
 }
 
+DescriptionSettings FeatureExtractor::description() const {
+  DescriptionSettings d;
+  if (!IsLearned(options_.kind)) return d;
+  d.pooling_windows = options_.pooling.sizes;
+  d.pooling_step = options_.pooling.sizes > 1 ? static_cast<float>(options_.pooling.step_log2) : 0.0f;
+  d.affine_shape = options_.affine_shape;
+  return d;
+}
+
 double FeatureExtractor::window_k() const {
   return network_ ? network_->model().window_k : tfeat_ ? kTfeatWindowK : 0.0;
 }
@@ -170,6 +179,7 @@ FeatureSet FeatureExtractor::Finish(PreparedImage&& p) {
   f.image_width = p.gray.cols;
   f.image_height = p.gray.rows;
   f.kind = options_.kind;
+  f.description = description();
   const size_t count = p.keypoints.size() + p.view_keypoints.size();  // the views' patches follow in p.patches
   cv::Mat descriptors(static_cast<int>(count), 128, CV_32F);
   Timer timer;

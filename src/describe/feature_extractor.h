@@ -104,6 +104,9 @@ class FeatureExtractor {
   const DescriptorNetwork* network() const { return network_.get(); }
   // The model id its feature sets carry (FeatureSet::model_id): empty for SIFT.
   std::string model_id() const;
+  // The description settings its feature sets carry (FeatureSet::description):
+  // the defaults for the SIFT kinds.
+  DescriptionSettings description() const;
 
  private:
   PatchSamplerOptions sampler() const;  // GeoDesc's or TFeat's patches

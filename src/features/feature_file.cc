@@ -19,6 +19,8 @@ const char kFeatureFileMagic[8] = {'G', 'D', 'F', 'E', 'A', 'T', '\0', '\1'};
 constexpr size_t kHeaderSize = 128;
 constexpr size_t kModelIdSize = 64;
 constexpr size_t kKeypointBytes = 24;
+constexpr uint32_t kAffineShapeFlag = 1;  // offset 48, bit 0
+constexpr uint32_t kMaxPoolingWindows = 64;
 }  // namespace
 
 void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
@@ -28,6 +30,8 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
         path + ": descriptor count does not match keypoint count");
   Check(d.empty() || d.type() == CV_32F || d.type() == CV_8U, path + ": descriptors must be float32 or uint8");
   Check(f.model_id.size() < kModelIdSize, path + ": model id too long");
+  Check(f.description.pooling_windows >= 1 && f.description.pooling_windows <= static_cast<int>(kMaxPoolingWindows),
+        path + ": pooling windows must be in [1, 64]");
   const uint32_t dim = d.empty() ? 128u : static_cast<uint32_t>(d.cols);
   ByteWriter w;
   w.Append(kFeatureFileMagic, sizeof(kFeatureFileMagic));
@@ -39,6 +43,10 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
   w.Put<uint32_t>(static_cast<uint32_t>(f.image_width));
   w.Put<uint32_t>(static_cast<uint32_t>(f.image_height));
   w.Put<float>(f.model_ratio);
+  const DescriptionSettings& how = f.description;
+  w.Put<uint32_t>(static_cast<uint32_t>(how.pooling_windows));
+  w.Put<float>(how.pooling_windows > 1 ? how.pooling_step : 0.0f);
+  w.Put<uint32_t>(how.affine_shape ? kAffineShapeFlag : 0u);
   w.PadTo(64);
   w.Append(f.model_id.data(), f.model_id.size());
   w.PadTo(kHeaderSize);
@@ -85,6 +93,18 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   // Offset 36: the model's calibrated ratio; files before it hold 0 there (unknown).
   const float ratio = r.Get<float>();
   f.model_ratio = ratio > 0 && ratio < 1 ? ratio : 0;
+  // Offsets 40-51: how the patches were described; files before it hold zeros
+  // there, and were described on one window without affine shapes.
+  const uint32_t windows = r.Get<uint32_t>();
+  const float step = r.Get<float>();
+  const uint32_t flags = r.Get<uint32_t>();
+  Check(windows <= kMaxPoolingWindows, name + ": implausible pooling window count " + std::to_string(windows));
+  Check(std::isfinite(step) && (windows > 1 ? step > 0 : step == 0),
+        name + ": pooling step does not fit its window count (damaged file)");
+  Check((flags & ~kAffineShapeFlag) == 0, name + ": unknown description flags " + std::to_string(flags));
+  f.description.pooling_windows = windows == 0 ? 1 : static_cast<int>(windows);
+  f.description.pooling_step = step;
+  f.description.affine_shape = (flags & kAffineShapeFlag) != 0;
   r.Seek(64);
   const char* id = reinterpret_cast<const char*>(r.Skip(kModelIdSize));
   f.model_id.assign(id, strnlen(id, kModelIdSize));

@@ -12,7 +12,10 @@
 //   32      4     u32 image height
 //   36      4     float32 the model's calibrated matching ratio (0: unknown; see
 //                 DefaultRatio in matching/pair_matcher.h)
-//   40      24    reserved (zero)
+//   40      4     u32 domain-size pooling windows (1; 0 in files before 2026-12-23: one window)
+//   44      4     float32 the windows' log2 spacing (0 with one window)
+//   48      4     u32 flags: bit 0 affine shapes
+//   52      12    reserved (zero)
 //   64      64    model id, ASCII, zero-padded (empty for SIFT)
 //   128     N*24  keypoints: float32 x, y, scale, orientation, response; int32 octave
 //   ...     N*D*s descriptors, row-major (s = 4 or 1)

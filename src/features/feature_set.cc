@@ -1,5 +1,7 @@
 #include "features/feature_set.h"
 
+#include <cstdio>
+
 #include "util/error.h"
 
 namespace geodesc {
@@ -13,6 +15,16 @@ const char* DescriptorKindName(DescriptorKind kind) {
     case DescriptorKind::kDspSift: return "dspsift";
   }
   return "unknown";
+}
+
+std::string DescriptionSettings::Name() const {
+  std::string name = "one window";
+  if (pooling_windows > 1) {
+    char step[32];
+    std::snprintf(step, sizeof(step), "%g", pooling_step);
+    name = std::to_string(pooling_windows) + " windows 2^" + step + " apart";
+  }
+  return affine_shape ? name + ", affine shapes" : name;
 }
 
 DescriptorKind ParseDescriptorKind(const std::string& name) {

@@ -18,6 +18,21 @@ inline bool IsLearned(DescriptorKind kind) { return kind == DescriptorKind::kGeo
 const char* DescriptorKindName(DescriptorKind kind);
 DescriptorKind ParseDescriptorKind(const std::string& name);  // throws Error
 
+// How a learned descriptor's patches were cut and pooled, beyond the model
+// itself: two feature sets of one model are comparable only if these agree
+// (stored in .gdf files; pair_matcher.h's CheckComparable refuses the rest).
+struct DescriptionSettings {
+  int pooling_windows = 1;    // domain-size pooling (describe/domain_pooling.h); 1: one window
+  float pooling_step = 0;     // the windows' log2 spacing; 0 with one window
+  bool affine_shape = false;  // patches cut on affine-adapted ellipses (features/affine_shape.h)
+  bool operator==(const DescriptionSettings& o) const {
+    return pooling_windows == o.pooling_windows && pooling_step == o.pooling_step && affine_shape == o.affine_shape;
+  }
+  bool operator!=(const DescriptionSettings& o) const { return !(*this == o); }
+  // "one window", "5 windows 2^0.25 apart", with ", affine shapes" where adapted.
+  std::string Name() const;
+};
+
 struct FeatureSet {
   int image_width = 0;
   int image_height = 0;
@@ -31,6 +46,7 @@ struct FeatureSet {
   // matching_ratio, see network/model_file.h), also stored in .gdf files; 0
   // where none is known (SIFT, older models, files written before it was stored).
   float model_ratio = 0;
+  DescriptionSettings description;
 
   size_t size() const { return keypoints.size(); }
   bool quantized() const { return descriptors.type() == CV_8U; }

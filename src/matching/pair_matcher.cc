@@ -22,6 +22,9 @@ void CheckComparable(const FeatureSet& a, const FeatureSet& b, const std::string
                               " holds " + DescriptorKindName(b.kind));
   Check(a.model_id == b.model_id, name_a + " and " + name_b + " were made by different models (" +
                                       a.model_id + " vs " + b.model_id + ")");
+  Check(a.description == b.description, name_a + " and " + name_b + " were described differently (" +
+                                            a.description.Name() + " vs " + b.description.Name() +
+                                            "); extract both with the same --domain-pooling and --affine-shape");
   Check(a.descriptors.empty() || b.descriptors.empty() || a.descriptors.cols == b.descriptors.cols,
         name_a + " and " + name_b + " have different descriptor dimensions");
 }

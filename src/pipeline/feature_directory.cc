@@ -28,14 +28,17 @@ std::string FeatureFilePath(const std::string& out_dir, const std::string& image
 
 namespace {
 // Whether `path` holds features this extractor would write: a damaged file,
-// or one from another descriptor, model or dtype, is extracted again.
+// or one from another descriptor, model, description, dimension or dtype, is
+// extracted again.
 bool IsReusable(const std::string& path, const FeatureExtractor& extractor, bool* damaged) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;
   try {
     FeatureSet f = ReadFeatureFile(path);
     const ExtractionOptions& o = extractor.options();
-    return f.kind == o.kind && f.model_id == extractor.model_id() && f.quantized() == o.quantize;
+    const int dims = o.dims > 0 ? o.dims : 128;
+    return f.kind == o.kind && f.model_id == extractor.model_id() && f.description == extractor.description() &&
+           (f.descriptors.empty() || f.descriptors.cols == dims) && f.quantized() == o.quantize;
   } catch (const Error&) {
     *damaged = true;
     return false;

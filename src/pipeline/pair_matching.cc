@@ -47,11 +47,13 @@ class FeatureCache {
     const std::string path = dir_ + "/" + names_[i] + ".gdf";
     FeatureSet f = ReadFeatureFile(path);
     // Descriptors of two models (or SIFT and GeoDesc) are not comparable.
-    if (first_.empty()) first_ = path, kind_ = f.kind, model_id_ = f.model_id;
+    if (first_.empty()) first_ = path, kind_ = f.kind, model_id_ = f.model_id, description_ = f.description;
     Check(f.kind == kind_ && f.model_id == model_id_,
           path + ": made by " + DescriptorKindName(f.kind) + (f.model_id.empty() ? "" : " model " + f.model_id) +
               ", unlike " + first_ + " (" + DescriptorKindName(kind_) +
               (model_id_.empty() ? "" : " model " + model_id_) + "); extract every image the same way");
+    Check(f.description == description_, path + ": described on " + f.description.Name() + ", unlike " + first_ +
+                                             " (" + description_.Name() + "); extract every image the same way");
     auto cached = std::make_shared<CachedFeatures>();
     cached->descriptors = FloatDescriptors(f);
     cached->keypoints = std::move(f.keypoints);
@@ -66,6 +68,7 @@ class FeatureCache {
   std::deque<int> order_;
   std::string first_, model_id_;
   DescriptorKind kind_ = DescriptorKind::kGeoDesc;
+  DescriptionSettings description_;
 };
 }  // namespace
 

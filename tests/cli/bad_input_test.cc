@@ -199,6 +199,17 @@ TEST_F(BadInput, FeatureFileOfAnotherModel) {
               {"r/a.png.gdf", "not by --model"}, {P("m.json")});
 }
 
+TEST_F(BadInput, FeatureFileDescribedDifferently) {
+  ASSERT_EQ(RunCli("extract --model " + P("random.gdm") + " --max-keypoints 50 --out " + P("r") + " " + P("a.png")).code, 0);
+  ASSERT_EQ(RunCli("extract --model " + P("random.gdm") + " --max-keypoints 50 --domain-pooling 3 --out " + P("p") +
+                   " " + P("a.png")).code, 0);
+  ExpectError("match --json " + P("m.json") + " " + P("r/a.png.gdf") + " " + P("p/a.png.gdf"),
+              {"described differently", "one window vs 3 windows 2^0.25 apart"}, {P("m.json")});
+  // A pooled file against an image described now on one window.
+  ExpectError("match --model " + P("random.gdm") + " --json " + P("m.json") + " " + P("p/a.png.gdf") + " " + P("a.png"),
+              {"described differently"}, {P("m.json")});
+}
+
 // Another process holds COLMAP's write lock (as a running COLMAP does):
 // colmap-export --overwrite refuses to replace the database under it.
 TEST_F(BadInput, ColmapDatabaseLockedByAnotherProcess) {

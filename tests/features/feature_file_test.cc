@@ -7,6 +7,7 @@
 
 #include "support/test_images.h"
 #include "util/atomic_file.h"
+#include "util/checksum.h"
 #include "util/error.h"
 
 namespace geodesc {
@@ -64,6 +65,40 @@ TEST_F(FeatureFileTest, CarriesTheModelsRatio) {
   f.model_ratio = 0;  // unknown, as in files written before the field
   WriteFeatureFile(dir_ + "/u.gdf", f);
   EXPECT_EQ(ReadFeatureFile(dir_ + "/u.gdf").model_ratio, 0.0f);
+}
+
+// How the patches were described travels too, so that pooled and plain
+// features of one model are told apart; files from before the field (zeros)
+// read as one window without affine shapes.
+TEST_F(FeatureFileTest, CarriesHowThePatchesWereDescribed) {
+  FeatureSet f = Sample(true);
+  f.description = {5, 0.25f, true};
+  const std::string path = dir_ + "/d.gdf";
+  WriteFeatureFile(path, f);
+  const DescriptionSettings read = ReadFeatureFile(path).description;
+  EXPECT_EQ(read, f.description);
+  EXPECT_EQ(read.Name(), "5 windows 2^0.25 apart, affine shapes");
+
+  std::vector<uint8_t> bytes = ReadFileBytes(path);
+  const auto rewrite = [&](const std::vector<uint8_t>& b) {
+    std::vector<uint8_t> c = b;
+    const uint64_t sum = Fnv1a64(c.data(), c.size() - 8);
+    std::memcpy(c.data() + c.size() - 8, &sum, 8);
+    WriteFileAtomic(path, c.data(), c.size());
+  };
+  std::fill(bytes.begin() + 40, bytes.begin() + 52, 0);  // an older file's reserved bytes
+  rewrite(bytes);
+  EXPECT_EQ(ReadFeatureFile(path).description, DescriptionSettings{});
+  EXPECT_EQ(DescriptionSettings{}.Name(), "one window");
+
+  std::vector<uint8_t> odd = bytes;
+  odd[40] = 3;  // three windows and no step
+  rewrite(odd);
+  EXPECT_THROW(ReadFeatureFile(path), Error);
+  odd = bytes;
+  odd[48] = 2;  // a flag this build does not know
+  rewrite(odd);
+  EXPECT_THROW(ReadFeatureFile(path), Error);
 }
 
 TEST(FeatureDirectory, ListsTheImagesOfItsFeatureFilesSorted) {

@@ -175,5 +175,39 @@ TEST_F(ShardedColmap, MatchingRefusesFeaturesOfTwoDescriptors) {
   EXPECT_FALSE(fs::exists(dir_ / "m.gdmatches"));
 }
 
+TEST_F(ShardedColmap, MatchingRefusesFeaturesDescribedDifferently) {
+  ExtractFeatureDirectory(Extraction({0, 1}));
+  FeatureSet f = ReadFeatureFile(FeatureFilePath(dir_ / "features", "view_02.png"));
+  f.description = {3, 0.25f, false};
+  WriteFeatureFile(FeatureFilePath(dir_ / "features", "view_02.png"), f);
+  PairMatchingOptions m;
+  m.features_dir = dir_ / "features";
+  const std::string error = testing::ErrorOf([&] { MatchPairsToFile(m, dir_ / "m.gdmatches"); });
+  EXPECT_NE(error.find("described on 3 windows 2^0.25 apart, unlike"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(dir_ / "m.gdmatches"));
+}
+
+// --skip-existing keeps only files this extraction would write: pooled
+// GeoDesc features are not reused for plain ones, nor PCA-64 ones for 128-d.
+TEST_F(ShardedColmap, ARerunRedoesFilesDescribedOrProjectedDifferently) {
+  FeatureDirectoryOptions plain = Extraction({0, 1});
+  plain.extraction.kind = DescriptorKind::kGeoDesc;
+  plain.extraction.detector.max_keypoints = 100;
+  plain.skip_existing = true;
+  EXPECT_EQ(ExtractFeatureDirectory(plain).extracted, 5u);
+  FeatureDirectoryOptions pooled = plain;
+  pooled.extraction.pooling.sizes = 3;
+  FeatureDirectoryResult r = ExtractFeatureDirectory(pooled);
+  EXPECT_EQ(r.kept, 0u);
+  EXPECT_EQ(ReadFeatureFile(FeatureFilePath(dir_ / "features", "view_00.png")).description.pooling_windows, 3);
+  EXPECT_EQ(ExtractFeatureDirectory(pooled).kept, 5u);
+  FeatureDirectoryOptions compact = plain;
+  compact.extraction.dims = 64;
+  EXPECT_EQ(ExtractFeatureDirectory(plain).kept, 0u);
+  r = ExtractFeatureDirectory(compact);
+  EXPECT_EQ(r.kept, 0u);
+  EXPECT_EQ(ExtractFeatureDirectory(plain).kept, 0u);
+}
+
 }  // namespace
 }  // namespace geodesc

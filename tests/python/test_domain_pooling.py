@@ -44,3 +44,23 @@ def test_pooling_needs_a_patch_descriptor_and_a_range():
         geodesc.Extractor(domain_pooling=0)
     with pytest.raises(ValueError, match="--pooling-step"):
         geodesc.Extractor(domain_pooling=3, pooling_step=0)
+
+
+def test_pooled_features_say_so_and_are_not_matched_against_plain_ones(pair, cli, tmp_path):
+    _, paths, _ = pair
+    image = cv2.imread(str(paths[0]), cv2.IMREAD_GRAYSCALE)
+    plain = geodesc.Extractor(max_keypoints=BUDGET).extract(image)
+    pooled = geodesc.Extractor(max_keypoints=BUDGET, domain_pooling=3, pooling_step=0.5).extract(image)
+    assert (plain.pooling_windows, plain.pooling_step, plain.affine_shape) == (1, 0.0, False)
+    assert (pooled.pooling_windows, pooled.pooling_step) == (3, 0.5)
+    # The setting survives a feature file, written by Python or by the CLI.
+    pooled.save(str(tmp_path / "pooled.gdf"))
+    assert geodesc.read_features(str(tmp_path / "pooled.gdf")).pooling_windows == 3
+    cli("extract", paths[0], "--out", tmp_path, "--max-keypoints", BUDGET, "--domain-pooling", 5)
+    written = geodesc.read_features(str(tmp_path / (paths[0].name + ".gdf")))
+    assert (written.pooling_windows, written.pooling_step) == (5, 0.25)
+    geodesc.match_features(pooled, pooled)
+    with pytest.raises(ValueError, match="described differently"):
+        geodesc.match_features(plain, pooled)
+    with pytest.raises(ValueError, match="described differently"):
+        geodesc.match(plain, pooled)

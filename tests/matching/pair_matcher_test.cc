@@ -1,0 +1,38 @@
+#include "matching/pair_matcher.h"
+
+#include <gtest/gtest.h>
+
+#include "util/error.h"
+
+namespace geodesc {
+namespace {
+
+FeatureSet Features(const std::string& model_id, DescriptionSettings description) {
+  FeatureSet f;
+  f.model_id = model_id;
+  f.description = description;
+  f.descriptors = cv::Mat(2, 128, CV_32F, cv::Scalar(0));
+  return f;
+}
+
+// Features are compared only with features made the same way: one model, and
+// one description of its patches (pooled descriptors are averages over window
+// sizes, so a pooled set matched against a plain one loses matches silently).
+TEST(CheckComparable, RefusesAnotherModelOrDescription) {
+  const DescriptionSettings plain, pooled{5, 0.25f, false}, affine{1, 0, true};
+  EXPECT_NO_THROW(CheckComparable(Features("m", pooled), Features("m", pooled), "a", "b"));
+  try {
+    CheckComparable(Features("m", plain), Features("m", pooled), "a.gdf", "b.gdf");
+    FAIL() << "pooled against plain was accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "a.gdf and b.gdf were described differently (one window vs 5 windows 2^0.25 apart); extract both "
+                 "with the same --domain-pooling and --affine-shape");
+  }
+  EXPECT_THROW(CheckComparable(Features("m", plain), Features("m", affine), "a", "b"), Error);
+  EXPECT_THROW(CheckComparable(Features("m", pooled), Features("m", {5, 0.125f, false}), "a", "b"), Error);
+  EXPECT_THROW(CheckComparable(Features("m", plain), Features("n", plain), "a", "b"), Error);
+}
+
+}  // namespace
+}  // namespace geodesc
