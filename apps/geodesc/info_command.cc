@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "features/feature_file.h"
 #include "matching/pair_matcher.h"
 #include "network/descriptor_network.h"
 #include "util/error.h"
@@ -71,19 +72,45 @@ std::string WeightScales(const ModelFile& m) {
   return s;
 }
 
+// A feature file's header: what made its descriptors, so that a user can tell
+// why two files will not match (pair_matcher.h's CheckComparable).
+void PrintFeatureFile(const std::string& path, bool id_only) {
+  const FeatureSet f = ReadFeatureFile(path);
+  if (id_only) {
+    std::cout << f.model_id << "\n";
+    return;
+  }
+  char ratio[64];
+  std::snprintf(ratio, sizeof ratio, f.model_ratio > 0 ? "%.3f (the model's, stored with the features)" : "%.2f (the %s default)",
+                f.model_ratio > 0 ? f.model_ratio : DefaultRatio(f.kind, 0), DescriptorKindName(f.kind));
+  std::cout << "features:       " << path << "\n"
+            << "descriptor:     " << DescriptorKindName(f.kind) << ", "
+            << (f.descriptors.empty() ? 128 : f.descriptors.cols) << "-d " << (f.quantized() ? "uint8" : "float32")
+            << "\n"
+            << "model:          " << (f.model_id.empty() ? "none" : f.model_id) << "\n"
+            << "described on:   " << f.description.Name() << "\n"
+            << "keypoints:      " << f.size() << " in a " << f.image_width << "x" << f.image_height << " image\n"
+            << "matching ratio: " << ratio << std::endl;
+}
+
 }  // namespace
 
 void RegisterInfo(CLI::App& app) {
   auto model = std::make_shared<std::string>();
   auto get = std::make_shared<std::string>();
   auto id_only = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("info", "Print a model file's metadata (default: the shipped model)");
-  cmd->add_option("MODEL", *model, "model file (.gdm)");
+  CLI::App* cmd = app.add_subcommand(
+      "info", "Print a model file's metadata (default: the shipped model), or what made a .gdf feature file");
+  cmd->add_option("MODEL", *model, "model file (.gdm) or feature file (.gdf)");
   cmd->add_option("--get", *get, "print only this card value, a JSON pointer (/steps, /config/validation_scenes)");
   // The id is a hash of the file's contents, not a card value, so it has its own flag.
   cmd->add_flag("--id", *id_only, "print only the model id (16 hex digits)")->excludes("--get");
   cmd->callback([model, get, id_only] {
     std::string path = model->empty() ? DefaultModelPath() : *model;
+    if (IsFeatureFile(path)) {
+      Check(get->empty(), "--get reads a model's card; " + path + " is a feature file");
+      return PrintFeatureFile(path, *id_only);
+    }
     ModelFile m = LoadModel(path);
     if (*id_only) {
       std::cout << m.id << "\n";

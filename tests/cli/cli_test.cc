@@ -213,6 +213,26 @@ TEST_F(CliTest, InfoPrintsTheCard) {
   EXPECT_NE(full.output.find("id:             " + r.output), std::string::npos) << full.output;
 }
 
+// info on a feature file says what made it: descriptor, model, description.
+TEST_F(CliTest, InfoDescribesAFeatureFile) {
+  RunResult r = RunCli("extract --model " + dir_ + "/random.gdm --max-keypoints 40 --domain-pooling 3 --out " + dir_ +
+                       "/pooled " + dir_ + "/a.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string file = dir_ + "/pooled/a.png.gdf";
+  r = RunCli("info " + file);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const FeatureSet f = ReadFeatureFile(file);
+  EXPECT_NE(r.output.find("descriptor:     geodesc, 128-d float32\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("model:          " + f.model_id + "\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("described on:   3 windows 2^0.25 apart\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("keypoints:      " + std::to_string(f.size()) + " in a "), std::string::npos) << r.output;
+  r = RunCli("info " + file + " --id");
+  EXPECT_EQ(r.output, f.model_id + "\n");
+  r = RunCli("info " + file + " --get /steps");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("is a feature file"), std::string::npos) << r.output;
+}
+
 // colmap-export --hloc-features/--hloc-matches: hloc's two files hold the
 // database's keypoints and exactly its matches, pair by pair.
 TEST_F(CliTest, ColmapExportAlsoWritesHlocFiles) {
