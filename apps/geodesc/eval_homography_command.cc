@@ -65,11 +65,7 @@ void RegisterEvalHomography(CLI::App* eval) {
     summary["benchmark"] = "homography";
     summary["descriptor"] = args->flags.descriptor;
     summary["quantized"] = args->flags.quantize;
-    if (args->flags.affine_shape) summary["affine_shape"] = true;
-    if (args->flags.domain_pooling > 1) {
-      summary["domain_pooling"] = args->flags.domain_pooling;
-      summary["pooling_step"] = args->flags.pooling_step;
-    }
+    AddDescriptionTo(extractor.description(), &summary);
     if (args->flags.dims > 0) summary["dims"] = args->flags.dims;
     summary["model"] = "";
     if (extractor.network()) TagModel(extractor.network()->model(), &summary);

@@ -109,8 +109,8 @@ void RegisterEvalRatio(CLI::App* eval) {
                         {"sfm_scenes", args->sfm}, {"sfm_pairs", options.sfm_pairs},
                         {"sfm_min_shared", options.sfm_min_shared}, {"baseline", args->baseline}, {"baseline_ratio", args->baseline_ratio},
                         {"homography_px", options.homography_px}, {"epipolar_px", options.epipolar_px},
-                        {"quantized", args->flags.quantize}, {"domain_pooling", args->flags.domain_pooling},
-                        {"pooling_step", args->flags.pooling_step}};
+                        {"quantized", args->flags.quantize}};
+    AddDescriptionTo(DescriptionOf(args->flags.ToOptions()), &j);  // the descriptor's; the baseline is plain
     std::map<std::string, std::vector<PrecisionPoint>> overall;
     std::vector<RatioSample> baseline_samples;
     for (const std::string& descriptor : {args->baseline, args->flags.descriptor}) {

@@ -106,9 +106,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     // What the row changed: everything that is not a default is in the record.
     j["contrast_threshold"] = args->flags.contrast_threshold;
     j["keep_by"] = args->flags.keep_by;
-    j["affine_shape"] = args->flags.affine_shape;
-    j["domain_pooling"] = args->flags.domain_pooling;
-    if (args->flags.domain_pooling > 1) j["pooling_step"] = args->flags.pooling_step;
+    AddDescriptionTo(args->colmap_sift ? DescriptionSettings{} : DescriptionOf(args->flags.ToOptions()), &j);
     j["verification_options"] = args->reconstruction.verification;
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;

@@ -94,10 +94,7 @@ void RegisterMatch(CLI::App& app) {
     json["ratio"] = options.matching.ratio;
     json["mutual"] = options.matching.mutual;
     json["dims"] = a.descriptors.cols;
-    if (args->flags.domain_pooling > 1) {
-      json["domain_pooling"] = args->flags.domain_pooling;
-      json["pooling_step"] = args->flags.pooling_step;
-    }
+    AddDescriptionTo(a.description, &json);  // the features', which may come from files
     json["geometry"] = args->geometry;
     if (extractor && extractor->network())
       json["model_name"] = extractor->network()->model().name();

@@ -73,12 +73,12 @@ std::string FeatureExtractor::model_id() const {
   return {};
 }
 
-DescriptionSettings FeatureExtractor::description() const {
+DescriptionSettings DescriptionOf(const ExtractionOptions& options) {
   DescriptionSettings d;
-  if (!IsLearned(options_.kind)) return d;
-  d.pooling_windows = options_.pooling.sizes;
-  d.pooling_step = options_.pooling.sizes > 1 ? static_cast<float>(options_.pooling.step_log2) : 0.0f;
-  d.affine_shape = options_.affine_shape;
+  if (!IsLearned(options.kind)) return d;
+  d.pooling_windows = options.pooling.sizes;
+  d.pooling_step = options.pooling.sizes > 1 ? static_cast<float>(options.pooling.step_log2) : 0.0f;
+  d.affine_shape = options.affine_shape;
   return d;
 }
 

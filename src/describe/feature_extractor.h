@@ -50,6 +50,10 @@ struct ExtractionOptions {
   void Check() const;
 };
 
+// The description settings of the features extracted with `options`
+// (FeatureSet::description): the defaults for the SIFT kinds.
+DescriptionSettings DescriptionOf(const ExtractionOptions& options);
+
 // Per-stage wall times of the last Extract() call, seconds.
 struct ExtractionTimings {
   double detection = 0, pyramid = 0, cropping = 0, inference = 0;
@@ -104,9 +108,8 @@ class FeatureExtractor {
   const DescriptorNetwork* network() const { return network_.get(); }
   // The model id its feature sets carry (FeatureSet::model_id): empty for SIFT.
   std::string model_id() const;
-  // The description settings its feature sets carry (FeatureSet::description):
-  // the defaults for the SIFT kinds.
-  DescriptionSettings description() const;
+  // The description settings its feature sets carry (DescriptionOf(options())).
+  DescriptionSettings description() const { return DescriptionOf(options_); }
 
  private:
   PatchSamplerOptions sampler() const;  // GeoDesc's or TFeat's patches

@@ -1,6 +1,7 @@
 #include "features/feature_set.h"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "util/error.h"
 
@@ -25,6 +26,12 @@ std::string DescriptionSettings::Name() const {
     name = std::to_string(pooling_windows) + " windows 2^" + step + " apart";
   }
   return affine_shape ? name + ", affine shapes" : name;
+}
+
+void AddDescriptionTo(const DescriptionSettings& d, nlohmann::json* j) {
+  (*j)["domain_pooling"] = d.pooling_windows;
+  if (d.pooling_windows > 1) (*j)["pooling_step"] = d.pooling_step;
+  (*j)["affine_shape"] = d.affine_shape;
 }
 
 DescriptorKind ParseDescriptorKind(const std::string& name) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -32,6 +33,10 @@ struct DescriptionSettings {
   // "one window", "5 windows 2^0.25 apart", with ", affine shapes" where adapted.
   std::string Name() const;
 };
+
+// Records `d` in a result JSON as every command does: domain_pooling (windows),
+// pooling_step (only when pooled) and affine_shape.
+void AddDescriptionTo(const DescriptionSettings& d, nlohmann::json* j);
 
 struct FeatureSet {
   int image_width = 0;
