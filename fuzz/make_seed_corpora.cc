@@ -82,6 +82,9 @@ void FeatureSeeds(const std::string& tmp) {
   f.descriptors = cv::Mat(3, 128, CV_8U, cv::Scalar(140));
   WriteFeatureFile(tmp + "/q.gdf", f);
   SeedFile("feature_file", "geodesc-u8.gdf", tmp + "/q.gdf");
+  f.description = {5, 0.25f, true};  // pooled, affine shapes: the header's description fields set
+  WriteFeatureFile(tmp + "/p.gdf", f);
+  SeedFile("feature_file", "geodesc-pooled-affine.gdf", tmp + "/p.gdf");
 }
 
 void SceneSeeds(const std::string& tmp) {
