@@ -11,7 +11,9 @@
 #          PRECISION (fp32 | bf16; default bf16 on a CPU with AVX512-BF16, ~1.7x
 #          faster per step there (`geodesc bench train`), else fp32; the paired
 #          check scripts/precision_ab.sh found no loss penalty: models/README.md),
-#          INIT (a model file to start a new run from; default none)
+#          INIT (a model file to start a new run from; default none),
+#          CONFIG (default configs/geodesc.json; configs/geodesc-batch-1024.json is the
+#          candidate of session 29, run into work/runs/geodesc-batch-1024)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 work=${WORK:-$here/work}
@@ -27,5 +29,5 @@ precision=${PRECISION:-$(grep -qw avx512_bf16 /proc/cpuinfo 2>/dev/null && echo 
 init=()
 [ -n "${INIT:-}" ] && init=(--init "$INIT")
 echo "training on ${#data[@]} prepared scenes into $run, precision $precision"
-exec "$bin" train --data "${data[@]}" --out "$run" --config "$here/configs/geodesc.json" --resume \
+exec "$bin" train --data "${data[@]}" --out "$run" --config "${CONFIG:-$here/configs/geodesc.json}" --resume \
   "${init[@]}" --precision "$precision" "$@"
