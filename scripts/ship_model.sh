@@ -4,7 +4,8 @@
 #     the held-out evaluation of scripts/eval_checkpoint.sh (512 match sets of the
 #     validation scenes: top-1 within match sets, ties to the later step; the JSONs go to
 #     docs/results/ship/<run>/). Only held-out training scenes decide, never eval/, so the
-#     benchmarks below cannot pick the model;
+#     benchmarks below cannot pick the model; then the current default is measured on the
+#     same held-out sets, and the choice must be above it (FORCE_SHIP=1 overrides);
 #  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
 #     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
 #     on real image pairs of its own held-out validation scenes, judged by their SfM cameras
@@ -26,7 +27,8 @@
 #   env:   GEODESC_BIN, WORK (default work), KEEP_AS (the file name the current default is kept under; default
 #          l2net-geodesc-e2mean.gdm, which holds the default before the study, so the next
 #          ship must name another), FORCE=1 (ship an
-#          unfinished run), EVAL_ONLY=1 (stop after step 1)
+#          unfinished run), FORCE_SHIP=1 (ship a choice not above the current default on the
+#          held-out scenes), EVAL_ONLY=1 (stop after step 1)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -69,6 +71,27 @@ choice=$tmp/last.gdm
 python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$best" "$last" &&
   choice=$tmp/best.gdm
 echo "shipping $(basename "$choice") of $run"
+# 1b. The choice replaces the default only where it is better on the same held-out sets: the
+# current default is measured again here (the scenes may have been prepared again since its
+# card), on the choice's validation scenes. Skipped for a resumed ship.
+default_id=$("$bin" info models/geodesc.gdm --id)
+if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice" --get /name)" ]; then
+  val=()
+  for s in $("$bin" info "$choice" --get /config/validation_scenes); do val+=("$work/scenes/$s/dataset"); done
+  against=$out/default-$default_id-patches.json
+  [ -f "$against" ] || "$bin" eval patches --model models/geodesc.gdm --data "${val[@]}" --match-sets 512 \
+    --json "$against" >&2
+  current=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' "$against")
+  chosen=$best; [ "$choice" = "$tmp/best.gdm" ] || chosen=$last
+  echo "held-out top-1 (512 sets): the choice $chosen, the current default $default_id $current"
+  if ! python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$chosen" "$current"; then
+    if [ "${FORCE_SHIP:-0}" != 1 ]; then
+      echo "$run: not better than the current default on the held-out scenes (FORCE_SHIP=1 ships it anyway)" >&2
+      exit 1
+    fi
+    echo "FORCE_SHIP=1: shipping a choice that is not better on the held-out scenes" >&2
+  fi
+fi
 [ "${EVAL_ONLY:-0}" = 1 ] && exit 0
 held_out=() prepared=()
 for s in $("$bin" info "$choice" --get /config/validation_scenes); do
