@@ -7,10 +7,14 @@ per image gap |i - j| the mean mutual-NN matches and the geometrically verified
 ones (two_view_geometries) of each run, with each run's verified matches as a
 ratio to the first run's; then each run's verified matches in all and the
 keypoints that have at least one (a keypoint joins at most one 3D point, so
-these bound the reconstruction's observations).
+these bound the reconstruction's observations). Where all runs share their
+keypoints (the same detections, e.g. SIFT and GeoDesc through our path), also the
+keypoints that any run matched: a floor under the keypoints that have a true
+partner, and a ceiling on what choosing between these descriptors could give.
   usage: scripts/sfm_pair_table.py [--json out.json] NAME=WORK ...
 """
 import argparse
+import hashlib
 import json
 import sqlite3
 import sys
@@ -21,9 +25,13 @@ import numpy as np
 
 
 def keypoint_coverage(database):
-    """(keypoints, keypoints with at least one verified match) over all images."""
+    """(keypoints, {image name: (hash of its keypoints, indices with at least one verified match)})."""
     con = sqlite3.connect(f"file:{database}?mode=ro", uri=True)
-    keypoints = dict(con.execute("SELECT image_id, rows FROM keypoints"))
+    names = dict(con.execute("SELECT image_id, name FROM images"))
+    keypoints, digest = {}, {}
+    for image_id, rows, data in con.execute("SELECT image_id, rows, data FROM keypoints"):
+        keypoints[image_id] = rows
+        digest[image_id] = hashlib.sha1(data or b"").hexdigest()
     matched = {i: set() for i in keypoints}
     for pair_id, rows, data in con.execute("SELECT pair_id, rows, data FROM two_view_geometries"):
         if not rows:
@@ -33,7 +41,7 @@ def keypoint_coverage(database):
         matched[a].update(m[:, 0].tolist())
         matched[b].update(m[:, 1].tolist())
     con.close()
-    return sum(keypoints.values()), sum(len(v) for v in matched.values())
+    return sum(keypoints.values()), {names[i]: (digest[i], matched[i]) for i in keypoints}
 
 
 def pair_counts(database):
@@ -65,7 +73,8 @@ def main():
         runs.append((name, pair_counts(database), keypoint_coverage(database)))
     gaps = sorted({j - i for _, c, _ in runs for i, j in c})
     table = {"gaps": gaps, "runs": {}}
-    for name, counts, (keypoints, covered) in runs:
+    for name, counts, (keypoints, per_image) in runs:
+        covered = sum(len(m) for _, m in per_image.values())
         by_gap = defaultdict(list)
         for (i, j), v in counts.items():
             by_gap[j - i].append(v)
@@ -95,6 +104,18 @@ def main():
         print(f"{name:>10} {r['verified_total']:>9} {r['verified_total'] / first['verified_total']:>6.2f} "
               f"{r['keypoints_verified']:>12} of {r['keypoints']:>6} ({100 * r['keypoints_verified'] / r['keypoints']:4.1f} %)"
               f" {r['keypoints_verified'] / first['keypoints_verified']:>6.2f}")
+    # Runs on the same detections: the keypoints any of them matched, and those all of them did.
+    images = [r[2][1] for r in runs]
+    if len(runs) > 1 and all(im.keys() == images[0].keys() and
+                             all(im[n][0] == images[0][n][0] for n in im) for im in images[1:]):
+        any_run = sum(len(set().union(*(im[n][1] for im in images))) for n in images[0])
+        every_run = sum(len(set.intersection(*(im[n][1] for im in images))) for n in images[0])
+        keypoints = runs[0][2][0]
+        table["same_keypoints"] = {"keypoints": keypoints, "any_run": any_run, "every_run": every_run}
+        print(f"same keypoints in every run: matched by any run {any_run} ({100 * any_run / keypoints:4.1f} %), "
+              f"by every run {every_run} ({100 * every_run / keypoints:4.1f} %)")
+    else:
+        print("the runs' keypoints differ: no union")
     if args.json:
         Path(args.json).write_text(json.dumps(table, indent=1) + "\n")
 
