@@ -59,32 +59,36 @@ if [ "$last_step" -lt "$steps" ] && [ "${FORCE:-0}" != 1 ]; then
   echo "$run: at step $last_step of $steps (FORCE=1 ships it anyway)" >&2
   exit 1
 fi
+accuracy() {  # accuracy PATCHES.json: the match-set top-1 of an `eval patches` JSON
+  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' "$1"
+}
+above() {  # above A B: whether A > B
+  python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$1" "$2"
+}
 top1() {  # top1 MODEL STEP: held-out match-set top-1, from eval_checkpoint.sh's patches JSON
   HELD_OUT_ONLY=1 scripts/eval_checkpoint.sh "$1" "$out" >&2
-  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' \
-    "$out/patches-step$2.json"
+  accuracy "$out/patches-step$2.json"
 }
 best=$(top1 "$tmp/best.gdm" "$best_step")
 last=$(top1 "$tmp/last.gdm" "$last_step")
 echo "held-out top-1 (512 sets): best.gdm (step $best_step) $best, last.gdm (step $last_step) $last"
-choice=$tmp/last.gdm
-python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$best" "$last" &&
-  choice=$tmp/best.gdm
+choice=$tmp/last.gdm chosen=$last
+above "$best" "$last" && choice=$tmp/best.gdm chosen=$best
 echo "shipping $(basename "$choice") of $run"
+scenes=$("$bin" info "$choice" --get /config/validation_scenes)
 # 1b. The choice replaces the default only where it is better on the same held-out sets: the
 # current default is measured again here (the scenes may have been prepared again since its
 # card), on the choice's validation scenes. Skipped for a resumed ship.
 default_id=$("$bin" info models/geodesc.gdm --id)
 if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice" --get /name)" ]; then
   val=()
-  for s in $("$bin" info "$choice" --get /config/validation_scenes); do val+=("$work/scenes/$s/dataset"); done
+  for s in $scenes; do val+=("$work/scenes/$s/dataset"); done
   against=$out/default-$default_id-patches.json
   [ -f "$against" ] || "$bin" eval patches --model models/geodesc.gdm --data "${val[@]}" --match-sets 512 \
     --json "$against" >&2
-  current=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["matchset_accuracy"])' "$against")
-  chosen=$best; [ "$choice" = "$tmp/best.gdm" ] || chosen=$last
+  current=$(accuracy "$against")
   echo "held-out top-1 (512 sets): the choice $chosen, the current default $default_id $current"
-  if ! python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > float(sys.argv[2]) else 1)' "$chosen" "$current"; then
+  if ! above "$chosen" "$current"; then
     if [ "${FORCE_SHIP:-0}" != 1 ]; then
       echo "$run: not better than the current default on the held-out scenes (FORCE_SHIP=1 ships it anyway)" >&2
       exit 1
@@ -94,7 +98,7 @@ if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice"
 fi
 [ "${EVAL_ONLY:-0}" = 1 ] && exit 0
 held_out=() prepared=()
-for s in $("$bin" info "$choice" --get /config/validation_scenes); do
+for s in $scenes; do
   [ -d "$here/../shared/data/train/$s/images" ] && held_out+=("$here/../shared/data/train/$s/images")
   [ -f "$work/scenes/$s/dataset/summary.json" ] && prepared+=("$work/scenes/$s")
 done

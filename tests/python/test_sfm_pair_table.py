@@ -32,15 +32,20 @@ def write_database(path, verified, keypoints=b"k"):
     con.close()
 
 
+def run_on(tmp_path, *names):
+    """The script's stdout and JSON table for the databases tmp_path/NAME."""
+    out = tmp_path / "t.json"
+    text = subprocess.run([sys.executable, SCRIPT, "--json", str(out)] + [f"{n}={tmp_path / n}" for n in names],
+                          check=True, stdout=subprocess.PIPE, text=True).stdout
+    return text, json.loads(out.read_text())
+
+
 def test_gaps_ratios_and_keypoint_coverage(tmp_path):
     # Name order: image 2 (0000), 3 (0001), 1 (0002): gap 1 pairs (2, 3), (3, 1); gap 2 pair (2, 1).
     write_database(tmp_path / "a", {(2, 3): [(0, 0), (1, 1)], (1, 3): [(0, 2)], (1, 2): [(5, 5)]})
     write_database(tmp_path / "b", {(2, 3): [(0, 0), (1, 1), (2, 2), (3, 3)], (1, 3): [(0, 2)],
                                     (1, 2): [(0, 0), (6, 6)]})
-    out = tmp_path / "t.json"
-    text = subprocess.run([sys.executable, SCRIPT, "--json", str(out), f"a={tmp_path / 'a'}", f"b={tmp_path / 'b'}"],
-                          check=True, stdout=subprocess.PIPE, text=True).stdout
-    t = json.loads(out.read_text())
+    text, t = run_on(tmp_path, "a", "b")
     assert t["gaps"] == [1, 2]
     assert t["runs"]["a"]["verified"] == [1.5, 1.0] and t["runs"]["b"]["verified"] == [2.5, 2.0]
     assert t["runs"]["a"]["matches"] == [5.0, 5.0] and t["runs"]["a"]["pairs"] == [2, 1]
@@ -55,10 +60,8 @@ def test_gaps_ratios_and_keypoint_coverage(tmp_path):
 def test_no_union_over_runs_on_other_keypoints(tmp_path):
     write_database(tmp_path / "a", {(2, 3): [(0, 0)]})
     write_database(tmp_path / "b", {(2, 3): [(0, 0)]}, keypoints=b"other")
-    out = tmp_path / "t.json"
-    text = subprocess.run([sys.executable, SCRIPT, "--json", str(out), f"a={tmp_path / 'a'}", f"b={tmp_path / 'b'}"],
-                          check=True, stdout=subprocess.PIPE, text=True).stdout
-    assert "same_keypoints" not in json.loads(out.read_text()) and "no union" in text
+    text, t = run_on(tmp_path, "a", "b")
+    assert "same_keypoints" not in t and "no union" in text
 
 
 def test_a_folder_without_a_database_is_a_clear_error(tmp_path):
