@@ -42,18 +42,18 @@ run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${m
 # Descriptors pooled over window sizes (describe/domain_pooling.h; docs/results/pooling/CONCLUSION.md):
 # 5 windows 2^0.25 apart (the option's default step; 5 chosen on held-out warps), and 3 windows
 # 2^0.125 apart (as good on those warps, at 3/5 of the cost).
+# (read, not `set --`: the script's own argument, the model, is needed after this loop.)
 for p in "5 0.25 geodesc-pool5" "3 0.125 geodesc-pool3-step0.125"; do
-  set -- $p
-  tag=$3
-  run $R/homography-$tag.json "$bin" eval homography --domain-pooling $1 --pooling-step $2 "${model[@]}" \
+  read -r windows step tag <<< "$p"
+  run $R/homography-$tag.json "$bin" eval homography --domain-pooling $windows --pooling-step $step "${model[@]}" \
     --json $R/homography-$tag.json
-  run $R/graf1-3-$tag.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling $1 --pooling-step $2 \
+  run $R/graf1-3-$tag.json "$bin" match "$graf/img1.png" "$graf/img3.png" --domain-pooling $windows --pooling-step $step \
     "${model[@]}" --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$tag.json
   for scene in fountain-P11 herzjesu-P8; do
     out=$R/sfm-$scene-$tag.json
     [ -f "$out" ] || rm -rf "$work/sfm-$scene-$tag"
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/$scene" --work "$work/sfm-$scene-$tag" \
-      --domain-pooling $1 --pooling-step $2 "${model[@]}" --json "$out"
+      --domain-pooling $windows --pooling-step $step "${model[@]}" --json "$out"
   done
 done
 run $R/compactness-geodesc-uint8.json "$bin" eval compactness --quantize "${model[@]}" --json $R/compactness-geodesc-uint8.json

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -14,18 +15,29 @@ namespace {
 const cv::Scalar kColours[] = {{200, 90, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160}, {0, 140, 230},
                                {120, 120, 0}, {90, 90, 90},  {0, 200, 200}, {230, 170, 90}, {60, 30, 120}};
 
-// Tick labels: whole numbers up to a million as they are (training steps: 1000,
-// not 1e+03), very large or small values in exponent form.
-std::string Format(double v) {
-  char buf[32];
+}  // namespace
+
+std::string FormatTick(double v, double step) {
+  char buf[40];
   const double a = std::abs(v);
-  if (a >= 1000 && a < 1e6) std::snprintf(buf, sizeof(buf), "%.0f", v);
-  else if (a >= 1e6 || (a < 0.01 && v != 0)) std::snprintf(buf, sizeof(buf), "%.2g", v);
-  else std::snprintf(buf, sizeof(buf), "%.3g", v);
+  if (!(step > 0)) {
+    if (a >= 1000 && a < 1e6) std::snprintf(buf, sizeof(buf), "%.0f", v);
+    else if (a >= 1e6 || (a < 0.01 && v != 0)) std::snprintf(buf, sizeof(buf), "%.2g", v);
+    else std::snprintf(buf, sizeof(buf), "%.3g", v);
+    return buf;
+  }
+  // Two significant digits of the step: ticks a step apart never print alike.
+  if (a >= 1e6 || step < 1e-3) {
+    const int digits = static_cast<int>(std::floor(std::log10(std::max(a, step))) - std::floor(std::log10(step))) + 2;
+    std::snprintf(buf, sizeof(buf), "%.*g", std::clamp(digits, 2, 12), v);
+    return buf;
+  }
+  const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(step))) + 1, 0, 6);
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  // A tick that is zero up to rounding reads "0.00", not "-0.00".
+  if (std::strtod(buf, nullptr) == 0.0) std::snprintf(buf, sizeof(buf), "%.*f", decimals, 0.0);
   return buf;
 }
-
-}  // namespace
 
 cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o) {
   cv::Mat img(o.height, o.width, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -52,10 +64,12 @@ cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& o
     double yv = y0 + (y1 - y0) * k / 4.0, xv = x0 + (x1 - x0) * k / 4.0;
     int y = top + ph - ph * k / 4, x = left + pw * k / 4;
     cv::line(img, {left, y}, {left + pw, y}, cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, Format(o.log_y ? std::pow(10.0, yv) : yv), {4, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+    // Log axes keep significant digits (their ticks are not evenly spaced in value).
+    const std::string yl = o.log_y ? FormatTick(std::pow(10.0, yv), 0) : FormatTick(yv, (y1 - y0) / 4.0);
+    cv::putText(img, yl, {4, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     // x labels centred on their tick, but kept inside the picture.
-    const std::string xl = Format(xv);
+    const std::string xl = FormatTick(xv, (x1 - x0) / 4.0);
     const int xw = cv::getTextSize(xl, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, nullptr).width;
     cv::putText(img, xl, {std::clamp(x - xw / 2, 2, o.width - xw - 2), top + ph + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);

@@ -19,6 +19,13 @@ struct PlotOptions {
   bool log_y = false;
 };
 
+// A tick label for value v on a linear axis whose ticks are step apart: as many
+// decimals as two significant digits of the step need, so neighbouring ticks never
+// print alike (99.25 / 99.30, not 99.3 twice). step <= 0 (log axes) keeps three
+// significant digits; whole numbers up to a million print as they are (1000, not
+// 1e+03), very large or small values in exponent form.
+std::string FormatTick(double v, double step);
+
 cv::Mat DrawLinePlot(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 // Several plots stacked vertically in one image.

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace geodesc {
 namespace {
 
@@ -51,6 +55,34 @@ TEST(LinePlot, LegendAvoidsTheCurves) {
   cv::Mat img = DrawLinePlot({high, low}, o);
   // The right end of the top curve (the plot area is x 70..880, y 36..450).
   EXPECT_GT(FirstSeriesPixels(img, cv::Rect(800, 36, 75, 60)), 20);
+}
+
+// Five ticks across an axis from lo to hi, as DrawLinePlot sets them.
+std::vector<std::string> Ticks(double lo, double hi) {
+  std::vector<std::string> labels;
+  for (int k = 0; k <= 4; ++k) labels.push_back(FormatTick(lo + (hi - lo) * k / 4.0, (hi - lo) / 4.0));
+  return labels;
+}
+
+TEST(LinePlot, NeighbouringTicksNeverPrintAlike) {
+  // A validation top-1 axis of a few hundredths (curves.png read "99.3" twice),
+  // a loss near 0.001, steps, and a wide axis in millions.
+  for (auto [lo, hi] : std::vector<std::pair<double, double>>{
+           {99.28, 99.43}, {0.001, 0.00104}, {0, 7500}, {-0.05, 1.05}, {1.2e6, 1.3e6}, {0.9712, 0.9713}}) {
+    const std::vector<std::string> t = Ticks(lo, hi);
+    for (int k = 1; k < 5; ++k) EXPECT_NE(t[k], t[k - 1]) << lo << ".." << hi << ": " << t[k];
+  }
+}
+
+TEST(LinePlot, TickLabelsAreNoLongerThanTheStepNeeds) {
+  EXPECT_EQ(Ticks(0, 7500), (std::vector<std::string>{"0", "1875", "3750", "5625", "7500"}));
+  EXPECT_EQ(Ticks(0, 1), (std::vector<std::string>{"0.00", "0.25", "0.50", "0.75", "1.00"}));
+  EXPECT_EQ(FormatTick(99.325, 0.0375), "99.325");
+  // A tick that is zero up to rounding, not "-0.00" or "1e-17".
+  EXPECT_EQ(FormatTick(-1e-17, 0.25), "0.00");
+  // Log axes (step 0) keep the old significant-digit labels.
+  EXPECT_EQ(FormatTick(1000, 0), "1000");
+  EXPECT_EQ(FormatTick(0.001, 0), "0.001");
 }
 
 }  // namespace
