@@ -16,7 +16,11 @@ the detector's frames were exact: the difference is what the frames cost, and
 what is left is the descriptor's (with the viewpoint's affine distortion still
 in the patches). Also prints how far the detected frames are off.
 
-  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--domain-pooling N] [--sequences S ...] [--json OUT]
+With --ratio the matches also pass Lowe's test, as in `geodesc match` (graf 1-3 at
+the model's calibrated ratio is then what the issue's graf target counts).
+
+  usage: scripts/frame_oracle.py [--descriptor geodesc|sift|...] [--model M] [--domain-pooling N] [--ratio R]
+                                 [--sequences S ...] [--json OUT]
          (../shared/data/eval/oxford by default; needs `import geodesc`, numpy, cv2)
 """
 import argparse
@@ -67,23 +71,26 @@ def partners(pa, kb, threshold):
     return out
 
 
-def mutual_nn(da, db):
+def mutual_nn(da, db, ratio=0.0):
+    """Mutual nearest neighbours (unit descriptors), and where 0 < ratio < 1 Lowe's
+    test on the first set's side as `geodesc match` applies it: d1 <= ratio * d2."""
     sim = da.astype(np.float32) @ db.astype(np.float32).T
     ab, ba = sim.argmax(1), sim.argmax(0)
     i = np.arange(len(da))
     keep = ba[ab] == i
+    if 0 < ratio < 1 and sim.shape[1] >= 2:
+        top2 = -np.partition(-sim, 1, axis=1)[:, :2]
+        d1, d2 = (np.sqrt(np.maximum(0.0, 2.0 - 2.0 * top2[:, k])) for k in (0, 1))
+        keep &= d1 <= ratio * d2
     return i[keep], ab[keep]
 
 
-def score(fa, kb, db, H, size_b, threshold):
-    """Matching score as eval homography computes it: correct mutual NN matches
-    over the img1 features that land inside imgN."""
+def correct(fa, kb, db, H, threshold, ratio=0.0):
+    """Correct matches, as eval homography counts them for its matching score:
+    mutual NN (and the ratio test) within `threshold` px under H."""
     pa = carried_frames(fa.keypoints, H)
-    w, h = size_b
-    inside = (pa[:, 0] >= 0) & (pa[:, 1] >= 0) & (pa[:, 0] <= w - 1) & (pa[:, 1] <= h - 1)
-    i, j = mutual_nn(fa.descriptors, db)
-    err = np.hypot(pa[i, 0] - kb[j, 0], pa[i, 1] - kb[j, 1])
-    return float((err <= threshold).sum()) / max(1, int(inside.sum()))
+    i, j = mutual_nn(fa.descriptors, db, ratio)
+    return int((np.hypot(pa[i, 0] - kb[j, 0], pa[i, 1] - kb[j, 1]) <= threshold).sum())
 
 
 def main():
@@ -94,6 +101,8 @@ def main():
     ap.add_argument("--domain-pooling", type=int, default=1, help="geodesc, tfeat: windows pooled (1: off)")
     ap.add_argument("--sequences", nargs="*", default=None, help="only these Oxford sequences (default: all)")
     ap.add_argument("--threshold", type=float, default=3.0)
+    ap.add_argument("--ratio", type=float, default=0.0,
+                    help="Lowe's ratio on top of the mutual check, as `geodesc match` (0: off, as eval homography)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     root = pathlib.Path(args.oxford)
@@ -125,17 +134,19 @@ def main():
             inside = int(((carried[:, 0] >= 0) & (carried[:, 1] >= 0) & (carried[:, 0] <= w - 1) &
                           (carried[:, 1] <= h - 1)).sum())
             # The most a one-to-one matching can score: every partner matched.
+            n_correct = correct(fa, kb, fb.descriptors, H, args.threshold, args.ratio)
             result = {"sequence": seq.name, "target": n, "features": len(fa), "inside": inside, "partners": len(ia),
-                      "ceiling": len(ia) / max(1, inside),
-                      "detected": score(fa, kb, fb.descriptors, H, size_b, args.threshold)}
+                      "ceiling": len(ia) / max(1, inside), "detected": n_correct / max(1, inside),
+                      "correct": {"detected": n_correct}}
             for name, cols in (("orientation", [3]), ("frame", [0, 1, 2, 3])):
                 k2 = kb.copy()
                 if len(ia):
                     k2[np.ix_(ib, cols)] = carried[np.ix_(ia, cols)]
                 d2 = ex.describe(img, k2).descriptors
-                result[name] = score(fa, k2, d2, H, size_b, args.threshold)
+                result["correct"][name] = correct(fa, k2, d2, H, args.threshold, args.ratio)
+                result[name] = result["correct"][name] / max(1, inside)
             rows.append(result)
-            print(f"{seq.name} 1-{n}: partners {len(ia):5d}  MS detected {100 * result['detected']:5.1f}  "
+            print(f"{seq.name} 1-{n}: partners {len(ia):5d}  correct {n_correct:5d} -> frame {result['correct']['frame']:5d}  MS detected {100 * result['detected']:5.1f}  "
                   f"orientation {100 * result['orientation']:5.1f}  frame {100 * result['frame']:5.1f}", flush=True)
     mean = {k: float(np.mean([r[k] for r in rows])) for k in ("detected", "orientation", "frame", "ceiling")}
     turn, scale = np.array(turn), np.array(scale)
@@ -149,7 +160,7 @@ def main():
     print("detected frames of the true partners: " + ", ".join(f"{k} {v:.3g}" for k, v in frames.items()))
     if args.json:
         out = {"benchmark": "frame_oracle", "descriptor": args.descriptor, "model_id": ex.model_id if args.descriptor == "geodesc" else "",
-               "threshold_px": args.threshold, "domain_pooling": args.domain_pooling,
+               "threshold_px": args.threshold, "ratio": args.ratio, "domain_pooling": args.domain_pooling,
                "sequences": args.sequences or "all", "mean": mean, "frames": frames, "pairs": rows}
         pathlib.Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
 
