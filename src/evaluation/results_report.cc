@@ -330,9 +330,25 @@ void Hpatches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "\n" << Sources(rs);
 }
 
+// The validation scenes the results were measured on, as a shell brace list
+// ("{a,b}"); sets that differ between results are all listed, the first first.
+std::string PatchScenes(const std::vector<const Result*>& rs) {
+  std::vector<std::string> sets;
+  for (const Result* r : rs) {
+    std::string set;
+    for (const json& s : r->j.value("scenes", json::array())) set += (set.empty() ? "" : ",") + s.get<std::string>();
+    if (!set.empty() && std::find(sets.begin(), sets.end(), set) == sets.end()) sets.push_back(set);
+  }
+  if (sets.empty()) return "SCENE";
+  std::string out;
+  for (const std::string& set : sets)
+    out += (out.empty() ? "" : " or ") + (set.find(',') == std::string::npos ? set : "{" + set + "}");
+  return out;
+}
+
 void Patches(const std::vector<const Result*>& rs, std::ostringstream& md) {
   md << "## Held-out validation pairs (training scenes held out from every run)\n\n"
-        "`geodesc eval patches --data work/scenes/{entry-P10,bundler_kermit}/dataset --match-sets 256 --descriptor D "
+        "`geodesc eval patches --data work/scenes/" << PatchScenes(rs) << "/dataset --match-sets 256 --descriptor D "
         "[--model M]`: the prepared patches of the validation scenes (never `eval/`). Positives: two observations of "
         "one SfM track; random negatives: patches of two different tracks; match-set negatives: every other pairing "
         "inside a match set of 64 correspondences of one image pair (the hard, nearby, repetitive negatives GeoDesc "

@@ -28,10 +28,11 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
         "mean_reprojection_error_px": 0.412, "camera_accuracy": {"median_position_error": 0.0073,
         "median_rotation_error_deg": 0.382}})");
   Write(res + "/p1.json", R"({"benchmark": "patches", "descriptor": "geodesc", "model": "fedcba9876543210",
-        "model_name": "config4-geometric-e1", "model_steps": 1000, "match_sets": 256, "compact_dim": 23, "metrics": {"fpr95": 0.0015,
+        "model_name": "config4-geometric-e1", "model_steps": 1000, "match_sets": 256, "compact_dim": 23,
+        "scenes": ["castle", "kitchen"], "metrics": {"fpr95": 0.0015,
         "fpr95_similar": 0.0, "average_precision": 0.9996, "fpr95_matchset": 0.0055, "matchset_accuracy": 0.97333,
         "positives": 4000, "negatives": 4000, "matchset_negatives": 1032192}})");
-  Write(res + "/p2.json", R"({"benchmark": "patches", "descriptor": "sift", "metrics": {"fpr95": 0.0053,
+  Write(res + "/p2.json", R"({"benchmark": "patches", "descriptor": "sift", "scenes": ["castle", "kitchen"], "metrics": {"fpr95": 0.0053,
         "fpr95_similar": 0.0018, "average_precision": 0.9987, "fpr95_matchset": 0.0161, "matchset_accuracy": 0.9701}})");
   Write(res + "/s2.json", R"({"benchmark": "sfm", "method": "geodesc", "model": "models/other-model.gdm",
         "scene": "fountain-P11", "images": 11, "registered_images": 10, "sparse_points": 9000, "observations": 40000,
@@ -66,6 +67,8 @@ TEST(ResultsReport, TablesFromTaggedJsonAndTrainingRuns) {
             std::string::npos)
       << r.markdown;
   EXPECT_NE(r.markdown.find("| SIFT |  | 0.53 |"), std::string::npos) << r.markdown;
+  // The command names the scenes the results were measured on.
+  EXPECT_NE(r.markdown.find("--data work/scenes/{castle,kitchen}/dataset"), std::string::npos) << r.markdown;
   EXPECT_EQ(r.markdown.find("step 500"), std::string::npos);
   EXPECT_NE(r.markdown.find("| GeoDesc other-model | 11 | 10 | 9,000 |"), std::string::npos) << r.markdown;
   // The side-by-side table: one row per descriptor and model, SIFT first; COLMAP's
