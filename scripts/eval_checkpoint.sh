@@ -8,7 +8,8 @@
 # scenes. About 8 minutes on 2 cores. Results go to
 # OUT_DIR/<benchmark>-step<N>.json (N read from the model file; tabled by
 # scripts/checkpoint_table.py); existing ones are kept, so it can be re-run
-# after an interruption.
+# after an interruption, but held-out results of another preparation of the
+# validation scenes are refused (OUT_DIR/validation-preparation.txt).
 #   usage: scripts/eval_checkpoint.sh MODEL.gdm [OUT_DIR]   (default docs/results/continuation)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (scratch, default work/eval),
 #          HELD_OUT_ONLY=1 (only the two held-out measures: scripts/ship_model.sh's choice)
@@ -33,6 +34,17 @@ while read -r s; do
 done < <("$bin" info "$model" --get /config/validation_scenes)
 [ ${#val[@]} -gt 0 ] || { echo "$model: its card names no validation scenes" >&2; exit 1; }
 mkdir -p "$out"
+# The held-out patch results kept in OUT_DIR are of one preparation of the validation scenes
+# (preparing them again moves the top-1 more than two models differ): its fingerprint is kept
+# beside them, and results of another preparation are refused rather than compared.
+for d in "${val[@]}"; do [ -f "$d/index.bin" ] || { echo "$d: not prepared (no index.bin)" >&2; exit 1; }; done
+preparation=$(cat "${val[@]/%//index.bin}" | md5sum | cut -c1-16)
+stamp=$out/validation-preparation.txt
+if compgen -G "$out/*patches*.json" > /dev/null && [ "$(cat "$stamp" 2> /dev/null)" != "$preparation" ]; then
+  echo "$out: its held-out results are of another (or an unrecorded) preparation of the validation scenes ($stamp): move them away or use another OUT_DIR" >&2
+  exit 1
+fi
+echo "$preparation" > "$stamp.tmp" && mv "$stamp.tmp" "$stamp"
 run() {  # run NAME COMMAND...: skip if OUT_DIR/NAME-stepN.json exists (of this model: another's is refused)
   local json=$out/$1-step$step.json; shift
   if [ -f "$json" ]; then

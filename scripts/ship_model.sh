@@ -83,6 +83,7 @@ default_id=$("$bin" info models/geodesc.gdm --id)
 if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice" --get /name)" ]; then
   val=()
   for s in $scenes; do val+=("$work/scenes/$s/dataset"); done
+  # Kept in $out like the choice's results, so of the same preparation (eval_checkpoint.sh checks).
   against=$out/default-$default_id-patches.json
   [ -f "$against" ] || "$bin" eval patches --model models/geodesc.gdm --data "${val[@]}" --match-sets 512 \
     --json "$against" >&2
