@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -112,7 +113,7 @@ void RegisterEvalRatio(CLI::App* eval) {
                         {"quantized", args->flags.quantize}};
     AddDescriptionTo(DescriptionOf(args->flags.ToOptions()), &j);  // the descriptor's; the baseline is plain
     std::map<std::string, std::vector<PrecisionPoint>> overall;
-    std::vector<RatioSample> baseline_samples;
+    std::vector<RatioSample> baseline_samples, descriptor_samples;
     for (const std::string& descriptor : {args->baseline, args->flags.descriptor}) {
       ExtractionFlags flags = args->flags;
       flags.descriptor = descriptor;
@@ -133,7 +134,7 @@ void RegisterEvalRatio(CLI::App* eval) {
         all.insert(all.end(), set.samples.begin(), set.samples.end());
       }
       overall[descriptor] = PrecisionCurve(all, grid);
-      if (descriptor == args->baseline) baseline_samples = all;
+      (descriptor == args->baseline ? baseline_samples : descriptor_samples) = all;
       j["descriptors"][descriptor] = {{"data_sets", sets}, {"samples", all.size()}, {"curve", ToJson(overall[descriptor])}};
       if (descriptor == "geodesc" && extractor.network()) TagModel(extractor.network()->model(), &j);
     }
@@ -144,12 +145,21 @@ void RegisterEvalRatio(CLI::App* eval) {
     const double chosen = RatioForPrecision(ours, target_precision);
     j["baseline_precision"] = target_precision;
     j["matching_ratio"] = chosen;
+    // What that ratio buys: correct matches of each at the same precision (the
+    // baseline at its own ratio), a whole-image figure of merit with no threshold
+    // of its own to tune.
+    const size_t base_correct = PrecisionCurve(baseline_samples, {args->baseline_ratio})[0].correct;
+    const size_t our_correct = PrecisionCurve(descriptor_samples, {chosen})[0].correct;
+    j["correct_at_baseline_precision"] = {{args->baseline, base_correct}, {args->flags.descriptor, our_correct}};
 
     std::printf("%-6s %12s %12s\n", "ratio", args->baseline.c_str(), args->flags.descriptor.c_str());
     for (size_t i = 0; i < grid.size(); i += 5)
       std::printf("%-6.2f %12.3f %12.3f\n", grid[i], base[i].precision, ours[i].precision);
     std::printf("%s precision at ratio %.2f: %.3f; %s reaches it at ratio %.3f\n", args->baseline.c_str(),
                 args->baseline_ratio, target_precision, args->flags.descriptor.c_str(), chosen);
+    std::printf("correct matches at that precision: %s %zu, %s %zu (%.2fx)\n", args->baseline.c_str(), base_correct,
+                args->flags.descriptor.c_str(), our_correct,
+                static_cast<double>(our_correct) / static_cast<double>(std::max<size_t>(base_correct, 1)));
     if (!args->plot.empty()) {
       std::vector<PlotSeries> series;
       for (const auto& [name, curve] : overall) {

@@ -2,6 +2,7 @@
 // each command runs, writes its JSON (and plot), and the figures are sane.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -101,6 +102,15 @@ TEST_F(EvalTest, RatioCompactnessAndReport) {
   EXPECT_GT(p, 0.5);  // easy synthetic pairs
   EXPECT_LE(p, 1.0);
   EXPECT_GT(j["matching_ratio"].get<double>(), 0.5);
+  // The correct matches each has at that precision: the baseline's are its curve's at its own ratio.
+  size_t sift_at_08 = 0;
+  for (const auto& point : j["descriptors"]["sift"]["curve"])
+    if (std::abs(point["ratio"].get<double>() - 0.8) < 1e-6) sift_at_08 = point["correct"].get<size_t>();
+  EXPECT_GT(sift_at_08, 0u);
+  EXPECT_EQ(j["correct_at_baseline_precision"]["sift"].get<size_t>(), sift_at_08);
+  EXPECT_GT(j["correct_at_baseline_precision"]["rootsift"].get<size_t>(), 0u);
+  EXPECT_NE(r.output.find("correct matches at that precision: sift " + std::to_string(sift_at_08) + ", rootsift "),
+            std::string::npos) << r.output;
   EXPECT_TRUE(fs::file_size(dir_ + "/results/ratio.png") > 1000);
 
   r = RunCli("eval compactness --descriptor sift --images " + oxford + " --json " + dir_ +
