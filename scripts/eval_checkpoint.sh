@@ -40,7 +40,7 @@ mkdir -p "$out"
 for d in "${val[@]}"; do [ -f "$d/index.bin" ] || { echo "$d: not prepared (no index.bin)" >&2; exit 1; }; done
 preparation=$(cat "${val[@]/%//index.bin}" | md5sum | cut -c1-16)
 stamp=$out/validation-preparation.txt
-if compgen -G "$out/*patches*.json" > /dev/null && [ "$(cat "$stamp" 2> /dev/null)" != "$preparation" ]; then
+if { compgen -G "$out/*patches*.json" || compgen -G "$out/*pairs*.json"; } > /dev/null && [ "$(cat "$stamp" 2> /dev/null)" != "$preparation" ]; then
   echo "$out: its held-out results are of another (or an unrecorded) preparation of the validation scenes ($stamp): move them away or use another OUT_DIR" >&2
   exit 1
 fi

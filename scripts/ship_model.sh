@@ -5,7 +5,9 @@
 #     validation scenes: top-1 within match sets, ties to the later step; the JSONs go to
 #     docs/results/ship/<run>/). Only held-out training scenes decide, never eval/, so the
 #     benchmarks below cannot pick the model; then the current default is measured on the
-#     same held-out sets, and the choice must be above it (FORCE_SHIP=1 overrides);
+#     same held-out data, and the choice must be above it (FORCE_SHIP=1 overrides): on the
+#     correct matches at SIFT's precision over the real image pairs of the validation scenes
+#     where those are prepared (`eval ratio --sfm`), else on the top-1;
 #  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
 #     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
 #     on real image pairs of its own held-out validation scenes, judged by their SfM cameras
@@ -76,28 +78,6 @@ choice=$tmp/last.gdm chosen=$last
 above "$best" "$last" && choice=$tmp/best.gdm chosen=$best
 echo "shipping $(basename "$choice") of $run"
 scenes=$("$bin" info "$choice" --get /config/validation_scenes)
-# 1b. The choice replaces the default only where it is better on the same held-out sets: the
-# current default is measured again here (the scenes may have been prepared again since its
-# card), on the choice's validation scenes. Skipped for a resumed ship.
-default_id=$("$bin" info models/geodesc.gdm --id)
-if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice" --get /name)" ]; then
-  val=()
-  for s in $scenes; do val+=("$work/scenes/$s/dataset"); done
-  # Kept in $out like the choice's results, so of the same preparation (eval_checkpoint.sh checks).
-  against=$out/default-$default_id-patches.json
-  [ -f "$against" ] || "$bin" eval patches --model models/geodesc.gdm --data "${val[@]}" --match-sets 512 \
-    --json "$against" >&2
-  current=$(accuracy "$against")
-  echo "held-out top-1 (512 sets): the choice $chosen, the current default $default_id $current"
-  if ! above "$chosen" "$current"; then
-    if [ "${FORCE_SHIP:-0}" != 1 ]; then
-      echo "$run: not better than the current default on the held-out scenes (FORCE_SHIP=1 ships it anyway)" >&2
-      exit 1
-    fi
-    echo "FORCE_SHIP=1: shipping a choice that is not better on the held-out scenes" >&2
-  fi
-fi
-[ "${EVAL_ONLY:-0}" = 1 ] && exit 0
 held_out=() prepared=()
 for s in $scenes; do
   [ -d "$here/../shared/data/train/$s/images" ] && held_out+=("$here/../shared/data/train/$s/images")
@@ -106,15 +86,60 @@ done
 # Real pairs of the prepared validation scenes where every one is prepared (the warps are far
 # easier than real photos, so their ratio is strict: docs/BEYOND_THE_PAPER.md, part 3);
 # otherwise warps of their photos.
+real_pairs=0
 if [ ${#prepared[@]} -gt 0 ] && [ ${#prepared[@]} -eq ${#held_out[@]} ]; then
-  calibration=(--sfm "${prepared[@]}")
+  calibration=(--sfm "${prepared[@]}") real_pairs=1
 else
   [ ${#held_out[@]} -gt 0 ] || { echo "$run: no images of its validation scenes to calibrate the ratio on" >&2; exit 1; }
   echo "ship: validation scenes not prepared in $work/scenes: the ratio is calibrated on warps of their photos" >&2
   calibration=(--synthetic "${held_out[@]}")
 fi
-"$bin" eval ratio --model "$choice" --data '' "${calibration[@]}" --store-in "$tmp/calibrated.gdm" \
-  --json docs/results/issue25/ratio-calibration.json --plot docs/results/issue25/ratio-calibration.png
+calibrate() {  # calibrate MODEL JSON [--store-in OUT]: eval ratio on the held-out pairs, kept in $out if there
+  local model=$1 json=$2; shift 2
+  [ -f "$json" ] && [ $# -eq 0 ] && return
+  "$bin" eval ratio --model "$model" --data '' "${calibration[@]}" --json "$json.tmp" --plot "${json%.json}.png" "$@" >&2
+  mv "$json.tmp" "$json"
+}
+pairs_correct() {  # pairs_correct RATIO.json: GeoDesc's correct matches at the baseline's precision
+  python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["correct_at_baseline_precision"]["geodesc"])' "$1"
+}
+# 1b. The choice replaces the default only where it is better on the same held-out data: the
+# current default is measured again here (the scenes may have been prepared again since its
+# card), on the choice's validation scenes; its results are kept in $out beside the choice's, so
+# of the same preparation (eval_checkpoint.sh checks). Where the validation scenes are prepared,
+# their real image pairs decide (the correct matches at SIFT's precision, `eval ratio --sfm`:
+# it told the last two defaults apart by 3.6 %, where the top-1 moved by 0.04 points); the
+# top-1 decides otherwise. Skipped for a resumed ship.
+default_id=$("$bin" info models/geodesc.gdm --id)
+pairs_json=$out/pairs-$("$bin" info "$choice" --id).json
+if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice" --get /name)" ]; then
+  val=()
+  for s in $scenes; do val+=("$work/scenes/$s/dataset"); done
+  against=$out/default-$default_id-patches.json
+  [ -f "$against" ] || "$bin" eval patches --model models/geodesc.gdm --data "${val[@]}" --match-sets 512 \
+    --json "$against" >&2
+  current=$(accuracy "$against")
+  echo "held-out top-1 (512 sets): the choice $chosen, the current default $default_id $current"
+  ours=$chosen theirs=$current measure="held-out top-1"
+  if [ $real_pairs = 1 ]; then
+    calibrate "$choice" "$pairs_json" --store-in "$tmp/calibrated.gdm"
+    calibrate models/geodesc.gdm "$out/default-$default_id-pairs.json"
+    ours=$(pairs_correct "$pairs_json") theirs=$(pairs_correct "$out/default-$default_id-pairs.json")
+    measure="correct matches at SIFT's precision on the held-out pairs"
+    echo "$measure: the choice $ours, the current default $theirs"
+  fi
+  if ! above "$ours" "$theirs"; then
+    if [ "${FORCE_SHIP:-0}" != 1 ]; then
+      echo "$run: not better than the current default on the held-out scenes ($measure; FORCE_SHIP=1 ships it anyway)" >&2
+      exit 1
+    fi
+    echo "FORCE_SHIP=1: shipping a choice that is not better on the held-out scenes" >&2
+  fi
+fi
+[ "${EVAL_ONLY:-0}" = 1 ] && exit 0
+[ -f "$tmp/calibrated.gdm" ] || calibrate "$choice" "$pairs_json" --store-in "$tmp/calibrated.gdm"
+cp "$pairs_json" docs/results/issue25/ratio-calibration.json
+cp "${pairs_json%.json}.png" docs/results/issue25/ratio-calibration.png
 choice=$tmp/calibrated.gdm
 # The check above left $keep in place only where the current default is this run's already.
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"
