@@ -85,11 +85,11 @@ def mutual_nn(da, db, ratio=0.0):
     return i[keep], ab[keep]
 
 
-def correct(fa, kb, db, H, threshold, ratio=0.0):
+def correct(da, pa, kb, db, threshold, ratio=0.0):
     """Correct matches, as eval homography counts them for its matching score:
-    mutual NN (and the ratio test) within `threshold` px under H."""
-    pa = carried_frames(fa.keypoints, H)
-    i, j = mutual_nn(fa.descriptors, db, ratio)
+    mutual NN (and the ratio test) within `threshold` px, pa being img1's
+    keypoints carried into imgN by the true homography."""
+    i, j = mutual_nn(da, db, ratio)
     return int((np.hypot(pa[i, 0] - kb[j, 0], pa[i, 1] - kb[j, 1]) <= threshold).sum())
 
 
@@ -134,19 +134,20 @@ def main():
             inside = int(((carried[:, 0] >= 0) & (carried[:, 1] >= 0) & (carried[:, 0] <= w - 1) &
                           (carried[:, 1] <= h - 1)).sum())
             # The most a one-to-one matching can score: every partner matched.
-            n_correct = correct(fa, kb, fb.descriptors, H, args.threshold, args.ratio)
             result = {"sequence": seq.name, "target": n, "features": len(fa), "inside": inside, "partners": len(ia),
-                      "ceiling": len(ia) / max(1, inside), "detected": n_correct / max(1, inside),
-                      "correct": {"detected": n_correct}}
-            for name, cols in (("orientation", [3]), ("frame", [0, 1, 2, 3])):
-                k2 = kb.copy()
-                if len(ia):
-                    k2[np.ix_(ib, cols)] = carried[np.ix_(ia, cols)]
-                d2 = ex.describe(img, k2).descriptors
-                result["correct"][name] = correct(fa, k2, d2, H, args.threshold, args.ratio)
+                      "ceiling": len(ia) / max(1, inside), "correct": {}}
+            for name, cols in (("detected", None), ("orientation", [3]), ("frame", [0, 1, 2, 3])):
+                k2, d2 = kb, fb.descriptors
+                if cols is not None:
+                    k2 = kb.copy()
+                    if len(ia):
+                        k2[np.ix_(ib, cols)] = carried[np.ix_(ia, cols)]
+                    d2 = ex.describe(img, k2).descriptors
+                result["correct"][name] = correct(fa.descriptors, carried, k2, d2, args.threshold, args.ratio)
                 result[name] = result["correct"][name] / max(1, inside)
             rows.append(result)
-            print(f"{seq.name} 1-{n}: partners {len(ia):5d}  correct {n_correct:5d} -> frame {result['correct']['frame']:5d}  MS detected {100 * result['detected']:5.1f}  "
+            print(f"{seq.name} 1-{n}: partners {len(ia):5d}  correct {result['correct']['detected']:5d} -> frame "
+                  f"{result['correct']['frame']:5d}  MS detected {100 * result['detected']:5.1f}  "
                   f"orientation {100 * result['orientation']:5.1f}  frame {100 * result['frame']:5.1f}", flush=True)
     mean = {k: float(np.mean([r[k] for r in rows])) for k in ("detected", "orientation", "frame", "ceiling")}
     turn, scale = np.array(turn), np.array(scale)

@@ -141,14 +141,15 @@ void RegisterEvalRatio(CLI::App* eval) {
     const auto& base = overall[args->baseline];
     const auto& ours = overall[args->flags.descriptor];
     Check(args->baseline_ratio > 0 && args->baseline_ratio <= 1, "--baseline-ratio must be in (0, 1]");
-    const double target_precision = PrecisionCurve(baseline_samples, {args->baseline_ratio})[0].precision;
+    const PrecisionPoint at_baseline_ratio = PrecisionCurve(baseline_samples, {args->baseline_ratio})[0];
+    const double target_precision = at_baseline_ratio.precision;
     const double chosen = RatioForPrecision(ours, target_precision);
     j["baseline_precision"] = target_precision;
     j["matching_ratio"] = chosen;
     // What that ratio buys: correct matches of each at the same precision (the
     // baseline at its own ratio), a whole-image figure of merit with no threshold
     // of its own to tune.
-    const size_t base_correct = PrecisionCurve(baseline_samples, {args->baseline_ratio})[0].correct;
+    const size_t base_correct = at_baseline_ratio.correct;
     const size_t our_correct = PrecisionCurve(descriptor_samples, {chosen})[0].correct;
     j["correct_at_baseline_precision"] = {{args->baseline, base_correct}, {args->flags.descriptor, our_correct}};
 
