@@ -20,6 +20,6 @@ sections=()
 [ -f $R/reconstruction/rows.txt ] && sections+=(--reconstruction $R/reconstruction)
 # Issue 25's tables (view synthesis, compact descriptors, the model's ratio, DSP-SIFT):
 # docs/BEYOND_THE_PAPER.md, made anew from its JSON files, then a section of RESULTS.md.
-python3 scripts/issue25_tables.py > docs/BEYOND_THE_PAPER.md.tmp && mv docs/BEYOND_THE_PAPER.md.tmp docs/BEYOND_THE_PAPER.md
+python3 scripts/beyond_the_paper_tables.py > docs/BEYOND_THE_PAPER.md.tmp && mv docs/BEYOND_THE_PAPER.md.tmp docs/BEYOND_THE_PAPER.md
 sections+=(--append docs/BEYOND_THE_PAPER.md)
 "$bin" eval report --results $R --out docs/RESULTS.md ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}

@@ -2,7 +2,7 @@
 """Keeps the previous default model's benchmark files when a new default ships
 (scripts/ship_model.sh): run_benchmarks.sh keeps every result file that exists,
 so the "-geodesc" files of the old default would otherwise stand for the new one.
-Each docs/results/*-geodesc*.json (and issue25/*-geodesc*.json) written for
+Each docs/results/*-geodesc*.json (and beyond-the-paper/*-geodesc*.json) written for
 another model than NEW_ID is renamed to *-<its id's first 8 hex digits>*, with
 the picture of the same name; the report names rows by model id, not file name,
 so the old default stays in docs/RESULTS.md beside the new one. Files already
@@ -25,7 +25,7 @@ def main():
         sys.exit(__doc__.splitlines()[-1].strip())
     new_id = sys.argv[1]
     results = sys.argv[2] if len(sys.argv) == 3 else os.path.join(os.path.dirname(__file__), "..", "docs", "results")
-    files = glob.glob(os.path.join(results, "*-geodesc*.json")) + glob.glob(os.path.join(results, "issue25", "*-geodesc*.json"))
+    files = glob.glob(os.path.join(results, "*-geodesc*.json")) + glob.glob(os.path.join(results, "beyond-the-paper", "*-geodesc*.json"))
     # Every file is checked before any moves, so that a refusal leaves the folder as it was.
     moves = []
     for path in sorted(files):

@@ -130,10 +130,10 @@ if [ -f "$pca" ]; then
   # Whitening (L2-Net's "+"): its own PCA file from the same training images, HPatches-format only.
   white=$work/geodesc-whiten.pca
   [ -f "$white" ] || "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
-    --whiten "${model[@]}" --out "$white" | grep "^PCA of model" > $R/issue25/train-pca-whiten.log
+    --whiten "${model[@]}" --out "$white" | grep "^PCA of model" > $R/beyond-the-paper/train-pca-whiten.log
   for k in 64 32; do
-    run $R/issue25/hpatches-geodesc-d$k-whiten.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k \
-      --pca "$white" "${model[@]}" --json $R/issue25/hpatches-geodesc-d$k-whiten.json
+    run $R/beyond-the-paper/hpatches-geodesc-d$k-whiten.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k \
+      --pca "$white" "${model[@]}" --json $R/beyond-the-paper/hpatches-geodesc-d$k-whiten.json
   done
 fi
 # The shipped model's stored ratio against the paper's 0.89 (docs/BEYOND_THE_PAPER.md, part 3):
@@ -143,13 +143,13 @@ if [ $# -eq 0 ]; then
   for k in 2 3 4 5 6; do
     for r in r089 rcal; do
       a=(); [ $r = r089 ] && a=(--ratio 0.89)
-      run $R/issue25/graf1-$k-geodesc-$r.json "$bin" match "$graf/img1.png" "$graf/img$k.png" "${a[@]}" \
-        --geometry homography --gt-homography "$graf/H1to${k}p.xml" --json $R/issue25/graf1-$k-geodesc-$r.json
+      run $R/beyond-the-paper/graf1-$k-geodesc-$r.json "$bin" match "$graf/img1.png" "$graf/img$k.png" "${a[@]}" \
+        --geometry homography --gt-homography "$graf/H1to${k}p.xml" --json $R/beyond-the-paper/graf1-$k-geodesc-$r.json
     done
   done
   for r in r089 rcal; do
     a=(--default-ratio); [ $r = r089 ] && a=(--ratio 0.89)
-    out=$R/issue25/sfm-herzjesu-P8-geodesc-$r.json
+    out=$R/beyond-the-paper/sfm-herzjesu-P8-geodesc-$r.json
     [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-$r"
     run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-$r" \
       "${a[@]}" --json "$out"

@@ -12,7 +12,7 @@
 #     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
 #     on real image pairs of its own held-out validation scenes, judged by their SfM cameras
 #     (work/scenes/SCENE; `geodesc eval ratio --sfm ... --store-in`), or where those are not
-#     prepared on random warps of their photos (`--synthetic`), never on eval/; the figures go to docs/results/issue25/ratio-calibration.json (where
+#     prepared on random warps of their photos (`--synthetic`), never on eval/; the figures go to docs/results/beyond-the-paper/ratio-calibration.json (where
 #     docs/BEYOND_THE_PAPER.md reads them);
 #  3. keeps the current default as models/$KEEP_AS (refused where that file exists, unless the
 #     choice is installed already: a resumed ship), and installs
@@ -138,8 +138,8 @@ if [ "$("$bin" info models/geodesc.gdm --get /name)" != "$("$bin" info "$choice"
 fi
 [ "${EVAL_ONLY:-0}" = 1 ] && exit 0
 [ -f "$tmp/calibrated.gdm" ] || calibrate "$choice" "$pairs_json" --store-in "$tmp/calibrated.gdm"
-cp "$pairs_json" docs/results/issue25/ratio-calibration.json
-cp "${pairs_json%.json}.png" docs/results/issue25/ratio-calibration.png
+cp "$pairs_json" docs/results/beyond-the-paper/ratio-calibration.json
+cp "${pairs_json%.json}.png" docs/results/beyond-the-paper/ratio-calibration.png
 choice=$tmp/calibrated.gdm
 # The check above left $keep in place only where the current default is this run's already.
 [ -f "$keep" ] || cp models/geodesc.gdm "$keep"

@@ -16,18 +16,18 @@ def retire(results, new_id=NEW):
 
 
 def test_old_default_files_take_its_id_and_the_new_ones_stay(tmp_path):
-    (tmp_path / "issue25").mkdir()
+    (tmp_path / "beyond-the-paper").mkdir()
     (tmp_path / "hpatches-geodesc.json").write_text(json.dumps({"model": OLD}))
     (tmp_path / "hpatches-geodesc.png").write_bytes(b"png")
     (tmp_path / "graf1-3-geodesc.json").write_text(json.dumps({"model_id": OLD}))  # `match` names it so
-    (tmp_path / "issue25" / "hpatches-geodesc-d64-whiten.json").write_text(json.dumps({"model": OLD}))
+    (tmp_path / "beyond-the-paper" / "hpatches-geodesc-d64-whiten.json").write_text(json.dumps({"model": OLD}))
     (tmp_path / "homography-geodesc.json").write_text(json.dumps({"model": NEW}))  # a resumed ship's
     (tmp_path / "hpatches-sift.json").write_text(json.dumps({"descriptor": "sift"}))
     r = retire(tmp_path)
     assert r.returncode == 0, r.stderr
     names = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if p.is_file())
-    assert names == ["graf1-3-0269be25.json", "homography-geodesc.json", "hpatches-0269be25.json",
-                     "hpatches-0269be25.png", "hpatches-sift.json", "issue25/hpatches-0269be25-d64-whiten.json"]
+    assert names == ["beyond-the-paper/hpatches-0269be25-d64-whiten.json", "graf1-3-0269be25.json",
+                     "homography-geodesc.json", "hpatches-0269be25.json", "hpatches-0269be25.png", "hpatches-sift.json"]
     # Run again: nothing left to move.
     assert retire(tmp_path).stdout == ""
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Matching time of GeoDesc descriptors at 128, 64 and 32 dimensions (issue 25, part 2): graf1
 against graf3 (Debian's opencv-doc copies), geodesc.match on the CPU, each dimension's median over
-interleaved repeats in one run; writes docs/results/issue25/pca-matching-speed.json.
-usage: python3 scripts/issue25_pca_speed.py [--repeats N]   (needs models/geodesc.pca: geodesc train-pca)"""
+interleaved repeats in one run; writes docs/results/beyond-the-paper/pca-matching-speed.json.
+usage: python3 scripts/pca_matching_speed.py [--repeats N]   (needs models/geodesc.pca: geodesc train-pca)"""
 import argparse
 import json
 import os
@@ -45,7 +45,7 @@ def main():
     out = {"benchmark": "pca-matching-speed", "cpu": cpu_name(), "repeats": args.repeats,
            "keypoints_a": len(fa.keypoints), "keypoints_b": len(fb.keypoints),
            "seconds": {str(d): statistics.median(s) for d, s in seconds.items()}}
-    path = os.path.join(HERE, "..", "docs", "results", "issue25", "pca-matching-speed.json")
+    path = os.path.join(HERE, "..", "docs", "results", "beyond-the-paper", "pca-matching-speed.json")
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
         json.dump(out, f, indent=1)

@@ -3,18 +3,18 @@
 # then `match` of the feature files on Oxford graf and wall 1->5, 1->6, and
 # `colmap-export --view-synthesis --reconstruct` on Herzjesu-P8 against the plain
 # export. Oxford matches at ratio 0.89, as the `match --view-synthesis` figures
-# beside them. Writes docs/results/issue25/views.json (variants "files": plain
-# feature files, "extract": with the views; scripts/issue25_slim_views.py),
+# beside them. Writes docs/results/beyond-the-paper/views.json (variants "files": plain
+# feature files, "extract": with the views; scripts/slim_view_results.py),
 # views-extract.json (keypoints and seconds per image, both ways, one run) and
 # sfm-herzjesu-views.json. Resumable: each step whose output exists is skipped.
-#   usage: scripts/issue25_views_bench.sh   env: GEODESC_BIN (build/geodesc), WORK (work/views)
+#   usage: scripts/view_synthesis_bench.sh   env: GEODESC_BIN (build/geodesc), WORK (work/views)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
 bin=${GEODESC_BIN:-$here/build/geodesc}
 work=${WORK:-$here/work/views}
 eval_data=$here/../shared/data/eval
-I=docs/results/issue25
+I=docs/results/beyond-the-paper
 mkdir -p "$work"
 times=$work/extract-times.txt  # image variant seconds keypoints
 for seq in graf wall; do
@@ -34,7 +34,7 @@ for seq in graf wall; do
       j=$work/$seq-1-$k-$variant.json
       [ -f "$j" ] || "$bin" match "$work/$v/$seq/img1.png.gdf" "$work/$v/$seq/img$k.png.gdf" --geometry homography \
         --gt-homography "$eval_data/oxford/$seq/H1to${k}p.xml" --ratio 0.89 --json "$j" >/dev/null
-      python3 scripts/issue25_slim_views.py "$j"
+      python3 scripts/slim_view_results.py "$j"
     done
   done
 done

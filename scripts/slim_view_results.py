@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """Folds `geodesc match --json` files of the view-synthesis study into one small
-docs/results/issue25/views.json: every field but the per-match list, which the tables never read
+docs/results/beyond-the-paper/views.json: every field but the per-match list, which the tables never read
 (the 42 full files were 6.5 MB). Entries already there are kept unless a file replaces them.
-   usage: scripts/issue25_slim_views.py NAME-views.json [NAME-plain.json ...]
+   usage: scripts/slim_view_results.py NAME-views.json [NAME-plain.json ...]
    (NAME-views.json: match --view-synthesis; NAME-plain.json: the plain match; NAME-extract.json and
     other suffixes: any other variant, keyed by the suffix)"""
 import json
 import os
 import sys
 
-OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "results", "issue25", "views.json")
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "results", "beyond-the-paper", "views.json")
 
 
 def main(paths):
