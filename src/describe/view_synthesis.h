@@ -1,5 +1,5 @@
 // Matching across extreme viewpoint changes by affine view synthesis (ASIFT,
-// Morel & Yu 2009; MODS, Mishkin et al. 2015), issue 25 part 1.
+// Morel & Yu 2009; MODS, Mishkin et al. 2015).
 //
 // Each image is warped by simulated camera tilts t (a compression by 1/t along
 // one axis, after an anti-aliasing blur of 0.8 sqrt(t^2 - 1) px along it) at

@@ -163,7 +163,7 @@ std::string ReconstructionReport(const std::string& dir) {
     if (e.is_directory()) scenes.push_back(e.path());
   std::sort(scenes.begin(), scenes.end());
   std::ostringstream md;
-  md << "\n## Reconstruction path against COLMAP's own SIFT pipeline (issue 23)\n\n"
+  md << "\n## Reconstruction path against COLMAP's own SIFT pipeline\n\n"
      << "`scripts/reconstruction_study.sh` runs every row of `configs/reconstruction/rows.txt` through `geodesc eval "
         "sfm` (our features and matching, COLMAP's verification and mapper) and COLMAP's own SIFT pipeline "
         "(`--colmap-sift`: feature_extractor + exhaustive_matcher + mapper) in the same run. Each row changes one "

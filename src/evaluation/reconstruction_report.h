@@ -1,4 +1,4 @@
-// The reconstruction study's tables (issue 23; scripts/reconstruction_study.sh):
+// The reconstruction study's tables (scripts/reconstruction_study.sh):
 // one row per configuration of `geodesc eval sfm`, one change at a time,
 // for SIFT and GeoDesc on our path and for COLMAP's own SIFT pipeline, per
 // scene, with the ratio of points and observations to COLMAP SIFT's default;

@@ -253,7 +253,7 @@ std::string StudyReport(const std::string& study_dir, const json& config_default
     return *std::find_if(rows.begin(), rows.end(), [&](const StudyRow& r) { return r.name == name; });
   };
   std::ostringstream md;
-  md << "## Training study (issue 22: what holds generalisation back)\n\n"
+  md << "## Training study: what holds generalisation back\n\n"
         "`scripts/study.sh` trains `configs/study/reference.json` once per row of `configs/study/rows.txt`, each "
         "row changing one factor (`geodesc train --set`), for the same number of steps with the same seed and the "
         "same held-out scenes, and scores each run's last model. Each row is read against the closest scored row "

@@ -1,4 +1,4 @@
-// The controlled training study's table (issue 22; scripts/study.sh): one row
+// The controlled training study's table (scripts/study.sh): one row
 // per run record in a study folder, with the configuration keys it changes
 // against the closest row above it, its data, and the proxies it was scored on
 // (HPatches-format mAP, Oxford matching score / recall, graf 1-3 correct,

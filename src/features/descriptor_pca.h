@@ -1,4 +1,4 @@
-// Compact descriptors (issue 25, part 2): a PCA of one model's descriptors,
+// Compact descriptors: a PCA of one model's descriptors,
 // fitted on training-scene images only (`geodesc train-pca`), that projects
 // 128-d descriptors onto their first `dims` principal directions (optionally
 // whitened: each divided by the square root of its variance) and renormalises

@@ -1,7 +1,7 @@
 // How sharp a patch is, as the network sees it: the mean squared 4-neighbour
 // Laplacian of the standardised patch (zero mean, unit std), interior pixels.
-// Training patches and benchmark patches should be alike in this; the review
-// of issue 22 found training patches several times blurrier.
+// Training patches and benchmark patches should be alike in this; the training
+// study found training patches several times blurrier.
 #pragma once
 
 #include <cstdint>

@@ -2,7 +2,7 @@
 // for three instruction sets and chosen at run time. Eigen picks its GEMM
 // kernel at compile time (__AVX512F__, __AVX2__), so a portable x86-64-v2
 // build would otherwise run the SSE kernel everywhere: 7x slower than the
-// AVX-512 one on 10k x 10k (docs/PERFORMANCE.md, session 13).
+// AVX-512 one on 10k x 10k (docs/PERFORMANCE.md).
 #pragma once
 
 #include "util/cpu_features.h"

@@ -69,7 +69,7 @@ ModelFile ParseModelFile(const uint8_t* data, size_t size, const std::string& na
 // default Conv2d init, kaiming-uniform with a = sqrt(5): 1 / sqrt(3 fan_in)),
 // in layer order: conv0 .. conv6 for l2net-v1. Every layer before the L2 norm is
 // scale-invariant (non-affine BN, or the norm itself), so a shrinking weight
-// means a growing effective step (issue 22, cause 2).
+// means a growing effective step (docs/results/study/CONCLUSION.md).
 std::vector<std::pair<std::string, double>> ConvWeightScales(const ModelFile& model);
 
 // A model's id: its checksum as 16 hex digits, zero-padded.

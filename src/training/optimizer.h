@@ -3,7 +3,7 @@
 // 1 / sqrt(v); AdamW decouples it (w -= lr * decay * w after the Adam step).
 // With BatchNorm after every convolution and an L2 norm at the end, every
 // weight of L2-Net is scale-invariant: L2 under Adam shrinks the weights once
-// E1 saturates and so inflates the effective step (issue 22 measured it).
+// E1 saturates and so inflates the effective step (the training study measured it).
 #pragma once
 
 #include <torch/torch.h>

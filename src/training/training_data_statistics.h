@@ -1,5 +1,5 @@
 // Measurements of prepared training data that bear on how well a model
-// trained on it generalises (issue 22, section 2): how often the rows of a
+// trained on it generalises (the training study): how often the rows of a
 // match set are not true negatives of each other (their anchor windows
 // overlap), how sharp the patches are, and how the match sets are spread over
 // the scenes. `geodesc eval training-data` prints and writes them.

@@ -1,4 +1,4 @@
-// Issue 25, part 2 through the CLI: train-pca writes a model's PCA side file
+// Compact descriptors through the CLI: train-pca writes a model's PCA side file
 // from training images (never the evaluation data), --dims then gives compact
 // descriptors in extract and match.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Issue 25, parts 3 and 4 through the CLI: a model's calibrated ratio
+// The model's own ratio and DSP-SIFT through the CLI: a model's calibrated ratio
 // (eval ratio --synthetic --store-in) is what match uses by default, for
 // images and for feature files; DSP-SIFT is a descriptor kind like the others.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Issue 25, part 1 through the CLI: match --view-synthesis on a strong
+// View synthesis through the CLI: match --view-synthesis on a strong
 // synthetic tilt (more correct matches than the plain match, a homography
 // close to the truth); feature files are refused. extract and colmap-export
 // --view-synthesis: one feature set per image with the views' keypoints added.

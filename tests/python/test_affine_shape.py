@@ -1,5 +1,5 @@
 """Extractor(affine_shape=True): the same keypoints, with patches cut on their
-affine-adapted ellipses (issue 23), as `geodesc extract --affine-shape` writes them."""
+affine-adapted ellipses, as `geodesc extract --affine-shape` writes them."""
 import cv2
 import numpy as np
 import pytest

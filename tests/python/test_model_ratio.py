@@ -1,4 +1,4 @@
-"""Issue 25: a model's calibrated ratio (its card's matching_ratio) is what
+"""A model's calibrated ratio (its card's matching_ratio) is what
 match(), match_features() and colmap_export() use when ratio is None; DSP-SIFT
 is a descriptor like the others."""
 import json

@@ -1,5 +1,5 @@
 """Extractor(view_synthesis=True): the plain features first, then the synthetic
-views' keypoints (issue 25, part 1), as `geodesc extract --view-synthesis` writes them."""
+views' keypoints, as `geodesc extract --view-synthesis` writes them."""
 import cv2
 import numpy as np
 import pytest
