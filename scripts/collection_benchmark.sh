@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The large-collection measurements of issue 26 (docs/PERFORMANCE.md, "Large
+# The large-collection measurements (docs/PERFORMANCE.md, "Large
 # collections"), on the whole of ../shared/data/train as one collection
 # (symlinks <scene>__<file> in WORK/collection; no image is copied):
 #   1. a subset (every 8th photo): 1 process on both cores against 2 shards of

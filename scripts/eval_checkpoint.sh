@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A short benchmark of one training checkpoint, for following a long run
-# (models/README.md, "The continuation"): held-out validation with 512 match
+# (models/HISTORY.md, "The continuation"): held-out validation with 512 match
 # sets; image matching on random warps of the held-out scenes' photos (`eval
 # ratio --synthetic`, SIFT on the same keypoints beside it: a held-out measure
 # of whole-image matching like the benchmarks'); HPatches-format mAP, Oxford

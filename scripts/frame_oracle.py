@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How much of the Oxford matching score the keypoint frames cost (issue 22).
+"""How much of the Oxford matching score the keypoint frames cost.
 
 For each Oxford pair (img1 against img2..img6) the features are extracted as
 `geodesc eval homography` extracts them, and matched by mutual nearest

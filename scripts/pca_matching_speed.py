@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Matching time of GeoDesc descriptors at 128, 64 and 32 dimensions (issue 25, part 2): graf1
+"""Matching time of GeoDesc descriptors at 128, 64 and 32 dimensions (compact descriptors): graf1
 against graf3 (Debian's opencv-doc copies), geodesc.match on the CPU, each dimension's median over
 interleaved repeats in one run; writes docs/results/beyond-the-paper/pca-matching-speed.json.
 usage: python3 scripts/pca_matching_speed.py [--repeats N]   (needs models/geodesc.pca: geodesc train-pca)"""

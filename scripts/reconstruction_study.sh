@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The reconstruction study (issue 23): every row of configs/reconstruction/rows.txt
+# The reconstruction study: every row of configs/reconstruction/rows.txt
 # through `geodesc eval sfm`, on the selection scene (entry-P10, from the
 # training data: the reconstruction path's defaults are chosen there) and the
 # evaluation scenes (Strecha fountain-P11, herzjesu-P8), with COLMAP's own SIFT

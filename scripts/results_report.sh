@@ -2,7 +2,7 @@
 # docs/RESULTS.md from everything that feeds it: the benchmarks' JSON files
 # (docs/results/), the training runs' records (the ablation table), the
 # training study (scripts/study.sh) and the reconstruction study
-# (scripts/reconstruction_study.sh), each where it exists, and issue 25's
+# (scripts/reconstruction_study.sh), each where it exists, and
 # docs/BEYOND_THE_PAPER.md. One place, so that
 # every script that adds results regenerates the same whole report.
 #   env: GEODESC_BIN (default build/geodesc)
@@ -18,7 +18,7 @@ for r in $R/runs/*/; do [ -f "$r/log.csv" ] && runs+=("${r%/}"); done
 sections=()
 [ -f $R/study/reference/config.json ] && sections+=(--study $R/study)
 [ -f $R/reconstruction/rows.txt ] && sections+=(--reconstruction $R/reconstruction)
-# Issue 25's tables (view synthesis, compact descriptors, the model's ratio, DSP-SIFT):
+# The tables beyond the paper (view synthesis, compact descriptors, the model's ratio, DSP-SIFT):
 # docs/BEYOND_THE_PAPER.md, made anew from its JSON files, then a section of RESULTS.md.
 python3 scripts/beyond_the_paper_tables.py > docs/BEYOND_THE_PAPER.md.tmp && mv docs/BEYOND_THE_PAPER.md.tmp docs/BEYOND_THE_PAPER.md
 sections+=(--append docs/BEYOND_THE_PAPER.md)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the whole evaluation suite (issue 5) into docs/results/ and regenerates
+# Runs the whole evaluation suite into docs/results/ and regenerates
 # docs/RESULTS.md. Each result that exists already is kept (delete a JSON to
 # re-run it), so an interrupted run continues where it stopped.
 #   usage: scripts/run_benchmarks.sh [MODEL.gdm]   (default: the shipped model)
@@ -37,7 +37,7 @@ for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
     --geometry homography --gt-homography "$graf/H1to3p.xml" --json $R/graf1-3-$d.json
 done
 run $R/homography-geodesc-uint8.json "$bin" eval homography --quantize "${model[@]}" --json $R/homography-geodesc-uint8.json
-# Patches on affine-adapted ellipses (issue 23; features/affine_shape.h).
+# Patches on affine-adapted ellipses (features/affine_shape.h).
 run $R/homography-geodesc-affine.json "$bin" eval homography --affine-shape "${model[@]}" --json $R/homography-geodesc-affine.json
 # Descriptors pooled over window sizes (describe/domain_pooling.h; docs/results/pooling/CONCLUSION.md):
 # 5 windows 2^0.25 apart (the option's default step; 5 chosen on held-out warps), and 3 windows
@@ -106,7 +106,7 @@ out=$R/sfm-herzjesu-P8-geodesc-uint8.json
 [ -f "$out" ] || rm -rf "$work/sfm-herzjesu-P8-geodesc-uint8"
 run "$out" "$bin" eval sfm --images "$eval_data/strecha/herzjesu-P8" --work "$work/sfm-herzjesu-P8-geodesc-uint8" \
   --quantize "${model[@]}" --json "$out" --plot $R/sfm-herzjesu-P8-geodesc-uint8.png
-# Compact descriptors (issue 25): the default model's PCA (models/geodesc.pca, geodesc train-pca on
+# Compact descriptors: the default model's PCA (models/geodesc.pca, geodesc train-pca on
 # training scenes only) at 64 and 32 dimensions, float and uint8. Only for the shipped model: a
 # --model given here has no PCA of its own unless its .pca side file exists.
 pca=models/geodesc.pca; [ $# -ge 1 ] && pca=${1%.gdm}.pca

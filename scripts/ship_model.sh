@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Makes a finished training run's model the default (issue 4; models/README.md):
+# Makes a finished training run's model the default (models/README.md):
 #  1. chooses between the run's best.gdm (its best 250-step validation) and last.gdm by
 #     the held-out evaluation of scripts/eval_checkpoint.sh (512 match sets of the
 #     validation scenes: top-1 within match sets, ties to the later step; the JSONs go to
@@ -9,7 +9,7 @@
 #     correct matches at SIFT's precision over the real image pairs of the validation scenes
 #     where those are prepared (`eval ratio --sfm`), else on the top-1;
 #  2. stores the ratio the choice carries (its card's matching_ratio, the default of match,
-#     colmap-export and the Python API; issue 25): where its precision equals SIFT's at 0.8
+#     colmap-export and the Python API): where its precision equals SIFT's at 0.8
 #     on real image pairs of its own held-out validation scenes, judged by their SfM cameras
 #     (work/scenes/SCENE; `geodesc eval ratio --sfm ... --store-in`), or where those are not
 #     prepared on random warps of their photos (`--synthetic`), never on eval/; the figures go to docs/results/beyond-the-paper/ratio-calibration.json (where
@@ -17,9 +17,9 @@
 #  3. keeps the current default as models/$KEEP_AS (refused where that file exists, unless the
 #     choice is installed already: a resumed ship), and installs
 #     the calibrated choice as models/geodesc.gdm (copy to a temporary file, then rename);
-#  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims; issue 25)
+#  4. fits the new default's compact-descriptor PCA (models/geodesc.pca, for --dims)
 #     on training-scene images only (`geodesc train-pca`), and its VLAD retrieval codebook
-#     (models/geodesc-vlad64.gdv, `geodesc train-codebook`; issue 26);
+#     (models/geodesc-vlad64.gdv, `geodesc train-codebook`);
 #  5. renames the old default's "-geodesc" result files after its id
 #     (scripts/retire_default_results.py: it stays in docs/RESULTS.md beside the new one),
 #     then runs scripts/run_benchmarks.sh, which measures the new default into new
@@ -150,6 +150,6 @@ python3 scripts/retire_default_results.py "$new_id"
 "$bin" info | head -5
 "$bin" train-pca --images "$here"/../shared/data/train/*/images --per-folder 2 --per-image 1000 \
   --out models/geodesc.pca
-# The retrieval codebook is pinned to the model id too (issue 26, models/README.md).
+# The retrieval codebook is pinned to the model id too (docs/CLI.md, "Large collections").
 "$bin" train-codebook --images "$here"/../shared/data/train/*/images --every 3 --out models/geodesc-vlad64.gdv
 scripts/run_benchmarks.sh

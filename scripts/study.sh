@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The controlled training study (issue 22): every row of configs/study/rows.txt
+# The controlled training study: every row of configs/study/rows.txt
 # trains configs/study/reference.json, with that row's overrides (`geodesc
 # train --set`; a word against=ROW names the row it is read against in the table), for the same number of steps on the same validation scenes,
 # then scores its last model on the proxies: HPatches-format V/M/R (upright

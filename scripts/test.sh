@@ -32,8 +32,8 @@ done_step "fuzz replay"
 step "kill tests (2 kills per command)"
 bash scripts/kill_tests.sh 2
 done_step "kill tests"
-# Core stages since session 4, when they found an undefined shift; every stage
-# ran in CI in sessions 6-12 and took 36 of its 60 minutes (docs/RELIABILITY.md section 4).
+# Core stages since they found an undefined shift (2026-12-13); every stage
+# ran in CI from 2026-12-14 to 2026-12-15 and took 36 of its 60 minutes (docs/RELIABILITY.md section 4).
 case "${GEODESC_SANITIZER_TESTS:-core}" in
   0) ;;
   all) step "all unit tests under ASan + UBSan"; bash scripts/sanitize.sh all; done_step "sanitizer tests" ;;

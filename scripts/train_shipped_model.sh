@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Trains (or resumes) the shipped model: configs/geodesc.json on the accepted
+# Trains (or resumes) a shipped model's recipe (CONFIG) on the accepted
 # scenes of configs/training_scenes.txt, prepared under work/scenes (the
 # validation scenes are named in the config and held out by the trainer). Safe
 # to re-run after an interruption: it resumes from the last checkpoint. On a new
@@ -10,15 +10,17 @@
 #   env:   GEODESC_BIN, WORK (default work),
 #          PRECISION (fp32 | bf16; default bf16 on a CPU with AVX512-BF16, ~1.7x
 #          faster per step there (`geodesc bench train`), else fp32; the paired
-#          check scripts/precision_ab.sh found no loss penalty: models/README.md),
+#          check scripts/precision_ab.sh found no loss penalty: models/HISTORY.md),
 #          INIT (a model file to start a new run from; default none),
-#          CONFIG (default configs/geodesc.json; configs/geodesc-batch-1024.json is the
-#          candidate of session 29, run into work/runs/geodesc-batch-1024)
+#          CONFIG (default configs/geodesc.json, the recipe of l2net-fixed-hardnet.gdm,
+#          7dbf9215, run into work/runs/geodesc-fixed-hardnet; the shipped model 2242ceb1 is
+#          CONFIG=configs/geodesc-batch-1024.json into work/runs/geodesc-batch-1024:
+#          models/README.md, "How to reproduce")
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 work=${WORK:-$here/work}
-# The run after the training study (issue 22); the earlier shipped run was
-# work/runs/geodesc-e2mean-2 (models/README.md).
+# The default run is 7dbf9215's; before it, 0269be25 came from
+# work/runs/geodesc-e2mean-2 (models/HISTORY.md).
 run=${1:-$work/runs/geodesc-fixed-hardnet}
 shift || true
 bin=${GEODESC_BIN:-$here/build/geodesc}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 25, part 1 through one feature set per image: `extract --view-synthesis`
+# View synthesis through one feature set per image: `extract --view-synthesis`
 # then `match` of the feature files on Oxford graf and wall 1->5, 1->6, and
 # `colmap-export --view-synthesis --reconstruct` on Herzjesu-P8 against the plain
 # export. Oxford matches at ratio 0.89, as the `match --view-synthesis` figures

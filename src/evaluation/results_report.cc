@@ -447,7 +447,7 @@ void SideBySide(const std::map<std::string, std::vector<const Result*>>& by_kind
     md << Row(row);
   }
   md << "\nThe paper's Table 2 orders the configurations 3 < 2 < 4 < 5 on HPatches (the training steps of "
-        "each model: the models table above, the ablation section and models/README.md).\n\n";
+        "each model: the models table above, the ablation section and models/HISTORY.md).\n\n";
 }
 
 // step -> (FPR95, match-set top-1) from a run's log.csv rows that carry validation.

@@ -33,7 +33,7 @@ struct TrainOptions {
   // A fresh Adam state makes its first steps about lr in every weight (m/sqrt(v)
   // is +-1 after one gradient): at full lr that undoes the trained model. 1000
   // = 1/(1 - beta2), the horizon of Adam's second-moment average: 100 steps
-  // still raised the loss by half (models/README.md).
+  // still raised the loss by half (models/HISTORY.md).
   int init_warmup_steps = 1000;
   ProgressCallback progress;
   std::function<void(const std::string&)> log;  // one-line messages
