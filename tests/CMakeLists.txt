@@ -61,6 +61,15 @@ if(TARGET geodesc_python)
     COMMAND ${GEODESC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GEODESC_CLI=$<TARGET_FILE:geodesc_cli>;GEODESC_SYNTHETIC_SCENE=$<TARGET_FILE:make_synthetic_scene>;PYTHONDONTWRITEBYTECODE=1")
+  # The README's quick start as written, in a scratch clone against this build
+  # (its reconstruction step skipped, exit 77, where ../shared is absent).
+  add_test(NAME readme.quickstart
+    COMMAND ${GEODESC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_quickstart.py)
+  set_tests_properties(readme.quickstart PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+    ENVIRONMENT "GEODESC_BUILD_DIR=${CMAKE_BINARY_DIR};GEODESC_PYTHON=${GEODESC_PYTHON_EXECUTABLE};PYTHONDONTWRITEBYTECODE=1")
+  # The README's table against SIFT, figure by figure, against the result files it names.
+  add_test(NAME readme.figures
+    COMMAND ${GEODESC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.py)
 endif()
 
 # scripts/slurm on a one-node Slurm cluster started on localhost by the test
