@@ -1,6 +1,9 @@
 // The conversions between NumPy arrays and the library's types that every
 // part of the module shares (bindings.h).
+#include <unistd.h>
+
 #include <cmath>
+#include <sstream>
 
 #include "bindings.h"
 #include "features/sift_detector.h"
@@ -14,6 +17,12 @@ namespace {
 std::string TypeName(const py::handle& h) { return py::str(py::type::of(h).attr("__name__")); }
 
 std::string DtypeName(const py::array& a) { return py::str(a.dtype()); }
+
+double PhysicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return HUGE_VAL;  // unknown: NumPy's allocation decides
+  return static_cast<double>(pages) * static_cast<double>(page);
+}
 
 // An H x W (x C) uint8 array as a Mat over its memory; C in `channels`.
 cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_list<int> channels) {
@@ -29,7 +38,7 @@ cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_lis
                           std::string(py::str(py::tuple(a.attr("shape")))));
   if (a.size() == 0) throw py::value_error("image is empty");
   // A copy only for a strided view (e.g. a crop taken with a step).
-  auto contiguous = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+  auto contiguous = CheckedArray<uint8_t>(a, "image");
   *keep = contiguous;
   // const_cast: the library only reads it (a read-only array is fine).
   return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC(c),
@@ -37,6 +46,16 @@ cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_lis
 }
 
 }  // namespace
+
+void CheckCopyFits(py::ssize_t count, size_t item_size, const std::string& what) {
+  const double bytes = static_cast<double>(count) * static_cast<double>(item_size), memory = PhysicalMemoryBytes();
+  if (bytes <= memory) return;
+  std::ostringstream message;
+  message << what << ": a copy of " << count << " elements (" << bytes / 1e9 << " GB) does not fit in memory ("
+          << memory / 1e9 << " GB)";
+  PyErr_SetString(PyExc_MemoryError, message.str().c_str());
+  throw py::error_already_set();
+}
 
 cv::Mat GrayImage(const py::handle& image, py::object* keep) {
   cv::Mat gray = ToGray8(ImageMat(image, keep, {1, 3, 4}));
@@ -55,7 +74,7 @@ Keypoints KeypointsFrom(const py::handle& keypoints) {
     if (a.ndim() != 2 || a.shape(1) != 4)
       throw py::value_error("keypoints must be N x 4 (x, y, scale, orientation), not of shape " +
                             std::string(py::str(py::tuple(a.attr("shape")))));
-    auto rows = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    auto rows = CheckedArray<float, py::array::c_style | py::array::forcecast>(a, "keypoints");
     const float* p = rows.data();
     out.resize(static_cast<size_t>(rows.shape(0)));
     for (size_t i = 0; i < out.size(); ++i, p += 4) {
@@ -100,11 +119,11 @@ cv::Mat FloatDescriptorsFrom(const py::handle& descriptors, py::object* keep) {
     throw py::value_error("descriptors must be N x D, not of shape " + std::string(py::str(py::tuple(a.attr("shape")))));
   const int rows = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
   if (is_float) {
-    auto c = py::array_t<float, py::array::c_style>::ensure(a);
+    auto c = CheckedArray<float>(a, "descriptors");
     *keep = c;
     return cv::Mat(rows, cols, CV_32F, const_cast<float*>(c.data()));  // read only
   }
-  auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+  auto c = CheckedArray<uint8_t>(a, "descriptors");
   return FloatDescriptors(cv::Mat(rows, cols, CV_8U, const_cast<uint8_t*>(c.data())));  // a new float matrix
 }
 
@@ -127,16 +146,11 @@ std::vector<Match> MatchesFrom(const py::handle& indices, const py::handle& dist
   if (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')
     throw py::value_error("matches must be integer indices, not " + DtypeName(a));
   if (a.ndim() != 2 || a.shape(1) != 2) throw py::value_error("matches must be M x 2 (index in A, index in B)");
-  auto rows = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  auto rows = CheckedArray<int64_t, py::array::c_style | py::array::forcecast>(a, "matches");
   std::vector<Match> out(static_cast<size_t>(rows.shape(0)));
-  py::array_t<float, py::array::c_style | py::array::forcecast> d;  // empty, not null
   const bool with_distances = !distances.is_none();
-  if (with_distances) {
-    d = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(distances);
-    if (!d) PyErr_Clear();  // not convertible: the error below says what is wanted
-    if (!d || d.ndim() != 1 || static_cast<size_t>(d.shape(0)) != out.size())
-      throw py::value_error("distances must have one value per match");
-  }
+  const auto d = with_distances ? PerMatchArray<float>(distances, out.size(), "distances", "have one value")
+                                : py::array_t<float, kPerMatchFlags>();  // empty, not null
   for (size_t i = 0; i < out.size(); ++i) {
     const int64_t ia = rows.at(i, 0), ib = rows.at(i, 1);
     if (ia < 0 || ib < 0 || ia > UINT32_MAX || ib > UINT32_MAX)

@@ -38,6 +38,37 @@ auto WithFileErrors(F&& f) -> decltype(f()) {
   }
 }
 
+// Raises MemoryError (naming `what`) when a copy of `count` elements of
+// `item_size` bytes would not fit in the machine's memory: a broadcast or
+// stride-0 view of 10^12 elements costs nothing until it is copied, and the
+// copy is refused before it allocates (with overcommit, it would be killed).
+void CheckCopyFits(py::ssize_t count, size_t item_size, const std::string& what);
+
+// `a` as an array_t<T, Flags>: `a` itself where it already is one, else a copy
+// (a strided view, or another dtype with forcecast). Raises MemoryError where
+// the copy would not fit, else the error NumPy raised making it (array_t's
+// object constructor throws it; array_t::ensure would give a null array).
+template <typename T, int Flags = py::array::c_style>
+py::array_t<T, Flags> CheckedArray(const py::array& a, const std::string& what) {
+  if (!py::array_t<T, Flags>::check_(a)) CheckCopyFits(a.size(), sizeof(T), what);
+  return py::array_t<T, Flags>(py::reinterpret_borrow<py::object>(a));
+}
+
+// One value of T for each of `count` matches (a distance, an inlier flag)
+// from a 1-d array or a sequence, converted as NumPy converts; raises
+// ValueError "<what> must <wanted> per match" for anything else. An array's
+// length is checked before it is converted: a huge view is never copied.
+constexpr int kPerMatchFlags = py::array::c_style | py::array::forcecast;
+template <typename T>
+py::array_t<T, kPerMatchFlags> PerMatchArray(const py::handle& values, size_t count, const std::string& what,
+                                             const std::string& wanted) {
+  const py::array given = py::isinstance<py::array>(values) ? py::reinterpret_borrow<py::array>(values)
+                                                            : py::array_t<T, kPerMatchFlags>::ensure(values);
+  if (!given || given.ndim() != 1 || static_cast<size_t>(given.shape(0)) != count)
+    throw py::value_error(what + " must " + wanted + " per match");
+  return CheckedArray<T, kPerMatchFlags>(given, what);
+}
+
 // `image` as an 8-bit one-channel Mat for extraction: H x W uint8 is used in
 // place (no copy when C-contiguous), H x W x 3 BGR / x 4 BGRA is converted to
 // gray as the CLI converts decoded files. `keep` receives the array the Mat

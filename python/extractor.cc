@@ -81,7 +81,7 @@ class Extractor {
       throw py::value_error("patches must be N x " + std::to_string(size) + " x " + std::to_string(size) +
                             ", not of shape " + std::string(py::str(py::tuple(a.attr("shape")))));
     // The network's input is standardised floats: one copy, standardised in place.
-    auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    auto floats = CheckedArray<float, py::array::c_style | py::array::forcecast>(a, "patches");
     const size_t count = static_cast<size_t>(a.shape(0)), area = static_cast<size_t>(size) * size;
     std::vector<float> input(floats.data(), floats.data() + count * area);
     cv::Mat descriptors(static_cast<int>(count), network->model().descriptor_dim, CV_32F);

@@ -95,11 +95,7 @@ py::array Draw(const py::object& image_a, const py::object& keypoints_a, const p
   const std::vector<geodesc::Match> m = MatchesFrom(matches, py::none());
   std::vector<bool> flags(m.size(), true);  // no flags given: every match is an inlier
   if (!inliers.is_none()) {
-    auto f = py::array_t<bool, py::array::forcecast>::ensure(inliers);
-    if (!f || f.ndim() != 1 || static_cast<size_t>(f.shape(0)) != m.size()) {
-      PyErr_Clear();
-      throw py::value_error("inliers must be one bool per match");
-    }
+    const auto f = PerMatchArray<bool>(inliers, m.size(), "inliers", "be one bool");
     for (size_t i = 0; i < m.size(); ++i) flags[i] = f.at(i);
   }
   MatchDrawingOptions options;
