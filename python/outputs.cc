@@ -82,9 +82,8 @@ py::dict Reconstruct(const std::string& images, const std::string& out, const st
   if (ratio) o.export_options.matching.ratio = *ratio;
   else if (!paper_protocol)
     o.export_options.matching.ratio = WithFileErrors([&] { return DefaultMatchingRatio(o.export_options.extraction); });
-  if (guided) o.export_options.guided = *guided;
+  if (guided) o.export_options.verification.guided = *guided;
   if (refine) o.reconstruction.refine = *refine;
-  o.export_options.guided_matching.min_inliers = std::max(8, o.export_options.min_matches);
   ReconstructionPathResult r;
   {
     py::gil_scoped_release release;

@@ -66,8 +66,7 @@ py::dict MatchPairsShard(const std::string& features, const std::string& out, in
   o.pairs = pairs;
   o.min_matches = min_matches;
   o.shard = ShardFrom(index, count);
-  o.guided = guided;  // with match-pairs --guided's defaults
-  o.guided_matching.min_inliers = std::max(8, min_matches);
+  o.verification.guided = guided;  // with match-pairs --guided's defaults
   PairMatchingResult r;
   {
     py::gil_scoped_release release;

@@ -45,6 +45,7 @@ void RegisterEvalSfm(CLI::App* eval) {
                 "keep a's nearest neighbour in b without asking that a be b's too (the ratio test alone)");
   cmd->add_flag("--colmap-sift", args->colmap_sift,
                 "baseline: COLMAP's own SIFT feature_extractor + exhaustive_matcher instead of our features");
+  args->reconstruction.pair_verification.gate = false;  // the paper's protocol: COLMAP's verification alone
   args->reconstruction.Add(cmd);
   cmd->add_option("--mapping-runs", args->mapping_runs,
                   "verify and map this many times from the same features (COLMAP's RANSAC and mapper are not "
@@ -111,10 +112,12 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;
     j["refine"] = args->reconstruction.refine;
-    j["guided"] = args->reconstruction.guided.enabled;
-    if (args->reconstruction.guided.enabled) {
-      j["guided_min_inlier_ratio"] = args->reconstruction.guided.min_inlier_ratio;
-      j["guided_estimator"] = args->reconstruction.guided.estimator;
+    const PairVerificationFlags& pv = args->reconstruction.pair_verification;
+    j["guided"] = pv.guided;
+    j["pair_gate"] = pv.gate;
+    if (pv.gate) {
+      j["pair_gate_min_inlier_ratio"] = pv.gate_min_inlier_ratio;
+      j["pair_gate_estimator"] = pv.gate_estimator;
     }
     j["descriptor"] = r.method;
     if (!args->label.empty()) j["label"] = args->label;

@@ -18,7 +18,7 @@ void RegisterMatchPairs(CLI::App& app) {
     float ratio = -1;
     bool no_ratio = false;
     int min_matches = 15, threads = 0;
-    GuidedFlags guided;
+    PairVerificationFlags pair_verification;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -35,7 +35,7 @@ void RegisterMatchPairs(CLI::App& app) {
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_option("--threads", args->threads, "CPU threads of this process (0: all cores)")
       ->check(CLI::NonNegativeNumber);
-  args->guided.Add(cmd);
+  args->pair_verification.Add(cmd);
   cmd->callback([args] {
     LimitProcessThreads(args->threads);
     PairMatchingOptions options;
@@ -46,9 +46,8 @@ void RegisterMatchPairs(CLI::App& app) {
     // The default ratio is the descriptor's, read off the first feature file.
     const FeatureSet first =
         ReadFeatureFile(FeatureFilePath(args->features, FeatureDirectoryImages(args->features).front()));
-    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : DefaultRatio(first));
-    options.guided = args->guided.enabled;
-    options.guided_matching = args->guided.ToOptions(args->min_matches);
+    options.matching.ratio = args->ratio.Resolve(DefaultRatio(first));
+    options.verification = args->pair_verification.ToOptions();
     ProgressBar bar("match " + options.shard.ToString());
     options.progress = bar.callback();
     PairMatchingResult r = MatchPairsToFile(options, args->out);

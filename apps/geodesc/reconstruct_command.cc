@@ -29,7 +29,8 @@ void RegisterReconstruct(CLI::App& app) {
   const ReconstructionPathOptions defaults = ReconstructionPathDefaults();
   args->flags.contrast_threshold = defaults.export_options.extraction.detector.contrast_threshold;
   args->flags.max_keypoints = defaults.export_options.extraction.detector.max_keypoints;
-  args->reconstruction.guided.enabled = defaults.export_options.guided;
+  args->reconstruction.pair_verification.gate = defaults.export_options.verification.gate.enabled;
+  args->reconstruction.pair_verification.guided = defaults.export_options.verification.guided;
   args->reconstruction.refine = defaults.reconstruction.refine;
   CLI::App* cmd = app.add_subcommand(
       "reconstruct", "Photos to a sparse 3D model: features, matching, COLMAP verification and mapper, with the "
@@ -53,7 +54,8 @@ void RegisterReconstruct(CLI::App& app) {
       const SiftDetectorOptions reference;
       if (!cmd->count("--contrast-threshold")) flags.contrast_threshold = reference.contrast_threshold;
       if (!cmd->count("--max-keypoints")) flags.max_keypoints = reference.max_keypoints;
-      if (!cmd->count("--guided") && !cmd->count("--no-guided")) reconstruction.guided.enabled = false;
+      if (!cmd->count("--guided") && !cmd->count("--no-guided")) reconstruction.pair_verification.guided = false;
+      if (!cmd->count("--pair-gate") && !cmd->count("--no-pair-gate")) reconstruction.pair_verification.gate = false;
       if (!cmd->count("--refine") && !cmd->count("--no-refine")) reconstruction.refine = false;
     }
     o.export_options.extraction = flags.ToOptions();
@@ -68,7 +70,7 @@ void RegisterReconstruct(CLI::App& app) {
     std::fprintf(stderr, "reconstruct: %s, ratio %s, %s matching, %s\n",
                  args->paper ? "the paper's protocol" : "the reconstruction path's defaults",
                  o.export_options.matching.ratio > 0 ? std::to_string(o.export_options.matching.ratio).c_str() : "off",
-                 o.export_options.guided ? "guided" : "plain", o.reconstruction.refine ? "refined" : "not refined");
+                 o.export_options.verification.guided ? "guided" : "plain", o.reconstruction.refine ? "refined" : "not refined");
     const ReconstructionPathResult r = RunReconstructionPath(args->images, args->out, o, args->overwrite);
     match_bar.Finish();
     std::printf("database %s: %zu images, %zu keypoints, %zu/%zu pairs, %zu matches (extraction %.1f s, matching "

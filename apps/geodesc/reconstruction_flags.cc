@@ -33,39 +33,46 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
   cmd->add_flag("--refine,!--no-refine", refine,
                 "after mapping, colmap point_triangulator + bundle_adjuster on the largest model")
       ->capture_default_str();
-  if (with_matching) guided.Add(cmd);
+  if (with_matching) pair_verification.Add(cmd);
 }
 
-void GuidedFlags::Add(CLI::App* cmd) {
-  cmd->add_flag("--guided,!--no-guided", enabled,
-                "guided matching: each pair's fundamental matrix (RANSAC on its matches), then matching again "
-                "among keypoints within --guided-band px of each other's epipolar lines")
-      ->capture_default_str();
+namespace {
+std::string OnOff(bool on) { return on ? "on" : "off"; }
+}  // namespace
+
+void PairVerificationFlags::Add(CLI::App* cmd) {
+  cmd->add_flag("--pair-gate,!--no-pair-gate", gate,
+                "a pair's matches are kept only if its putative matches pass a two-view test: a fundamental "
+                "matrix (--pair-gate-estimator) with at least 15 inliers and --pair-gate-min-inlier-ratio of the "
+                "matches as inliers; unrelated photos fail it (default: " + OnOff(gate) + ")");
+  cmd->add_option("--pair-gate-min-inlier-ratio", gate_min_inlier_ratio,
+                  "the pair gate's minimum share of inliers (COLMAP's SiftMatching.min_inlier_ratio)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--pair-gate-estimator", gate_estimator,
+                  "the pair gate's fundamental matrix: magsac (OpenCV's MAGSAC++) | usac (USAC_ACCURATE) | ransac "
+                  "(classic RANSAC, a 7-point sample's F)")
+      ->check(CLI::IsMember({"magsac", "usac", "ransac"}))->capture_default_str();
+  cmd->add_flag("--guided,!--no-guided", guided,
+                "guided matching: on each pair that passes the pair gate, matching again among keypoints within "
+                "--guided-band px of each other's epipolar lines under the gate's fundamental matrix (default: " +
+                    OnOff(guided) + ")");
   cmd->add_option("--guided-band", band_px, "the epipolar band of --guided, pixels")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--guided-min-inlier-ratio", min_inlier_ratio,
-                  "--guided only guides a pair whose fundamental matrix has at least this share of its matches as "
-                  "inliers (0: every pair; COLMAP's SiftMatching.min_inlier_ratio is 0.25)")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--guided-estimator", estimator,
-                  "the fundamental matrix of --guided: ransac (classic RANSAC, a 7-point sample's F) | usac "
-                  "(OpenCV's USAC_ACCURATE, refitted to its inliers)")
-      ->check(CLI::IsMember({"ransac", "usac"}))->capture_default_str();
 }
 
-GuidedMatchOptions GuidedFlags::ToOptions(int min_matches) const {
-  GuidedMatchOptions o;
-  o.max_epipolar_error_px = band_px;
-  o.min_inlier_ratio = min_inlier_ratio;
-  o.verification.method = estimator == "ransac" ? RansacMethod::kRansac : RansacMethod::kUsacAccurate;
-  o.min_inliers = std::max(8, min_matches);
+PairVerificationOptions PairVerificationFlags::ToOptions() const {
+  PairVerificationOptions o;
+  o.gate.enabled = gate;
+  o.gate.min_inlier_ratio = gate_min_inlier_ratio;
+  o.gate.verification.method = ParseRansacMethod(gate_estimator);
+  o.guided = guided;
+  o.guided_matching.max_epipolar_error_px = band_px;
   o.Check();
   return o;
 }
 
 void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {
-  options->guided = guided.enabled;
-  options->guided_matching = guided.ToOptions(options->min_matches);
+  options->verification = pair_verification.ToOptions();
 }
 
 colmap::ReconstructionOptions ReconstructionFlags::ToOptions() const {

@@ -24,29 +24,32 @@ struct DatabaseFlags {
   void Apply(ColmapExportOptions* options, bool default_ratio = true) const;
 };
 
-// Guided matching after each pair's fundamental matrix (every command that
-// matches pairs: colmap-export, reconstruct, eval sfm, match-pairs).
-struct GuidedFlags {
-  bool enabled = false;
-  double band_px = 4;  // its epipolar band
-  double min_inlier_ratio = GuidedMatchOptions{}.min_inlier_ratio;  // pairs it guides
-  std::string estimator = "ransac";  // its fundamental matrix: ransac | usac
+// The pair gate and guided matching (matching/pair_gate.h) of every command
+// that matches pairs: colmap-export, reconstruct, eval sfm, match-pairs. The
+// defaults shown by --help are the values the fields hold when Add is called.
+struct PairVerificationFlags {
+  bool gate = PairGateOptions{}.enabled;
+  double gate_min_inlier_ratio = PairGateOptions{}.min_inlier_ratio;
+  std::string gate_estimator = "magsac";  // magsac | usac | ransac
+  bool guided = false;
+  double band_px = GuidedMatchOptions{}.max_epipolar_error_px;  // the guided epipolar band
 
-  // --guided / --no-guided, --guided-band, --guided-min-inlier-ratio, --guided-estimator
+  // --pair-gate / --no-pair-gate, --pair-gate-min-inlier-ratio, --pair-gate-estimator,
+  // --guided / --no-guided, --guided-band
   void Add(CLI::App* cmd);
-  // The options (ratio and mutual check are the unconstrained matching's, set by the caller).
-  GuidedMatchOptions ToOptions(int min_matches) const;
+  // The options (the guided ratio and mutual check are the unconstrained matching's, set later).
+  PairVerificationOptions ToOptions() const;
 };
 
 struct ReconstructionFlags {
   std::vector<std::string> verification, mapper;  // "Section.name=value"
   bool refine = false;
-  GuidedFlags guided;
+  PairVerificationFlags pair_verification;
 
   // with_matching: also the guided-matching flags (commands that match).
   void Add(CLI::App* cmd, bool with_matching = true);
   colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
-  void ApplyMatching(ColmapExportOptions* options) const;  // --guided
+  void ApplyMatching(ColmapExportOptions* options) const;  // the pair gate and --guided
 };
 
 }  // namespace geodesc::cli

@@ -12,6 +12,13 @@ GeometryModel ParseGeometryModel(const std::string& name) {
   throw Error("unknown geometry '" + name + "' (expected fundamental or homography)");
 }
 
+RansacMethod ParseRansacMethod(const std::string& name) {
+  if (name == "ransac") return RansacMethod::kRansac;
+  if (name == "usac") return RansacMethod::kUsacAccurate;
+  if (name == "magsac") return RansacMethod::kMagsac;
+  throw Error("unknown estimator '" + name + "' (expected ransac, usac or magsac)");
+}
+
 void VerificationOptions::Check() const {
   geodesc::Check(threshold_px > 0, "RANSAC threshold must be positive");
   geodesc::Check(confidence > 0 && confidence < 1, "RANSAC confidence must be in (0, 1)");
@@ -34,13 +41,14 @@ VerificationResult VerifyMatches(const Keypoints& a, const Keypoints& b,
   }
   cv::Mat mask;
   // OpenCV's method constants are of different unnamed enums: pick them as ints.
-  const bool usac = options.method == RansacMethod::kUsacAccurate;
-  if (options.model == GeometryModel::kFundamental) {
-    const int method = usac ? static_cast<int>(cv::USAC_ACCURATE) : static_cast<int>(cv::FM_RANSAC);
+  const bool fundamental = options.model == GeometryModel::kFundamental;
+  int method = fundamental ? static_cast<int>(cv::FM_RANSAC) : static_cast<int>(cv::RANSAC);
+  if (options.method == RansacMethod::kUsacAccurate) method = cv::USAC_ACCURATE;
+  if (options.method == RansacMethod::kMagsac) method = cv::USAC_MAGSAC;
+  if (fundamental) {
     result.model = cv::findFundamentalMat(pa, pb, method, options.threshold_px, options.confidence,
                                           options.max_iterations, mask);
   } else {
-    const int method = usac ? static_cast<int>(cv::USAC_ACCURATE) : static_cast<int>(cv::RANSAC);
     result.model = cv::findHomography(pa, pb, method, options.threshold_px, mask, options.max_iterations,
                                       options.confidence);
   }

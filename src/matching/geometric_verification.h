@@ -19,7 +19,12 @@ GeometryModel ParseGeometryModel(const std::string& name);  // "fundamental" | "
 // threshold on the others. kUsacAccurate: OpenCV's USAC (graph-cut RANSAC with
 // local optimisation, the model refitted to its inliers): a far more accurate
 // F, which guided matching needs (its band is the F's epipolar lines).
-enum class RansacMethod { kRansac, kUsacAccurate };
+// kMagsac: OpenCV's MAGSAC++ (USAC_MAGSAC: inliers weighted over a range of
+// noise scales up to the threshold, so no single threshold decides them), the
+// estimator of the pair gate (matching/pair_gate.h).
+enum class RansacMethod { kRansac, kUsacAccurate, kMagsac };
+// "ransac" | "usac" | "magsac"
+RansacMethod ParseRansacMethod(const std::string& name);
 
 struct VerificationOptions {
   GeometryModel model = GeometryModel::kFundamental;

@@ -12,12 +12,6 @@ void GuidedMatchOptions::Check() const {
   geodesc::Check(max_epipolar_error_px > 0 && std::isfinite(max_epipolar_error_px),
                  "guided matching: the epipolar band must be positive");
   geodesc::Check(std::isfinite(ratio), "guided matching: ratio must be finite");
-  geodesc::Check(min_inliers >= 8, "guided matching: at least 8 inliers are needed for a fundamental matrix");
-  geodesc::Check(min_inlier_ratio >= 0 && min_inlier_ratio <= 1,
-                 "guided matching: the minimum inlier ratio must be in [0, 1]");
-  geodesc::Check(verification.model == GeometryModel::kFundamental,
-                 "guided matching: needs a fundamental matrix");
-  verification.Check();
 }
 
 namespace {
@@ -118,17 +112,6 @@ std::vector<Match> MatchAlongEpipolarLines(const cv::Mat& a, const cv::Mat& b, c
     matches.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(j), std::sqrt(a_d1[i])});
   }
   return matches;
-}
-
-std::vector<Match> GuidedMatch(const cv::Mat& a, const cv::Mat& b, const Keypoints& ka, const Keypoints& kb,
-                               const std::vector<Match>& putative, const GuidedMatchOptions& options) {
-  options.Check();
-  if (static_cast<int>(putative.size()) < options.min_inliers) return putative;
-  const VerificationResult v = VerifyMatches(ka, kb, putative, options.verification);
-  if (v.model.empty() || static_cast<int>(v.num_inliers) < options.min_inliers) return putative;
-  if (static_cast<double>(v.num_inliers) < options.min_inlier_ratio * static_cast<double>(putative.size()))
-    return putative;
-  return MatchAlongEpipolarLines(a, b, ka, kb, v.model, options);
 }
 
 }  // namespace geodesc

@@ -1,5 +1,6 @@
 // Guided matching (COLMAP's SiftMatching.guided_matching, Hartley & Zisserman
-// §11.9): once a pair's fundamental matrix is known, match again among the
+// §11.9): once a pair's fundamental matrix is known (the pair gate's,
+// matching/pair_gate.h), match again among the
 // candidates that lie within a few pixels of each other's epipolar lines. The
 // band removes most of the look-alikes that made the ratio test reject a true
 // match in the unconstrained search, so a pair gains matches, and tracks gain
@@ -10,7 +11,6 @@
 #include <vector>
 
 #include "features/keypoint.h"
-#include "matching/geometric_verification.h"
 #include "matching/matcher.h"
 
 namespace geodesc {
@@ -21,20 +21,6 @@ struct GuidedMatchOptions {
   // Ratio test and mutual check among the candidates inside the band.
   float ratio = 0.89f;
   bool mutual = true;
-  // The fundamental matrix: RANSAC on the unconstrained matches, kept only
-  // with at least this many inliers and this share of the matches as inliers
-  // (otherwise the pair keeps those matches).
-  // Classic RANSAC's F is its best 7-point sample's; USAC's (RansacMethod::
-  // kUsacAccurate) is refitted to its inliers and far more accurate away from
-  // them. A weak F's band admits wrong matches that the same geometry then
-  // "verifies". Gating at COLMAP's min_inlier_ratio (0.25) and USAC halve the
-  // verified matches off the true epipolar lines on the Strecha scenes, but
-  // gave fewer points on the selection scene and no better cameras, so the
-  // defaults are the reconstruction study's best row: classic RANSAC, no gate
-  // (docs/results/reconstruction/CONCLUSION.md).
-  VerificationOptions verification;
-  int min_inliers = 15;
-  double min_inlier_ratio = 0;
   void Check() const;
 };
 
@@ -44,11 +30,5 @@ struct GuidedMatchOptions {
 std::vector<Match> MatchAlongEpipolarLines(const cv::Mat& a, const cv::Mat& b, const Keypoints& ka,
                                            const Keypoints& kb, const cv::Mat& fundamental,
                                            const GuidedMatchOptions& options);
-
-// `putative`: the pair's unconstrained matches. Estimates F from them and
-// returns the guided matches, or `putative` itself where F is not found with
-// options.min_inliers inliers and options.min_inlier_ratio of the putative matches.
-std::vector<Match> GuidedMatch(const cv::Mat& a, const cv::Mat& b, const Keypoints& ka, const Keypoints& kb,
-                               const std::vector<Match>& putative, const GuidedMatchOptions& options);
 
 }  // namespace geodesc

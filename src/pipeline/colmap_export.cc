@@ -119,15 +119,14 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
   std::vector<cv::Mat> descriptors;
   for (const FeatureSet& f : result.features) descriptors.push_back(FloatDescriptors(f));
   std::vector<IndexedPairMatches> matched;
-  GuidedMatchOptions guided = options.guided_matching;
-  guided.ratio = options.matching.ratio;
-  guided.mutual = options.matching.mutual;
+  const PairVerificationOptions verification = WithMatchingOf(options.verification, options.matching);
   for (size_t k = 0; k < pairs.size(); ++k) {
     auto [i, j] = pairs[k];
     std::vector<Match> m = MatchDescriptors(descriptors[i], descriptors[j], options.matching);
-    if (options.guided)
-      m = GuidedMatch(descriptors[i], descriptors[j], result.features[i].keypoints, result.features[j].keypoints,
-                      m, guided);
+    const bool had_matches = static_cast<int>(m.size()) >= options.min_matches;
+    m = VerifiedPairMatches(descriptors[i], descriptors[j], result.features[i].keypoints,
+                            result.features[j].keypoints, std::move(m), verification);
+    if (had_matches && m.empty()) ++result.pairs_gated_out;
     if (static_cast<int>(m.size()) >= options.min_matches) {
       result.matches += m.size();
       matched.push_back({i, j, std::move(m)});

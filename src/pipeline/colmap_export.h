@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "describe/feature_extractor.h"
-#include "matching/guided_matching.h"
+#include "matching/pair_gate.h"
 #include "matching/matcher.h"
 #include "util/progress.h"
 
@@ -20,10 +20,10 @@ namespace geodesc {
 struct ColmapExportOptions {
   ExtractionOptions extraction;
   MatchOptions matching;          // ratio <= 0: no ratio test
-  // Guided matching after each pair's fundamental matrix (matching/guided_matching.h);
-  // its ratio and mutual check are set from `matching` by ExportToColmap.
-  bool guided = false;
-  GuidedMatchOptions guided_matching;
+  // Each pair's putative matches through the pair gate, then (guided) guided
+  // matching in its F's band (matching/pair_gate.h); the guided ratio and
+  // mutual check are set from `matching` by ExportToColmap.
+  PairVerificationOptions verification;
   std::string pairs = "exhaustive";  // see SelectImagePairs
   bool single_camera = false;     // one shared camera (same size images)
   int min_matches = 15;           // pairs with fewer are dropped (ETH protocol)
@@ -38,6 +38,7 @@ struct ColmapExportResult {
   std::vector<FeatureSet> features;    // per image
   size_t keypoints = 0;
   size_t pairs_tried = 0, pairs_written = 0, matches = 0;
+  size_t pairs_gated_out = 0;          // pairs with matches that the pair gate refused
   std::string pairs_path;              // "<database>.pairs.txt": the pairs that have matches
   std::string model_id, model_name;    // the GeoDesc model that described them; empty for SIFT
   double extract_seconds = 0, match_seconds = 0;

@@ -19,7 +19,7 @@ void PairMatchingOptions::Check() const {
   geodesc::Check(!features_dir.empty(), "no feature directory given");
   geodesc::Check(min_matches >= 0, "min_matches must be >= 0");
   geodesc::Check(cached_images >= 2, "at least two feature sets must fit in the cache");
-  if (guided) guided_matching.Check();
+  verification.Check();
 }
 
 namespace {
@@ -82,16 +82,13 @@ PairMatchingResult MatchPairsToFile(const PairMatchingOptions& options, const st
   const std::vector<size_t> mine = ShardIndices(pairs.size(), options.shard);
   result.pairs_assigned = mine.size();
   FeatureCache cache(options.features_dir, names, options.cached_images);
-  GuidedMatchOptions guided = options.guided_matching;
-  guided.ratio = options.matching.ratio;
-  guided.mutual = options.matching.mutual;
+  const PairVerificationOptions verification = WithMatchingOf(options.verification, options.matching);
   std::vector<PairMatches> written;
   for (size_t k = 0; k < mine.size(); ++k) {
     auto [i, j] = pairs[mine[k]];
     const std::shared_ptr<const CachedFeatures> a = cache.Get(i), b = cache.Get(j);
     std::vector<Match> m = MatchDescriptors(a->descriptors, b->descriptors, options.matching);
-    if (options.guided)
-      m = GuidedMatch(a->descriptors, b->descriptors, a->keypoints, b->keypoints, m, guided);
+    m = VerifiedPairMatches(a->descriptors, b->descriptors, a->keypoints, b->keypoints, std::move(m), verification);
     if (static_cast<int>(m.size()) >= options.min_matches) {
       result.matches += m.size();
       written.push_back({names[i], names[j], std::move(m)});

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "matching/guided_matching.h"
+#include "matching/pair_gate.h"
 #include "matching/matcher.h"
 #include "pipeline/shard.h"
 #include "util/progress.h"
@@ -20,10 +20,9 @@ struct PairMatchingOptions {
   std::string features_dir;          // <image name>.gdf per image
   std::string pairs = "exhaustive";  // a SelectImagePairs scheme or a pairs file
   MatchOptions matching;             // ratio <= 0: no ratio test
-  // Guided matching after each pair's fundamental matrix, as colmap-export
-  // --guided (its ratio and mutual check are `matching`'s).
-  bool guided = false;
-  GuidedMatchOptions guided_matching;
+  // The pair gate and guided matching, as colmap-export's (the guided ratio
+  // and mutual check are `matching`'s).
+  PairVerificationOptions verification;
   int min_matches = 15;              // pairs with fewer are not written (as colmap-export)
   Shard shard;
   size_t cached_images = 64;         // feature sets kept in memory at once

@@ -9,7 +9,7 @@ namespace fs = std::filesystem;
 
 void ReconstructionPathOptions::Check() const {
   export_options.matching.Check();
-  if (export_options.guided) export_options.guided_matching.Check();
+  export_options.verification.Check();
   reconstruction.Check();
 }
 
@@ -25,7 +25,7 @@ ReconstructionPathOptions ReconstructionPathDefaults() {
   // The ratio is the descriptor's own (DefaultMatchingRatio), set by the caller
   // once the descriptor is known; guided matching recovers what it rejects
   // (on entry-P10: 1.56x the points of the ratio test alone).
-  o.export_options.guided = true;
+  o.export_options.verification.guided = true;
   // Refinement (point_triangulator + bundle_adjuster) lost points on entry-P10
   // (18,826 against 18,858, reprojection 0.48 against 0.45 px): off.
   o.reconstruction.refine = false;
@@ -34,6 +34,7 @@ ReconstructionPathOptions ReconstructionPathDefaults() {
 
 ReconstructionPathOptions PaperProtocol() {
   ReconstructionPathOptions o;
+  o.export_options.verification.gate.enabled = false;  // COLMAP's verification alone
   o.export_options.matching.ratio = 0;  // mutual nearest neighbours only
   return o;
 }

@@ -1,7 +1,9 @@
 #include "matching/guided_matching.h"
+#include "matching/pair_gate.h"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -91,25 +93,32 @@ TEST(GuidedMatching, BandWidthDecides) {
   EXPECT_EQ(CountTrue(MatchAlongEpipolarLines(v.a, v.b, v.ka, v.kb, kRowF, o)), 200u);
 }
 
-TEST(GuidedMatching, EstimatesTheGeometryFromThePutativeMatches) {
+TEST(PairGate, GuidesInTheBandOfItsOwnFundamentalMatrix) {
   const TwoViews v = MakeTwoViews(300, 25, 3);
   // Putative matches: the true ones of every third point (what a strict ratio test keeps).
   std::vector<Match> putative;
   for (uint32_t i = 0; i < 300; i += 3) putative.push_back({i, i, 0});
-  GuidedMatchOptions o;
-  o.ratio = 0.8f;
-  o.verification.threshold_px = 1;
-  const std::vector<Match> guided = GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o);
+  PairVerificationOptions o;
+  o.guided = true;
+  o.guided_matching.ratio = 0.8f;
+  o.gate.verification.threshold_px = 1;
+  const std::vector<Match> guided = VerifiedPairMatches(v.a, v.b, v.ka, v.kb, putative, o);
   EXPECT_GE(CountTrue(guided), 290u);
   EXPECT_LE(guided.size() - CountTrue(guided), 3u);
-  // Too few putative matches for a fundamental matrix: they come back as they are.
+  // Without guiding, a pair that passes keeps its putative matches as they are.
+  o.guided = false;
+  EXPECT_EQ(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, putative, o).size(), putative.size());
+  // Fewer putative matches than the gate's 15 inliers: the pair contributes nothing.
   const std::vector<Match> few(putative.begin(), putative.begin() + 10);
-  const std::vector<Match> back = GuidedMatch(v.a, v.b, v.ka, v.kb, few, o);
-  ASSERT_EQ(back.size(), few.size());
-  for (size_t k = 0; k < few.size(); ++k) EXPECT_EQ(back[k].a, few[k].a);
+  EXPECT_TRUE(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, few, o).empty());
+  // A disabled gate passes every pair as it is (COLMAP's verification alone decides).
+  o.gate.enabled = false;
+  EXPECT_EQ(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, few, o).size(), few.size());
+  o.guided = true;
+  EXPECT_THROW(o.Check(), Error);  // guiding needs the gate's F
 }
 
-TEST(GuidedMatching, AWeakGeometryDoesNotGuide) {
+TEST(PairGate, InlierRatioDecides) {
   const TwoViews v = MakeTwoViews(300, 25, 7);
   // 100 true matches among 300 putative ones (every third; the rest pair a
   // point with a random other): F is found, on a third of the matches.
@@ -121,19 +130,44 @@ TEST(GuidedMatching, AWeakGeometryDoesNotGuide) {
     while (i % 3 != 0 && j == i) j = other(rng);
     putative.push_back({i, j, 0});
   }
-  GuidedMatchOptions o;
-  o.ratio = 0.8f;
-  o.verification.threshold_px = 1;
-  // A gate at a quarter guides it: the band recovers the true matches.
-  o.min_inlier_ratio = 0.25;
-  EXPECT_GE(CountTrue(GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o)), 250u);
-  // Asking for half: the pair keeps its putative matches as they are.
-  o.min_inlier_ratio = 0.5;
-  const std::vector<Match> kept = GuidedMatch(v.a, v.b, v.ka, v.kb, putative, o);
-  ASSERT_EQ(kept.size(), putative.size());
-  for (size_t k = 0; k < kept.size(); ++k) EXPECT_EQ(kept[k].b, putative[k].b);
-  o.min_inlier_ratio = 1.5;
+  PairVerificationOptions o;
+  o.guided = true;
+  o.guided_matching.ratio = 0.8f;
+  o.gate.verification.threshold_px = 1;
+  // At COLMAP's quarter it passes: the band recovers the true matches.
+  EXPECT_GE(CountTrue(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, putative, o)), 250u);
+  // Asking for half: the pair is dropped, not kept unverified.
+  o.gate.min_inlier_ratio = 0.5;
+  EXPECT_TRUE(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, putative, o).empty());
+  o.gate.min_inlier_ratio = 1.5;
   EXPECT_THROW(o.Check(), Error);
+}
+
+TEST(PairGate, UnrelatedViewsFailForEveryEstimator) {
+  // Two unrelated images: keypoints anywhere, matched at random (a few
+  // hundred ratio-test matches of look-alikes). A fundamental matrix always
+  // collects some chance inliers within 4 px; the inlier ratio keeps them out.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> x(0, 1600), y(0, 1067);
+  Keypoints ka, kb;
+  std::vector<Match> putative;
+  for (uint32_t i = 0; i < 300; ++i) {
+    Keypoint p, q;
+    p.x = x(rng), p.y = y(rng), q.x = x(rng), q.y = y(rng);
+    ka.push_back(p);
+    kb.push_back(q);
+    putative.push_back({i, i, 0});
+  }
+  for (RansacMethod method : {RansacMethod::kMagsac, RansacMethod::kUsacAccurate, RansacMethod::kRansac}) {
+    PairGateOptions o;
+    o.verification.method = method;
+    const PairGateResult r = GatePair(ka, kb, putative, o);
+    EXPECT_FALSE(r.passed);
+    // Chance alone reaches COLMAP's 15 inliers: without the ratio it would pass.
+    std::printf("[ chance   ] estimator %d: %zu of 300 inliers\n", static_cast<int>(method), r.num_inliers);
+    o.min_inlier_ratio = 0;
+    EXPECT_EQ(GatePair(ka, kb, putative, o).passed, r.num_inliers >= 15);
+  }
 }
 
 TEST(GuidedMatching, RejectsBadInput) {
@@ -141,9 +175,9 @@ TEST(GuidedMatching, RejectsBadInput) {
   GuidedMatchOptions o;
   o.max_epipolar_error_px = 0;
   EXPECT_THROW(MatchAlongEpipolarLines(v.a, v.b, v.ka, v.kb, kRowF, o), Error);
-  o = GuidedMatchOptions{};
-  o.verification.model = GeometryModel::kHomography;
-  EXPECT_THROW(o.Check(), Error);
+  PairGateOptions gate;
+  gate.verification.model = GeometryModel::kHomography;
+  EXPECT_THROW(gate.Check(), Error);
   o = GuidedMatchOptions{};
   EXPECT_THROW(MatchAlongEpipolarLines(v.a, v.b, v.ka, v.kb, cv::Mat::eye(2, 2, CV_64F), o), Error);
   Keypoints short_kb(v.kb.begin(), v.kb.end() - 1);

@@ -42,7 +42,7 @@ TEST(ReconstructionPath, GuidedMatchingAndRefinementOnARenderedScene) {
   o.extraction.detector.max_keypoints = 1500;
   o.matching.ratio = 0.8f;
   const ColmapExportResult plain = ExportToColmap(dir / "plain.db", dir / "images", o);
-  o.guided = true;
+  o.verification.guided = true;
   const ColmapExportResult guided = ExportToColmap(dir / "guided.db", dir / "images", o);
   std::printf("[ matches  ] plain %zu, guided %zu\n", plain.matches, guided.matches);
   EXPECT_GT(guided.matches, plain.matches + plain.matches / 20);

@@ -89,7 +89,7 @@ TEST_F(ShardedColmap, ShardsAndMergeGiveTheSingleProcessDatabase) {
       PairMatchingOptions m;
       m.features_dir = dir_ / "features";
       m.matching.ratio = 0.8f;
-      m.guided = guided;
+      m.verification.guided = guided;
       m.shard = {k, 3};
       m.cached_images = 2;  // evictions inside a shard
       match_files.push_back(dir_ / (tag + std::to_string(k) + ".gdmatches"));
@@ -107,7 +107,7 @@ TEST_F(ShardedColmap, ShardsAndMergeGiveTheSingleProcessDatabase) {
     ColmapExportOptions single;
     single.extraction = extraction_;
     single.matching.ratio = 0.8f;
-    single.guided = guided;
+    single.verification.guided = guided;
     ColmapExportResult one = ExportToColmap(dir_ / (tag + "-single.db"), dir_ / "images", single);
     EXPECT_EQ(merged.pairs, one.pairs_written);
     EXPECT_EQ(merged.matches, one.matches);
