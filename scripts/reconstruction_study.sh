@@ -8,7 +8,7 @@
 # docs/results/reconstruction`) tables them in docs/RESULTS.md.
 # On scenes with ground-truth cameras, `geodesc eval consistency` measures each record's verified
 # matches and tracks against the true epipolar lines: <scene>/consistency/<row>-<descriptor>.json.
-# Resumable: a row whose JSON exists is kept, so the next session re-runs this to go on.
+# Resumable: a row whose JSON exists is kept, so running it again goes on where it stopped.
 #   usage: scripts/reconstruction_study.sh [SCENE...]   (default: entry-P10 fountain-P11 herzjesu-P8)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (default work/reconstruction), ROWS (only these rows),
 #          PLOT_ROWS (rows that get a model-view picture; default "colmap refine")

@@ -25,7 +25,7 @@ for d in "$here"/work/scenes/*/dataset; do
 done
 [ ${#data[@]} -gt 0 ] || { echo "no prepared scenes: run scripts/prepare_training_data.sh" >&2; exit 1; }
 # Round robin in chunks of one validation interval, so that an interrupted
-# session still leaves all three runs at (nearly) the same step.
+# run still leaves all three runs at (nearly) the same step.
 for ((stop = chunk; stop < until + chunk; stop += chunk)); do
   [ $stop -gt $until ] && stop=$until
   for n in $configs; do
