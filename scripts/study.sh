@@ -9,7 +9,7 @@
 # preparation of the scenes, one JSON per benchmark) and
 # scripts/results_report.sh tables it in docs/RESULTS.md.
 # Resumable: a killed run continues from its checkpoint, and finished
-# evaluations are kept, so the next session re-runs this to go on.
+# evaluations are kept, so running it again goes on where it stopped.
 #   usage: scripts/study.sh [ROW...]   (default: every row, in file order)
 #   env:   STUDY_STEPS (default: the reference's "steps"), GEODESC_BIN (default build/geodesc),
 #          WORK (default work), UNTIL (stop each run at this step for now)
