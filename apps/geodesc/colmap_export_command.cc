@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "colmap/colmap_runner.h"
 #include "colmap/reconstruct.h"
 #include "commands.h"
 #include "extraction_flags.h"
@@ -44,6 +45,11 @@ void RegisterColmapExport(CLI::App& app) {
       std::error_code ec;
       Check(out.empty() || args->overwrite || !fs::exists(out, ec),
             out + ": exists already (pass --overwrite to replace it)");
+    }
+    // The mapping comes after the whole export: what would stop it fails now.
+    if (!args->reconstruct.empty()) {
+      colmap::CheckMapperOutputDirectory(args->reconstruct);
+      colmap::FindColmap();
     }
     const colmap::ReconstructionOptions reconstruction = args->reconstruction.ToOptions();
     ColmapExportOptions options;

@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "commands.h"
 #include "extraction_flags.h"
@@ -7,6 +8,7 @@
 #include "features/hloc_feature_file.h"
 #include "image/image_io.h"
 #include "pipeline/feature_directory.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -53,6 +55,10 @@ void RegisterExtract(CLI::App& app) {
     options.out_dir = args->out;
     if (!args->shard.empty()) options.shard = ParseShard(args->shard);
     options.skip_existing = args->skip_existing;
+    // A failed run must not leave an empty --out behind; a directory that was
+    // already there stays.
+    std::optional<OutputDirectory> out_dir;
+    if (!args->out.empty()) out_dir.emplace(args->out);
     std::unique_ptr<HlocFeatureWriter> hloc;
     if (!args->hloc.empty()) hloc = std::make_unique<HlocFeatureWriter>(args->hloc);
     ProgressBar bar("extract" + (options.shard.whole() ? std::string() : " " + options.shard.ToString()));
@@ -60,6 +66,7 @@ void RegisterExtract(CLI::App& app) {
     FeatureDirectoryResult r = ExtractFeatureDirectory(options, hloc.get(), names);
     bar.Finish();
     if (hloc) hloc->Commit();
+    if (out_dir) out_dir->Keep();
     std::cout << "extracted " << r.extracted << " images (" << r.keypoints << " keypoints)";
     if (!options.shard.whole()) std::cout << ", shard " << options.shard.ToString() << " of " << r.assigned << " images";
     if (r.kept) std::cout << ", " << r.kept << " kept (valid files already there)";

@@ -28,14 +28,14 @@ bool IsSubModelName(const std::string& name) {
          std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
+}  // namespace
+
 void CheckPairName(const std::string& name, const std::string& path) {
   Check(!name.empty(), path + ": empty image name in pair list");
   Check(name.find_first_of(" \t\r\n") == std::string::npos,
         path + ": image name '" + name +
             "' contains whitespace, which COLMAP's pair list cannot hold");
 }
-
-}  // namespace
 
 std::string FindColmapOrEmpty() { return FindExecutable("colmap"); }
 
@@ -73,6 +73,15 @@ void WriteMatchedPairsFile(const Database& database, const std::string& path) {
     pairs.emplace_back(name_of(pair.image_id1), name_of(pair.image_id2));
   }
   WritePairsFile(path, pairs);
+}
+
+void CheckMapperOutputDirectory(const std::string& output_dir) {
+  std::error_code ec;
+  Check(!fs::exists(output_dir, ec) || fs::is_directory(output_dir, ec),
+        output_dir + ": exists and is not a directory");
+  // Stale sub-models would be indistinguishable from this run's.
+  Check(ListSubModels(output_dir).empty(),
+        output_dir + ": already holds mapper sub-models; remove them or use another directory");
 }
 
 std::vector<std::string> ListSubModels(const std::string& output_dir) {
@@ -136,12 +145,10 @@ std::vector<std::string> ColmapRunner::Mapper(const std::string& database,
                                               const std::string& output_dir, const Args& extra) {
   Check(fs::is_regular_file(database), database + ": no such database file");
   Check(fs::is_directory(image_dir), image_dir + ": no such image directory");
+  CheckMapperOutputDirectory(output_dir);
   std::error_code ec;
   fs::create_directories(output_dir, ec);
   Check(fs::is_directory(output_dir, ec), output_dir + ": cannot create mapper output directory");
-  // Stale sub-models would be indistinguishable from this run's.
-  Check(ListSubModels(output_dir).empty(),
-        output_dir + ": already holds mapper sub-models; remove them or use another directory");
   Run("mapper", Concat(Concat(kCommonArgs, {"--database_path", database, "--image_path", image_dir,
                                             "--output_path", output_dir}),
                        extra));

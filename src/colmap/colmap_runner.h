@@ -22,12 +22,19 @@ std::string FindColmapOrEmpty();
 // for names COLMAP cannot parse (empty, or containing whitespace).
 void WritePairsFile(const std::string& path,
                     const std::vector<std::pair<std::string, std::string>>& pairs);
+// Throws Error naming the pairs file `path` if COLMAP could not read image
+// `name` in it (as WritePairsFile does): for checks before the work.
+void CheckPairName(const std::string& name, const std::string& path);
 // The pairs file for every image pair that has a row in `database`'s matches table.
 void WriteMatchedPairsFile(const Database& database, const std::string& path);
 
 // The mapper's sub-model directories under `output_dir` ("0", "1", ...), in
 // numeric order; empty if there are none.
 std::vector<std::string> ListSubModels(const std::string& output_dir);
+
+// Throws Error naming `output_dir` unless Mapper can write its sub-models
+// there: not a file, and no sub-models of an earlier run in it.
+void CheckMapperOutputDirectory(const std::string& output_dir);
 
 class ColmapRunner {
  public:

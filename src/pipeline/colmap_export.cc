@@ -18,6 +18,19 @@
 namespace geodesc {
 namespace fs = std::filesystem;
 
+namespace {
+
+std::string PairsPathFor(const std::string& database_path) { return database_path + ".pairs.txt"; }
+
+// `message` with the temporary file's name replaced by the user's path.
+std::string WithUserPath(std::string message, const std::string& temp, const std::string& path) {
+  for (size_t at = 0; (at = message.find(temp, at)) != std::string::npos; at += path.size())
+    message.replace(at, temp.size(), path);
+  return message;
+}
+
+}  // namespace
+
 std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
   if (features.quantized() && IsLearned(features.kind))
     return std::vector<uint8_t>(features.descriptors.datastart, features.descriptors.dataend);
@@ -34,12 +47,29 @@ std::vector<uint8_t> DatabaseDescriptors(const FeatureSet& features) {
   return out;
 }
 
+void CheckColmapDatabaseOutputs(const std::string& database_path, const std::vector<std::string>& images) {
+  const std::string pairs_path = PairsPathFor(database_path);
+  CheckCanWrite(database_path);
+  CheckCanWrite(pairs_path);
+  for (const std::string& name : images) colmap::CheckPairName(name, pairs_path);
+  // Replacing a database another process is writing would lose its work (and
+  // its -wal file would be replayed into ours).
+  colmap::CheckNotLocked(database_path, 2000);
+}
+
 std::string WriteColmapDatabase(const std::string& database_path, const std::vector<std::string>& images,
                                 const std::function<FeatureSet(size_t)>& features_of,
                                 const std::vector<IndexedPairMatches>& matched, bool single_camera) {
+  CheckColmapDatabaseOutputs(database_path, images);
   // Write everything into a temporary database, then rename it into place.
-  std::string temp = TempPathFor(database_path);
-  const std::string pairs_path = database_path + ".pairs.txt";
+  const std::string temp = TempPathFor(database_path);
+  const std::string pairs_path = PairsPathFor(database_path);
+  bool pairs_written = false;
+  auto discard = [&] {
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::remove((temp + suffix).c_str());
+    // A pairs list without its database would mislead matches_importer.
+    if (pairs_written) std::remove(pairs_path.c_str());
+  };
   try {
     colmap::Database db = colmap::Database::Create(temp);
     colmap::Transaction transaction(db);
@@ -75,17 +105,19 @@ std::string WriteColmapDatabase(const std::string& database_path, const std::vec
     std::vector<std::pair<std::string, std::string>> names;
     names.reserve(matched.size());
     for (const IndexedPairMatches& p : matched) names.emplace_back(images[p.i], images[p.j]);
-    std::string pairs_temp = TempPathFor(pairs_path);
-    colmap::WritePairsFile(pairs_temp, names);
-    CommitTempFile(pairs_temp, pairs_path);
+    colmap::WritePairsFile(pairs_path, names);
+    pairs_written = true;
     colmap::CheckNotLocked(database_path, 2000);
     // A closed database leaves no -wal/-shm; any still there belong to a
     // writer that died and must not be applied to the new file.
     std::error_code ec;
     for (const char* suffix : {"-wal", "-shm", "-journal"}) fs::remove(database_path + suffix, ec);
     CommitTempFile(temp, database_path);
+  } catch (const Error& e) {
+    discard();
+    throw Error(WithUserPath(e.what(), temp, database_path));
   } catch (...) {
-    std::remove(temp.c_str());
+    discard();
     throw;
   }
   return pairs_path;
@@ -94,12 +126,13 @@ std::string WriteColmapDatabase(const std::string& database_path, const std::vec
 ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
                                   const ColmapExportOptions& options) {
   options.matching.Check();
-  // Replacing a database another process is writing would lose its work (and
-  // its -wal file would be replayed into ours): fail now, before the long part.
-  colmap::CheckNotLocked(database_path, 2000);
   ColmapExportResult result;
   std::vector<std::string> paths = ListImages(image_dir);
   for (const std::string& p : paths) result.images.push_back(fs::path(p).filename().string());
+  // Every output is checked now, not after the extraction.
+  CheckColmapDatabaseOutputs(database_path, result.images);
+  for (const std::string& hloc : {options.hloc_features, options.hloc_matches})
+    if (!hloc.empty()) CheckCanWrite(hloc);
 
   Timer timer;
   FeatureExtractor extractor(options.extraction);
@@ -108,7 +141,7 @@ ColmapExportResult ExportToColmap(const std::string& database_path, const std::s
     result.model_name = network->model().name();
   }
   for (size_t i = 0; i < paths.size(); ++i) {
-    result.features.push_back(extractor.Extract(LoadGrayImage(paths[i])));
+    result.features.push_back(extractor.Extract(LoadGrayImage(paths[i], 16, options.extraction.max_image_pixels)));
     result.keypoints += result.features.back().size();
     if (options.extract_progress) options.extract_progress(i + 1, paths.size());
   }

@@ -44,8 +44,17 @@ struct ColmapExportResult {
   double extract_seconds = 0, match_seconds = 0;
 };
 
+// Checks every output (CheckColmapDatabaseOutputs, the hloc files) before the
+// first image is read.
 ColmapExportResult ExportToColmap(const std::string& database_path, const std::string& image_dir,
                                   const ColmapExportOptions& options);
+
+// Throws Error naming the user's path unless a database of `images` (names)
+// and its pairs list can be written at `database_path`: the directory exists
+// and is writable, neither path is a directory, no name has whitespace (which
+// COLMAP's pair list cannot hold), no other process holds the database's lock.
+// For callers to run before the long part.
+void CheckColmapDatabaseOutputs(const std::string& database_path, const std::vector<std::string>& images);
 
 // The matches of images i < j (indices into the database's image list).
 struct IndexedPairMatches {
@@ -57,6 +66,8 @@ struct IndexedPairMatches {
 // features, one at a time from `features_of(i)`, and the matches, into a new
 // database that replaces `database_path` only when complete; then writes the
 // pairs list "<database>.pairs.txt" for matches_importer and returns its path.
+// Checks its outputs first (CheckColmapDatabaseOutputs); a failure leaves
+// neither file behind, and its message names the user's paths.
 std::string WriteColmapDatabase(const std::string& database_path, const std::vector<std::string>& images,
                                 const std::function<FeatureSet(size_t)>& features_of,
                                 const std::vector<IndexedPairMatches>& matched, bool single_camera);

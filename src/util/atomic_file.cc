@@ -84,6 +84,45 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   WriteFileAtomic(path, contents.data(), contents.size());
 }
 
+void CheckCanWrite(const std::string& path) {
+  std::error_code ec;
+  Check(!path.empty(), "empty output path");
+  Check(!fs::is_directory(path, ec), path + ": is a directory, expected a file");
+  const fs::path parent = fs::path(path).parent_path();
+  const std::string dir = parent.empty() ? "." : parent.string();
+  Check(fs::exists(dir, ec), path + ": directory " + dir + " does not exist");
+  Check(fs::is_directory(dir, ec), path + ": " + dir + " is not a directory");
+  Check(::access(dir.c_str(), W_OK | X_OK) == 0,
+        path + ": cannot write in " + dir + " (" + std::strerror(errno) + ")");
+}
+
+OutputDirectory::OutputDirectory(const std::string& path) {
+  std::error_code ec;
+  fs::path p(path);
+  if (!p.has_filename()) p = p.parent_path();  // "out/"
+  for (fs::path q = p; !q.empty() && !fs::exists(q, ec); q = q.parent_path()) {
+    created_.push_back(q.string());
+    if (q == q.parent_path()) break;
+  }
+  Check(!fs::exists(p, ec) || fs::is_directory(p, ec), path + ": exists and is not a directory");
+  fs::create_directories(p, ec);
+  if (!fs::is_directory(p)) {
+    const std::string why = ec ? ec.message() : "a parent is not a directory";
+    RemoveCreated();  // whatever part of the path it did make
+    throw Error(path + ": cannot create output directory (" + why + ")");
+  }
+}
+
+OutputDirectory::~OutputDirectory() {
+  if (!keep_) RemoveCreated();
+}
+
+void OutputDirectory::RemoveCreated() {
+  std::error_code ec;
+  for (const std::string& dir : created_) fs::remove(dir, ec);  // fails, as wanted, once not empty
+  created_.clear();
+}
+
 std::vector<uint8_t> ReadFileBytes(const std::string& path) {
   std::error_code ec;
   Check(fs::exists(path, ec), path + ": no such file");

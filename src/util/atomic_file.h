@@ -1,5 +1,7 @@
 // Writing files so that nothing half-written is ever visible under the final
-// name: write to "<path>.tmp.<pid>", fsync, then rename over the target.
+// name: write to "<path>.tmp.<pid>", fsync, then rename over the target. And
+// nothing left behind by a failed run: output paths checked before the work,
+// output directories it made removed again while empty.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +46,30 @@ void CommitTempFile(const std::string& from, const std::string& to);
 // A temporary path beside `path` that keeps its extension (so that encoders
 // which look at the extension, e.g. cv::imwrite, still work).
 std::string TempPathFor(const std::string& path);
+
+// Throws Error naming `path` unless a file can be written there the way
+// AtomicFile writes it: `path` is no directory, and its directory exists and
+// is writable. Commands that write at the end of a long run check first.
+void CheckCanWrite(const std::string& path);
+
+// An output directory, created with its missing parents by the constructor
+// (throws Error naming `path` if it cannot). Unless Keep() is called, the
+// destructor removes the directories it created that are still empty: a run
+// that fails leaves no empty directory behind (files it finished stay).
+class OutputDirectory {
+ public:
+  explicit OutputDirectory(const std::string& path);
+  ~OutputDirectory();
+  OutputDirectory(const OutputDirectory&) = delete;
+  OutputDirectory& operator=(const OutputDirectory&) = delete;
+  void Keep() { keep_ = true; }
+
+ private:
+  void RemoveCreated();
+
+  std::vector<std::string> created_;  // deepest first
+  bool keep_ = false;
+};
 
 // Reads a whole file; throws Error naming the file if it cannot.
 std::vector<uint8_t> ReadFileBytes(const std::string& path);

@@ -42,14 +42,15 @@ class BadInput : public ::testing::Test {
 
   // Runs `args`, expects a one-line error mentioning every string in `expect`,
   // and none of `outputs` (nor any temporary file) left behind.
-  void ExpectError(const std::string& args, const std::vector<std::string>& expect,
-                   const std::vector<std::string>& outputs, const std::string& prefix = "") {
+  RunResult ExpectError(const std::string& args, const std::vector<std::string>& expect,
+                        const std::vector<std::string>& outputs, const std::string& prefix = "") {
     RunResult r = RunCli(args, prefix);
     EXPECT_GE(r.code, 1) << args << "\n" << r.output;
     EXPECT_LT(r.code, 128) << "killed by a signal: " << args << "\n" << r.output;
     // The error is the last line and the only "geodesc: " line; lines before
     // it are the command's progress log (prepare) or results (match).
-    ASSERT_FALSE(r.output.empty());
+    EXPECT_FALSE(r.output.empty()) << args;
+    if (r.output.empty()) return r;
     const size_t last = r.output.rfind('\n', r.output.size() - 2);
     const std::string last_line = r.output.substr(last == std::string::npos ? 0 : last + 1);
     EXPECT_EQ(last_line.rfind("geodesc: ", 0), 0u) << r.output;
@@ -62,6 +63,7 @@ class BadInput : public ::testing::Test {
     for (const std::string& o : outputs) EXPECT_FALSE(fs::exists(o)) << o;
     for (const auto& e : fs::recursive_directory_iterator(dir_))
       EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    return r;
   }
   std::string Extract(const std::string& image, const std::string& out = "out") {
     return "extract --descriptor sift --out " + P(out) + " " + image;
@@ -132,6 +134,39 @@ TEST_F(BadInput, DirectoryWithoutImages) {
               {"empty_dir", "no images found"}, {P("db.db")});
   ExpectError("prepare-warps --out " + P("warps") + " --images " + P("empty_dir"), {"empty_dir", "no images found"},
               {P("warps")});
+}
+
+// A failed extract removes the output directories it made; one that was
+// there before stays.
+TEST_F(BadInput, FailedExtractLeavesNoEmptyOutputDirectory) {
+  ExpectError(Extract(P("missing.png"), "new/out"), {"missing.png", "no such file"}, {P("new")});
+  fs::create_directories(P("mine"));
+  ExpectError(Extract(P("missing.png"), "mine/out/"), {"missing.png", "no such file"}, {P("mine/out")});
+  EXPECT_TRUE(fs::is_directory(P("mine")));
+}
+
+// colmap-export checks every output before it reads an image (the broken
+// image would be the error otherwise), names the user's paths, not its
+// temporary files, and leaves nothing behind.
+TEST_F(BadInput, ColmapExportChecksItsOutputsBeforeTheImages) {
+  fs::create_directories(P("scene"));
+  fs::copy_file(P("a.png"), P("scene/a.png"));
+  WriteFileAtomic(P("scene/broken.png"), std::string("not an image\n"));
+  const std::string run = "colmap-export --descriptor sift --images " + P("scene");
+  ExpectError(run + " --database " + P("gone/db.db"), {P("gone/db.db"), "does not exist"}, {P("gone")});
+  ExpectError(run + " --database " + P("a.png/db.db"), {P("a.png/db.db"), "is not a directory"}, {});
+  fs::create_directories(P("dbdir"));
+  ExpectError(run + " --overwrite --database " + P("dbdir"), {P("dbdir"), "is a directory"}, {P("dbdir.pairs.txt")});
+  for (const char* hloc : {" --hloc-features ", " --hloc-matches "})
+    ExpectError(run + " --database " + P("db.db") + hloc + P("gone/x.h5"), {P("gone/x.h5"), "does not exist"},
+                {P("db.db"), P("db.db.pairs.txt"), P("gone")});
+  ExpectError(run + " --database " + P("db.db") + " --reconstruct " + P("a.png"), {P("a.png"), "not a directory"},
+              {P("db.db"), P("db.db.pairs.txt")});
+  // COLMAP's pair list cannot hold a name with a space.
+  fs::copy_file(P("a.png"), P("scene/my photo.png"));
+  RunResult r = ExpectError(run + " --database " + P("db.db"), {"'my photo.png'", "whitespace", P("db.db.pairs.txt")},
+                            {P("db.db"), P("db.db.pairs.txt")});
+  EXPECT_EQ(r.output.find(".tmp"), std::string::npos) << r.output;
 }
 
 // Photos without keypoints: no warp pair to keep, and no half-made dataset.
