@@ -56,6 +56,11 @@ void RegisterMatch(CLI::App& app) {
   cmd->add_option("A", args->image_a, "first image or feature file")->required();
   cmd->add_option("B", args->image_b, "second image or feature file")->required();
   cmd->callback([args] {
+    // The outputs are checked before the work, which may be long (--view-synthesis).
+    Check(args->viz.empty() || (!IsFeatureFile(args->image_a) && !IsFeatureFile(args->image_b)),
+          "--viz needs the images, not feature files");
+    for (const std::string& out : {args->json, args->viz})
+      if (!out.empty()) CheckCanWrite(out);
     std::unique_ptr<FeatureExtractor> extractor;
     FeatureSet a, b;
     if (args->view_synthesis) {
@@ -90,6 +95,8 @@ void RegisterMatch(CLI::App& app) {
       result = MatchFeatureSets(a, b, options);
     }
     nlohmann::json json = PairMatchToJson(a, b, result);
+    json["image_a"] = args->image_a;  // as given: an image or a feature file
+    json["image_b"] = args->image_b;
     if (args->view_synthesis) json["view_synthesis"] = synthesis;
     json["ratio"] = options.matching.ratio;
     json["mutual"] = options.matching.mutual;
@@ -132,13 +139,15 @@ void RegisterMatch(CLI::App& app) {
                           " inliers / " + std::to_string(result.num_putative()) + " putative";
     if (json.contains("correct")) caption += ", " + std::to_string(json["correct"].get<size_t>()) + " correct";
     std::cout << std::endl;
-    if (!args->json.empty()) WriteFileAtomic(args->json, json.dump(1) + "\n");
+    if (!args->json.empty()) {
+      WriteFileAtomic(args->json, json.dump(1) + "\n");
+      std::cout << "wrote " << args->json << std::endl;
+    }
     if (!args->viz.empty()) {
-      Check(!IsFeatureFile(args->image_a) && !IsFeatureFile(args->image_b),
-            "--viz needs the images, not feature files");
       args->drawing.caption = caption;
       WriteImageAtomic(args->viz, DrawMatches(LoadColorImage(args->image_a), a.keypoints, LoadColorImage(args->image_b),
                                               b.keypoints, result.putative, result.verification.inlier, args->drawing));
+      std::cout << "wrote " << args->viz << std::endl;
     }
   });
 }

@@ -1,5 +1,7 @@
 #include "matching/pair_matcher.h"
 
+#include <cmath>
+
 #include "util/error.h"
 
 namespace geodesc {
@@ -38,10 +40,15 @@ PairMatchResult MatchFeatureSets(const FeatureSet& a, const FeatureSet& b, const
 }
 
 nlohmann::json PairMatchToJson(const FeatureSet& a, const FeatureSet& b, const PairMatchResult& result) {
+  // The keypoints' coordinates come after the four columns older readers
+  // index, to 1/1000 pixel (a float's full digits help nobody reading them).
+  auto px = [](float v) { return std::round(static_cast<double>(v) * 1000.0) / 1000.0; };
   nlohmann::json matches = nlohmann::json::array();
   for (size_t i = 0; i < result.putative.size(); ++i) {
     const Match& m = result.putative[i];
-    matches.push_back({m.a, m.b, m.distance, static_cast<bool>(result.verification.inlier[i])});
+    const Keypoint &ka = a.keypoints[m.a], &kb = b.keypoints[m.b];
+    matches.push_back({m.a, m.b, m.distance, static_cast<bool>(result.verification.inlier[i]), px(ka.x), px(ka.y),
+                       px(kb.x), px(kb.y)});
   }
   return {{"keypoints_a", a.size()},
           {"keypoints_b", b.size()},
@@ -49,6 +56,7 @@ nlohmann::json PairMatchToJson(const FeatureSet& a, const FeatureSet& b, const P
           {"model_id", a.model_id},
           {"putative", result.num_putative()},
           {"inliers", result.num_inliers()},
+          {"match_columns", {"a", "b", "distance", "inlier", "xa", "ya", "xb", "yb"}},
           {"matches", matches}};
 }
 

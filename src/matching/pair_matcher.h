@@ -39,7 +39,8 @@ void CheckComparable(const FeatureSet& a, const FeatureSet& b, const std::string
 
 PairMatchResult MatchFeatureSets(const FeatureSet& a, const FeatureSet& b, const PairMatchOptions& options);
 
-// {"keypoints_a", "keypoints_b", "putative", "inliers", "matches": [[a, b, d, inlier], ...]}
+// {"keypoints_a", "keypoints_b", "putative", "inliers", "match_columns",
+//  "matches": [[a, b, d, inlier, xa, ya, xb, yb], ...]} (docs/FILE_FORMATS.md)
 nlohmann::json PairMatchToJson(const FeatureSet& a, const FeatureSet& b, const PairMatchResult& result);
 
 }  // namespace geodesc

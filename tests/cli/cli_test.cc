@@ -71,6 +71,32 @@ TEST_F(CliTest, MatchSiftWritesJsonAndPicture) {
   EXPECT_GT(j["correct"].get<double>(), 0.8 * j["putative"].get<double>());
   cv::Mat viz = cv::imread(dir_ + "/m.png");
   EXPECT_EQ(viz.cols, 960);
+  // Each written file is reported on stdout, as other commands do.
+  EXPECT_NE(r.output.find("wrote " + dir_ + "/m.json\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote " + dir_ + "/m.png\n"), std::string::npos) << r.output;
+  // The report names its images, and each row holds the two keypoints'
+  // coordinates after the index columns: those of the feature files extract
+  // writes, and correct matches map onto each other under the true homography.
+  EXPECT_EQ(j["image_a"], dir_ + "/a.png");
+  EXPECT_EQ(j["image_b"], dir_ + "/b.png");
+  EXPECT_EQ(j["match_columns"], nlohmann::json({"a", "b", "distance", "inlier", "xa", "ya", "xb", "yb"}));
+  ASSERT_EQ(RunCli("extract --descriptor sift --out " + dir_ + "/sift " + dir_ + "/a.png " + dir_ + "/b.png").code, 0);
+  const FeatureSet fa = ReadFeatureFile(dir_ + "/sift/a.png.gdf"), fb = ReadFeatureFile(dir_ + "/sift/b.png.gdf");
+  size_t mapped = 0;
+  for (const nlohmann::json& row : j["matches"]) {
+    ASSERT_EQ(row.size(), 8u);
+    const Keypoint& ka = fa.keypoints.at(row[0].get<size_t>());
+    const Keypoint& kb = fb.keypoints.at(row[1].get<size_t>());
+    EXPECT_NEAR(row[4].get<double>(), ka.x, 1e-3);
+    EXPECT_NEAR(row[5].get<double>(), ka.y, 1e-3);
+    EXPECT_NEAR(row[6].get<double>(), kb.x, 1e-3);
+    EXPECT_NEAR(row[7].get<double>(), kb.y, 1e-3);
+    const double x = row[4], y = row[5];
+    const double bx = H_.at<double>(0, 0) * x + H_.at<double>(0, 1) * y + H_.at<double>(0, 2);
+    const double by = H_.at<double>(1, 0) * x + H_.at<double>(1, 1) * y + H_.at<double>(1, 2);
+    mapped += std::hypot(bx - row[6].get<double>(), by - row[7].get<double>()) < 3.0;
+  }
+  EXPECT_GT(static_cast<double>(mapped), 0.8 * j["putative"].get<double>());
 }
 
 // prepare-warps: a directory of photos -> a dataset the trainer reads, its
