@@ -1,20 +1,15 @@
 // geodesc reconstruct: the main job, photos -> sparse model, with the
 // reconstruction path's defaults (pipeline/reconstruction_path.h).
 #include <cstdio>
-#include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 
-#include "colmap/model_view.h"
 #include "commands.h"
 #include "extraction_flags.h"
 #include "pipeline/reconstruction_path.h"
 #include "reconstruction_flags.h"
-#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/progress.h"
 
 namespace geodesc::cli {
-namespace fs = std::filesystem;
 
 void RegisterReconstruct(CLI::App& app) {
   struct Args {
@@ -38,12 +33,13 @@ void RegisterReconstruct(CLI::App& app) {
   args->flags.Add(cmd, false);
   args->reconstruction.Add(cmd);
   cmd->add_option("--images", args->images, "image directory")->required();
-  cmd->add_option("--out", args->out, "output folder: database.db, sparse/ (the mapper's sub-models N, and refined/ with --refine), "
-                                      "model.png")->required();
+  cmd->add_option("--out", args->out,
+                  "output folder: database.db, sparse/ (the mapper's models N, refined/ with --refine, logs/), "
+                  "model.png (the largest model)")->required();
   args->database_flags.Add(cmd);
   cmd->add_flag("--paper-protocol", args->paper,
                 "the paper's ETH protocol instead of the defaults: reference keypoints (contrast 0.0067, 8,192 by "
-                "scale), mutual nearest neighbours without a ratio test, no guided matching, no refinement "
+                "scale), mutual nearest neighbours without a ratio test, no pair gate, no guided matching, no refinement "
                 "(flags given explicitly still apply)");
   cmd->add_flag("--overwrite", args->overwrite, "replace the database and models of an earlier run in --out");
   cmd->callback([args, cmd] {
@@ -67,27 +63,27 @@ void RegisterReconstruct(CLI::App& app) {
     ProgressBar extract_bar("extract"), match_bar("match  ");
     o.export_options.extract_progress = extract_bar.callback();
     o.export_options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
-    std::fprintf(stderr, "reconstruct: %s, ratio %s, %s matching, %s\n",
+    const PairVerificationOptions& pv = o.export_options.verification;
+    char ratio[16] = "off";
+    if (o.export_options.matching.ratio > 0) std::snprintf(ratio, sizeof(ratio), "%.3f", o.export_options.matching.ratio);
+    std::fprintf(stderr, "reconstruct: %s, ratio %s, pair gate %s, %s matching, %s\n",
                  args->paper ? "the paper's protocol" : "the reconstruction path's defaults",
-                 o.export_options.matching.ratio > 0 ? std::to_string(o.export_options.matching.ratio).c_str() : "off",
-                 o.export_options.verification.guided ? "guided" : "plain", o.reconstruction.refine ? "refined" : "not refined");
+                 ratio,
+                 pv.gate.enabled ? "on" : "off", pv.guided ? "guided" : "plain",
+                 o.reconstruction.refine ? "refined" : "not refined");
     const ReconstructionPathResult r = RunReconstructionPath(args->images, args->out, o, args->overwrite);
     match_bar.Finish();
-    std::printf("database %s: %zu images, %zu keypoints, %zu/%zu pairs, %zu matches (extraction %.1f s, matching "
-                "%.1f s)\n",
+    std::printf("database %s: %zu images, %zu keypoints, %zu/%zu pairs matched, %zu refused by the pair gate, %zu "
+                "matches (extraction %.1f s, matching %.1f s)\n",
                 r.database.c_str(), r.features.images.size(), r.features.keypoints, r.features.pairs_written,
-                r.features.pairs_tried, r.features.matches, r.features.extract_seconds, r.features.match_seconds);
-    std::printf("%s\n", colmap::DescribeReconstruction(r.model, r.features.images.size()).c_str());
+                r.features.pairs_tried, r.features.pairs_gated_out, r.features.matches, r.features.extract_seconds,
+                r.features.match_seconds);
+    for (const std::string& line : DescribeReconstructionPath(r)) std::printf("%s\n", line.c_str());
     std::printf("colmap: verification %.1f s, mapping %.1f s, refinement %.1f s\n", r.timings.verification,
                 r.timings.mapping, r.timings.refinement);
-    std::vector<uchar> png;
-    const std::string picture = (fs::path(args->out) / "model.png").string();
-    if (!r.model.model.points3D.empty() &&
-        cv::imencode(".png", colmap::DrawModelView(r.model.model, 900, fs::path(args->images).filename().string() +
-                                                                         ", geodesc reconstruct"), png)) {
-      WriteFileAtomic(picture, png.data(), png.size());
-      std::printf("picture %s\n", picture.c_str());
-    }
+    if (!r.picture.empty()) std::printf("picture %s\n", r.picture.c_str());
+    std::fflush(stdout);
+    Check(r.ok(), args->images + ": no model (" + r.failure + "); the summary above says what is known");
   });
 }
 

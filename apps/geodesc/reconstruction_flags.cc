@@ -4,8 +4,14 @@
 
 namespace geodesc::cli {
 
+namespace {
+std::string OnOff(bool on) { return on ? "on" : "off"; }
+}  // namespace
+
 void DatabaseFlags::Add(CLI::App* cmd) {
-  cmd->add_option("--pairs", pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
+  cmd->add_option("--pairs", pairs,
+                  "which pairs to match: exhaustive (every pair) | sequential:N (each image with the next N, for "
+                  "video) | auto (exhaustive up to 40 images, else sequential:12) | FILE of 'name1 name2' lines")
       ->capture_default_str();
   cmd->add_option("--ratio", ratio,
                   "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
@@ -31,14 +37,10 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
   cmd->add_option("--mapper-option", mapper,
                   "a COLMAP mapper option, Mapper.NAME=VALUE (repeatable; e.g. Mapper.tri_min_angle=1)");
   cmd->add_flag("--refine,!--no-refine", refine,
-                "after mapping, colmap point_triangulator + bundle_adjuster on the largest model")
-      ->capture_default_str();
+                "after mapping, colmap point_triangulator + bundle_adjuster on the largest model (default: " +
+                    OnOff(refine) + ")");
   if (with_matching) pair_verification.Add(cmd);
 }
-
-namespace {
-std::string OnOff(bool on) { return on ? "on" : "off"; }
-}  // namespace
 
 void PairVerificationFlags::Add(CLI::App* cmd) {
   cmd->add_flag("--pair-gate,!--no-pair-gate", gate,

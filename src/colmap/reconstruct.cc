@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -92,11 +93,13 @@ LargestModel ReconstructFromDatabase(const std::string& database, const std::str
 
 std::string DescribeReconstruction(const LargestModel& model, size_t images) {
   const ModelStatistics& s = model.statistics;
+  char figures[160];
+  std::snprintf(figures, sizeof(figures), "mean track length %.2f, mean reprojection error %.2f px",
+                s.mean_track_length, s.mean_reprojection_error);
   std::ostringstream out;
   out << "reconstruction " << model.dir << ": " << s.num_registered_images << "/" << images
-      << " images registered, " << s.num_points3D << " points, " << s.num_observations
-      << " observations, mean track length " << s.mean_track_length << ", mean reprojection error "
-      << s.mean_reprojection_error << " px";
+      << " images registered, " << s.num_points3D << " points, " << s.num_observations << " observations, "
+      << figures;
   return out.str();
 }
 

@@ -8,7 +8,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include "colmap/pair_graph.h"
 #include "colmap/reconstruct.h"
 #include "pipeline/colmap_export.h"
 
@@ -25,17 +27,40 @@ ReconstructionPathOptions ReconstructionPathDefaults();
 // The paper's ETH protocol on the same path.
 ReconstructionPathOptions PaperProtocol();
 
-struct ReconstructionPathResult {
-  ColmapExportResult features;  // what went into the database
-  colmap::LargestModel model;   // the largest (refined) model
-  colmap::ReconstructionTimings timings;
-  std::string database;
+// One model the mapper wrote.
+struct ReconstructedModel {
+  std::string dir;
+  std::vector<std::string> images;  // registered, sorted
+  colmap::ModelStatistics statistics;
 };
 
-// Writes <out_dir>/database.db (+ .pairs.txt) and <out_dir>/sparse/ (the
-// mapper's sub-models, and refined/). `out_dir` must not hold an earlier
-// run's database or models unless `overwrite`, which removes them first.
+struct ReconstructionPathResult {
+  ColmapExportResult features;  // what went into the database
+  colmap::VerifiedPairGraph graph;  // after COLMAP's verification
+  int min_model_size = 0;       // the Mapper.min_model_size chosen from the graph (0: the user's or COLMAP's)
+  std::vector<ReconstructedModel> models;  // every model, most images first
+  std::vector<std::string> unregistered;   // images in no model
+  colmap::LargestModel model;   // the largest (refined) model; empty dir when mapping failed
+  std::string failure;          // why no model was made; empty on success
+  std::string picture;          // <out_dir>/model.png of the largest model, where drawn
+  colmap::ReconstructionTimings timings;
+  std::string database, mapper_log;
+  bool ok() const { return failure.empty(); }
+};
+
+// Writes <out_dir>/database.db (+ .pairs.txt), <out_dir>/sparse/ (the
+// mapper's sub-models, refined/ and logs/) and <out_dir>/model.png.
+// `out_dir` must not hold an earlier run's database or models unless
+// `overwrite`, which removes them first. Throws Error on bad input (fewer
+// than 2 images, a missing folder, an earlier run); a mapper that makes no
+// model is not an exception: the result says why (failure) and what is known
+// (the pair graph), for DescribeReconstructionPath.
 ReconstructionPathResult RunReconstructionPath(const std::string& image_dir, const std::string& out_dir,
                                                const ReconstructionPathOptions& options, bool overwrite = false);
+
+// The summary a user reads: every model with its images, the unregistered
+// images, those without a verified partner and, where mapping failed, what to
+// try. Lines without a trailing newline.
+std::vector<std::string> DescribeReconstructionPath(const ReconstructionPathResult& result);
 
 }  // namespace geodesc

@@ -1,0 +1,30 @@
+// The verified pair graph of a COLMAP database: images joined where their
+// two-view geometry has enough inlier matches for the mapper to use. Its
+// connected parts are the subjects a folder can give models of; an image
+// without a verified partner cannot be registered at all.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace geodesc::colmap {
+
+struct VerifiedPairGraph {
+  std::vector<std::string> images;  // every image of the database, by id
+  size_t verified_pairs = 0;
+  // Connected parts of two or more images (names sorted), largest first.
+  std::vector<std::vector<std::string>> parts;
+  std::vector<std::string> isolated;  // images without a verified partner
+};
+
+// `min_inliers`: the mapper's Mapper.min_num_matches (15), below which it ignores a pair.
+VerifiedPairGraph ReadVerifiedPairGraph(const std::string& database, int min_inliers = 15);
+
+// COLMAP's mapper discards every model of fewer than min(N, Mapper.min_model_size = 10)
+// images, N counting the images with verified pairs: a subject of 3 photos beside
+// another subject is lost. This is the smallest part of 3 or more images, at most COLMAP's
+// 10 (0: no such part, keep COLMAP's default): the value that keeps a model of every such part.
+constexpr int kColmapMinModelSize = 10;
+int MinModelSizeFor(const VerifiedPairGraph& graph);
+
+}  // namespace geodesc::colmap
