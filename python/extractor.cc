@@ -168,14 +168,17 @@ angle in degrees), an N x 4 float array (x, y, scale = sigma in pixels,
 orientation in radians), or a Features object.
 Returns Features with these keypoints in this order (scores 0 for arrays).
 )doc")
-      .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), py::arg("input_blur") = false, R"doc(
-Describes patches already cropped: N x 32 x 32, uint8 or float32 intensities
+      .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), py::arg("input_blur") = true, R"doc(
+Describes patches cut elsewhere: N x 32 x 32, uint8 or float32 intensities
 0..255 (each is standardised to zero mean, unit deviation, as the extractor's
 own crops are). Returns N x 128 float32 unit rows (uint8 with quantize=True).
-input_blur=True first blurs each patch to the blur of the model's training
-patches (32 level_blur / k pixels, 1.51 for the shipped model): for sharp
-patches cut elsewhere (HPatches' 65 x 65 resized, say), not for crops the
-extractor made. GeoDesc extractors only.
+By default each patch is first blurred to the blur of the model's training
+patches (32 level_blur / k pixels, from the model file: 1.51 for the shipped
+model), which patches cut elsewhere (HPatches' 65 x 65 resized, say) are
+sharper than; the extractor's own crops are cut at that blur already.
+input_blur=False feeds them as they are (patches cut as the model's training
+patches were, e.g. at the scale-space level of blur sigma, k = window_k).
+GeoDesc extractors only.
 )doc")
       .def_property_readonly("model_id", [](const Extractor& e) {
         const DescriptorNetwork* n = e.impl().network();

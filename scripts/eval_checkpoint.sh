@@ -62,7 +62,7 @@ run warps "$bin" eval ratio --model "$model" --data '' --synthetic "${val_images
   --max-side 768
 [ "${HELD_OUT_ONLY:-0}" = 1 ] && exit 0
 [ -d "$work/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/hpatches-oxford"
-run hpatches "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford"
+run hpatches "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford" --no-input-blur
 run hpatches-blurred "$bin" eval hpatches --model "$model" --data "$work/hpatches-oxford" --input-blur
 run homography "$bin" eval homography --model "$model"
 run graf1-3 "$bin" match "$graf/graf1.png" "$graf/graf3.png" --model "$model" --geometry homography \

@@ -66,10 +66,10 @@ run $R/ratio-geodesc-uint8.json "$bin" eval ratio --quantize "${model[@]}" --jso
 for d in sift rootsift dspsift geodesc "${tfeat[@]}"; do
   m=(); [ $d = geodesc ] && m=("${model[@]}")
   run $R/hpatches-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford" --descriptor $d "${m[@]}" \
-    --json $R/hpatches-$d.json --plots $R
+    --no-input-blur --json $R/hpatches-$d.json --plots $R
 done
 run $R/hpatches-geodesc-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --quantize "${model[@]}" \
-  --json $R/hpatches-geodesc-u8.json --plots $R
+  --no-input-blur --json $R/hpatches-geodesc-u8.json --plots $R
 # The same patches blurred to the model's training blur (eval hpatches --input-blur), upright and oriented.
 run $R/hpatches-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford" --input-blur "${model[@]}" \
   --json $R/hpatches-geodesc-blurred.json --plots $R
@@ -80,7 +80,7 @@ run $R/hpatches-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches
 for d in sift rootsift dspsift geodesc "${tfeat[@]}" config2; do
   m=(--descriptor $d); [ $d = geodesc ] && m+=("${model[@]}"); [ $d = config2 ] && m=(--model models/l2net-sfm-hardnet.gdm)
   run $R/hpatches-oriented-$d.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" "${m[@]}" \
-    --json $R/hpatches-oriented-$d.json
+    --no-input-blur --json $R/hpatches-oriented-$d.json
 done
 run $R/hpatches-oriented-geodesc-blurred.json "$bin" eval hpatches --data "$work/hpatches-oxford-oriented" --input-blur \
   "${model[@]}" --json $R/hpatches-oriented-geodesc-blurred.json
@@ -113,9 +113,9 @@ pca=models/geodesc.pca; [ $# -ge 1 ] && pca=${1%.gdm}.pca
 if [ -f "$pca" ]; then
   for k in 64 32; do
     run $R/hpatches-geodesc-d$k.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k "${model[@]}" \
-      --json $R/hpatches-geodesc-d$k.json
+      --no-input-blur --json $R/hpatches-geodesc-d$k.json
     run $R/hpatches-geodesc-d$k-u8.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k --quantize \
-      "${model[@]}" --json $R/hpatches-geodesc-d$k-u8.json
+      "${model[@]}" --no-input-blur --json $R/hpatches-geodesc-d$k-u8.json
     run $R/homography-geodesc-d$k.json "$bin" eval homography --dims $k "${model[@]}" --json $R/homography-geodesc-d$k.json
     run $R/homography-geodesc-d$k-uint8.json "$bin" eval homography --dims $k --quantize "${model[@]}" \
       --json $R/homography-geodesc-d$k-uint8.json
@@ -133,7 +133,7 @@ if [ -f "$pca" ]; then
     --whiten "${model[@]}" --out "$white" | grep "^PCA of model" > $R/beyond-the-paper/train-pca-whiten.log
   for k in 64 32; do
     run $R/beyond-the-paper/hpatches-geodesc-d$k-whiten.json "$bin" eval hpatches --data "$work/hpatches-oxford" --dims $k \
-      --pca "$white" "${model[@]}" --json $R/beyond-the-paper/hpatches-geodesc-d$k-whiten.json
+      --pca "$white" "${model[@]}" --no-input-blur --json $R/beyond-the-paper/hpatches-geodesc-d$k-whiten.json
   done
 fi
 # The shipped model's stored ratio against the paper's 0.89 (docs/BEYOND_THE_PAPER.md, part 3):
@@ -190,7 +190,7 @@ for n in 5b 5 4 3 2; do
   [ ${#val[@]} -gt 0 ] && run $R/patches-config$n.json "$bin" eval patches --data "${val[@]}" --match-sets 256 \
     --model "$gdm" --json $R/patches-config$n.json --plot $R/patches-config$n.png
   run $R/hpatches-config$n.json "$bin" eval hpatches --data "$work/hpatches-oxford" --model "$gdm" \
-    --name geodesc-config$n --json $R/hpatches-config$n.json
+    --name geodesc-config$n --no-input-blur --json $R/hpatches-config$n.json
   run $R/homography-config$n.json "$bin" eval homography --model "$gdm" --json $R/homography-config$n.json \
     --plot $R/homography-config$n.png
   run $R/graf1-3-config$n.json "$bin" match "$graf/img1.png" "$graf/img3.png" --model "$gdm" --geometry homography \

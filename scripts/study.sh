@@ -74,7 +74,7 @@ run_row() {  # run_row NAME DATA [KEY=VALUE...]
   }
   score patches "$bin" eval patches --model "$model" --data "${val[@]}" --match-sets 512
   [ -d "$work/eval/hpatches-oxford" ] || "$bin" eval hpatches-make --sequences "$eval_data/oxford" --out "$work/eval/hpatches-oxford"
-  score hpatches "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford"
+  score hpatches "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford" --no-input-blur
   # The same patches blurred to the model's training blur (its own extraction's).
   score hpatches-blurred "$bin" eval hpatches --model "$model" --data "$work/eval/hpatches-oxford" --input-blur
   score homography "$bin" eval homography --model "$model"

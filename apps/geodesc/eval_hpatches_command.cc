@@ -92,7 +92,9 @@ void RegisterEvalHPatches(CLI::App* eval) {
     bool quantize = false, raw = false;
     int batch_size = 512, dims = 0;
     std::string pca;
-    bool input_blur = false;
+    // The model's training blur: on by default for GeoDesc patches described
+    // here (patches cut elsewhere are sharper than those it learned from).
+    bool input_blur = false, no_input_blur = false;
     double input_blur_px = 0;
     HPatchesTaskOptions tasks;
   };
@@ -109,15 +111,19 @@ void RegisterEvalHPatches(CLI::App* eval) {
       ->check(CLI::Range(0, 128))->capture_default_str();
   h->add_option("--pca", a->pca, "the PCA file for --dims (default: the model's MODEL.pca)");
   h->add_flag("--raw", a->raw, "TFeat only: its outputs as they are, not unit-normalised (as its authors match them)");
-  h->add_flag("--input-blur", a->input_blur,
-              "GeoDesc: blur each resized patch to the model's training-patch blur (32 level_blur / k px), as the "
-              "model sees patches it cuts itself");
+  h->add_flag(
+      "--input-blur", a->input_blur,
+      "GeoDesc: blur each resized patch to the model's training-patch blur (32 level_blur / k px, from the model "
+      "file), as the model sees patches it cuts itself (the default for GeoDesc described here; name -blurred)");
+  h->add_flag("--no-input-blur", a->no_input_blur,
+              "GeoDesc: feed the patches as they are cut, sharper than the model's training patches");
   h->add_option("--input-blur-px", a->input_blur_px,
-                "any descriptor: blur each patch by this sigma in pixels of a 32x32 patch (a control for --input-blur)")
+                "any descriptor: blur each patch by this sigma in pixels of a 32x32 patch instead (a control for "
+                "--input-blur)")
       ->check(CLI::Range(0.0, 16.0));
   h->add_option("--batch-size", a->batch_size, "network batch size")->check(CLI::Range(1, 65536))->capture_default_str();
   h->add_option("--device", a->device, "auto | cpu | cuda")->check(CLI::IsMember({"auto", "cpu", "cuda"}));
-  h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised)");
+  h->add_option("--name", a->name, "descriptor name in the CSV layout (default: the descriptor, -u8 if quantised, -blurred at the model's blur)");
   h->add_option("--json", a->json, "write all figures as JSON");
   h->add_option("--plots", a->plots, "write hpatches-<name>.png into this folder");
   h->add_option("--descriptors-out", a->descriptors_out, "also write <dir>/<name>/<seq>/<type>.csv");
@@ -135,7 +141,11 @@ void RegisterEvalHPatches(CLI::App* eval) {
     Check(!a->input_blur || (a->descriptor == "geodesc" && a->descriptors_in.empty()),
           "--input-blur applies to --descriptor geodesc, described here");
     Check(!(a->input_blur && a->input_blur_px > 0), "--input-blur and --input-blur-px exclude each other");
+    Check(!(a->no_input_blur && (a->input_blur || a->input_blur_px > 0)),
+          "--no-input-blur excludes --input-blur and --input-blur-px");
     Check(a->input_blur_px == 0 || a->descriptors_in.empty(), "--input-blur-px needs patches described here");
+    if (!a->no_input_blur && a->input_blur_px == 0 && a->descriptor == "geodesc" && a->descriptors_in.empty())
+      a->input_blur = true;
     std::ostringstream blur_px;
     blur_px << a->input_blur_px;
     const std::string name = !a->name.empty() ? a->name : a->descriptor + (a->dims > 0 ? "-" + std::to_string(a->dims) : "") + (a->quantize ? "-u8" : "") + (a->raw ? "-raw" : "") + (a->input_blur ? "-blurred" : "") + (a->input_blur_px > 0 ? "-blur" + blur_px.str() : "");

@@ -81,6 +81,24 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   EXPECT_NEAR(b["input_blur"].get<double>(), 32.0 / 21.21, 0.01);  // the shipped model: k = 21.2, level blur 1
   EXPECT_EQ(b["name"], "geodesc-blurred");
   EXPECT_TRUE(fs::exists(dir / "plots/hpatches-geodesc-blurred.png"));
+  // The blur is GeoDesc's default; --no-input-blur feeds the patches as cut.
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --json " + dir / "d.json" + small);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in_default(dir / "d.json");
+  nlohmann::json d = nlohmann::json::parse(in_default);
+  EXPECT_EQ(d["name"], "geodesc-blurred");
+  EXPECT_EQ(d["input_blur"], b["input_blur"]);
+  EXPECT_EQ(d["mean"], b["mean"]);
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --no-input-blur --json " + dir / "n.json" + small);
+  ASSERT_EQ(code, 0) << out;
+  std::ifstream in_sharp(dir / "n.json");
+  nlohmann::json n = nlohmann::json::parse(in_sharp);
+  EXPECT_EQ(n["name"], "geodesc");
+  EXPECT_EQ(n["input_blur"].get<double>(), 0.0);
+  EXPECT_NE(n["mean"]["matching"].get<double>(), b["mean"]["matching"].get<double>());
+  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --no-input-blur");
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("--no-input-blur excludes"), std::string::npos) << out;
   // The control: any descriptor with a blur given in pixels; SIFT on blurred patches differs from SIFT.
   std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur-px 1.5 --json " +
                                    dir / "s.json" + small);

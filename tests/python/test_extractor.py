@@ -50,24 +50,28 @@ def test_describe_patches_standardises():
     extractor = geodesc.Extractor()
     rng = np.random.default_rng(1)
     patches = rng.integers(0, 256, (5, 32, 32), dtype=np.uint8)
-    d = extractor.describe_patches(patches)
+    d = extractor.describe_patches(patches, input_blur=False)
     assert d.shape == (5, 128) and d.dtype == np.float32
     np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1, atol=1e-5)
     # Standardised first: brightness and contrast do not change a descriptor.
-    np.testing.assert_allclose(extractor.describe_patches(patches.astype(np.float32) * 0.5 + 40), d, atol=1e-4)
+    np.testing.assert_allclose(extractor.describe_patches(patches.astype(np.float32) * 0.5 + 40, input_blur=False), d,
+                               atol=1e-4)
     assert not np.allclose(d[0], d[1])
 
 
 def test_describe_patches_input_blur():
-    """input_blur=True is the same as blurring the patches to the model's training blur first."""
+    """Patches are blurred to the model's training blur by default, the same as
+    blurring them by hand first and passing input_blur=False."""
     extractor = geodesc.Extractor()
     rng = np.random.default_rng(2)
     patches = rng.integers(0, 256, (4, 32, 32)).astype(np.float32)
     sigma = 32.0 / extractor.window_k  # the shipped model samples at level blur 1
     by_hand = np.stack([cv2.GaussianBlur(p, (0, 0), sigma, borderType=cv2.BORDER_REFLECT_101) for p in patches])
     blurred = extractor.describe_patches(patches, input_blur=True)
-    np.testing.assert_allclose(blurred, extractor.describe_patches(by_hand), atol=1e-4)
-    assert np.all(np.sum(blurred * extractor.describe_patches(patches), axis=1) < 0.95)
+    np.testing.assert_array_equal(extractor.describe_patches(patches), blurred)
+    as_cut = extractor.describe_patches(patches, input_blur=False)
+    np.testing.assert_allclose(blurred, extractor.describe_patches(by_hand, input_blur=False), atol=1e-4)
+    assert np.all(np.sum(blurred * as_cut, axis=1) < 0.95)
     assert extractor.describe_patches(np.zeros((0, 32, 32), np.uint8)).shape == (0, 128)
 
 
