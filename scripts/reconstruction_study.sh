@@ -9,24 +9,55 @@
 # On scenes with ground-truth cameras, `geodesc eval consistency` measures each record's verified
 # matches and tracks against the true epipolar lines: <scene>/consistency/<row>-<descriptor>.json.
 # Resumable: a row whose JSON exists is kept, so running it again goes on where it stopped.
+# A scene NAME@K is every K-th photo of NAME (the first, the (K+1)-th, ...), with their ground-truth
+# cameras: sparse views, made as links under WORK/subsets/.
 #   usage: scripts/reconstruction_study.sh [SCENE...]   (default: entry-P10 fountain-P11 herzjesu-P8)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (default work/reconstruction), ROWS (only these rows),
-#          PLOT_ROWS (rows that get a model-view picture; default "colmap refine")
+#          PLOT_ROWS (rows that get a model-view picture; default "colmap refine"),
+#          ROWS_FILE (default configs/reconstruction/rows.txt), OUT (default docs/results/reconstruction),
+#          REPORT (default 1: regenerate docs/RESULTS.md at the end; 0: not)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
 bin=${GEODESC_BIN:-$here/build/geodesc}
 work=${WORK:-$here/work/reconstruction}
 data=$here/../shared/data
-out=docs/results/reconstruction
-rows=configs/reconstruction/rows.txt
+out=${OUT:-docs/results/reconstruction}
+rows=${ROWS_FILE:-configs/reconstruction/rows.txt}
 plot_rows=${PLOT_ROWS:-colmap refine}
 [ -d "$data/eval/strecha" ] || { echo "no evaluation data at $data/eval/strecha" >&2; exit 1; }
 scene_dir() {
+  if [[ $1 == *@* ]]; then
+    subset_dir "${1%@*}" "${1#*@}"
+    return
+  fi
   case $1 in
     fountain-P11|herzjesu-P8) echo "$data/eval/strecha/$1" ;;
     *) echo "$data/train/$1" ;;
   esac
+}
+# subset_dir SCENE K: a folder of links to every K-th photo of SCENE and its ground-truth cameras.
+subset_dir() {
+  local full dir i=0 f name
+  full=$(scene_dir "$1")
+  dir=$work/subsets/$1@$2
+  if [ ! -d "$dir/images" ]; then
+    mkdir -p "$dir.tmp/images"
+    for f in "$full"/images/*; do
+      name=$(basename "$f")
+      if (( i % $2 == 0 )); then
+        ln -s "$f" "$dir.tmp/images/$name"
+        if [ -f "$full/gt_dense_cameras/$name.camera" ]; then
+          mkdir -p "$dir.tmp/gt_dense_cameras"
+          ln -s "$full/gt_dense_cameras/$name.camera" "$dir.tmp/gt_dense_cameras/$name.camera"
+        fi
+      fi
+      i=$((i + 1))
+    done
+    rm -rf "$dir"
+    mv "$dir.tmp" "$dir"
+  fi
+  echo "$dir"
 }
 # consistency SCENE IMAGES RECORD RUN: the record's model and database against the true cameras,
 # where the scene has them and the run's files are still there (kept: an existing record).
@@ -74,5 +105,5 @@ for scene in "${scenes[@]}"; do
     done
   done < "$rows"
 done
-GEODESC_BIN=$bin bash scripts/results_report.sh
+[ "${REPORT:-1}" = 0 ] || GEODESC_BIN=$bin bash scripts/results_report.sh
 echo "== reconstruction study: done $(date +%T)"

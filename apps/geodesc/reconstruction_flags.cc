@@ -5,7 +5,15 @@
 namespace geodesc::cli {
 
 namespace {
-std::string OnOff(bool on) { return on ? "on" : "off"; }
+
+// --NAME and --no-NAME as two flags, the help saying which is the default
+// (CLI11's own "--NAME,!--no-NAME" shows the negation's value, which reads as the default).
+void AddOnOffFlag(CLI::App* cmd, const std::string& name, bool* value, const std::string& help) {
+  cmd->add_flag_callback("--" + name, [value] { *value = true; },
+                         help + " (default: " + (*value ? "on" : "off") + ")");
+  cmd->add_flag_callback("--no-" + name, [value] { *value = false; }, "turn --" + name + " off");
+}
+
 }  // namespace
 
 void DatabaseFlags::Add(CLI::App* cmd) {
@@ -36,17 +44,16 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
                   "SiftMatching.max_error=2)");
   cmd->add_option("--mapper-option", mapper,
                   "a COLMAP mapper option, Mapper.NAME=VALUE (repeatable; e.g. Mapper.tri_min_angle=1)");
-  cmd->add_flag("--refine,!--no-refine", refine,
-                "after mapping, colmap point_triangulator + bundle_adjuster on the largest model (default: " +
-                    OnOff(refine) + ")");
+  AddOnOffFlag(cmd, "refine", &refine,
+               "after mapping, colmap point_triangulator + bundle_adjuster on the largest model");
   if (with_matching) pair_verification.Add(cmd);
 }
 
 void PairVerificationFlags::Add(CLI::App* cmd) {
-  cmd->add_flag("--pair-gate,!--no-pair-gate", gate,
-                "a pair's matches are kept only if its putative matches pass a two-view test: a fundamental "
-                "matrix (--pair-gate-estimator) with at least 15 inliers and --pair-gate-min-inlier-ratio of the "
-                "matches as inliers; unrelated photos fail it (default: " + OnOff(gate) + ")");
+  AddOnOffFlag(cmd, "pair-gate", &gate,
+               "a pair's matches are kept only if its putative matches pass a two-view test: a fundamental matrix "
+               "(--pair-gate-estimator) with at least 15 inliers and --pair-gate-min-inlier-ratio of the matches "
+               "as inliers; unrelated photos fail it");
   cmd->add_option("--pair-gate-min-inlier-ratio", gate_min_inlier_ratio,
                   "the pair gate's minimum share of inliers (COLMAP's SiftMatching.min_inlier_ratio)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
@@ -54,10 +61,9 @@ void PairVerificationFlags::Add(CLI::App* cmd) {
                   "the pair gate's fundamental matrix: magsac (OpenCV's MAGSAC++) | usac (USAC_ACCURATE) | ransac "
                   "(classic RANSAC, a 7-point sample's F)")
       ->check(CLI::IsMember({"magsac", "usac", "ransac"}))->capture_default_str();
-  cmd->add_flag("--guided,!--no-guided", guided,
-                "guided matching: on each pair that passes the pair gate, matching again among keypoints within "
-                "--guided-band px of each other's epipolar lines under the gate's fundamental matrix (default: " +
-                    OnOff(guided) + ")");
+  AddOnOffFlag(cmd, "guided", &guided,
+               "guided matching: on each pair that passes the pair gate, matching again among keypoints within "
+               "--guided-band px of each other's epipolar lines under the gate's fundamental matrix");
   cmd->add_option("--guided-band", band_px, "the epipolar band of --guided, pixels")
       ->check(CLI::PositiveNumber)->capture_default_str();
 }
