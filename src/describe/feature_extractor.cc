@@ -20,6 +20,7 @@ void ExtractionOptions::Check() const {
   detector.Check();
   network.Check();
   geodesc::Check(dims >= 0 && dims <= 128, "--dims must be in [0, 128] (0: the full descriptors)");
+  geodesc::Check(max_image_pixels >= 1, "--max-image-pixels must be >= 1");
   geodesc::Check(dims == 0 || kind == DescriptorKind::kGeoDesc, "--dims (PCA) applies to --descriptor geodesc only");
   geodesc::Check(dims > 0 || pca_path.empty(), "--pca needs --dims");
   if (view_synthesis) views.Check();

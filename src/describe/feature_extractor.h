@@ -14,6 +14,7 @@
 #include "features/feature_set.h"
 #include "features/patch_sampler.h"
 #include "features/sift_detector.h"
+#include "image/image_io.h"
 #include "network/descriptor_network.h"
 
 namespace geodesc {
@@ -47,6 +48,9 @@ struct ExtractionOptions {
   // descriptor the renormalised mean over pooling.sizes windows. Off (1) by
   // default: it costs that many times the network's work.
   DomainPoolingOptions pooling;
+  // The pipelines that read image files (colmap_export, feature_directory)
+  // refuse images above this many pixels before decoding them (image/image_io.h).
+  int64_t max_image_pixels = kDefaultMaxImagePixels;
   void Check() const;
 };
 

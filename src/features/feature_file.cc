@@ -30,6 +30,7 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
         path + ": descriptor count does not match keypoint count");
   Check(d.empty() || d.type() == CV_32F || d.type() == CV_8U, path + ": descriptors must be float32 or uint8");
   Check(f.model_id.size() < kModelIdSize, path + ": model id too long");
+  CheckFiniteDescriptors(d, path);
   Check(f.description.pooling_windows >= 1 && f.description.pooling_windows <= static_cast<int>(kMaxPoolingWindows),
         path + ": pooling windows must be in [1, 64]");
   const uint32_t dim = d.empty() ? 128u : static_cast<uint32_t>(d.cols);
@@ -66,6 +67,7 @@ void WriteFeatureFile(const std::string& path, const FeatureSet& f) {
 FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string& name) {
   ByteReader r(data, size, name);
   char magic[8];
+  Check(size > 0, name + ": empty file");
   Check(size >= sizeof(magic), name + ": not a geodesc feature file (too short)");
   r.Read(magic, sizeof(magic));
   Check(std::memcmp(magic, kFeatureFileMagic, sizeof(magic)) == 0, name + ": not a geodesc feature file (bad magic)");
@@ -108,6 +110,9 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   r.Seek(64);
   const char* id = reinterpret_cast<const char*>(r.Skip(kModelIdSize));
   f.model_id.assign(id, strnlen(id, kModelIdSize));
+  // Ids are printed and compared as text (model ids are 16 hex digits).
+  Check(std::all_of(f.model_id.begin(), f.model_id.end(), [](char c) { return c >= 0x20 && c < 0x7f; }),
+        name + ": model id is not printable text (damaged file)");
   f.keypoints.resize(n);
   for (Keypoint& kp : f.keypoints) {
     kp.x = r.Get<float>(); kp.y = r.Get<float>(); kp.scale = r.Get<float>();
@@ -118,6 +123,7 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
   }
   f.descriptors = cv::Mat(static_cast<int>(n), static_cast<int>(dim), dtype == 1 ? CV_8U : CV_32F);
   if (n > 0) r.Read(f.descriptors.data, size_t{n} * dim * elem);
+  CheckFiniteDescriptors(f.descriptors, name);
   return f;
 }
 
@@ -127,6 +133,7 @@ FeatureSet ReadFeatureFile(const std::string& path) {
 }
 
 bool IsFeatureFile(const std::string& path) {
+  if (fs::path(path).extension() == ".gdf") return true;
   std::ifstream in(path, std::ios::binary);
   char magic[8] = {};
   in.read(magic, sizeof(magic));

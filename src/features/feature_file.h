@@ -40,7 +40,9 @@ FeatureSet ParseFeatureFile(const uint8_t* data, size_t size, const std::string&
 // sorted as ListImages sorts an image directory; throws Error if there are none.
 std::vector<std::string> FeatureDirectoryImages(const std::string& dir);
 
-// True if the file starts with the feature-file magic.
+// True if the file is named *.gdf or starts with the feature-file magic: a
+// damaged or empty .gdf is then refused as a feature file (bad magic, empty
+// file), not as an unreadable image or model.
 bool IsFeatureFile(const std::string& path);
 
 }  // namespace geodesc

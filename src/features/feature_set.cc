@@ -43,6 +43,13 @@ DescriptorKind ParseDescriptorKind(const std::string& name) {
   throw Error("unknown descriptor '" + name + "' (expected geodesc, sift, rootsift, dspsift or tfeat)");
 }
 
+void CheckFiniteDescriptors(const cv::Mat& descriptors, const std::string& name) {
+  if (descriptors.empty() || (descriptors.depth() != CV_32F && descriptors.depth() != CV_64F)) return;
+  cv::Point at;
+  if (cv::checkRange(descriptors, true, &at)) return;
+  throw Error(name + ": descriptor " + std::to_string(at.y) + " holds a non-finite value (NaN or infinity)");
+}
+
 cv::Mat FloatDescriptors(const FeatureSet& features) { return FloatDescriptors(features.descriptors); }
 
 cv::Mat FloatDescriptors(const cv::Mat& descriptors) {

@@ -62,4 +62,10 @@ struct FeatureSet {
 cv::Mat FloatDescriptors(const FeatureSet& features);
 cv::Mat FloatDescriptors(const cv::Mat& descriptors);  // CV_32F (returned as is) or CV_8U rows
 
+// Throws Error "<name>: descriptor R holds a non-finite value (NaN or
+// infinity)" for the first such row: one NaN row is every other row's nearest
+// neighbour at distance 0 (a NaN distance compares false), which silently
+// wipes out matching. uint8 descriptors are always finite.
+void CheckFiniteDescriptors(const cv::Mat& descriptors, const std::string& name);
+
 }  // namespace geodesc

@@ -9,6 +9,7 @@ namespace geodesc {
 void HlocFeatureWriter::Add(const std::string& name, const FeatureSet& features) {
   const std::string& path = file_.path();
   Check(!name.empty() && name.front() != '/' && name.back() != '/', path + ": bad image name '" + name + "'");
+  CheckFiniteDescriptors(features.descriptors, path + ": " + name);  // hloc's matchers would read NaN rows
   Check(names_.insert(name).second, path + ": image name '" + name + "' given twice");
   const uint64_t n = features.size();
   std::vector<float> xy(2 * n), scores(n), scales(n), oris(n);

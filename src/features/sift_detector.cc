@@ -10,6 +10,8 @@
 namespace geodesc {
 
 void SiftDetectorOptions::Check() const {
+  geodesc::Check(max_keypoints >= -1, "--max-keypoints must be >= 0, or -1 for all keypoints (got " +
+                                         std::to_string(max_keypoints) + ")");
   geodesc::Check(octave_layers >= 1 && octave_layers <= 10, "SIFT octave layers must be in [1, 10]");
   geodesc::Check(contrast_threshold >= 0 && edge_threshold > 0 && sigma > 0,
                  "SIFT thresholds must be positive");

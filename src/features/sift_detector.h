@@ -18,7 +18,7 @@ namespace geodesc {
 enum class KeypointSelection { kLargestScale, kStrongestResponse };
 
 struct SiftDetectorOptions {
-  int max_keypoints = 8192;  // 0 keeps none; negative keeps all
+  int max_keypoints = 8192;  // 0 keeps none; -1 keeps all (Check() refuses other negatives)
   KeypointSelection selection = KeypointSelection::kLargestScale;
   bool upright = false;      // orientation 0 for every keypoint
   int octave_layers = 3;

@@ -1,5 +1,6 @@
 #include "matching/match_file.h"
 
+#include <cmath>
 #include <cstring>
 
 #include "util/atomic_file.h"
@@ -72,6 +73,8 @@ std::vector<PairMatches> ParseMatchFile(const uint8_t* data, size_t size, const 
       x.a = r.Get<uint32_t>();
       x.b = r.Get<uint32_t>();
       x.distance = r.Get<float>();
+      Check(std::isfinite(x.distance) && x.distance >= 0,
+            name + ": pair " + p.name0 + " " + p.name1 + " holds a non-finite or negative match distance");
     }
     pairs.push_back(std::move(p));
   }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 
+#include "features/feature_set.h"
 #include "matching/block_product.h"
 #include "util/cpu_features.h"
 #include "util/error.h"
@@ -19,7 +20,9 @@
 namespace geodesc {
 
 void MatchOptions::Check() const {
-  geodesc::Check(std::isfinite(ratio), "ratio must be finite");
+  // 0 is the library's "off"; what a user asks for is read by RatioTestOptions (matching/pair_matcher.h).
+  geodesc::Check(ratio == 0 || (ratio > 0 && ratio < 1),
+                 "matching ratio must be in (0, 1), or 0 for no ratio test (got " + std::to_string(ratio) + ")");
   geodesc::Check(block_size >= 16, "matching block size must be >= 16");
 }
 
@@ -200,6 +203,8 @@ std::vector<Match> MatchFromTable(const NeighbourTable& t, const MatchOptions& o
 
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options) {
   options.Check();
+  CheckFiniteDescriptors(a, "first descriptor set");
+  CheckFiniteDescriptors(b, "second descriptor set");
   if (options.neighbour_search) return MatchFromTable(options.neighbour_search(a, b), options);
   return MatchFromTable(TwoNearestNeighbours(a, b, options.block_size), options);
 }

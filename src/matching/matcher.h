@@ -29,8 +29,8 @@ struct NeighbourTable {
 using NeighbourSearch = std::function<NeighbourTable(const cv::Mat& a, const cv::Mat& b)>;
 
 struct MatchOptions {
-  // Lowe's ratio test on the first set's side: d1 <= ratio * d2. <= 0 or >= 1
-  // switches it off.
+  // Lowe's ratio test on the first set's side: d1 <= ratio * d2, ratio in
+  // (0, 1); 0 switches it off. Check() refuses anything else.
   float ratio = 0.89f;
   bool mutual = true;  // keep (a, b) only if a is also b's nearest neighbour
   int block_size = 1024;
@@ -43,6 +43,7 @@ struct MatchOptions {
 // AVX-512F (util/cpu_features.h), else the scalar scan; both give the same table.
 NeighbourTable TwoNearestNeighbours(const cv::Mat& a, const cv::Mat& b, int block_size = 1024, bool simd = true);
 
+// Throws Error for a descriptor holding NaN or infinity (CheckFiniteDescriptors).
 std::vector<Match> MatchDescriptors(const cv::Mat& a, const cv::Mat& b, const MatchOptions& options);
 // The blocked products alone, without the top-2 scan (for benchmarks: the
 // GEMM-only time of the same product); returns a checksum.

@@ -1,6 +1,7 @@
 #include "matching/pair_matcher.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "util/error.h"
 
@@ -9,6 +10,22 @@ namespace geodesc {
 float DefaultRatio(DescriptorKind kind, float model_ratio) {
   if (kind != DescriptorKind::kGeoDesc) return 0.8f;
   return model_ratio > 0 && model_ratio < 1 ? model_ratio : kFallbackGeoDescRatio;
+}
+
+void RatioTestOptions::Check() const {
+  if (!threshold) return;
+  geodesc::Check(!off, "--ratio, --no-ratio: give one of them");
+  const float r = *threshold;
+  char got[32];
+  std::snprintf(got, sizeof got, "%g", r);
+  geodesc::Check(r > 0 && r < 1, std::string("--ratio: must be in (0, 1), got ") + got +
+                                     " (--no-ratio, ratio=False in Python, switches the test off)");
+}
+
+float RatioTestOptions::Resolve(float own) const {
+  Check();
+  if (off) return 0;
+  return threshold ? *threshold : own;
 }
 
 std::vector<Match> PairMatchResult::Inliers() const {

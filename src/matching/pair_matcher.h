@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "features/feature_set.h"
 #include "matching/geometric_verification.h"
@@ -17,6 +18,19 @@ namespace geodesc {
 constexpr float kFallbackGeoDescRatio = 0.89f;
 float DefaultRatio(DescriptorKind kind, float model_ratio = 0);
 inline float DefaultRatio(const FeatureSet& features) { return DefaultRatio(features.kind, features.model_ratio); }
+
+// The ratio test a user asks for, one rule for every command and for Python:
+// nothing given, the descriptor's own ratio (DefaultRatio, or what the caller
+// passes to Resolve); `off` (--no-ratio, ratio=False), no ratio test; or a
+// threshold in (0, 1). A threshold of 0, below 0, 1 or more, or non-finite is
+// an error, never another way of saying "off" or "the default".
+struct RatioTestOptions {
+  std::optional<float> threshold;
+  bool off = false;
+  void Check() const;
+  // MatchOptions::ratio: the threshold, 0 when off, else `own`. Checks first.
+  float Resolve(float own) const;
+};
 
 struct PairMatchOptions {
   MatchOptions matching;

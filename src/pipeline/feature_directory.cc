@@ -81,7 +81,8 @@ FeatureDirectoryResult ExtractFeatureDirectory(const FeatureDirectoryOptions& op
   }
   // Detection and cropping of image k+1 overlap the network on image k.
   ExtractPipelined(
-      extractor, todo.size(), [&](size_t k) { return LoadGrayImage(options.images[todo[k]]); },
+      extractor, todo.size(),
+      [&](size_t k) { return LoadGrayImage(options.images[todo[k]], 16, options.extraction.max_image_pixels); },
       [&](size_t k, FeatureSet&& f) {
         const size_t i = todo[k];
         result.keypoints += f.size();

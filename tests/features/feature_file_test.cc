@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
+#include "support/error_of.h"
 #include "support/test_images.h"
 #include "util/atomic_file.h"
 #include "util/checksum.h"
@@ -141,6 +144,56 @@ TEST_F(FeatureFileTest, DamagedFilesAreClearErrors) {
   version[8] = 9;
   expect_error(version, "version");
   EXPECT_THROW(ReadFeatureFile(dir_ + "/missing.gdf"), Error);
+}
+
+// Re-seals `bytes` after an edit: the checksum is then no defence.
+void Reseal(std::vector<uint8_t>* bytes) {
+  const uint64_t sum = Fnv1a64(bytes->data(), bytes->size() - 8);
+  std::memcpy(bytes->data() + bytes->size() - 8, &sum, 8);
+}
+
+// One NaN or infinite descriptor value wipes out matching (matcher.h): refused
+// by the reader even under a valid checksum, and never written.
+TEST_F(FeatureFileTest, NonFiniteDescriptorsAreRefused) {
+  const std::string path = dir_ + "/a.gdf";
+  FeatureSet f = Sample(false);
+  WriteFeatureFile(path, f);
+  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  const size_t descriptors = 128 + f.size() * 24;
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity()}) {
+    std::vector<uint8_t> b = bytes;
+    std::memcpy(b.data() + descriptors + (3 * 128 + 5) * 4, &bad, 4);  // row 3
+    Reseal(&b);
+    const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "x.gdf"); });
+    EXPECT_NE(e.find("x.gdf: descriptor 3 holds a non-finite value"), std::string::npos) << e;
+  }
+  f.descriptors.at<float>(2, 0) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(testing::ErrorOf([&] { WriteFeatureFile(dir_ + "/nan.gdf", f); }).find("non-finite"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/nan.gdf"));
+}
+
+// Model ids are printed and compared as text: bytes that are not are a damaged file.
+TEST_F(FeatureFileTest, BinaryModelIdIsRefused) {
+  const std::string path = dir_ + "/a.gdf";
+  WriteFeatureFile(path, Sample(true));
+  std::vector<uint8_t> b = ReadFileBytes(path);
+  b[64 + 2] = 0x07;  // inside "abc123"
+  Reseal(&b);
+  const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "x.gdf"); });
+  EXPECT_NE(e.find("x.gdf: model id is not printable text"), std::string::npos) << e;
+}
+
+// A .gdf is read as a feature file by name, so an empty or damaged one is
+// refused as one (not as an unreadable image or model file).
+TEST_F(FeatureFileTest, EmptyOrForeignGdfIsAFeatureFileError) {
+  WriteFileAtomic(dir_ + "/empty.gdf", std::string());
+  WriteFileAtomic(dir_ + "/text.gdf", std::string("not features at all"));
+  EXPECT_TRUE(IsFeatureFile(dir_ + "/empty.gdf"));
+  EXPECT_TRUE(IsFeatureFile(dir_ + "/text.gdf"));
+  EXPECT_FALSE(IsFeatureFile(dir_ + "/text.png"));
+  EXPECT_NE(testing::ErrorOf([&] { ReadFeatureFile(dir_ + "/empty.gdf"); }).find("empty.gdf: empty file"),
+            std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { ReadFeatureFile(dir_ + "/text.gdf"); }).find("bad magic"), std::string::npos);
 }
 
 }  // namespace

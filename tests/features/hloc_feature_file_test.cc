@@ -5,6 +5,7 @@
 #include <hdf5_hl.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
@@ -99,6 +100,17 @@ TEST(HlocFeatureFile, FailuresLeaveNoFile) {
   EXPECT_TRUE(fs::is_empty(dir.path()));
   EXPECT_NE(testing::ErrorOf([&] { HlocFeatureWriter w(dir.path() + "/missing/f.h5"); }).find("cannot create HDF5 file"),
             std::string::npos);
+}
+
+// hloc's matchers would read a NaN row as every row's nearest neighbour.
+TEST(HlocFeatureFile, RefusesNonFiniteDescriptors) {
+  testing::ScopedTempDir dir;
+  HlocFeatureWriter w(dir.path() + "/f.h5");
+  FeatureSet f = Sample(2, 3);
+  f.descriptors.at<float>(1, 0) = std::numeric_limits<float>::infinity();
+  EXPECT_NE(testing::ErrorOf([&] { w.Add("a.png", f); }).find("a.png: descriptor 1 holds a non-finite value"),
+            std::string::npos);
+  EXPECT_NO_THROW(w.Add("a.png", Sample(2, 3)));  // the refused image was not taken
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
@@ -46,6 +47,13 @@ TEST(MatchFile, RefusesDamagedTruncatedAndForeignFiles) {
             }).find("not a geodesc match file"),
             std::string::npos);
   EXPECT_NE(testing::ErrorOf([&] { ReadMatchFile(dir / "missing.gdmatches"); }).find("missing.gdmatches"),
+            std::string::npos);
+}
+
+TEST(MatchFile, RefusesNonFiniteDistances) {
+  testing::ScopedTempDir dir;
+  WriteMatchFile(dir / "m.gdmatches", {{"a.jpg", "b.jpg", {{0, 3, std::numeric_limits<float>::quiet_NaN()}}}});
+  EXPECT_NE(testing::ErrorOf([&] { ReadMatchFile(dir / "m.gdmatches"); }).find("a.jpg b.jpg holds a non-finite"),
             std::string::npos);
 }
 

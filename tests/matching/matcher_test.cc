@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 #include <tuple>
 
 #include "matching/block_product.h"
 #include "support/cpu_skip.h"
 #include "support/random_descriptors.h"
+#include "util/error.h"
 
 namespace geodesc {
 namespace {
@@ -164,6 +166,41 @@ TEST(Matcher, ProductChecksumIsTheFirstEntryOfEachBlock) {
   for (int i = 0; i < 40; i += 16)
     for (int j = 0; j < 20; j += 16) want += a.row(i).dot(b.row(j));
   EXPECT_NEAR(BlockedProductChecksum(a, b, 16), want, 1e-4);
+}
+
+// One NaN row is at distance NaN from everything, which compares false, so it
+// would become every row's nearest neighbour: refused instead, as is infinity.
+TEST(Matcher, RefusesNonFiniteDescriptors) {
+  const cv::Mat clean = RandomUnitRows(50, 16, 11);
+  MatchOptions o;
+  ASSERT_GT(MatchDescriptors(clean, clean, o).size(), 40u);
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    cv::Mat a = clean.clone();
+    a.at<float>(7, 0) = bad;
+    try {
+      MatchDescriptors(a, clean, o);
+      FAIL() << "no error for " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("first descriptor set: descriptor 7 holds a non-finite value"),
+                std::string::npos) << e.what();
+    }
+    EXPECT_THROW(MatchDescriptors(clean, a, o), Error);
+  }
+}
+
+// 0 is the library's "off"; negative, 1 or more and NaN are refused.
+TEST(Matcher, RatioIsZeroOrInsideTheUnitInterval) {
+  const cv::Mat a = RandomUnitRows(20, 16, 12);
+  for (float ok : {0.0f, 0.5f, 0.99f}) {
+    MatchOptions o;
+    o.ratio = ok;
+    EXPECT_NO_THROW(MatchDescriptors(a, a, o)) << ok;
+  }
+  for (float bad : {-1.0f, -0.5f, 1.0f, 1.5f, std::numeric_limits<float>::quiet_NaN()}) {
+    MatchOptions o;
+    o.ratio = bad;
+    EXPECT_THROW(MatchDescriptors(a, a, o), Error) << bad;
+  }
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "util/error.h"
 
 namespace geodesc {
@@ -32,6 +34,24 @@ TEST(CheckComparable, RefusesAnotherModelOrDescription) {
   EXPECT_THROW(CheckComparable(Features("m", plain), Features("m", affine), "a", "b"), Error);
   EXPECT_THROW(CheckComparable(Features("m", pooled), Features("m", {5, 0.125f, false}), "a", "b"), Error);
   EXPECT_THROW(CheckComparable(Features("m", plain), Features("n", plain), "a", "b"), Error);
+}
+
+// One rule for every command and for Python: nothing given, the descriptor's
+// own ratio; off; a threshold in (0, 1); nothing else.
+TEST(RatioTestOptions, OwnRatioOffOrAThresholdInsideTheUnitInterval) {
+  EXPECT_FLOAT_EQ(RatioTestOptions{}.Resolve(0.886f), 0.886f);
+  EXPECT_FLOAT_EQ((RatioTestOptions{std::nullopt, true}).Resolve(0.886f), 0.0f);
+  EXPECT_FLOAT_EQ((RatioTestOptions{0.7f, false}).Resolve(0.886f), 0.7f);
+  for (float bad : {0.0f, -1.0f, -0.5f, 1.0f, 1.5f, std::numeric_limits<float>::quiet_NaN(),
+                    std::numeric_limits<float>::infinity()}) {
+    try {
+      (RatioTestOptions{bad, false}).Resolve(0.886f);
+      FAIL() << "no error for " << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--ratio: must be in (0, 1), got ", 0), 0u) << e.what();
+    }
+  }
+  EXPECT_THROW((RatioTestOptions{0.7f, true}).Check(), Error);  // a threshold and off
 }
 
 }  // namespace

@@ -56,6 +56,21 @@ void WriteHomographySequence(const std::string& dir, int width, int height, uint
   }
 }
 
+std::vector<uint8_t> JpegClaimingSize(const cv::Mat& image, int width, int height) {
+  std::vector<uint8_t> jpeg;
+  cv::imencode(".jpg", image, jpeg);
+  for (size_t i = 2; i + 9 < jpeg.size(); ++i) {
+    if (jpeg[i] != 0xFF || jpeg[i + 1] != 0xC0) continue;
+    // FF C0, length (2), precision (1), height (2), width (2): big-endian.
+    jpeg[i + 5] = static_cast<uint8_t>(height >> 8);
+    jpeg[i + 6] = static_cast<uint8_t>(height);
+    jpeg[i + 7] = static_cast<uint8_t>(width >> 8);
+    jpeg[i + 8] = static_cast<uint8_t>(width);
+    return jpeg;
+  }
+  return {};
+}
+
 std::string MakeTempDir(const std::string& prefix) {
   std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "XXXXXX")).string();
   char* dir = ::mkdtemp(pattern.data());

@@ -3,6 +3,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace geodesc::testing {
 
@@ -15,6 +16,10 @@ cv::Mat TexturedImage(int width, int height, uint64_t seed);
 // centre (k = 1..5), with the homographies H1to<k+1>p.xml (OpenCV XML).
 void WriteHomographySequence(const std::string& dir, int width, int height, uint64_t seed,
                              double degrees_step = 3.0, double scale_step = 0.03);
+
+// `image` as a baseline JPEG whose frame header (SOF0) claims width x height
+// pixels instead: a small file that decoders would try to make huge.
+std::vector<uint8_t> JpegClaimingSize(const cv::Mat& image, int width, int height);
 
 // A fresh empty directory under the system temp dir, removed by the caller.
 std::string MakeTempDir(const std::string& prefix);
