@@ -254,7 +254,7 @@ void RegisterSpeed(CLI::App* bench) {
 void RegisterMatchBench(CLI::App* bench) {
   struct Args {
     int count = 10000, repeat = 5;
-    float ratio = 0.89f;
+    RatioFlags ratio;
     bool opencv = true;
     std::string device = "auto";
   };
@@ -263,7 +263,7 @@ void RegisterMatchBench(CLI::App* bench) {
                                                  "against the GEMM alone");
   cmd->add_option("--count", args->count, "descriptors per side")->capture_default_str();
   cmd->add_option("--repeat", args->repeat, "repeats (median reported)")->capture_default_str();
-  cmd->add_option("--ratio", args->ratio, "ratio test")->capture_default_str();
+  args->ratio.Add(cmd, "ratio test threshold (default: 0.89)", false);
   cmd->add_flag("!--no-opencv", args->opencv, "skip the OpenCV baseline");
   cmd->add_option("--device", args->device,
                   "where the LibTorch tensor search runs (auto: a CUDA GPU if there is one)")
@@ -273,7 +273,7 @@ void RegisterMatchBench(CLI::App* bench) {
     const Device device = ParseDevice(args->device);
     auto [a, b] = SyntheticDescriptorPair(args->count, 1);
     MatchOptions o;
-    o.ratio = args->ratio;
+    o.ratio = args->ratio.Resolve(0.89f);
     std::vector<double> t_ours, t_gemm, t_cv, t_dev, t_scalar;
     // Every block-product variant this CPU runs, timed in the same rounds.
     const CpuFeatures& cpu = HostCpu();
@@ -309,14 +309,14 @@ void RegisterMatchBench(CLI::App* bench) {
       t_dev.push_back(timer.Seconds());
       if (args->opencv && (r < 3)) {  // the baseline is slow: three runs are enough for its median
         timer.Restart();
-        theirs = OpenCvMutualRatio(a, b, args->ratio);
+        theirs = OpenCvMutualRatio(a, b, o.ratio);
         t_cv.push_back(timer.Seconds());
       }
     }
     const double flop = 2.0 * args->count * args->count * 128;
     const double ours_t = Median(t_ours), gemm_t = Median(t_gemm);
     std::printf("%d x %d descriptors (128-d, synthetic: unit Gaussian + noisy copy), mutual + ratio %.2f, "
-                "%d repeats (medians), checksum %.3g\n", args->count, args->count, args->ratio, args->repeat, checksum);
+                "%d repeats (medians), checksum %.3g\n", args->count, args->count, o.ratio, args->repeat, checksum);
     std::printf("CPU: %s; top-2 scan: %s\n", HostCpu().Label().c_str(),
                 HasAvx512Kernels(HostCpu()) ? "AVX-512" : "scalar (no AVX-512F)");
     std::printf("  ours (blocked GEMM + fused top-2)   %8.1f ms  -> %zu matches\n", ours_t * 1e3, ours.size());

@@ -46,6 +46,7 @@ void RegisterEvalHomography(CLI::App* eval) {
     ExtractionFlags flags;
     std::string data = std::string(GEODESC_SOURCE_DIR) + "/../shared/data/eval/oxford", json, plot;
     HomographyBenchmarkOptions options;
+    RatioFlags ratio;
   };
   auto args = std::make_shared<Args>();
   CLI::App* h = eval->add_subcommand("homography", "Oxford pairs img1-imgN: matching score and recall (paper §4.2)");
@@ -54,8 +55,9 @@ void RegisterEvalHomography(CLI::App* eval) {
   h->add_option("--json", args->json, "write all figures as JSON");
   h->add_option("--plot", args->plot, "write matching score and recall per pair as PNG");
   h->add_option("--threshold", args->options.threshold_px, "pixel error of a correct match")->capture_default_str();
-  h->add_option("--ratio", args->options.ratio, "ratio test (default none, as the paper)");
+  args->ratio.Add(h, "ratio test threshold (default: none, as the paper)", false);
   h->callback([args] {
+    args->options.ratio = args->ratio.Resolve(0);
     FeatureExtractor extractor(args->flags.ToOptions());
     ProgressBar bar("homography");
     auto describe = [&](const std::string& path) { return extractor.Extract(LoadGrayImage(path)); };

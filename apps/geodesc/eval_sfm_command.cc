@@ -22,7 +22,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     ReconstructionFlags reconstruction;
     std::vector<std::string> colmap_extraction;
     std::string images, work, gt, json, plot, label;
-    float ratio = 0;
+    RatioFlags ratio;
     bool colmap_sift = false, no_gt = false, default_ratio = false, single_camera = false, no_mutual = false;
     int mapping_runs = 1;
   };
@@ -37,7 +37,7 @@ void RegisterEvalSfm(CLI::App* eval) {
   cmd->add_flag("--no-gt", args->no_gt, "skip camera accuracy");
   cmd->add_flag("--single-camera", args->single_camera,
                 "all images share one camera (our database; with --colmap-sift, ImageReader.single_camera)");
-  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)");
+  args->ratio.Add(cmd, "ratio test threshold (default: none, mutual nearest neighbours, as the paper)", false);
   cmd->add_flag("--default-ratio", args->default_ratio,
                 "the descriptor's own ratio test: the GeoDesc model's calibrated ratio (0.89 without one), 0.8 for "
                 "the others (what colmap-export uses)");
@@ -69,9 +69,9 @@ void RegisterEvalSfm(CLI::App* eval) {
 
     SfmBenchmarkOptions options;
     options.export_options.extraction = args->flags.ToOptions();
-    Check(!(args->default_ratio && args->ratio > 0), "--ratio and --default-ratio: give one of them");
+    Check(!(args->default_ratio && args->ratio.given->count() > 0), "--ratio and --default-ratio: give one of them");
     options.export_options.matching.ratio =
-        args->default_ratio ? DefaultMatchingRatio(options.export_options.extraction) : args->ratio;
+        args->default_ratio ? DefaultMatchingRatio(options.export_options.extraction) : args->ratio.Resolve(0);
     options.export_options.matching.neighbour_search = args->flags.MatchingSearch();
     options.export_options.matching.mutual = !args->no_mutual;
     options.colmap_sift = args->colmap_sift;

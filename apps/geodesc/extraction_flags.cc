@@ -44,6 +44,10 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "is --pca or the model's side file MODEL.pca, written by geodesc train-pca)")
       ->check(CLI::Range(0, 128))->capture_default_str();
   cmd->add_option("--pca", pca, "the PCA file for --dims (default: the model file's path with .pca)");
+  cmd->add_option("--max-image-pixels", max_image_pixels,
+                  "refuse images of more pixels than this, read from the file's header before decoding (JPEG, "
+                  "PNG, BMP, PNM, WebP; after decoding for the rest), so that time and memory stay bounded")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
   cmd->add_option("--threads", threads,
@@ -80,6 +84,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.quantize = quantize;
   o.dims = dims;
   o.pca_path = pca;
+  o.max_image_pixels = max_image_pixels;
   o.affine_shape = affine_shape;
   o.pooling.sizes = domain_pooling;
   o.pooling.step_log2 = pooling_step;
@@ -95,12 +100,29 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   return o;
 }
 
+void RatioFlags::Add(CLI::App* cmd, const std::string& help, bool with_off) {
+  given = cmd->add_option("--ratio", threshold, help + "; a threshold in (0, 1)");
+  if (with_off) cmd->add_flag("--no-ratio", off, "switch the ratio test off (mutual nearest neighbours only)");
+}
+
+RatioTestOptions RatioFlags::ToOptions() const {
+  RatioTestOptions o;
+  if (given && given->count() > 0) o.threshold = threshold;
+  o.off = off;
+  o.Check();
+  return o;
+}
+
 NeighbourSearch ExtractionFlags::MatchingSearch() const { return NeighbourSearchFor(ParseDevice(device)); }
 
 FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
                          std::unique_ptr<FeatureExtractor>* extractor) {
   if (IsFeatureFile(path)) {
     FeatureSet f = ReadFeatureFile(path);
+    // Feature files are matched as extracted: a --dims they were not made with would be ignored.
+    Check(flags.dims == 0 || f.descriptors.empty() || f.descriptors.cols == flags.dims,
+          path + ": holds " + std::to_string(f.descriptors.cols) + "-d descriptors, not --dims " +
+              std::to_string(flags.dims) + " (extract the images with --dims instead)");
     // An explicit --model must be the one that made the file.
     if (!flags.model.empty() && f.kind == DescriptorKind::kGeoDesc) {
       const ModelFile m = ReadModelFile(flags.model);
@@ -117,7 +139,7 @@ FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
     }
     return f;
   }
-  cv::Mat gray = LoadGrayImage(path);
+  cv::Mat gray = LoadGrayImage(path, 16, flags.max_image_pixels);
   if (!*extractor) *extractor = std::make_unique<FeatureExtractor>(flags.ToOptions());
   return (*extractor)->Extract(gray);
 }

@@ -6,7 +6,9 @@
 
 #include "describe/feature_extractor.h"
 #include "describe/view_synthesis_options.h"
+#include "image/image_io.h"
 #include "matching/matcher.h"
+#include "matching/pair_matcher.h"
 
 namespace geodesc::cli {
 
@@ -33,6 +35,7 @@ struct ExtractionFlags {
   std::string precision;  // empty: NetworkOptions' default
   int dims = 0;           // > 0: PCA-compacted GeoDesc descriptors
   std::string pca;        // the PCA file (empty: the model's side file)
+  int64_t max_image_pixels = kDefaultMaxImagePixels;  // refused before decoding above this
 
   bool view_synthesis = false;  // extract, colmap-export: add the synthetic views' features
   ViewSynthesisOptions views;
@@ -46,8 +49,23 @@ struct ExtractionFlags {
   NeighbourSearch MatchingSearch() const;
 };
 
+// --ratio (and --no-ratio), read by RatioTestOptions' one rule
+// (matching/pair_matcher.h): no flag, the command's default; --no-ratio, no
+// ratio test; a threshold in (0, 1); anything else a one-line error.
+struct RatioFlags {
+  float threshold = 0;
+  bool off = false;
+  CLI::Option* given = nullptr;
+  // `help`: --ratio's help, saying what no flag means on this command.
+  void Add(CLI::App* cmd, const std::string& help, bool with_off = true);
+  RatioTestOptions ToOptions() const;
+  // MatchOptions::ratio, `own` where no flag was given; throws Error for a bad --ratio.
+  float Resolve(float own) const { return ToOptions().Resolve(own); }
+};
+
 // Features of `path`: read if it is a .gdf feature file, else extracted from
-// the image with `extractor` (created on first use from `flags`).
+// the image with `extractor` (created on first use from `flags`). Flags that
+// shape the descriptors (--dims) must agree with a feature file's.
 FeatureSet LoadOrExtract(const std::string& path, const ExtractionFlags& flags,
                          std::unique_ptr<FeatureExtractor>* extractor);
 

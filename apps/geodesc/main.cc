@@ -2,6 +2,7 @@
 // and COLMAP reconstruction. A thin layer over the library: errors surface as
 // one line "geodesc: <message>" and exit code 1.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <iostream>
 #include <opencv2/core/utility.hpp>
@@ -37,7 +38,14 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are ParseErrors that succeed: CLI11 prints them.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    // A bad flag is bad input like any other: one line, exit 1 (CLI11's own
+    // message spans two lines and exits 104-109).
+    std::string message = e.what();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    std::cerr << "geodesc: " << message << std::endl;
+    return 1;
   } catch (const geodesc::Error& e) {
     std::cerr << "geodesc: " << e.what() << std::endl;
     return 1;

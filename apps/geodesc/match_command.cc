@@ -17,8 +17,8 @@ namespace geodesc::cli {
 void RegisterMatch(CLI::App& app) {
   struct Args {
     ExtractionFlags flags;
-    float ratio = -1;
-    bool no_ratio = false, no_mutual = false;
+    RatioFlags ratio;
+    bool no_mutual = false;
     std::string geometry = "fundamental", viz, json, gt_homography, image_a, image_b;
     MatchDrawingOptions drawing;
     double threshold = 4.0, gt_threshold = 3.0;
@@ -28,10 +28,8 @@ void RegisterMatch(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("match", "Match two images (or two .gdf feature files)");
   args->flags.Add(cmd);
-  cmd->add_option("--ratio", args->ratio,
-                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
-                  "without one; 0.8 for the others)");
-  cmd->add_flag("--no-ratio", args->no_ratio, "switch the ratio test off");
+  args->ratio.Add(cmd, "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
+                       "without one; 0.8 for the others)");
   cmd->add_flag("--no-mutual", args->no_mutual, "switch the mutual nearest-neighbour check off");
   cmd->add_option("--geometry", args->geometry, "fundamental | homography")
       ->check(CLI::IsMember({"fundamental", "homography"}))->capture_default_str();
@@ -61,6 +59,7 @@ void RegisterMatch(CLI::App& app) {
           "--viz needs the images, not feature files");
     for (const std::string& out : {args->json, args->viz})
       if (!out.empty()) CheckCanWrite(out);
+    const RatioTestOptions ratio = args->ratio.ToOptions();  // a bad --ratio fails before any work
     std::unique_ptr<FeatureExtractor> extractor;
     FeatureSet a, b;
     if (args->view_synthesis) {
@@ -73,7 +72,7 @@ void RegisterMatch(CLI::App& app) {
     }
     PairMatchOptions options;
     const float default_ratio = args->view_synthesis ? DefaultMatchingRatio(args->flags.ToOptions()) : DefaultRatio(a);
-    options.matching.ratio = args->no_ratio ? 0.0f : (args->ratio > 0 ? args->ratio : default_ratio);
+    options.matching.ratio = ratio.Resolve(default_ratio);
     options.matching.mutual = !args->no_mutual;
     options.matching.neighbour_search = args->flags.MatchingSearch();
     options.verification.model = ParseGeometryModel(args->geometry);
@@ -81,7 +80,9 @@ void RegisterMatch(CLI::App& app) {
     PairMatchResult result;
     nlohmann::json synthesis;
     if (args->view_synthesis) {
-      ViewSynthesisResult v = MatchWithViewSynthesis(LoadGrayImage(args->image_a), LoadGrayImage(args->image_b),
+      const int64_t max_pixels = args->flags.max_image_pixels;
+      ViewSynthesisResult v = MatchWithViewSynthesis(LoadGrayImage(args->image_a, 16, max_pixels),
+                                                     LoadGrayImage(args->image_b, 16, max_pixels),
                                                      args->flags.ToOptions(), options, args->views);
       a = std::move(v.a);
       b = std::move(v.b);
@@ -145,7 +146,9 @@ void RegisterMatch(CLI::App& app) {
     }
     if (!args->viz.empty()) {
       args->drawing.caption = caption;
-      WriteImageAtomic(args->viz, DrawMatches(LoadColorImage(args->image_a), a.keypoints, LoadColorImage(args->image_b),
+      const int64_t max_pixels = args->flags.max_image_pixels;
+      WriteImageAtomic(args->viz, DrawMatches(LoadColorImage(args->image_a, max_pixels), a.keypoints,
+                                              LoadColorImage(args->image_b, max_pixels),
                                               b.keypoints, result.putative, result.verification.inlier, args->drawing));
       std::cout << "wrote " << args->viz << std::endl;
     }

@@ -1,6 +1,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "extraction_flags.h"
 #include "features/feature_file.h"
 #include "matching/pair_matcher.h"
 #include "pipeline/feature_directory.h"
@@ -15,8 +16,7 @@ namespace geodesc::cli {
 void RegisterMatchPairs(CLI::App& app) {
   struct Args {
     std::string features, pairs = "exhaustive", out, shard;
-    float ratio = -1;
-    bool no_ratio = false;
+    RatioFlags ratio;
     int min_matches = 15, threads = 0;
     PairVerificationFlags pair_verification;
   };
@@ -30,8 +30,7 @@ void RegisterMatchPairs(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", args->out, "the .gdmatches file to write")->required();
   cmd->add_option("--shard", args->shard, "K/N: only the pairs p with p % N == K of the list (0 <= K < N)");
-  cmd->add_option("--ratio", args->ratio, "ratio test threshold (default: as colmap-export)");
-  cmd->add_flag("--no-ratio", args->no_ratio, "mutual nearest neighbours only");
+  args->ratio.Add(cmd, "ratio test threshold (default: the descriptor's own, as colmap-export)");
   cmd->add_option("--min-matches", args->min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_option("--threads", args->threads, "CPU threads of this process (0: all cores)")
       ->check(CLI::NonNegativeNumber);

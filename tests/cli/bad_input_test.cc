@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -313,6 +315,117 @@ TEST_F(BadInput, DiskFullDuringWrite) {
               {P("viz.png")}, "ulimit -f 40;");
   ExpectError("extract --descriptor sift --hloc " + P("f.h5") + " " + P("a.png"), {"f.h5", "disk full"}, {P("f.h5")},
               "ulimit -f 40;");
+}
+
+// Flag errors keep the contract: one "geodesc: " line and exit 1 (CLI11's own
+// message spans two lines and exits 104-109); --help still prints help.
+TEST_F(BadInput, FlagErrorsAreOneLineAndExitOne) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {Extract(P("a.png")) + " --max-keypoints abc", "--max-keypoints"},
+      {Extract(P("a.png")) + " --no-such-flag", "--no-such-flag"},
+      {Extract(P("a.png")) + " --dims 129", "--dims"},
+      {Extract(P("a.png")) + " --descriptor surf", "surf"},
+      {"match --descriptor sift " + P("a.png"), "B"},
+      {"no-such-command", "subcommand"}};
+  for (const auto& [args, flag] : cases) {
+    EXPECT_EQ(RunCli(args).code, 1) << args;
+    ExpectError(args, {flag}, {P("out/a.png.gdf")});
+  }
+  const RunResult help = RunCli("extract --help");
+  EXPECT_EQ(help.code, 0) << help.output;
+  EXPECT_NE(help.output.find("--max-image-pixels"), std::string::npos) << help.output;
+}
+
+// --ratio is a threshold in (0, 1), on every command that takes it: 0,
+// negative, 1 or more and NaN were silently the model's ratio (or no test).
+TEST_F(BadInput, RatioOutsideTheUnitInterval) {
+  ASSERT_EQ(RunCli("extract --descriptor sift --max-keypoints 80 --out " + P("f") + " " + P("a.png")).code, 0);
+  const std::string gdf = P("f/a.png.gdf");
+  for (const char* bad : {"0", "-1", "-0.5", "nan", "1", "1.5"}) {
+    ExpectError("match --json " + P("m.json") + " --ratio=" + bad + " " + gdf + " " + gdf, {"--ratio"}, {P("m.json")});
+    ExpectError("match-pairs --features " + P("f") + " --out " + P("m.gdmatches") + " --ratio=" + bad, {"--ratio"},
+                {P("m.gdmatches")});
+  }
+  ExpectError("match --json " + P("m.json") + " --ratio=0 " + gdf + " " + gdf, {"--ratio: must be in (0, 1), got 0"},
+              {P("m.json")});
+  ExpectError("match --ratio 0.8 --no-ratio " + gdf + " " + gdf, {"--ratio", "--no-ratio"}, {});
+  ExpectError("eval homography --descriptor sift --data " + P("none") + " --ratio=0", {"--ratio"}, {});
+  // Off, a threshold, and the descriptor's own (0.8 for SIFT).
+  for (const auto& [flag, want] : std::vector<std::pair<std::string, float>>{
+           {"--no-ratio", 0.0f}, {"--ratio 0.7", 0.7f}, {"", 0.8f}}) {
+    const RunResult r = RunCli("match --json " + P("m.json") + " " + flag + " " + gdf + " " + gdf);
+    ASSERT_EQ(r.code, 0) << flag << "\n" << r.output;
+    EXPECT_FLOAT_EQ(nlohmann::json::parse(ReadFileText(P("m.json")))["ratio"].get<float>(), want) << flag;
+  }
+}
+
+// One NaN descriptor value was every other descriptor's nearest neighbour
+// (1 match instead of hundreds); refused, under a re-sealed checksum too.
+TEST_F(BadInput, NonFiniteDescriptorInFeatureFile) {
+  ASSERT_EQ(RunCli("extract --descriptor sift --max-keypoints 80 --out " + P("f") + " " + P("a.png")).code, 0);
+  std::vector<uint8_t> bytes = ReadFileBytes(P("f/a.png.gdf"));
+  uint32_t n, dim, dtype;
+  std::memcpy(&n, bytes.data() + 12, 4);
+  std::memcpy(&dim, bytes.data() + 16, 4);
+  std::memcpy(&dtype, bytes.data() + 20, 4);
+  ASSERT_EQ(dtype, 0u);  // float32
+  ASSERT_GT(n, 8u);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(bytes.data() + 128 + n * 24 + 7 * dim * 4, &nan, 4);
+  const uint64_t sum = Fnv1a64(bytes.data(), bytes.size() - 8);
+  std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+  fs::create_directories(P("g"));
+  WriteFileAtomic(P("g/b.png.gdf"), bytes.data(), bytes.size());
+  fs::copy_file(P("f/a.png.gdf"), P("g/a.png.gdf"));
+  ExpectError("match --json " + P("m.json") + " " + P("f/a.png.gdf") + " " + P("g/b.png.gdf"),
+              {"b.png.gdf", "descriptor 7", "non-finite"}, {P("m.json")});
+  ExpectError("match-pairs --features " + P("g") + " --out " + P("m.gdmatches"), {"b.png.gdf", "non-finite"},
+              {P("m.gdmatches")});
+  ExpectError("info " + P("g/b.png.gdf"), {"b.png.gdf", "non-finite"}, {});
+}
+
+// libjpeg decodes a cut-off JPEG's missing rows as flat grey with only a
+// warning: half an image's keypoints, exit 0. Refused by every reader.
+TEST_F(BadInput, TruncatedJpeg) {
+  std::vector<uint8_t> jpeg;
+  cv::imencode(".jpg", gray_, jpeg);
+  fs::create_directories(P("images"));
+  WriteFileAtomic(P("images/cut.jpg"), jpeg.data(), jpeg.size() / 2);
+  fs::copy_file(P("a.png"), P("images/a.png"));
+  ExpectError(Extract(P("images/cut.jpg")), {"cut.jpg", "truncated JPEG"}, {P("out/cut.jpg.gdf")});
+  ExpectError("match --descriptor sift " + P("images/cut.jpg") + " " + P("a.png"), {"cut.jpg", "truncated JPEG"}, {});
+  ExpectError("colmap-export --descriptor sift --database " + P("db.db") + " --images " + P("images"),
+              {"cut.jpg", "truncated JPEG"}, {P("db.db")});
+}
+
+// A small JPEG whose header claims 20000 x 20000 pixels ran for minutes at
+// 1.8 GB: refused from the header, before decoding, naming the flag.
+TEST_F(BadInput, ImageAboveMaxImagePixels) {
+  const std::vector<uint8_t> huge = testing::JpegClaimingSize(gray_, 20000, 20000);
+  ASSERT_FALSE(huge.empty());
+  fs::create_directories(P("images"));
+  WriteFileAtomic(P("images/huge.jpg"), huge.data(), huge.size());
+  const std::vector<std::string> expect = {"huge.jpg", "20000x20000", "--max-image-pixels 100000000"};
+  ExpectError(Extract(P("images/huge.jpg")), expect, {P("out/huge.jpg.gdf")});
+  ExpectError("match --descriptor sift " + P("images/huge.jpg") + " " + P("a.png"), expect, {});
+  ExpectError("colmap-export --descriptor sift --database " + P("db.db") + " --images " + P("images"), expect,
+              {P("db.db")});
+  ExpectError(Extract(P("a.png")) + " --max-image-pixels 76799", {"a.png", "320x240", "--max-image-pixels 76799"},
+              {P("out/a.png.gdf")});
+  EXPECT_EQ(RunCli(Extract(P("a.png")) + " --max-image-pixels 76800").code, 0);
+}
+
+// Smaller holes: a damaged .gdf is refused as a feature file, not as an image
+// or model; --max-keypoints below -1 is not "all"; --dims on feature files
+// made without it is not silently ignored.
+TEST_F(BadInput, FeatureFileFlagsAndDamage) {
+  WriteFileAtomic(P("empty.gdf"), std::string());
+  ExpectError("info " + P("empty.gdf"), {"empty.gdf", "empty file"}, {});
+  WriteFileAtomic(P("bad.gdf"), std::string(200, 'x'));
+  ExpectError("match --descriptor sift " + P("bad.gdf") + " " + P("a.png"), {"bad.gdf", "bad magic"}, {});
+  ExpectError(Extract(P("a.png")) + " --max-keypoints=-5", {"--max-keypoints", "-1 for all"}, {P("out/a.png.gdf")});
+  ASSERT_EQ(RunCli("extract --descriptor sift --max-keypoints 80 --out " + P("f") + " " + P("a.png")).code, 0);
+  ExpectError("match --dims 64 " + P("f/a.png.gdf") + " " + P("f/a.png.gdf"), {"a.png.gdf", "128-d", "--dims 64"}, {});
 }
 
 TEST_F(BadInput, MaxKeypointsZeroGivesAnEmptyFile) {
