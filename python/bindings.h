@@ -14,6 +14,7 @@
 
 #include "features/feature_set.h"
 #include "matching/matcher.h"
+#include "matching/pair_matcher.h"
 #include "util/error.h"
 
 namespace geodesc::python {
@@ -91,6 +92,11 @@ py::array ReadOnlyView(const void* data, std::vector<py::ssize_t> shape, std::ve
   py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return view;
 }
+
+// A ratio= argument as RatioTestOptions (matching/pair_matcher.h), the CLI's
+// rule: None, the descriptor's own ratio; False, no ratio test; a number, a
+// threshold in (0, 1). ValueError for anything else (0, 1 or more, NaN, True).
+RatioTestOptions RatioFrom(const py::handle& ratio);
 
 // M x 2 int64 indices and M float32 distances.
 py::tuple MatchesToArrays(const std::vector<Match>& matches);

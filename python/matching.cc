@@ -15,11 +15,11 @@ namespace geodesc::python {
 namespace {
 
 // ratio None: the descriptor's default (as the CLI: the GeoDesc model's
-// calibrated ratio, 0.89 without one; 0.8 SIFT); 0 (or >= 1): no ratio test.
-MatchOptions MatchingOptions(const std::optional<float>& ratio, bool mutual, const std::string& device,
+// calibrated ratio, 0.89 without one; 0.8 SIFT); False: no ratio test.
+MatchOptions MatchingOptions(const py::object& ratio, bool mutual, const std::string& device,
                              DescriptorKind kind, float model_ratio) {
   MatchOptions o;
-  o.ratio = ratio.value_or(DefaultRatio(kind, model_ratio));
+  o.ratio = RatioFrom(ratio).Resolve(DefaultRatio(kind, model_ratio));
   o.mutual = mutual;
   o.neighbour_search = NeighbourSearchFor(ParseDevice(device));
   o.Check();
@@ -35,7 +35,7 @@ float ModelRatioOf(const py::handle& h) {
   return py::isinstance<FeatureSet>(h) ? h.cast<const FeatureSet&>().model_ratio : 0.0f;
 }
 
-py::tuple Match(const py::object& a, const py::object& b, const std::optional<float>& ratio, bool mutual,
+py::tuple Match(const py::object& a, const py::object& b, const py::object& ratio, bool mutual,
                 const std::string& device) {
   // Two Features objects say what made them: refuse another model or description.
   if (py::isinstance<FeatureSet>(a) && py::isinstance<FeatureSet>(b))
@@ -54,7 +54,7 @@ py::tuple Match(const py::object& a, const py::object& b, const std::optional<fl
   return MatchesToArrays(matches);
 }
 
-py::dict MatchFeatures(const FeatureSet& a, const FeatureSet& b, const std::optional<float>& ratio, bool mutual,
+py::dict MatchFeatures(const FeatureSet& a, const FeatureSet& b, const py::object& ratio, bool mutual,
                        const std::string& geometry, double threshold, const std::string& device) {
   CheckComparable(a, b, "features_a", "features_b");
   PairMatchOptions options;
@@ -114,6 +114,25 @@ py::array Draw(const py::object& image_a, const py::object& keypoints_a, const p
 
 }  // namespace
 
+RatioTestOptions RatioFrom(const py::handle& ratio) {
+  RatioTestOptions r;
+  if (ratio.is_none()) return r;
+  if (py::isinstance<py::bool_>(ratio)) {
+    if (ratio.cast<bool>())
+      throw py::value_error("ratio=True: give a threshold in (0, 1), False for no ratio test, or None for the "
+                            "descriptor's own");
+    r.off = true;
+    return r;
+  }
+  try {
+    r.threshold = ratio.cast<float>();
+  } catch (const py::cast_error&) {
+    throw py::type_error("ratio must be a number in (0, 1), False or None");
+  }
+  r.Check();
+  return r;
+}
+
 void RegisterMatching(py::module_& m) {
   m.def("match", &Match, py::arg("desc_a"), py::arg("desc_b"), py::arg("ratio") = py::none(),
         py::arg("mutual") = true, py::arg("device") = "auto", R"doc(
@@ -122,10 +141,12 @@ Nearest-neighbour matching of two descriptor sets (the CLI's matcher).
 desc_a: N x D, desc_b: M x D, float32 unit rows or uint8 (de-quantised), or
 Features objects (two Features of different descriptors, models or
 descriptions, e.g. pooled and not, raise ValueError).
-ratio: Lowe's ratio test d1 <= ratio * d2; None: the descriptor's default, as
-`geodesc match`: for GeoDesc Features the model's calibrated ratio
-(Model.matching_ratio), 0.89 for a model without one or for bare arrays; 0.8
-for SIFT; 0: none.
+ratio: Lowe's ratio test d1 <= ratio * d2, a threshold in (0, 1); None: the
+descriptor's default, as `geodesc match`: for GeoDesc Features the model's
+calibrated ratio (Model.matching_ratio), 0.89 for a model without one or for
+bare arrays; 0.8 for SIFT; False: no ratio test (--no-ratio). Anything else
+(0, negative, 1 or more, NaN) raises ValueError.
+Descriptors holding NaN or infinity raise ValueError.
 mutual: keep (i, j) only if i is also j's nearest neighbour.
 Returns (matches, distances): K x 2 int64 indices (into desc_a, desc_b) and K
 float32 L2 distances.

@@ -58,8 +58,9 @@ py::dict ExtractShard(const std::string& images, const std::string& out, int ind
 }
 
 py::dict MatchPairsShard(const std::string& features, const std::string& out, int index, int count,
-                         const std::string& pairs, const std::optional<float>& ratio, int min_matches,
+                         const std::string& pairs, const py::object& ratio, int min_matches,
                          int threads, bool guided) {
+  const RatioTestOptions ratio_test = RatioFrom(ratio);  // ValueError, not the files' OSError
   LimitProcessThreads(threads);
   PairMatchingOptions o;
   o.features_dir = features;
@@ -73,7 +74,7 @@ py::dict MatchPairsShard(const std::string& features, const std::string& out, in
     r = WithFileErrors([&] {
       // As `match-pairs`: the default ratio is the descriptor's, off the first feature file.
       const FeatureSet first = ReadFeatureFile(FeatureFilePath(features, FeatureDirectoryImages(features).front()));
-      o.matching.ratio = ratio.value_or(DefaultRatio(first));
+      o.matching.ratio = ratio_test.Resolve(DefaultRatio(first));
       return MatchPairsToFile(o, out);
     });
   }
@@ -126,7 +127,8 @@ of counts (assigned, extracted, kept, replaced, keypoints, seconds).
         py::arg("min_matches") = 15, py::arg("threads") = 0, py::arg("guided") = false, R"doc(
 `geodesc match-pairs --features FEATURES --pairs PAIRS --out OUT --shard
 INDEX/COUNT [--guided]`: matches the pairs p with p % count == index into the
-.gdmatches file OUT (ratio None: the descriptor's default, as colmap-export;
+.gdmatches file OUT (ratio None: the descriptor's default, as colmap-export; False: no ratio
+test; else a threshold in (0, 1);
 guided: guided matching after each pair's fundamental matrix, as `geodesc reconstruct`).
 )doc");
   m.def("colmap_merge", &ColmapMerge, py::arg("database"), py::arg("images"), py::arg("features"),
