@@ -1,5 +1,6 @@
 // geodesc model-view: a picture of any COLMAP sparse model (ours or COLMAP's),
 // the one `eval sfm --plot` draws, for models reconstructed earlier.
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap/model_view.h"
@@ -28,6 +29,7 @@ void RegisterModelView(CLI::App& app) {
     Check(cv::imencode(".png", colmap::DrawModelView(model, a->size, a->title.empty() ? a->model : a->title), png),
           "could not encode the picture");
     WriteFileAtomic(a->out, png.data(), png.size());
+    std::cout << "wrote " << a->out << std::endl;
   });
 }
 

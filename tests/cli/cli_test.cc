@@ -343,6 +343,11 @@ TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
   EXPECT_GT(db.NumVerifiedImagePairs(), 5);
   std::vector<std::string> models = colmap::ListSubModels(dir_ + "/sparse");
   ASSERT_FALSE(models.empty());
+  // model-view draws COLMAP's model and says where the picture went.
+  r = RunCli("model-view " + models[0] + " --size 600 --out " + dir_ + "/view.png");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + dir_ + "/view.png\n"), std::string::npos) << r.output;
+  EXPECT_EQ(cv::imread(dir_ + "/view.png").size(), cv::Size(600, 600));
   // A second export does not overwrite the first without --overwrite.
   r = RunCli("colmap-export --descriptor sift --database " + dir_ + "/db.db --images " + dir_ + "/scene");
   EXPECT_EQ(r.code, 1);
