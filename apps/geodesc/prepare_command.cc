@@ -14,7 +14,9 @@ void RegisterPrepare(CLI::App& app) {
   cmd->add_option("--name", o->name, "scene name (default: the image directory's parent)");
   cmd->add_option("--pairs", o->pairs, "exhaustive | sequential:N | auto | FILE")->capture_default_str();
   cmd->add_option("--max-keypoints", o->detector.max_keypoints, "SIFT keypoint budget")->capture_default_str();
-  cmd->add_option("--window-k", o->window_k, "patch window factor k (default 12, the paper's)");
+  cmd->add_option("--window-k", o->window_k,
+                  "patch window factor k (default: the default model's window_k, as its training data was cut: "
+                  "21.2132 for the shipped models/geodesc.gdm)");
   cmd->add_option("--level-blur", o->level_blur,
                   "sample patches from the scale-space level of blur level_blur x sigma (0.5: the reference's "
                   "half_sigma, sharper)")

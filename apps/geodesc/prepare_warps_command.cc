@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "dataset/warp_pairs.h"
 #include "image/image_io.h"
+#include "network/model_file.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -23,14 +24,18 @@ void RegisterPrepareWarps(CLI::App& app) {
   cmd->add_option("--max-side", o->max_side, "photos scaled down to this longer side")->capture_default_str();
   cmd->add_option("--corner-shift", o->warp.max_corner_shift,
                   "perspective: each corner moves by up to this x the shorter side")->capture_default_str();
-  cmd->add_option("--window-k", o->correspondence.window_k, "patch window factor k")->capture_default_str();
+  // The default is read from the model file when the command runs (prepare's too).
+  CLI::Option* window = cmd->add_option("--window-k", o->correspondence.window_k,
+                                        "patch window factor k (default: the default model's window_k, as "
+                                        "prepare's: 21.2132 for the shipped models/geodesc.gdm)");
   cmd->add_option("--level-blur", o->level_blur, "sample patches at blur level_blur x sigma")->capture_default_str();
   cmd->add_option("--max-keypoints", o->detector.max_keypoints, "SIFT keypoint budget per image")
       ->capture_default_str();
   cmd->add_option("--max-pair-matches", o->max_pair_matches, "keep a random subset of this many per warp")
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "warp seed")->capture_default_str();
-  cmd->callback([o, inputs, out] {
+  cmd->callback([o, inputs, out, window] {
+    if (window->count() == 0) o->correspondence.window_k = DefaultModelWindowK();
     for (const std::string& in : *inputs) {
       if (std::filesystem::is_directory(in)) {
         for (const std::string& f : ListImages(in)) o->images.push_back(f);

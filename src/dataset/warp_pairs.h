@@ -22,6 +22,7 @@
 #include "dataset/scene_dataset.h"
 #include "evaluation/synthetic_pairs.h"
 #include "features/keypoint.h"
+#include "features/patch_sampler.h"
 #include "features/sift_detector.h"
 #include "util/progress.h"
 
@@ -31,7 +32,7 @@ struct WarpCorrespondenceOptions {
   double max_distance_px = 1.5;     // keypoint b within this of H(a), in b's pixels
   double max_scale_log2 = 0.25;     // |log2(scale_b / (scale_a x the local scale of H at a))|
   double max_orientation_deg = 15;  // orientation_b against a's orientation carried by H
-  double window_k = 21.213203435596427;  // patches must lie inside both images (k sigma square)
+  double window_k = kReferenceWindowK;  // patches must lie inside both images (k sigma square)
   double sigma_tilt_deg = 15;       // s_patch = exp(-tilt^2 / (2 s^2)): the paper's sigma_1
   void Check() const;
 };

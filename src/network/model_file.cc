@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "features/patch_sampler.h"
 #include "util/atomic_file.h"
 #include "util/binary_io.h"
 #include "util/checksum.h"
@@ -264,6 +265,11 @@ std::string DefaultModelPath() {
   for (const fs::path& p : candidates)
     if (fs::exists(p, ec)) return p.string();
   return "";
+}
+
+double DefaultModelWindowK() {
+  const std::string path = DefaultModelPath();
+  return path.empty() ? kReferenceWindowK : ReadModelFile(path).window_k;
 }
 
 std::vector<std::pair<std::string, double>> ConvWeightScales(const ModelFile& model) {

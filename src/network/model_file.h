@@ -88,4 +88,11 @@ ModelFile RandomL2NetModel(uint64_t seed, double window_k);
 // the executable's install prefix or in the source tree; empty if none.
 std::string DefaultModelPath();
 
+// The patch window (window_k) of the default model (DefaultModelPath(), so
+// $GEODESC_MODEL where set): training data is cut at it by default (`geodesc
+// prepare`, `prepare-warps`) so that new scenes mix with each other and with
+// the data that model learned from (the trainer refuses scenes of different
+// windows). kReferenceWindowK, the shipped model's, where no model is found.
+double DefaultModelWindowK();
+
 }  // namespace geodesc

@@ -16,6 +16,7 @@
 #include "image/image_io.h"
 #include "image/scale_space.h"
 #include "matching/match_visualization.h"
+#include "network/model_file.h"
 #include "pipeline/colmap_export.h"
 #include "sfm/match_sets.h"
 #include "sfm/normals.h"
@@ -94,7 +95,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   const std::string name = options.name.empty()
                                ? fs::path(options.images).lexically_normal().parent_path().filename().string()
                                : options.name;
-  const double window_k = options.window_k > 0 ? options.window_k : kPaperWindowK;
+  const double window_k = options.window_k > 0 ? options.window_k : DefaultModelWindowK();
   const std::string db_path = (work / "database.db").string();
   colmap::ColmapRunner runner((work / "logs").string());
   colmap::SparseModel model;

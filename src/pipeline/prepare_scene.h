@@ -26,7 +26,7 @@ struct PrepareOptions {
   std::string name;                // scene name; default: the image directory's parent name
   std::string pairs = "auto";      // see SelectImagePairs
   SiftDetectorOptions detector;
-  double window_k = 0;             // 0: the paper's 12
+  double window_k = 0;             // 0: the default model's (DefaultModelWindowK: 21.21 for the shipped one)
   double level_blur = 1.0;         // PatchSamplerOptions::level_blur (0.5: the reference's half_sigma)
   double max_reprojection_px = 2.0;
   double max_image_similarity = 0.85;

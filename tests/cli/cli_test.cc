@@ -115,6 +115,12 @@ TEST_F(CliTest, PrepareWarpsWritesADataset) {
   EXPECT_EQ(d.pairs.size(), summary["pairs"].get<size_t>());
   EXPECT_TRUE(fs::exists(dir_ + "/warps/match_sets.png"));
   EXPECT_NE(r.output.find("\"correspondences\""), std::string::npos);
+  // Cut at the default model's window (prepare's default too), whichever model that is.
+  EXPECT_NEAR(summary["window_k"].get<double>(), ReadModelFile(DefaultModelPath()).window_k, 1e-9);
+  r = RunCli("prepare-warps --images " + dir_ + "/photos --out " + dir_ + "/warps12 --warps 1",
+             "GEODESC_MODEL=" + dir_ + "/random.gdm");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(ReadFileText(dir_ + "/warps12/summary.json"))["window_k"], 12.0);
 }
 
 TEST_F(CliTest, ExtractThenMatchFeatureFilesWithAModel) {

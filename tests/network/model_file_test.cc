@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -89,6 +90,21 @@ TEST(ModelId, IsSixteenHexDigitsWithLeadingZeros) {
   EXPECT_EQ(ModelIdFromChecksum(0x0269be2538b2c216ULL), "0269be2538b2c216");
   EXPECT_EQ(ModelIdFromChecksum(0), "0000000000000000");
   EXPECT_EQ(ModelIdFromChecksum(~0ULL), "ffffffffffffffff");
+}
+
+// Training data is cut at the default model's window: the shipped model's, or
+// that of the model $GEODESC_MODEL names.
+TEST_F(ModelFileTest, DefaultWindowIsTheDefaultModels) {
+  const std::string shipped = DefaultModelPath();
+  ASSERT_FALSE(shipped.empty()) << "no shipped models/geodesc.gdm";
+  EXPECT_DOUBLE_EQ(DefaultModelWindowK(), ReadModelFile(shipped).window_k);
+  const std::string own = dir_ + "/own.gdm";
+  WriteModelFile(own, RandomL2NetModel(1, 12.0), true);
+  const char* before = std::getenv("GEODESC_MODEL");
+  const std::string saved = before ? before : "";
+  ::setenv("GEODESC_MODEL", own.c_str(), 1);
+  EXPECT_DOUBLE_EQ(DefaultModelWindowK(), 12.0);
+  if (before) ::setenv("GEODESC_MODEL", saved.c_str(), 1); else ::unsetenv("GEODESC_MODEL");
 }
 
 TEST_F(ModelFileTest, CardWithoutNameOrStepsReadsAsEmpty) {
