@@ -35,7 +35,7 @@ class HlocWriter {
 
 py::dict ColmapExport(const std::string& database, const std::string& images, const std::optional<std::string>& model,
                       int max_keypoints, const std::string& device, const std::string& precision,
-                      const std::string& descriptor, const std::optional<float>& ratio, bool mutual,
+                      const std::string& descriptor, const py::object& ratio, bool mutual,
                       const std::string& pairs, bool single_camera, int min_matches, const std::string& hloc_features,
                       const std::string& hloc_matches) {
   ColmapExportOptions o;
@@ -44,7 +44,8 @@ py::dict ColmapExport(const std::string& database, const std::string& images, co
   o.extraction.detector.max_keypoints = max_keypoints;
   o.extraction.network.device = ParseDevice(device);
   o.extraction.network.precision = ParsePrecision(precision);
-  o.matching.ratio = ratio.value_or(WithFileErrors([&] { return DefaultMatchingRatio(o.extraction); }));
+  const RatioTestOptions ratio_test = RatioFrom(ratio);  // ValueError before the model file is read
+  o.matching.ratio = ratio_test.Resolve(WithFileErrors([&] { return DefaultMatchingRatio(o.extraction); }));
   o.matching.mutual = mutual;
   o.pairs = pairs;
   o.single_camera = single_camera;
@@ -134,7 +135,8 @@ OSError if the file cannot be written; ValueError for a name given twice.
         py::arg("pairs") = "exhaustive", py::arg("single_camera") = false, py::arg("min_matches") = 15,
         py::arg("hloc_features") = "", py::arg("hloc_matches") = "", R"doc(
 `geodesc colmap-export`: extracts every image of the folder `images`, matches
-the pairs (mutual NN + ratio, default the descriptor's ratio) and writes a
+the pairs (mutual NN + ratio: None the descriptor's ratio, False none, else a
+threshold in (0, 1)) and writes a
 COLMAP 3.8 database (keypoints, uint8 descriptors, raw matches) and
 <database>.pairs.txt, ready for `colmap matches_importer` and `colmap mapper`;
 optionally also hloc's features.h5 / matches.h5. Returns a dict of counts.

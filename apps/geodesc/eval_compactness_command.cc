@@ -53,7 +53,7 @@ void RegisterEvalCompactness(CLI::App* eval) {
     ProgressBar bar("compactness");
     std::vector<cv::Mat> parts;
     for (size_t i = 0; i < images.size(); ++i) {
-      FeatureSet f = extractor.Extract(LoadGrayImage(images[i]));
+      FeatureSet f = extractor.Extract(LoadGrayImage(images[i], 16, args->flags.max_image_pixels));
       if (f.size()) parts.push_back(FloatDescriptors(f));
       bar.Update(i + 1, images.size());
     }

@@ -60,7 +60,7 @@ void RegisterEvalHomography(CLI::App* eval) {
     args->options.ratio = args->ratio.Resolve(0);
     FeatureExtractor extractor(args->flags.ToOptions());
     ProgressBar bar("homography");
-    auto describe = [&](const std::string& path) { return extractor.Extract(LoadGrayImage(path)); };
+    auto describe = [&](const std::string& path) { return extractor.Extract(LoadGrayImage(path, 16, args->flags.max_image_pixels)); };
     std::vector<HomographyPairResult> results = RunHomographyBenchmark(args->data, describe, args->options, bar.callback());
     bar.Finish();
     nlohmann::json summary = SummarizeHomographyBenchmark(results);

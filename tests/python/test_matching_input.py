@@ -79,3 +79,9 @@ def test_match_features_and_shards_take_the_same_rule(tmp_path, features):
     assert "(0, 1)" in message_of(ValueError, geodesc.match_pairs_shard, str(tmp_path), str(tmp_path / "m.gdmatches"),
                                   ratio=-1)
     assert not (tmp_path / "m.gdmatches").exists()
+
+
+def test_colmap_export_takes_the_same_rule(tmp_path):
+    message = message_of(ValueError, geodesc.colmap_export, str(tmp_path / "db.db"), str(tmp_path), ratio=0)
+    assert "(0, 1)" in message
+    assert not (tmp_path / "db.db").exists()
