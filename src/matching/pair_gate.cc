@@ -35,7 +35,7 @@ PairGateResult GatePair(const Keypoints& ka, const Keypoints& kb, const std::vec
 void PairVerificationOptions::Check() const {
   gate.Check();
   if (guided) {
-    geodesc::Check(gate.enabled, "guided matching needs the pair gate (its band is the gate's fundamental matrix)");
+    geodesc::Check(gate.enabled, "guided matching needs the pair gate, whose fundamental matrix gives its band: turn guided matching off too (--no-guided)");
     guided_matching.Check();
   }
 }
