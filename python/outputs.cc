@@ -70,11 +70,42 @@ py::dict ColmapExport(const std::string& database, const std::string& images, co
   return out;
 }
 
+// COLMAP options from Python: "Section.name=value" strings, or a dict {"Section.name": value}.
+colmap::ColmapOptionList ColmapOptionsFrom(const py::object& options, const std::string& section) {
+  colmap::ColmapOptionList list;
+  if (options.is_none()) return list;
+  try {
+    if (py::isinstance<py::dict>(options)) {
+      for (const auto& [name, value] : options.cast<py::dict>())
+        list.emplace_back(py::str(name).cast<std::string>(), py::str(value).cast<std::string>());
+    } else {
+      for (const py::handle& item : options) list.push_back(colmap::ParseColmapOption(py::str(item).cast<std::string>()));
+    }
+    colmap::CheckColmapOptions(list, section);
+  } catch (const Error& e) {
+    throw py::value_error(e.what());
+  }
+  return list;
+}
+
+py::dict ModelDict(const ReconstructedModel& m) {
+  py::dict d;
+  d["dir"] = m.dir;
+  d["images"] = m.images;
+  d["points"] = m.statistics.num_points3D;
+  d["observations"] = m.statistics.num_observations;
+  d["mean_track_length"] = m.statistics.mean_track_length;
+  d["mean_reprojection_error"] = m.statistics.mean_reprojection_error;
+  return d;
+}
+
 // geodesc reconstruct: the reconstruction path's defaults, or the paper's protocol.
 py::dict Reconstruct(const std::string& images, const std::string& out, const std::optional<std::string>& model,
                      const std::string& descriptor, bool paper_protocol, const std::optional<float>& ratio,
-                     const std::optional<int>& max_keypoints, const std::optional<bool>& guided,
-                     const std::optional<bool>& refine, const std::string& device, bool overwrite) {
+                     const std::optional<int>& max_keypoints, const std::optional<bool>& pair_gate,
+                     const std::optional<bool>& guided, const std::optional<bool>& refine, bool single_camera,
+                     const std::string& pairs, const py::object& mapper_options,
+                     const py::object& verification_options, const std::string& device, bool overwrite) {
   ReconstructionPathOptions o = paper_protocol ? PaperProtocol() : ReconstructionPathDefaults();
   o.export_options.extraction.kind = ParseDescriptorKind(descriptor);
   o.export_options.extraction.model_path = model.value_or("");
@@ -83,23 +114,47 @@ py::dict Reconstruct(const std::string& images, const std::string& out, const st
   if (ratio) o.export_options.matching.ratio = *ratio;
   else if (!paper_protocol)
     o.export_options.matching.ratio = WithFileErrors([&] { return DefaultMatchingRatio(o.export_options.extraction); });
+  if (pair_gate) o.export_options.verification.gate.enabled = *pair_gate;
   if (guided) o.export_options.verification.guided = *guided;
   if (refine) o.reconstruction.refine = *refine;
+  o.export_options.single_camera = single_camera;
+  o.export_options.pairs = pairs;
+  o.reconstruction.mapper = ColmapOptionsFrom(mapper_options, "Mapper");
+  o.reconstruction.verification = ColmapOptionsFrom(verification_options, "SiftMatching");
+  try {
+    o.Check();
+  } catch (const Error& e) {
+    throw py::value_error(e.what());
+  }
   ReconstructionPathResult r;
   {
     py::gil_scoped_release release;
     r = WithFileErrors([&] { return RunReconstructionPath(images, out, o, overwrite); });
   }
+  const std::vector<std::string> summary = DescribeReconstructionPath(r);
+  if (!r.ok()) {
+    std::string message = images + ": no model (" + r.failure + ")";
+    for (const std::string& line : summary) message += "\n" + line;
+    throw FileError(message);
+  }
   const colmap::ModelStatistics& st = r.model.statistics;
   py::dict d;
   d["database"] = r.database;
   d["model_dir"] = r.model.dir;
+  d["picture"] = r.picture;
   d["images"] = r.features.images.size();
   d["registered_images"] = st.num_registered_images;
   d["points"] = st.num_points3D;
   d["observations"] = st.num_observations;
   d["mean_track_length"] = st.mean_track_length;
   d["mean_reprojection_error"] = st.mean_reprojection_error;
+  py::list models;
+  for (const ReconstructedModel& m : r.models) models.append(ModelDict(m));
+  d["models"] = models;
+  d["unregistered"] = r.unregistered;
+  d["no_verified_partner"] = r.graph.isolated;
+  d["pairs_refused_by_gate"] = r.features.pairs_gated_out;
+  d["summary"] = summary;
   d["keypoints"] = r.features.keypoints;
   d["matches"] = r.features.matches;
   d["seconds"] = r.features.extract_seconds + r.features.match_seconds + r.timings.verification + r.timings.mapping +
@@ -145,17 +200,29 @@ an unwritable database), ValueError for bad options.
 )doc");
   m.def("reconstruct", &Reconstruct, py::arg("images"), py::arg("out"), py::arg("model") = py::none(),
         py::arg("descriptor") = "geodesc", py::arg("paper_protocol") = false, py::arg("ratio") = py::none(),
-        py::arg("max_keypoints") = py::none(), py::arg("guided") = py::none(), py::arg("refine") = py::none(),
+        py::arg("max_keypoints") = py::none(), py::arg("pair_gate") = py::none(), py::arg("guided") = py::none(),
+        py::arg("refine") = py::none(), py::arg("single_camera") = false, py::arg("pairs") = "exhaustive",
+        py::arg("mapper_options") = py::none(), py::arg("verification_options") = py::none(),
         py::arg("device") = "auto", py::arg("overwrite") = false, R"doc(
-`geodesc reconstruct`: photos to a sparse model. Extracts and matches every
+`geodesc reconstruct`: photos to sparse models. Extracts and matches every
 image of `images`, writes <out>/database.db, runs COLMAP's verification and
-mapper (and refinement) into <out>/sparse, and returns a dict: database,
-model_dir, images, registered_images, points, observations,
-mean_track_length, mean_reprojection_error, keypoints, matches, seconds.
-Defaults: the reconstruction path's (docs/RESULTS.md "Reconstruction path");
-paper_protocol=True gives the paper's ETH protocol. None keeps the default of
-ratio, max_keypoints, guided, refine. Needs `colmap` on PATH. OSError for a
-missing folder, an earlier run in `out` (unless overwrite) or a COLMAP failure.
+mapper (and refinement) into <out>/sparse, draws the largest model into
+<out>/model.png, and returns a dict: database, model_dir (the largest model),
+picture, images, registered_images, points, observations, mean_track_length,
+mean_reprojection_error (of the largest model), models (every model: dir,
+images, points, observations, ...), unregistered, no_verified_partner,
+pairs_refused_by_gate, summary (the CLI's summary lines), keypoints, matches,
+seconds.
+Defaults: the reconstruction path's (README "Reconstruction"); paper_protocol=True
+gives the paper's ETH protocol. None keeps the default of ratio,
+max_keypoints, pair_gate, guided, refine. single_camera, pairs ("exhaustive",
+"sequential:N", "auto" or a pairs file) as the CLI's flags; mapper_options and
+verification_options: COLMAP options as ["Mapper.name=value", ...] or
+{"Mapper.name": value} (--mapper-option, --verification-option). Needs
+`colmap` on PATH. OSError for a missing folder, fewer than 2 images, an
+earlier run in `out` (unless overwrite), or when no model could be made (its
+message carries the summary: which images have no verified partner, what to
+try); ValueError for bad options.
 )doc");
 }
 

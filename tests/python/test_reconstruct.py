@@ -40,3 +40,38 @@ def test_reconstruct_bad_input(tmp_path):
         geodesc.reconstruct(str(tmp_path / "none"), str(tmp_path / "out"))
     with pytest.raises(ValueError):
         geodesc.reconstruct(str(tmp_path), str(tmp_path / "out"), descriptor="nope")
+
+
+def test_reconstruct_parity_with_the_cli(scene, tmp_path):
+    # The CLI's options: one camera, a pairs scheme, COLMAP options as strings or a dict; model.png and
+    # every model with its images, as the CLI's summary lists them.
+    r = geodesc.reconstruct(str(scene), str(tmp_path / "out"), descriptor="sift", single_camera=True,
+                            pairs="sequential:2", mapper_options={"Mapper.tri_min_angle": 1.5},
+                            verification_options=["SiftMatching.max_error=4"])
+    assert r["registered_images"] == 5 and r["picture"] == str(tmp_path / "out" / "model.png")
+    assert os.path.getsize(r["picture"]) > 1000
+    assert len(r["models"]) == 1 and r["models"][0]["images"] == sorted(os.listdir(scene))
+    assert r["unregistered"] == [] and r["no_verified_partner"] == []
+    assert any(line.startswith("model ") for line in r["summary"])
+    with pytest.raises(ValueError, match="expected a Mapper"):
+        geodesc.reconstruct(str(scene), str(tmp_path / "bad"), mapper_options=["SiftMatching.max_error=4"])
+    with pytest.raises(ValueError, match="Section.name=value"):
+        geodesc.reconstruct(str(scene), str(tmp_path / "bad"), mapper_options=["tri_min_angle"])
+
+
+def test_reconstruct_one_photo_and_nothing_to_map(scene, tmp_path):
+    one = tmp_path / "one"
+    one.mkdir()
+    first = sorted(os.listdir(scene))[0]
+    shutil.copy(scene / first, one / first)
+    with pytest.raises(OSError, match="need at least 2 images"):
+        geodesc.reconstruct(str(one), str(tmp_path / "out1"), descriptor="sift")
+    # A photo and random noise: nothing verifies, and the error carries the summary.
+    import numpy as np
+    import cv2
+    image = cv2.imread(str(scene / first), cv2.IMREAD_GRAYSCALE)
+    noise = np.random.default_rng(3).integers(0, 256, image.shape, dtype=np.uint8)
+    cv2.imwrite(str(one / "noise.png"), noise)
+    with pytest.raises(OSError, match="no model") as e:
+        geodesc.reconstruct(str(one), str(tmp_path / "out2"), descriptor="sift")
+    assert "no verified partner" in str(e.value) and "what to try" in str(e.value)
