@@ -22,4 +22,8 @@ sections=()
 # docs/BEYOND_THE_PAPER.md, made anew from its JSON files, then a section of RESULTS.md.
 python3 scripts/beyond_the_paper_tables.py > docs/BEYOND_THE_PAPER.md.tmp && mv docs/BEYOND_THE_PAPER.md.tmp docs/BEYOND_THE_PAPER.md
 sections+=(--append docs/BEYOND_THE_PAPER.md)
+# The reconstruction path judged by ground truth (camera-accuracy study, sparse views, messy folder):
+# docs/RECONSTRUCTION.md, made anew from its records, then a section of RESULTS.md.
+python3 scripts/reconstruction_accuracy_report.py $R > docs/RECONSTRUCTION.md.tmp && mv docs/RECONSTRUCTION.md.tmp docs/RECONSTRUCTION.md
+sections+=(--append docs/RECONSTRUCTION.md)
 "$bin" eval report --results $R --out docs/RESULTS.md ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}
