@@ -60,6 +60,7 @@ def record(run_dir, seconds, out_path):
     registered = {n for m in models for n in m["images"]}
     result = {
         "images": len(names),
+        "image_names": sorted(names.values()),
         "verified_pairs_within_scenes": within,
         "verified_pairs_across_scenes": len(cross),
         "cross_pairs": cross,
@@ -80,16 +81,17 @@ def table(paths):
     for path in paths:
         with open(path) as f:
             r = json.load(f)
+        per_scene = {s: sum(1 for n in r["image_names"] if scene_of(n) == s) for s in MAIN_SCENES}
         complete = [scene for scene in MAIN_SCENES
-                    if any(m["scenes"] == [scene] and len(m["images"]) == 11 for m in r["models"])]
+                    if any(m["scenes"] == [scene] and len(m["images"]) == per_scene[scene] for m in r["models"])]
         models = "; ".join(f"{len(m['images'])}: {'+'.join(m['scenes'])}" for m in r["models"]) or "none"
-        name = os.path.basename(path)[:-len(".json")]
+        name = os.path.basename(path)[:-len(".json")]  # FOLDER-PIPELINE
         lines.append(f"| {name} | {r['verified_pairs_across_scenes']} | {models} | "
                      f"{', '.join(complete) or 'none'} | {len(r['distractors_registered'])} | {r['seconds']:.0f} |")
     lines.append("")
-    lines.append(f"{len(MAIN_SCENES)} scenes of 11 photos ({', '.join(MAIN_SCENES)}) and 5 distractors, one photo "
-                 "each of bundler_et, sacre_coeur, fox, lund, monstree; a complete scene is one model of its 11 "
-                 "photos and nothing else.")
+    lines.append(f"messy: the {len(MAIN_SCENES)} scenes' 11 photos each ({', '.join(MAIN_SCENES)}) and 5 "
+                 "distractors, one photo each of bundler_et, sacre_coeur, fox, lund, monstree; three-each: the "
+                 "first 3 photos of each scene. A complete scene is one model of all its photos and nothing else.")
     return "\n".join(lines) + "\n"
 
 
