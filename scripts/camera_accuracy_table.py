@@ -76,7 +76,14 @@ def read_results(root):
         scene = os.path.basename(os.path.dirname(path))
         row = os.path.basename(path)[:-len(".json")]
         with open(path) as f:
-            table.setdefault(scene, {})[row] = summarise(json.load(f))
+            summary = summarise(json.load(f))
+        # `geodesc eval consistency`'s record of the same run, where the study made one.
+        consistency = os.path.join(os.path.dirname(path), "consistency", row + ".json")
+        if os.path.exists(consistency):
+            with open(consistency) as f:
+                shares = json.load(f).get("verified_matches", {}).get("fraction_above_px", {})
+            summary["off_geometry"] = shares.get("4")
+        table.setdefault(scene, {})[row] = summary
     return dict(sorted(table.items(), key=lambda item: scene_key(item[0])))
 
 
@@ -146,18 +153,21 @@ def markdown(table, baseline, wrong_deg, scores=None):
                      "baseline's; the score is the mean of every cell's two figures.")
         lines.append("")
     lines.append("| scene | row | registered | points | observations | rotation error, deg | position error | "
-                 "wall s |")
-    lines.append("| --- | --- | --- | --- | --- | --- | --- | --- |")
+                 "off-geometry | wall s |")
+    lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for scene, per_scene in table.items():
         for row, s in sorted(per_scene.items(), key=lambda kv: (kv[0] != baseline, kv[0])):
             wrong = s["rotation_range"] is not None and s["rotation_range"][1] > wrong_deg
             rotation = fmt_range(s["rotation"], s["rotation_range"], 2) + (" **wrong**" if wrong else "")
+            off = "-" if s.get("off_geometry") is None else f"{100 * s['off_geometry']:.1f} %"
             lines.append(f"| {scene} | {row} | {s['registered']:.1f}/{s['images'] or '?'} | "
                          f"{fmt_range(s['points'], s['points_range'], 0)} | {s['observations']:.0f} | {rotation} | "
-                         f"{fmt_range(s['position'], s['position_range'], 4)} | {s['seconds']:.0f} |")
+                         f"{fmt_range(s['position'], s['position_range'], 4)} | {off} | {s['seconds']:.0f} |")
     lines.append("")
     lines.append(f"Means of the mapping runs (range in brackets). **wrong**: a run's median rotation error is "
-                 f"above {wrong_deg:g} degrees, a model that looks complete and whose cameras cannot be trusted.")
+                 f"above {wrong_deg:g} degrees, a model that looks complete and whose cameras cannot be trusted. "
+                 "Off-geometry: the share of the first run's verified matches more than 4 px from the true "
+                 "epipolar lines (`geodesc eval consistency`).")
     return "\n".join(lines) + "\n"
 
 

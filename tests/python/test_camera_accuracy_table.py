@@ -34,8 +34,12 @@ def test_score_is_the_mean_of_the_error_ratios_and_fewer_images_is_out(tmp_path)
     # a wrong model: huge errors
     record(tmp_path, "a", "wrong-geodesc", [(4, 500, 150.0, 3.0)] * 3)
     record(tmp_path, "a@2", "wrong-geodesc", [(4, 500, 1.0, 0.1)] * 3)
+    os.makedirs(tmp_path / "a" / "consistency")
+    with open(tmp_path / "a" / "consistency" / "wrong-geodesc.json", "w") as f:
+        json.dump({"verified_matches": {"fraction_above_px": {"4": 0.25}}}, f)
     rc, out, err = run(tmp_path, "--score")
     assert rc == 0, err
+    assert "| 150.00 **wrong** | 3.0000 | 25.0 % |" in out
     assert "| good-geodesc | **0.750** (wins) | 0.50 / 0.50 | 1.00 / 1.00 |" in out
     assert "out: a@2: 3.0 images registered against 4.0" in out
     assert "winner: good-geodesc" in err
