@@ -1,5 +1,7 @@
 #include "extraction_flags.h"
 
+#include <limits>
+
 #include "features/feature_file.h"
 #include "image/image_io.h"
 #include "matching/torch/device_neighbours.h"
@@ -47,7 +49,7 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
   cmd->add_option("--max-image-pixels", max_image_pixels,
                   "refuse images of more pixels than this, read from the file's header before decoding (JPEG, "
                   "PNG, BMP, PNM, WebP; after decoding for the rest), so that time and memory stay bounded")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::Range(int64_t{1}, std::numeric_limits<int64_t>::max()))->capture_default_str();
   cmd->add_option("--batch-size", batch_size, "network batch size")->check(CLI::Range(1, 65536))
       ->capture_default_str();
   cmd->add_option("--threads", threads,

@@ -325,6 +325,7 @@ TEST_F(BadInput, FlagErrorsAreOneLineAndExitOne) {
       {Extract(P("a.png")) + " --no-such-flag", "--no-such-flag"},
       {Extract(P("a.png")) + " --dims 129", "--dims"},
       {Extract(P("a.png")) + " --descriptor surf", "surf"},
+      {Extract(P("a.png")) + " --max-image-pixels 0", "--max-image-pixels"},
       {"match --descriptor sift " + P("a.png"), "B"},
       {"no-such-command", "subcommand"}};
   for (const auto& [args, flag] : cases) {
