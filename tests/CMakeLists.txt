@@ -70,6 +70,12 @@ if(TARGET geodesc_python)
   # The README's table against SIFT, figure by figure, against the result files it names.
   add_test(NAME readme.figures
     COMMAND ${GEODESC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_figures.py)
+  # docs/TRAINING.md's walkthrough as written (paths and step counts substituted) on a small real scene,
+  # prepare to match; skipped (exit 77), with the reason, where ../shared is absent.
+  add_test(NAME docs.training_walkthrough
+    COMMAND ${GEODESC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/docs/training_walkthrough.py)
+  set_tests_properties(docs.training_walkthrough PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
+    ENVIRONMENT "GEODESC_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # scripts/slurm on a one-node Slurm cluster started on localhost by the test
