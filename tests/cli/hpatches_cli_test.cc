@@ -20,6 +20,21 @@ std::pair<int, std::string> RunGeodesc(const std::string& args) {
   return {r.code, r.output};
 }
 
+// Runs `eval hpatches` with these flags and reads the JSON it writes to `json`.
+nlohmann::json EvaluateToJson(const std::string& flags, const std::string& json) {
+  auto [code, out] = RunGeodesc("eval hpatches " + flags + " --json " + json);
+  EXPECT_EQ(code, 0) << out;
+  std::ifstream in(json);
+  return nlohmann::json::parse(in);
+}
+
+// `eval hpatches` with these flags fails, saying `message`.
+void ExpectRefused(const std::string& flags, const std::string& message) {
+  auto [code, out] = RunGeodesc("eval hpatches " + flags);
+  EXPECT_EQ(code, 1) << flags;
+  EXPECT_NE(out.find(message), std::string::npos) << out;
+}
+
 void WriteSequence(const std::string& dir, uint64_t seed) { testing::WriteHomographySequence(dir, 320, 240, seed); }
 
 void ExpectFractions(const nlohmann::json& j, const std::string& where) {
@@ -73,47 +88,28 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
     EXPECT_NEAR(r2["mean"][task].get<double>(), r["mean"][task].get<double>(), 1e-4) << task;
 
   // GeoDesc with the patches blurred to its training blur: recorded in the JSON and the name.
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --json " + dir / "b.json" +
-                                   " --plots " + dir / "plots" + small);
-  ASSERT_EQ(code, 0) << out;
-  std::ifstream in3(dir / "b.json");
-  nlohmann::json b = nlohmann::json::parse(in3);
+  const std::string hp = "--data " + dir / "hp" + small;
+  const nlohmann::json b = EvaluateToJson(hp + " --input-blur --plots " + dir / "plots", dir / "b.json");
   EXPECT_NEAR(b["input_blur"].get<double>(), 32.0 / 21.21, 0.01);  // the shipped model: k = 21.2, level blur 1
   EXPECT_EQ(b["name"], "geodesc-blurred");
   EXPECT_TRUE(fs::exists(dir / "plots/hpatches-geodesc-blurred.png"));
   // The blur is GeoDesc's default; --no-input-blur feeds the patches as cut.
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --json " + dir / "d.json" + small);
-  ASSERT_EQ(code, 0) << out;
-  std::ifstream in_default(dir / "d.json");
-  nlohmann::json d = nlohmann::json::parse(in_default);
+  const nlohmann::json d = EvaluateToJson(hp, dir / "d.json");
   EXPECT_EQ(d["name"], "geodesc-blurred");
   EXPECT_EQ(d["input_blur"], b["input_blur"]);
   EXPECT_EQ(d["mean"], b["mean"]);
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --no-input-blur --json " + dir / "n.json" + small);
-  ASSERT_EQ(code, 0) << out;
-  std::ifstream in_sharp(dir / "n.json");
-  nlohmann::json n = nlohmann::json::parse(in_sharp);
+  const nlohmann::json n = EvaluateToJson(hp + " --no-input-blur", dir / "n.json");
   EXPECT_EQ(n["name"], "geodesc");
   EXPECT_EQ(n["input_blur"].get<double>(), 0.0);
   EXPECT_NE(n["mean"]["matching"].get<double>(), b["mean"]["matching"].get<double>());
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --no-input-blur");
-  EXPECT_EQ(code, 1);
-  EXPECT_NE(out.find("--no-input-blur excludes"), std::string::npos) << out;
+  ExpectRefused("--data " + dir / "hp" + " --input-blur --no-input-blur", "--no-input-blur excludes");
   // The control: any descriptor with a blur given in pixels; SIFT on blurred patches differs from SIFT.
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur-px 1.5 --json " +
-                                   dir / "s.json" + small);
-  ASSERT_EQ(code, 0) << out;
-  std::ifstream in4(dir / "s.json");
-  nlohmann::json s = nlohmann::json::parse(in4);
+  const nlohmann::json s = EvaluateToJson(hp + " --descriptor sift --input-blur-px 1.5", dir / "s.json");
   EXPECT_EQ(s["name"], "sift-blur1.5");
   EXPECT_DOUBLE_EQ(s["input_blur"].get<double>(), 1.5);
   EXPECT_NE(s["mean"]["matching"].get<double>(), r["mean"]["matching"].get<double>());
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --input-blur --input-blur-px 1");
-  EXPECT_EQ(code, 1);
-  EXPECT_NE(out.find("exclude each other"), std::string::npos) << out;
-  std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "hp" + " --descriptor sift --input-blur");
-  EXPECT_EQ(code, 1);
-  EXPECT_NE(out.find("--input-blur applies to --descriptor geodesc"), std::string::npos) << out;
+  ExpectRefused("--data " + dir / "hp" + " --input-blur --input-blur-px 1", "exclude each other");
+  ExpectRefused("--data " + dir / "hp" + " --descriptor sift --input-blur", "--input-blur applies to --descriptor geodesc");
 
   std::tie(code, out) = RunGeodesc("eval hpatches --data " + dir / "missing" + " --descriptor sift");
   EXPECT_EQ(code, 1);
