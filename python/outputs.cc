@@ -101,19 +101,20 @@ py::dict ModelDict(const ReconstructedModel& m) {
 
 // geodesc reconstruct: the reconstruction path's defaults, or the paper's protocol.
 py::dict Reconstruct(const std::string& images, const std::string& out, const std::optional<std::string>& model,
-                     const std::string& descriptor, bool paper_protocol, const std::optional<float>& ratio,
+                     const std::string& descriptor, bool paper_protocol, const py::object& ratio,
                      const std::optional<int>& max_keypoints, const std::optional<bool>& pair_gate,
                      const std::optional<bool>& guided, const std::optional<bool>& refine, bool single_camera,
                      const std::string& pairs, const py::object& mapper_options,
                      const py::object& verification_options, const std::string& device, bool overwrite) {
+  const RatioTestOptions ratio_test = RatioFrom(ratio);  // ValueError before any work
   ReconstructionPathOptions o = paper_protocol ? PaperProtocol() : ReconstructionPathDefaults();
   o.export_options.extraction.kind = ParseDescriptorKind(descriptor);
   o.export_options.extraction.model_path = model.value_or("");
   o.export_options.extraction.network.device = ParseDevice(device);
   if (max_keypoints) o.export_options.extraction.detector.max_keypoints = *max_keypoints;
-  if (ratio) o.export_options.matching.ratio = *ratio;
-  else if (!paper_protocol)
-    o.export_options.matching.ratio = WithFileErrors([&] { return DefaultMatchingRatio(o.export_options.extraction); });
+  // No ratio: the descriptor's own, except in the paper's protocol (none).
+  o.export_options.matching.ratio = ratio_test.Resolve(
+      paper_protocol ? 0.0f : WithFileErrors([&] { return DefaultMatchingRatio(o.export_options.extraction); }));
   if (pair_gate) o.export_options.verification.gate.enabled = *pair_gate;
   if (guided) o.export_options.verification.guided = *guided;
   if (refine) o.reconstruction.refine = *refine;

@@ -21,18 +21,15 @@ void DatabaseFlags::Add(CLI::App* cmd) {
                   "which pairs to match: exhaustive (every pair) | sequential:N (each image with the next N, for "
                   "video) | auto (exhaustive up to 40 images, else sequential:12) | FILE of 'name1 name2' lines")
       ->capture_default_str();
-  cmd->add_option("--ratio", ratio,
-                  "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model "
-                  "without one; 0.8 for the others)");
-  cmd->add_flag("--no-ratio", no_ratio, "mutual nearest neighbours only (the paper's ETH setting)");
+  ratio.Add(cmd, "ratio test threshold (default: the GeoDesc model's calibrated ratio, 0.89 for a model without "
+                 "one; 0.8 for the others; --no-ratio: mutual nearest neighbours only, the paper's ETH setting)");
   cmd->add_option("--min-matches", min_matches, "drop pairs with fewer matches")->capture_default_str();
   cmd->add_flag("--single-camera", single_camera, "all images share one camera");
 }
 
 void DatabaseFlags::Apply(ColmapExportOptions* options, bool default_ratio) const {
-  if (no_ratio) options->matching.ratio = 0;
-  else if (ratio > 0) options->matching.ratio = ratio;
-  else if (default_ratio) options->matching.ratio = DefaultMatchingRatio(options->extraction);
+  options->matching.ratio =
+      ratio.Resolve(default_ratio ? DefaultMatchingRatio(options->extraction) : options->matching.ratio);
   options->pairs = pairs;
   options->single_camera = single_camera;
   options->min_matches = min_matches;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "colmap/reconstruct.h"
+#include "extraction_flags.h"
 #include "pipeline/colmap_export.h"
 
 namespace geodesc::cli {
@@ -14,8 +15,8 @@ namespace geodesc::cli {
 // How the pairs are chosen and matched into the database (colmap-export, reconstruct).
 struct DatabaseFlags {
   std::string pairs = "exhaustive";
-  float ratio = -1;  // <= 0: the descriptor's own
-  bool no_ratio = false, single_camera = false;
+  RatioFlags ratio;  // no flag: the descriptor's own
+  bool single_camera = false;
   int min_matches = 15;
 
   void Add(CLI::App* cmd);

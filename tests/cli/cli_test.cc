@@ -370,8 +370,9 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   RunResult r = RunCli("reconstruct --descriptor sift --images " + dir_ + "/scene --out " + dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("the reconstruction path's defaults, ratio 0.8"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("guided matching, not refined"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("sparse/0: 5/5 images registered"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pair gate on"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sparse/0: 5/5 images"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("picture " + dir_ + "/out/model.png"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::is_regular_file(dir_ + "/out/model.png"));
   // An earlier run is not replaced without --overwrite; with it, it is.
   r = RunCli("reconstruct --descriptor sift --images " + dir_ + "/scene --out " + dir_ + "/out");
@@ -380,7 +381,7 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   r = RunCli("reconstruct --descriptor sift --paper-protocol --refine --overwrite --images " + dir_ + "/scene --out " +
              dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("the paper's protocol, ratio off, plain matching, refined"), std::string::npos)
+  EXPECT_NE(r.output.find("the paper's protocol, ratio off, pair gate off, plain matching, refined"), std::string::npos)
       << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/out/sparse/refined"));
   // Bad input: one line, before any work.
@@ -391,6 +392,12 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("expected Section.name=value"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir_ + "/o3"));
+  for (const char* bad : {"0", "-1", "1.5", "nan"}) {  // the ratio rule, as match's
+    r = RunCli("reconstruct --images " + dir_ + "/scene --out " + dir_ + "/o4 --ratio " + bad);
+    EXPECT_EQ(r.code, 1) << bad;
+    EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir_ + "/o4"));
+  }
 }
 
 }  // namespace
