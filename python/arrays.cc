@@ -2,6 +2,7 @@
 // part of the module shares (bindings.h).
 #include <unistd.h>
 
+#include <climits>
 #include <cmath>
 #include <sstream>
 
@@ -24,6 +25,15 @@ double PhysicalMemoryBytes() {
   return static_cast<double>(pages) * static_cast<double>(page);
 }
 
+// The array's length along `axis` as the int OpenCV counts in; ValueError
+// beyond it (checked before any copy, which could be made but not used).
+int IntExtent(const py::array& a, int axis, const std::string& what) {
+  if (a.shape(axis) > INT_MAX)
+    throw py::value_error(what + ": " + std::to_string(a.shape(axis)) + " along axis " + std::to_string(axis) +
+                          ", more than OpenCV's 2^31 - 1");
+  return static_cast<int>(a.shape(axis));
+}
+
 // An H x W (x C) uint8 array as a Mat over its memory; C in `channels`.
 cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_list<int> channels) {
   if (!py::isinstance<py::array>(image))
@@ -32,17 +42,18 @@ cv::Mat ImageMat(const py::handle& image, py::object* keep, std::initializer_lis
   auto a = py::reinterpret_borrow<py::array>(image);
   if (!py::isinstance<py::array_t<uint8_t>>(a))
     throw py::value_error("image must be uint8, not " + DtypeName(a));
-  const int c = a.ndim() == 2 ? 1 : a.ndim() == 3 ? static_cast<int>(a.shape(2)) : 0;
+  // At most 4 channels (BGRA): a larger count is refused here, whatever its size.
+  const int c = a.ndim() == 2 ? 1 : a.ndim() == 3 && a.shape(2) <= 4 ? static_cast<int>(a.shape(2)) : 0;
   if (std::find(channels.begin(), channels.end(), c) == channels.end())
     throw py::value_error("image must be H x W (gray) or H x W x 3 (BGR), not of shape " +
                           std::string(py::str(py::tuple(a.attr("shape")))));
   if (a.size() == 0) throw py::value_error("image is empty");
+  const int rows = IntExtent(a, 0, "image"), cols = IntExtent(a, 1, "image");
   // A copy only for a strided view (e.g. a crop taken with a step).
   auto contiguous = CheckedArray<uint8_t>(a, "image");
   *keep = contiguous;
   // const_cast: the library only reads it (a read-only array is fine).
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC(c),
-                 const_cast<uint8_t*>(contiguous.data()));
+  return cv::Mat(rows, cols, CV_8UC(c), const_cast<uint8_t*>(contiguous.data()));
 }
 
 }  // namespace
@@ -117,7 +128,7 @@ cv::Mat FloatDescriptorsFrom(const py::handle& descriptors, py::object* keep) {
   if (!is_float && !is_u8) throw py::value_error("descriptors must be float32 or uint8, not " + DtypeName(a));
   if (a.ndim() != 2)
     throw py::value_error("descriptors must be N x D, not of shape " + std::string(py::str(py::tuple(a.attr("shape")))));
-  const int rows = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
+  const int rows = IntExtent(a, 0, "descriptors"), cols = IntExtent(a, 1, "descriptors");
   if (is_float) {
     auto c = CheckedArray<float>(a, "descriptors");
     *keep = c;

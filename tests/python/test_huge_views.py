@@ -36,6 +36,16 @@ def test_images(extractor):
             np.zeros((0, 2), np.int64), what="image")
 
 
+def test_sides_beyond_opencv(extractor):
+    """OpenCV counts rows and columns in an int: longer sides are refused before any copy."""
+    with pytest.raises(ValueError, match="more than OpenCV"):
+        extractor.extract(view((3 * 10**9, 16), np.uint8))
+    with pytest.raises(ValueError, match="more than OpenCV"):
+        geodesc.match(view((3 * 10**9, 128), np.uint8), np.eye(4, 128, dtype=np.float32))
+    with pytest.raises(ValueError, match="H x W x 3"):
+        extractor.extract(view((16, 16, 2**32 + 3), np.uint8))
+
+
 def test_keypoints(extractor):
     for dtype in (np.float32, np.float64):  # float64 rows need a copy in any case
         refused(extractor.describe, GRAY, view((10**13, 4), dtype), what="keypoints")
