@@ -78,6 +78,9 @@ void RegisterEvalSfm(CLI::App* eval) {
     options.export_options.single_camera = args->single_camera;
     options.colmap_max_features = args->flags.max_keypoints;
     options.reconstruction = args->reconstruction.ToOptions();
+    // Ours maps as `geodesc reconstruct` does (every group of 3+ photos keeps its model); COLMAP's
+    // own pipeline keeps COLMAP's default.
+    options.reconstruction.keep_small_models = !args->colmap_sift;
     options.mapping_runs = args->mapping_runs;
     args->reconstruction.ApplyMatching(&options.export_options);
     for (const std::string& o : args->colmap_extraction) options.colmap_extraction.push_back(colmap::ParseColmapOption(o));
@@ -112,6 +115,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["mapper_options"] = args->reconstruction.mapper;
     j["colmap_extraction_options"] = args->colmap_extraction;
     j["refine"] = args->reconstruction.refine;
+    j["keep_small_models"] = options.reconstruction.keep_small_models;
     const PairVerificationFlags& pv = args->reconstruction.pair_verification;
     j["guided"] = pv.guided;
     j["pair_gate"] = pv.gate;

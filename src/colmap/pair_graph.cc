@@ -54,11 +54,9 @@ VerifiedPairGraph ReadVerifiedPairGraph(const std::string& database, int min_inl
 }
 
 int MinModelSizeFor(const VerifiedPairGraph& graph) {
-  int smallest = 0;
   for (const auto& part : graph.parts)
-    if (part.size() >= 3) smallest = static_cast<int>(part.size());  // parts are largest first
-  // Never above COLMAP's default: a part of 20 images may register 18.
-  return smallest == 0 ? 0 : std::min(smallest, kColmapMinModelSize);
+    if (part.size() >= 3 && part.size() < static_cast<size_t>(kColmapMinModelSize)) return 3;
+  return 0;
 }
 
 }  // namespace geodesc::colmap

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "colmap/colmap_runner.h"
+#include "colmap/pair_graph.h"
 #include "util/error.h"
 #include "util/timer.h"
 
@@ -66,8 +67,16 @@ LargestModel ReconstructFromDatabase(const std::string& database, const std::str
   Timer timer;
   if (!pairs_path.empty()) runner.MatchesImporter(database, pairs_path, ColmapArgs(options.verification));
   t.verification = timer.Seconds();
+  ColmapOptionList mapper = options.mapper;
+  const bool given = std::any_of(mapper.begin(), mapper.end(),
+                                 [](const auto& o) { return o.first == "Mapper.min_model_size"; });
+  if (options.keep_small_models && !given) {
+    t.min_model_size = MinModelSizeFor(ReadVerifiedPairGraph(database));
+    if (t.min_model_size > 0) mapper.emplace_back("Mapper.min_model_size", std::to_string(t.min_model_size));
+  }
+  if (timings) *timings = t;  // also when the mapper fails
   timer.Restart();
-  std::vector<std::string> models = runner.Mapper(database, image_dir, out_dir, ColmapArgs(options.mapper));
+  std::vector<std::string> models = runner.Mapper(database, image_dir, out_dir, ColmapArgs(mapper));
   t.mapping = timer.Seconds();
   Check(!models.empty(), "colmap mapper reconstructed nothing (see " + runner.log_dir() + "/mapper.log)");
   LargestModel largest = FindLargestModel(models);
@@ -81,7 +90,7 @@ LargestModel ReconstructFromDatabase(const std::string& database, const std::str
     // The Mapper.* options steer point_triangulator's triangulation too.
     std::vector<std::string> args = {"--log_to_stderr", "1", "--database_path", database, "--image_path", image_dir, "--input_path",
                                      largest.dir, "--output_path", refined};
-    for (const std::string& a : ColmapArgs(options.mapper)) args.push_back(a);
+    for (const std::string& a : ColmapArgs(mapper)) args.push_back(a);
     runner.Run("point_triangulator", args);
     runner.Run("bundle_adjuster", {"--log_to_stderr", "1", "--input_path", refined, "--output_path", refined});
     largest = FindLargestModel({refined});

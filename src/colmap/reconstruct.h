@@ -31,11 +31,16 @@ struct ReconstructionOptions {
   // (re-triangulates every verified match with the model's poses, merging and
   // completing tracks) then `colmap bundle_adjuster`, into <out>/refined.
   bool refine = false;
+  // Mapper.min_model_size from the verified pair graph after verification
+  // (MinModelSizeFor, colmap/pair_graph.h), unless `mapper` sets it: every
+  // group of 3 or more photos keeps its model beside larger ones.
+  bool keep_small_models = false;
   void Check() const;
 };
 
 struct ReconstructionTimings {
   double verification = 0, mapping = 0, refinement = 0;  // seconds
+  int min_model_size = 0;  // the Mapper.min_model_size keep_small_models chose (0: none)
 };
 
 // Writes the mapper's sub-models (and logs/) under `out_dir`; throws Error

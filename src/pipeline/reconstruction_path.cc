@@ -11,7 +11,6 @@
 #include "colmap/sparse_model.h"
 #include "image/image_io.h"
 #include "util/atomic_file.h"
-#include "util/timer.h"
 
 #include "util/error.h"
 
@@ -51,12 +50,6 @@ ReconstructionPathOptions PaperProtocol() {
 }
 
 namespace {
-
-bool HasOption(const colmap::ColmapOptionList& options, const std::string& name) {
-  for (const auto& [n, v] : options)
-    if (n == name) return true;
-  return false;
-}
 
 std::string Joined(const std::vector<std::string>& names, size_t max_names = 12) {
   std::string out;
@@ -109,30 +102,17 @@ ReconstructionPathResult RunReconstructionPath(const std::string& image_dir, con
   Check(fs::is_directory(out, ec), out_dir + ": cannot create: " + ec.message());
   r.features = ExportToColmap(r.database, image_dir, options.export_options);
 
-  // COLMAP's verification first: the pair graph it leaves decides the mapper's options.
-  colmap::ColmapRunner runner((sparse / "logs").string());
-  r.mapper_log = runner.log_dir() + "/mapper.log";
-  Timer timer;
-  runner.MatchesImporter(r.database, r.features.pairs_path, colmap::ColmapArgs(options.reconstruction.verification));
-  const double verification_seconds = timer.Seconds();
-  r.graph = colmap::ReadVerifiedPairGraph(r.database);
+  r.mapper_log = (sparse / "logs" / "mapper.log").string();
   colmap::ReconstructionOptions reconstruction = options.reconstruction;
-  if (!HasOption(reconstruction.mapper, "Mapper.min_model_size")) {
-    r.min_model_size = colmap::MinModelSizeFor(r.graph);
-    if (r.min_model_size > 0)
-      reconstruction.mapper.push_back({"Mapper.min_model_size", std::to_string(r.min_model_size)});
+  reconstruction.keep_small_models = true;
+  try {
+    r.model = colmap::ReconstructFromDatabase(r.database, r.features.pairs_path, image_dir, sparse.string(),
+                                              reconstruction, &r.timings);
+  } catch (const Error& e) {
+    r.failure = e.what();
   }
-  if (r.graph.verified_pairs == 0) {
-    r.failure = "no pair of images has verified matches";
-  } else {
-    try {
-      r.model = colmap::ReconstructFromDatabase(r.database, "", image_dir, sparse.string(), reconstruction,
-                                                &r.timings);
-    } catch (const Error& e) {
-      r.failure = e.what();
-    }
-  }
-  r.timings.verification = verification_seconds;
+  r.graph = colmap::ReadVerifiedPairGraph(r.database);
+  if (!r.ok() && r.graph.verified_pairs == 0) r.failure = "no pair of images has verified matches";
   r.models = ReadModels(sparse.string());
   std::set<std::string> registered;
   for (const ReconstructedModel& m : r.models) registered.insert(m.images.begin(), m.images.end());

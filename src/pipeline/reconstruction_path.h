@@ -37,13 +37,12 @@ struct ReconstructedModel {
 struct ReconstructionPathResult {
   ColmapExportResult features;  // what went into the database
   colmap::VerifiedPairGraph graph;  // after COLMAP's verification
-  int min_model_size = 0;       // the Mapper.min_model_size chosen from the graph (0: the user's or COLMAP's)
   std::vector<ReconstructedModel> models;  // every model, most images first
   std::vector<std::string> unregistered;   // images in no model
   colmap::LargestModel model;   // the largest (refined) model; empty dir when mapping failed
   std::string failure;          // why no model was made; empty on success
   std::string picture;          // <out_dir>/model.png of the largest model, where drawn
-  colmap::ReconstructionTimings timings;
+  colmap::ReconstructionTimings timings;  // and the Mapper.min_model_size chosen from the graph
   std::string database, mapper_log;
   bool ok() const { return failure.empty(); }
 };

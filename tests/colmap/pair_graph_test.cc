@@ -43,12 +43,15 @@ TEST(VerifiedPairGraph, PartsIsolatedImagesAndTheMinModelSize) {
   EXPECT_EQ(g.parts[1], (std::vector<std::string>{"b1", "b2", "b3"}));
   EXPECT_EQ(g.parts[2], (std::vector<std::string>{"e1", "e2"}));
   EXPECT_EQ(g.isolated, (std::vector<std::string>{"d1", "d2"}));
-  // The smallest part of 3 or more images keeps a model of every subject.
+  // A part of 3 to 9 images: models of 3 are kept, so every subject keeps its model.
   EXPECT_EQ(MinModelSizeFor(g), 3);
+  VerifiedPairGraph one;
+  one.parts = {std::vector<std::string>(7, "x")};
+  EXPECT_EQ(MinModelSizeFor(one), 3);  // a model of 6 of the 7 is kept too
 
   VerifiedPairGraph big;
   big.parts = {std::vector<std::string>(25, "x"), std::vector<std::string>(12, "y")};
-  EXPECT_EQ(MinModelSizeFor(big), kColmapMinModelSize);  // never above COLMAP's default
+  EXPECT_EQ(MinModelSizeFor(big), 0);  // every part of 10 or more: COLMAP's default stands
   big.parts = {{"p", "q"}};
   EXPECT_EQ(MinModelSizeFor(big), 0);  // no part of 3: COLMAP's default stands
 }

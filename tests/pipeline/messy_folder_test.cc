@@ -74,7 +74,7 @@ TEST(MessyFolder, TwoSubjectsAndDistractorsGiveOneModelPerSubject) {
   EXPECT_GE(r.features.pairs_gated_out, 1u);
 
   // One model per subject, each complete; the distractors in none.
-  EXPECT_EQ(r.min_model_size, 3);
+  EXPECT_EQ(r.timings.min_model_size, 3);
   ASSERT_EQ(r.models.size(), 2u);
   std::set<std::string> subjects;
   for (const ReconstructedModel& m : r.models) {
