@@ -121,6 +121,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     j["pair_gate"] = pv.gate;
     if (pv.gate) {
       j["pair_gate_min_inlier_ratio"] = pv.gate_min_inlier_ratio;
+      j["pair_gate_min_inliers"] = pv.gate_min_inliers;
       j["pair_gate_estimator"] = pv.gate_estimator;
     }
     j["descriptor"] = r.method;

@@ -49,8 +49,12 @@ void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
 void PairVerificationFlags::Add(CLI::App* cmd) {
   AddOnOffFlag(cmd, "pair-gate", &gate,
                "a pair's matches are kept only if its putative matches pass a two-view test: a fundamental matrix "
-               "(--pair-gate-estimator) with at least 15 inliers and --pair-gate-min-inlier-ratio of the matches "
-               "as inliers; unrelated photos fail it");
+               "(--pair-gate-estimator) with at least --pair-gate-min-inliers inliers and "
+               "--pair-gate-min-inlier-ratio of the matches as inliers; unrelated photos fail it");
+  cmd->add_option("--pair-gate-min-inliers", gate_min_inliers,
+                  "the pair gate's minimum inliers (COLMAP's SiftMatching.min_num_inliers is 15; chance gives "
+                  "unrelated photos up to about 23)")
+      ->check(CLI::Range(8, 100000))->capture_default_str();
   cmd->add_option("--pair-gate-min-inlier-ratio", gate_min_inlier_ratio,
                   "the pair gate's minimum share of inliers (COLMAP's SiftMatching.min_inlier_ratio)")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
@@ -69,6 +73,7 @@ PairVerificationOptions PairVerificationFlags::ToOptions() const {
   PairVerificationOptions o;
   o.gate.enabled = gate;
   o.gate.min_inlier_ratio = gate_min_inlier_ratio;
+  o.gate.min_inliers = gate_min_inliers;
   o.gate.verification.method = ParseRansacMethod(gate_estimator);
   o.guided = guided;
   o.guided_matching.max_epipolar_error_px = band_px;

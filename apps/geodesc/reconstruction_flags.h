@@ -31,6 +31,7 @@ struct DatabaseFlags {
 struct PairVerificationFlags {
   bool gate = PairGateOptions{}.enabled;
   double gate_min_inlier_ratio = PairGateOptions{}.min_inlier_ratio;
+  int gate_min_inliers = PairGateOptions{}.min_inliers;
   std::string gate_estimator = "magsac";  // magsac | usac | ransac
   bool guided = false;
   double band_px = GuidedMatchOptions{}.max_epipolar_error_px;  // the guided epipolar band

@@ -1,11 +1,14 @@
 // The pair gate: an image pair contributes matches only if its own putative
 // matches pass a robust two-view test, a fundamental matrix by MAGSAC++ with
-// at least COLMAP's 15 inliers and a quarter of the matches as inliers.
-// Chance alone gives two unrelated photos 15 RANSAC inliers among a few
-// hundred ratio-test matches, and a fundamental matrix fitted to them would
-// let guided matching collect matches that agree with it by construction
-// (which COLMAP's verification then accepts); the inlier ratio is what chance
-// does not reach. A pair that passes is guided in the band of the gate's own F.
+// at least 25 inliers and a quarter of the matches as inliers (COLMAP's
+// floor is 15 and 0.25). Chance alone gives two unrelated photos 15-23
+// inliers among 50-250 ratio-test matches, and COLMAP's verification accepts
+// them (with guided matching, matches that agree with a chance F by
+// construction). On a folder of two training scenes and five distractors
+// (scripts/messy_folder_benchmark.sh), 24 of its 241 cross-scene pairs pass
+// at 15 inliers and 0.25, none at 25 (no cross pair has more than 23), and
+// 104 of the 110 same-scene pairs pass (108 at 15). A pair that passes is
+// guided in the band of the gate's own F.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -22,7 +25,7 @@ struct PairGateOptions {
   bool enabled = true;  // off: every pair keeps its putative matches (COLMAP's verification alone decides)
   // The estimator: MAGSAC++ (OpenCV's USAC_MAGSAC), F, COLMAP's 4 px.
   VerificationOptions verification = {GeometryModel::kFundamental, RansacMethod::kMagsac, 4.0, 0.999, 10000};
-  int min_inliers = 15;           // COLMAP's SiftMatching.min_num_inliers
+  int min_inliers = 25;           // COLMAP's SiftMatching.min_num_inliers is 15
   double min_inlier_ratio = 0.25;  // COLMAP's SiftMatching.min_inlier_ratio
   void Check() const;
 };

@@ -108,7 +108,7 @@ TEST(PairGate, GuidesInTheBandOfItsOwnFundamentalMatrix) {
   // Without guiding, a pair that passes keeps its putative matches as they are.
   o.guided = false;
   EXPECT_EQ(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, putative, o).size(), putative.size());
-  // Fewer putative matches than the gate's 15 inliers: the pair contributes nothing.
+  // Fewer putative matches than the gate's 25 inliers: the pair contributes nothing.
   const std::vector<Match> few(putative.begin(), putative.begin() + 10);
   EXPECT_TRUE(VerifiedPairMatches(v.a, v.b, v.ka, v.kb, few, o).empty());
   // A disabled gate passes every pair as it is (COLMAP's verification alone decides).
@@ -163,10 +163,11 @@ TEST(PairGate, UnrelatedViewsFailForEveryEstimator) {
     o.verification.method = method;
     const PairGateResult r = GatePair(ka, kb, putative, o);
     EXPECT_FALSE(r.passed);
-    // Chance alone reaches COLMAP's 15 inliers: without the ratio it would pass.
+    // Chance alone comes near COLMAP's 15 inliers: the ratio keeps it out.
     std::printf("[ chance   ] estimator %d: %zu of 300 inliers\n", static_cast<int>(method), r.num_inliers);
     o.min_inlier_ratio = 0;
-    EXPECT_EQ(GatePair(ka, kb, putative, o).passed, r.num_inliers >= 15);
+    o.min_inliers = 8;
+    EXPECT_EQ(GatePair(ka, kb, putative, o).passed, r.num_inliers >= 8);
   }
 }
 
