@@ -33,9 +33,12 @@ ReconstructionPathOptions ReconstructionPathDefaults() {
   // image); 16,384 gives the mapper as many candidates.
   detector.max_keypoints = 16384;
   // The ratio is the descriptor's own (DefaultMatchingRatio), set by the caller
-  // once the descriptor is known; guided matching recovers what it rejects
-  // (on entry-P10: 1.56x the points of the ratio test alone).
-  o.export_options.verification.guided = true;
+  // once the descriptor is known. Every pair passes the pair gate before it is
+  // kept (unrelated photos fail it). Guided matching is off: its band collects
+  // matches that agree with the gate's F by construction, and on sparse views
+  // that F is often wrong (every 3rd photo of entry-P10: a median rotation error
+  // of 159 degrees with it, 4.4 without, COLMAP's pipeline 3.9; docs/RECONSTRUCTION.md).
+  o.export_options.verification.guided = false;
   // Refinement (point_triangulator + bundle_adjuster) lost points on entry-P10
   // (18,826 against 18,858, reprojection 0.48 against 0.45 px): off.
   o.reconstruction.refine = false;

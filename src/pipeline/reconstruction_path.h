@@ -1,8 +1,8 @@
 // The reconstruction path (`geodesc reconstruct`): photos -> features ->
 // matching -> COLMAP database -> COLMAP verification and mapper -> a sparse
-// model, with the defaults that reconstruct best (the reconstruction study,
-// docs/RESULTS.md "Reconstruction path": its best row on the selection scene,
-// never the evaluation scenes). The paper's protocol (reference keypoints,
+// model, with the defaults whose cameras are most accurate against ground truth
+// on training scenes (the camera-accuracy study, docs/RECONSTRUCTION.md; never
+// the evaluation scenes). The paper's protocol (reference keypoints,
 // mutual nearest neighbours without a ratio test, COLMAP's defaults) stays
 // what `eval sfm` runs by default and what PaperProtocol() gives.
 #pragma once
