@@ -1,4 +1,5 @@
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 
 #include "colmap/colmap_runner.h"
@@ -65,7 +66,10 @@ void RegisterColmapExport(CLI::App& app) {
     options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
     ColmapExportResult r = ExportToColmap(args->database, args->images, options);
     match_bar.Finish();
-    std::cout << "ratio test " << (options.matching.ratio > 0 ? std::to_string(options.matching.ratio) : "off") << "\n";
+    std::cout << std::fixed << std::setprecision(3) << "ratio test ";
+    if (options.matching.ratio > 0) std::cout << options.matching.ratio << "\n";
+    else std::cout << "off\n";
+    std::cout << std::setprecision(1);  // seconds
     std::cout << "database " << args->database << ": " << r.images.size() << " images, " << r.keypoints
               << " keypoints, " << r.pairs_written << "/" << r.pairs_tried << " pairs with >= " << options.min_matches
               << " matches, " << r.matches << " matches (extraction " << r.extract_seconds << " s, matching "

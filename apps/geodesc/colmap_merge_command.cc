@@ -1,4 +1,5 @@
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 
 #include "colmap/reconstruct.h"
@@ -43,6 +44,7 @@ void RegisterColmapMerge(CLI::App& app) {
     args->options.progress = bar.callback();
     ColmapMergeResult r = MergeIntoColmap(args->database, args->options);
     bar.Finish();
+    std::cout << std::fixed << std::setprecision(1);  // seconds
     std::cout << "database " << args->database << ": " << r.images << " images, " << r.keypoints << " keypoints, "
               << r.pairs << " pairs, " << r.matches << " matches from " << args->options.match_files.size()
               << " match files (" << r.seconds << " s)\n"

@@ -1,3 +1,4 @@
+#include <iomanip>
 #include <iostream>
 
 #include "commands.h"
@@ -51,6 +52,7 @@ void RegisterMatchPairs(CLI::App& app) {
     options.progress = bar.callback();
     PairMatchingResult r = MatchPairsToFile(options, args->out);
     bar.Finish();
+    std::cout << std::fixed << std::setprecision(1);  // seconds
     std::cout << "matched " << r.pairs_assigned << " pairs of " << r.images << " images (shard "
               << options.shard.ToString() << "): " << r.pairs_written << " with >= " << options.min_matches
               << " matches, " << r.matches << " matches in " << args->out << " (" << r.seconds << " s)"

@@ -1,3 +1,4 @@
+#include <iomanip>
 #include <iostream>
 
 #include "commands.h"
@@ -57,7 +58,8 @@ void RegisterTrain(CLI::App& app) {
     options.log = [](const std::string& m) { std::cerr << "\n" << m << std::endl; };
     TrainResult r = Train(config, options);
     bar.Finish();
-    std::cout << "trained to step " << r.step << " in " << r.seconds << " s; best validation " << r.best.dump()
+    std::cout << "trained to step " << r.step << " in " << std::fixed << std::setprecision(1) << r.seconds
+              << std::defaultfloat << " s; best validation " << r.best.dump()
               << std::endl;
   });
 
