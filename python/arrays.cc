@@ -4,6 +4,7 @@
 
 #include <climits>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "bindings.h"
@@ -62,8 +63,8 @@ void CheckCopyFits(py::ssize_t count, size_t item_size, const std::string& what)
   const double bytes = static_cast<double>(count) * static_cast<double>(item_size), memory = PhysicalMemoryBytes();
   if (bytes <= memory) return;
   std::ostringstream message;
-  message << what << ": a copy of " << count << " elements (" << bytes / 1e9 << " GB) does not fit in memory ("
-          << memory / 1e9 << " GB)";
+  message << std::fixed << std::setprecision(1) << what << ": a copy of " << count << " elements ("
+          << bytes / 1e9 << " GB) does not fit in memory (" << memory / 1e9 << " GB)";
   PyErr_SetString(PyExc_MemoryError, message.str().c_str());
   throw py::error_already_set();
 }
