@@ -27,7 +27,9 @@ void RegisterMatchPairs(CLI::App& app) {
                      "(one shard of them with --shard; merged by colmap-merge)");
   cmd->add_option("--features", args->features, "directory of .gdf feature files (geodesc extract --out)")
       ->required();
-  cmd->add_option("--pairs", args->pairs, "exhaustive | sequential:N | auto | FILE of 'name1 name2' lines")
+  cmd->add_option("--pairs", args->pairs,
+                  "exhaustive | sequential:N (each image with the next N) | auto (exhaustive up to 40 images, else "
+                  "sequential:12) | FILE of 'name1 name2' lines")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "the .gdmatches file to write")->required();
   cmd->add_option("--shard", args->shard, "K/N: only the pairs p with p % N == K of the list (0 <= K < N)");
