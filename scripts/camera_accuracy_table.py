@@ -84,6 +84,12 @@ def read_results(root):
                 shares = json.load(f).get("verified_matches", {}).get("fraction_above_px", {})
             summary["off_geometry"] = shares.get("4")
         table.setdefault(scene, {})[row] = summary
+    # A pipeline that made no model (reconstruction_study.sh records its error line).
+    for path in sorted(glob.glob(os.path.join(root, "*", "*.failed"))):
+        scene = os.path.basename(os.path.dirname(path))
+        row = os.path.basename(path)[:-len(".failed")]
+        with open(path) as f:
+            table.setdefault(scene, {})[row] = {"failed": f.read().strip() or "failed"}
     return dict(sorted(table.items(), key=lambda item: scene_key(item[0])))
 
 
@@ -95,11 +101,14 @@ def score_rows(table, baseline):
         ratios, volume, out = [], 0.0, ""
         for scene, per_scene in table.items():
             base = per_scene.get(baseline)
-            if base is None or base["rotation"] is None or base["position"] is None:
+            if base is None or base.get("failed") or base["rotation"] is None or base["position"] is None:
                 continue  # the baseline gives no reference on this scene
             s = per_scene.get(row)
             if s is None:
                 out = out or f"not run on {scene}"
+                continue
+            if s.get("failed"):
+                out = out or f"{scene}: no model"
                 continue
             if s["registered"] < base["registered"]:
                 out = out or f"{scene}: {s['registered']:.1f} images registered against {base['registered']:.1f}"
@@ -135,14 +144,14 @@ def markdown(table, baseline, wrong_deg, scores=None):
     lines = []
     if scores is not None:
         best = winner(scores)
-        scenes = [s for s in table if baseline in table[s]]
+        scenes = [s for s in table if baseline in table[s] and not table[s][baseline].get("failed")]
         lines.append("| row | score (x " + baseline + ") | " + " | ".join(scenes) + " |")
         lines.append("| --- | --- |" + " --- |" * len(scenes))
         for row, (score, out, _) in sorted(scores.items(), key=lambda kv: (kv[1][0] is None, kv[1][0] or 0)):
             cells = []
             for scene in scenes:
                 s, b = table[scene].get(row), table[scene][baseline]
-                if s is None or s["rotation"] is None or b["rotation"] is None:
+                if s is None or s.get("failed") or s["rotation"] is None or b["rotation"] is None:
                     cells.append("-")
                 else:
                     cells.append(f"{s['rotation'] / b['rotation']:.2f} / {s['position'] / b['position']:.2f}")
@@ -152,11 +161,16 @@ def markdown(table, baseline, wrong_deg, scores=None):
         lines.append("Each scene's cell: median rotation error / median position error, each divided by the "
                      "baseline's; the score is the mean of every cell's two figures.")
         lines.append("")
+    failures = []
     lines.append("| scene | row | registered | points | observations | rotation error, deg | position error | "
                  "off-geometry | wall s |")
     lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for scene, per_scene in table.items():
         for row, s in sorted(per_scene.items(), key=lambda kv: (kv[0] != baseline, kv[0])):
+            if s.get("failed"):
+                lines.append(f"| {scene} | {row} | **no model** | | | | | | |")
+                failures.append(f"{scene}, {row}: {s['failed']}")
+                continue
             wrong = s["rotation_range"] is not None and s["rotation_range"][1] > wrong_deg
             rotation = fmt_range(s["rotation"], s["rotation_range"], 2) + (" **wrong**" if wrong else "")
             off = "-" if s.get("off_geometry") is None else f"{100 * s['off_geometry']:.1f} %"
@@ -168,6 +182,10 @@ def markdown(table, baseline, wrong_deg, scores=None):
                  f"above {wrong_deg:g} degrees, a model that looks complete and whose cameras cannot be trusted. "
                  "Off-geometry: the share of the first run's verified matches more than 4 px from the true "
                  "epipolar lines (`geodesc eval consistency`).")
+    if failures:
+        lines.append("")
+        lines.append("No model: " + "; ".join(failures) + ". A scene whose baseline made no model is left out of "
+                     "the score.")
     return "\n".join(lines) + "\n"
 
 

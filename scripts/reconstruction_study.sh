@@ -8,7 +8,8 @@
 # docs/results/reconstruction`) tables them in docs/RESULTS.md.
 # On scenes with ground-truth cameras, `geodesc eval consistency` measures each record's verified
 # matches and tracks against the true epipolar lines: <scene>/consistency/<row>-<descriptor>.json.
-# Resumable: a row whose JSON exists is kept, so running it again goes on where it stopped.
+# Resumable: a row whose JSON exists is kept, so running it again goes on where it stopped. A row that
+# made no model leaves <row>-<descriptor>.failed (its error line) instead, kept as well.
 # A scene NAME@K is every K-th photo of NAME (the first, the (K+1)-th, ...), with their ground-truth
 # cameras: sparse views, made as links under WORK/subsets/.
 #   usage: scripts/reconstruction_study.sh [SCENE...]   (default: entry-P10 fountain-P11 herzjesu-P8)
@@ -88,6 +89,7 @@ for scene in "${scenes[@]}"; do
         consistency "$scene" "$images" "$name-$d" "$run"
         continue
       fi
+      [ -f "${json%.json}.failed" ] && continue  # a recorded failure: delete it to try again
       rm -rf "$run"
       descriptor=()
       [ "$d" = colmap ] || descriptor=(--descriptor "$d")
@@ -98,6 +100,8 @@ for scene in "${scenes[@]}"; do
       if ! "$bin" eval sfm --images "$images" --work "$run" "${descriptor[@]}" $flags --label "$name" \
           --json "$json" "${plot[@]}" > "$run.log" 2>&1; then
         echo "FAILED: $scene $name $d (see $run.log)" >&2
+        # Recorded: a pipeline that makes no model is a result (its last error line).
+        grep '^geodesc: ' "$run.log" | tail -n 1 > "${json%.json}.failed" || echo "failed" > "${json%.json}.failed"
         continue
       fi
       tail -n 4 "$run.log" | grep -v '^sfm:' || true

@@ -60,3 +60,22 @@ def test_ties_within_two_percent_go_to_more_points(tmp_path):
 def test_missing_folder_is_one_line(tmp_path):
     rc, out, err = run(tmp_path / "none")
     assert rc != 0 and err.strip().count("\n") == 0 and "no such results folder" in err
+
+
+def test_a_pipeline_without_a_model(tmp_path):
+    # The baseline failed on one scene: shown, left out of the score; a row that failed where the baseline
+    # made a model is out.
+    record(tmp_path, "a", "colmap-colmap", [(4, 100, 1.0, 0.1)])
+    record(tmp_path, "a", "ours-geodesc", [(4, 100, 0.5, 0.05)])
+    record(tmp_path, "b", "ours-geodesc", [(4, 100, 0.5, 0.05)])
+    (tmp_path / "b" / "colmap-colmap.failed").write_text("geodesc: colmap mapper failed (exit code 1)\n")
+    record(tmp_path, "a", "bad-geodesc", [(4, 100, 0.1, 0.01)])
+    (tmp_path / "b" / "bad-geodesc.failed").write_text("")
+    (tmp_path / "a" / "bad-geodesc.json").unlink()
+    (tmp_path / "a" / "bad-geodesc.failed").write_text("geodesc: no model\n")
+    rc, out, err = run(tmp_path, "--score")
+    assert rc == 0, err
+    assert "| b | colmap-colmap | **no model** |" in out
+    assert "| ours-geodesc | **0.500** (wins) | 0.50 / 0.50 |" in out
+    assert "out: a: no model" in out
+    assert "b, colmap-colmap: geodesc: colmap mapper failed (exit code 1)" in out
