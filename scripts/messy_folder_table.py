@@ -76,7 +76,7 @@ def record(run_dir, seconds, out_path):
 
 
 def table(paths):
-    lines = ["| pipeline | verified pairs across scenes | models (images: scenes) | complete scenes | "
+    lines = ["| pipeline | verified pairs across scenes | models (images: scenes, points) | complete scenes | "
              "distractors registered | wall s |", "| --- | --- | --- | --- | --- | --- |"]
     for path in paths:
         with open(path) as f:
@@ -84,14 +84,16 @@ def table(paths):
         per_scene = {s: sum(1 for n in r["image_names"] if scene_of(n) == s) for s in MAIN_SCENES}
         complete = [scene for scene in MAIN_SCENES
                     if any(m["scenes"] == [scene] and len(m["images"]) == per_scene[scene] for m in r["models"])]
-        models = "; ".join(f"{len(m['images'])}: {'+'.join(m['scenes'])}" for m in r["models"]) or "none"
+        models = "; ".join(f"{len(m['images'])}: {'+'.join(m['scenes'])} ({m['points']:,} points)"
+                           for m in r["models"]) or "none"
         name = os.path.basename(path)[:-len(".json")]  # FOLDER-PIPELINE
         lines.append(f"| {name} | {r['verified_pairs_across_scenes']} | {models} | "
                      f"{', '.join(complete) or 'none'} | {len(r['distractors_registered'])} | {r['seconds']:.0f} |")
     lines.append("")
     lines.append(f"messy: the {len(MAIN_SCENES)} scenes' 11 photos each ({', '.join(MAIN_SCENES)}) and 5 "
                  "distractors, one photo each of bundler_et, sacre_coeur, fox, lund, monstree; three-each: the "
-                 "first 3 photos of each scene. A complete scene is one model of all its photos and nothing else.")
+                 "first 3 photos of each scene. A complete scene is one model of all its photos and nothing else. "
+                 "Wall time: one run of each, on a machine that may be running other jobs.")
     return "\n".join(lines) + "\n"
 
 

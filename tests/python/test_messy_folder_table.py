@@ -44,5 +44,5 @@ def test_record_and_table(tmp_path):
     assert r["distractors_registered"] == ["fox--f0.jpg"] and r["unregistered"] == []
     table = subprocess.run([sys.executable, SCRIPT, "table", str(out)], check=True, capture_output=True,
                            text=True).stdout
-    assert "| geodesc | 1 | 3: bundler_kermit+sceaux_castle; 1: fox | none | 1 | 12 |" in table
+    assert "| geodesc | 1 | 3: bundler_kermit+sceaux_castle (50 points); 1: fox (5 points) | none | 1 | 12 |" in table
     assert r["image_names"] == sorted(NAMES)
