@@ -14,7 +14,7 @@ set(GEODESC_PUBLIC_HEADERS
   features/feature_file.h features/feature_set.h features/hloc_feature_file.h features/keypoint.h
   features/affine_shape.h features/patch_sampler.h features/sift_detector.h
   image/image_io.h image/scale_space.h
-  matching/geometric_verification.h matching/guided_matching.h matching/homography_io.h
+  matching/geometric_verification.h matching/guided_matching.h matching/homography_io.h matching/pair_gate.h
   matching/match_visualization.h
   matching/matcher.h matching/pair_matcher.h matching/torch/device_neighbours.h
   network/descriptor_network.h network/model_file.h
