@@ -55,7 +55,7 @@ VerifiedPairGraph ReadVerifiedPairGraph(const std::string& database, int min_inl
 
 int MinModelSizeFor(const VerifiedPairGraph& graph) {
   for (const auto& part : graph.parts)
-    if (part.size() >= 3 && part.size() < static_cast<size_t>(kColmapMinModelSize)) return 3;
+    if (part.size() >= 3) return 3;
   return 0;
 }
 

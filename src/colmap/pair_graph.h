@@ -22,11 +22,12 @@ VerifiedPairGraph ReadVerifiedPairGraph(const std::string& database, int min_inl
 
 // COLMAP's mapper discards every model of fewer than min(N, Mapper.min_model_size = 10)
 // images, N counting the images with verified pairs: a subject of 3 photos beside
-// another subject is lost, and so is a model that registers 6 of a folder's 7 photos
-// (COLMAP's own pipeline on every 3rd photo of castle-P19). Where the graph has a part
-// of 3 to 9 images this is 3, the smallest model whose cameras a third view fixes, so
-// that every part keeps the model it gets even where a photo of it fails to register;
-// 0 (COLMAP's default stands) where every part has 10 or more images or none has 3.
+// another subject is lost, and so is a model that registers 9 of a folder's 10 photos
+// (COLMAP's own pipeline on every 2nd photo of castle-P19; ours on every 3rd of castle-P30
+// when only parts under 10 images were given 3). Where the graph has a part of 3 or more
+// images this is 3, the smallest model whose cameras a third view fixes, so that every
+// part keeps the model it gets even where a photo of it fails to register; 0 (COLMAP's
+// default stands) where no part has 3.
 constexpr int kColmapMinModelSize = 10;
 int MinModelSizeFor(const VerifiedPairGraph& graph);
 

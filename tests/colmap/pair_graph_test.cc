@@ -50,8 +50,8 @@ TEST(VerifiedPairGraph, PartsIsolatedImagesAndTheMinModelSize) {
   EXPECT_EQ(MinModelSizeFor(one), 3);  // a model of 6 of the 7 is kept too
 
   VerifiedPairGraph big;
-  big.parts = {std::vector<std::string>(25, "x"), std::vector<std::string>(12, "y")};
-  EXPECT_EQ(MinModelSizeFor(big), 0);  // every part of 10 or more: COLMAP's default stands
+  big.parts = {std::vector<std::string>(25, "x"), std::vector<std::string>(10, "y")};
+  EXPECT_EQ(MinModelSizeFor(big), 3);  // a model of 9 of the 10 is kept too (COLMAP's default drops it)
   big.parts = {{"p", "q"}};
   EXPECT_EQ(MinModelSizeFor(big), 0);  // no part of 3: COLMAP's default stands
 }
