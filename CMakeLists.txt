@@ -59,7 +59,7 @@ endif()
 # --- geodesc_core: everything that does not need LibTorch (fast to compile) ---
 file(GLOB GEODESC_CORE_SOURCES CONFIGURE_DEPENDS
   src/util/*.cc src/image/*.cc src/features/*.cc src/matching/*.cc src/retrieval/*.cc
-  src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc)
+  src/colmap/*.cc src/sfm/*.cc src/dataset/*.cc src/evaluation/*.cc src/frames/frame_method.cc)
 # The SIFT-family descriptors need OpenCV only: in the core, so that the default
 # sanitizer run (scripts/sanitize.sh, core stages) exercises DSP-SIFT, whose
 # OpenCV calls once corrupted the heap (docs/BEYOND_THE_PAPER.md, part 4).
@@ -105,8 +105,9 @@ geodesc_unity(geodesc_core)
 
 # --- geodesc: the LibTorch parts (network, describe, training) ---
 file(GLOB GEODESC_TORCH_SOURCES CONFIGURE_DEPENDS
-  src/network/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc src/matching/torch/*.cc)
-list(REMOVE_ITEM GEODESC_TORCH_SOURCES ${GEODESC_OPENCV_DESCRIBE_SOURCES})
+  src/network/*.cc src/frames/*.cc src/describe/*.cc src/training/*.cc src/pipeline/*.cc src/matching/torch/*.cc)
+list(REMOVE_ITEM GEODESC_TORCH_SOURCES ${GEODESC_OPENCV_DESCRIBE_SOURCES}
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/frames/frame_method.cc)
 add_library(geodesc STATIC ${GEODESC_TORCH_SOURCES})
 set_target_properties(geodesc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(geodesc PUBLIC geodesc_core ${TORCH_LIBRARIES})

@@ -38,9 +38,13 @@ set(SANITIZE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=a
 # The readers, compiled from the library's own sources with the sanitizers.
 add_library(geodesc_readers STATIC
   ${GEODESC_ROOT}/src/util/atomic_file.cc
+  ${GEODESC_ROOT}/src/util/cpu_features.cc
   ${GEODESC_ROOT}/src/image/image_io.cc
+  ${GEODESC_ROOT}/src/image/scale_space.cc
   ${GEODESC_ROOT}/src/features/feature_set.cc
   ${GEODESC_ROOT}/src/features/feature_file.cc
+  ${GEODESC_ROOT}/src/features/patch_sampler.cc
+  ${GEODESC_ROOT}/src/frames/frame_method.cc
   ${GEODESC_ROOT}/src/matching/match_file.cc
   ${GEODESC_ROOT}/src/retrieval/vlad.cc
   ${GEODESC_ROOT}/src/dataset/scene_dataset.cc

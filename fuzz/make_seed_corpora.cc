@@ -1,10 +1,12 @@
 // Writes a small seed corpus per fuzz target into <out>/<target>/, using the
 // project's own writers, so the fuzzers start from valid files of every kind
 // the readers accept. Deterministic: the same seeds on every machine.
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <sqlite3.h>
 
 #include "colmap/database.h"
 #include "colmap/sparse_model.h"
@@ -17,6 +19,7 @@
 #include "network/model_file.h"
 #include "network/torch_state_dict.h"
 #include "util/atomic_file.h"
+#include "util/checksum.h"
 
 namespace fs = std::filesystem;
 using namespace geodesc;
@@ -82,9 +85,23 @@ void FeatureSeeds(const std::string& tmp) {
   f.descriptors = cv::Mat(3, 128, CV_8U, cv::Scalar(140));
   WriteFeatureFile(tmp + "/q.gdf", f);
   SeedFile("feature_file", "geodesc-u8.gdf", tmp + "/q.gdf");
-  f.description = {5, 0.25f, true};  // pooled, affine shapes: the header's description fields set
+  f.description = {5, 0.25f, FrameMethod::kBaumberg};  // pooled, affine: the header's description fields set
+  f.keypoints[1].shape_xx = 2, f.keypoints[1].shape_xy = 0.5f, f.keypoints[1].shape_yy = 0.625f;  // det 1
   WriteFeatureFile(tmp + "/p.gdf", f);
   SeedFile("feature_file", "geodesc-pooled-affine.gdf", tmp + "/p.gdf");
+  f.description = {1, 0, FrameMethod::kAffNetOriNet};
+  WriteFeatureFile(tmp + "/a.gdf", f);
+  SeedFile("feature_file", "geodesc-affnet-orinet.gdf", tmp + "/a.gdf");
+  // The same as version 1 wrote it (flags at 48, 24-byte keypoints), for the old reader path.
+  std::vector<uint8_t> b = ReadFileBytes(tmp + "/p.gdf");
+  const uint32_t version = 1, flags = 1;
+  std::memcpy(b.data() + 8, &version, 4);
+  std::memcpy(b.data() + 48, &flags, 4);
+  for (size_t i = f.size(); i-- > 0;)  // drop each record's 12 shape bytes, last first
+    b.erase(b.begin() + 128 + 36 * i + 24, b.begin() + 128 + 36 * i + 36);
+  const uint64_t sum = Fnv1a64(b.data(), b.size() - 8);
+  std::memcpy(b.data() + b.size() - 8, &sum, 8);
+  Seed("feature_file", "geodesc-pooled-affine-v1.gdf", std::string(b.begin(), b.end()));
 }
 
 void SceneSeeds(const std::string& tmp) {
@@ -174,6 +191,15 @@ void DatabaseSeeds(const std::string& tmp) {
     db.Close();
   }
   SeedFile("colmap_database", "seed.db", path);
+  {  // image 3's 12 floats as 3 keypoints of older geodesc's 4 columns
+    sqlite3* raw = nullptr;
+    int rc = sqlite3_open(path.c_str(), &raw);
+    if (rc == SQLITE_OK)
+      rc = sqlite3_exec(raw, "UPDATE keypoints SET rows = 3, cols = 4 WHERE image_id = 3", nullptr, nullptr, nullptr);
+    sqlite3_close(raw);
+    Check(rc == SQLITE_OK, path + ": could not rewrite keypoints as 4 columns");
+  }
+  SeedFile("colmap_database", "seed-4-columns.db", path);
 }
 
 void HomographySeeds() {

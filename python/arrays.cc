@@ -8,6 +8,10 @@
 #include <sstream>
 
 #include "bindings.h"
+
+#include <cmath>
+
+#include "features/patch_sampler.h"
 #include "features/sift_detector.h"
 #include "image/image_io.h"
 #include "util/error.h"
@@ -83,17 +87,26 @@ Keypoints KeypointsFrom(const py::handle& keypoints) {
   if (py::isinstance<py::array>(keypoints)) {
     auto a = py::reinterpret_borrow<py::array>(keypoints);
     if (a.dtype().kind() != 'f') throw py::value_error("keypoints must be a float array, not " + DtypeName(a));
-    if (a.ndim() != 2 || a.shape(1) != 4)
-      throw py::value_error("keypoints must be N x 4 (x, y, scale, orientation), not of shape " +
+    if (a.ndim() != 2 || (a.shape(1) != 4 && a.shape(1) != 6))
+      throw py::value_error("keypoints must be N x 4 (x, y, scale, orientation) or N x 6 (x, y, a11, a12, a21, a22: "
+                            "an affine frame), not of shape " +
                             std::string(py::str(py::tuple(a.attr("shape")))));
+    const int cols = static_cast<int>(a.shape(1));
     auto rows = CheckedArray<float, py::array::c_style | py::array::forcecast>(a, "keypoints");
     const float* p = rows.data();
     out.resize(static_cast<size_t>(rows.shape(0)));
-    for (size_t i = 0; i < out.size(); ++i, p += 4) {
+    for (size_t i = 0; i < out.size(); ++i, p += cols) {
       out[i].x = p[0];
       out[i].y = p[1];
-      out[i].scale = p[2];
-      out[i].orientation = p[3];
+      if (cols == 4) {
+        out[i].scale = p[2];
+        out[i].orientation = p[3];
+      } else {
+        const double det = static_cast<double>(p[2]) * p[5] - static_cast<double>(p[3]) * p[4];
+        if (!(det > 0) || !std::isfinite(det))
+          throw py::value_error("keypoint " + std::to_string(i) + ": its affine frame must have a positive determinant");
+        SetKeypointFrame({p[2], p[3], p[4], p[5]}, &out[i]);
+      }
     }
   } else if (py::isinstance<py::sequence>(keypoints) && !py::isinstance<py::str>(keypoints)) {
     for (const py::handle& k : keypoints.cast<py::sequence>()) {  // cv2.KeyPoint

@@ -77,8 +77,9 @@ py::array_t<T, kPerMatchFlags> PerMatchArray(const py::handle& values, size_t co
 cv::Mat GrayImage(const py::handle& image, py::object* keep);
 // `image` for drawing: H x W or H x W x 3 uint8, in place (kept in `keep`).
 cv::Mat DisplayImage(const py::handle& image, py::object* keep);
-// Keypoints from an N x 4 float array (x, y, scale, orientation), a list of
-// cv2.KeyPoint, or a Features object.
+// Keypoints from an N x 4 float array (x, y, scale, orientation), an N x 6
+// one (x, y and the affine frame a11, a12, a21, a22, as Features.affine), a
+// list of cv2.KeyPoint, or a Features object.
 Keypoints KeypointsFrom(const py::handle& keypoints);
 // N x D float32 (used in place) or uint8 (de-quantised) descriptors, or a
 // Features object's; float32 unit rows either way.
@@ -104,6 +105,7 @@ py::tuple MatchesToArrays(const std::vector<Match>& matches);
 std::vector<Match> MatchesFrom(const py::handle& indices, const py::handle& distances);
 
 void RegisterFeatures(py::module_& m);
+void RegisterFrames(py::module_& m);
 void RegisterExtractor(py::module_& m);
 void RegisterMatching(py::module_& m);
 void RegisterModel(py::module_& m);

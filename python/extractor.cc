@@ -4,7 +4,9 @@
 // last call's timings), so threads may share one.
 #include <pybind11/stl.h>
 
+#include <filesystem>
 #include <mutex>
+#include <tuple>
 
 #include "bindings.h"
 #include "describe/feature_extractor.h"
@@ -22,12 +24,11 @@ class Extractor {
   Extractor(const std::optional<std::string>& model, int max_keypoints, const std::string& device,
             const std::string& precision, bool quantize, const std::string& descriptor, bool upright, int batch_size,
             int dims, const std::optional<std::string>& pca, bool view_synthesis, int view_keypoints,
-            bool affine_shape, int domain_pooling, double pooling_step) {
+            bool affine_shape, int domain_pooling, double pooling_step, const std::string& frames) {
     ExtractionOptions o;
     o.kind = ParseDescriptorKind(descriptor);
     o.model_path = model.value_or("");
     o.detector.max_keypoints = max_keypoints;
-    o.detector.upright = upright;
     o.quantize = quantize;
     o.network.batch_size = batch_size;
     o.network.device = ParseDevice(device);
@@ -36,8 +37,16 @@ class Extractor {
     o.pca_path = pca.value_or("");
     o.view_synthesis = view_synthesis;
     o.views.max_keypoints_per_view = view_keypoints;
-    o.affine_shape = affine_shape;
-    o.pooling.sizes = domain_pooling;
+    // upright= and affine_shape= are frames="upright" and frames="baumberg".
+    o.frames.method = ParseFrameMethod(frames);
+    Check(!(upright && affine_shape), "upright and affine_shape are two frames values; give one");
+    if (upright || affine_shape) {
+      const FrameMethod alias = upright ? FrameMethod::kUpright : FrameMethod::kBaumberg;
+      Check(o.frames.method == FrameMethod::kSift || o.frames.method == alias,
+            std::string(upright ? "upright" : "affine_shape") + "=True is frames=\"" + FrameMethodName(alias) +
+                "\", and frames=\"" + frames + "\" was given");
+      o.frames.method = alias;
+    }    o.pooling.sizes = domain_pooling;
     o.pooling.step_log2 = pooling_step;
     o.Check();
     // The model file is read once here only to raise OSError for a missing
@@ -46,6 +55,14 @@ class Extractor {
       const std::string path = o.model_path.empty() ? DefaultModelPath() : o.model_path;
       if (path.empty()) throw FileError("no model file: the shipped models/geodesc.gdm was not found (set GEODESC_MODEL or pass model=)");
       WithFileErrors([&] { ReadModelFile(path); });
+    }
+    // Missing frame network weights are a missing file too.
+    for (auto [uses, file, given] : {std::tuple{UsesAffNet(o.frames.method), "affnet.pth", o.frames.affnet_path},
+                                     std::tuple{UsesOriNet(o.frames.method), "orinet.pth", o.frames.orinet_path}}) {
+      const std::string path = given.empty() ? DefaultFrameWeightsPath(file) : given;
+      if (uses && !std::filesystem::is_regular_file(path))
+        throw FileError(path + ": frame network weights not found (" + file +
+                        " from ../shared/models; set GEODESC_FRAME_WEIGHTS to its folder)");
     }
     py::gil_scoped_release release;
     extractor_ = std::make_unique<FeatureExtractor>(o);
@@ -120,7 +137,7 @@ patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
 Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
           quantize=False, descriptor="geodesc", upright=False, batch_size=512,
           dims=0, pca=None, view_synthesis=False, view_keypoints=2048,
-          affine_shape=False, domain_pooling=1, pooling_step=0.25)
+          affine_shape=False, domain_pooling=1, pooling_step=0.25, frames="sift")
   model          path of a .gdm model file; None: the shipped models/geodesc.gdm
                  (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
   max_keypoints  keypoint budget, largest first (0: none, -1: all)
@@ -136,8 +153,13 @@ Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
                  and add their keypoints, mapped back into the image, less duplicates
                  of those already there; several times slower
   view_keypoints the keypoint budget of each synthetic view
-  affine_shape   geodesc, tfeat: cut each patch on the keypoint's affine-adapted
-                 ellipse (`geodesc extract --affine-shape`)
+  frames         each keypoint's patch frame (`geodesc extract --frames`): "sift" (its
+                 orientation), "upright", "baumberg" (affine shape iteration), "orinet",
+                 "affnet" (AffNet's shape, SIFT's orientation) or "affnet+orinet"; other
+                 than sift and upright for geodesc and tfeat; the networks' weights from
+                 $GEODESC_FRAME_WEIGHTS or ../shared/models
+  upright        the same as frames="upright"
+  affine_shape   the same as frames="baumberg"
   domain_pooling geodesc, tfeat: each descriptor the renormalised mean over this
                  many windows, sigmas 2^pooling_step apart (`geodesc extract --domain-pooling`)
   pooling_step   log2 of the ratio between neighbouring windows (`--pooling-step`)
@@ -145,12 +167,14 @@ Raises OSError for a missing or damaged model file, ValueError for bad options.
 Calls release the GIL; one call at a time runs per Extractor.
 )doc")
       .def(py::init<const std::optional<std::string>&, int, const std::string&, const std::string&, bool,
-                    const std::string&, bool, int, int, const std::optional<std::string>&, bool, int, bool, int, double>(),
+                    const std::string&, bool, int, int, const std::optional<std::string>&, bool, int, bool, int, double,
+                    const std::string&>(),
            py::arg("model") = py::none(), py::arg("max_keypoints") = 8192, py::arg("device") = "auto",
            py::arg("precision") = "auto", py::arg("quantize") = false, py::arg("descriptor") = "geodesc",
            py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
            py::arg("pca") = py::none(), py::arg("view_synthesis") = false, py::arg("view_keypoints") = 2048,
-           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = DomainPoolingOptions{}.step_log2)
+           py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = DomainPoolingOptions{}.step_log2,
+           py::arg("frames") = "sift")
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 
@@ -197,6 +221,7 @@ GeoDesc extractors only.
         const ExtractionTimings& t = e.impl().timings();
         py::dict d;
         d["detection"] = t.detection;
+        d["frames"] = t.frames;
         d["pyramid"] = t.pyramid;
         d["cropping"] = t.cropping;
         d["inference"] = t.inference;

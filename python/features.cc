@@ -5,6 +5,7 @@
 
 #include "bindings.h"
 #include "features/feature_file.h"
+#include "features/patch_sampler.h"
 #include "features/sift_detector.h"
 
 namespace geodesc::python {
@@ -26,6 +27,17 @@ py::array ScoreArray(const py::object& self) {
   const FeatureSet& f = self.cast<const FeatureSet&>();
   const void* data = f.keypoints.empty() ? nullptr : &f.keypoints[0].response;
   return ReadOnlyView<float>(data, {static_cast<py::ssize_t>(f.size())}, {sizeof(Keypoint)}, self);
+}
+
+// N x 2 x 2: each keypoint's frame, scale * KeypointFrame (a copy).
+py::array AffineArray(const FeatureSet& f) {
+  py::array_t<float> out({static_cast<py::ssize_t>(f.size()), py::ssize_t{2}, py::ssize_t{2}});
+  float* p = out.mutable_data();
+  for (const Keypoint& kp : f.keypoints) {
+    const PatchFrame a = KeypointFrame(kp);
+    *p++ = kp.scale * a.a, *p++ = kp.scale * a.b, *p++ = kp.scale * a.c, *p++ = kp.scale * a.d;
+  }
+  return out;
 }
 
 py::array DescriptorArray(const py::object& self) {
@@ -53,9 +65,12 @@ Attributes (read-only NumPy views, valid while this object lives):
   image_size   (width, height)
   descriptor   'geodesc', 'sift', 'rootsift', 'dspsift' or 'tfeat'
   model_id     the model file's checksum ('' for SIFT)
-  pooling_windows, pooling_step, affine_shape
+  affine       N x 2 x 2 float32: each keypoint's full frame (scale times its
+               rotation, or its affine frame), patch directions to image directions
+  pooling_windows, pooling_step, frames, affine_shape
                how the patches were described (domain_pooling, pooling_step,
-               affine_shape of the Extractor; 1, 0.0, False for SIFT); match()
+               frames of the Extractor, affine_shape True for the affine frame
+               methods; 1, 0.0, 'sift', False for SIFT); match()
                refuses features described differently
 
 Unpacks as a tuple: keypoints, scores, descriptors = features.
@@ -69,7 +84,12 @@ Unpacks as a tuple: keypoints, scores, descriptors = features.
       .def_property_readonly("quantized", &FeatureSet::quantized)
       .def_property_readonly("pooling_windows", [](const FeatureSet& f) { return f.description.pooling_windows; })
       .def_property_readonly("pooling_step", [](const FeatureSet& f) { return f.description.pooling_step; })
-      .def_property_readonly("affine_shape", [](const FeatureSet& f) { return f.description.affine_shape; })
+      .def_property_readonly("affine_shape", [](const FeatureSet& f) { return IsAffine(f.description.frames); })
+      .def_property_readonly("frames", [](const FeatureSet& f) { return std::string(FrameMethodName(f.description.frames)); })
+      .def_property_readonly("affine", &AffineArray,
+                             "N x 2 x 2 float32: each keypoint's frame, from patch directions (u right, v down) "
+                             "to image directions, scaled by its sigma (kornia's LAF without the centre); "
+                             "sigma times the rotation by its orientation for a circular frame")
       .def("__len__", &FeatureSet::size, "the number of keypoints N")
       .def("__iter__", [](const py::object& self) {
         return py::iter(py::make_tuple(KeypointArray(self), ScoreArray(self), DescriptorArray(self)));

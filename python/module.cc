@@ -36,6 +36,7 @@ each with the library's one-line message.
   gp::RegisterFeatures(m);
   gp::RegisterModel(m);
   gp::RegisterExtractor(m);
+  gp::RegisterFrames(m);
   gp::RegisterMatching(m);
   gp::RegisterOutputs(m);
   gp::RegisterSharding(m);

@@ -29,6 +29,7 @@ PKGS=(
   qemu-user               # an emulated AVX2-only CPU for scripts/zen2_check.sh (CI)
   slurmctld slurmd slurm-client munge  # tests/slurm: a one-node Slurm cluster on localhost runs scripts/slurm
   python3-distributed     # geodesc.distributed (Dask) and its LocalCluster test
+  python3-torch           # tests: an independent reference for the published AffNet / OriNet networks
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -26,4 +26,7 @@ sections+=(--append docs/BEYOND_THE_PAPER.md)
 # docs/RECONSTRUCTION.md, made anew from its records, then a section of RESULTS.md.
 python3 scripts/reconstruction_accuracy_report.py $R > docs/RECONSTRUCTION.md.tmp && mv docs/RECONSTRUCTION.md.tmp docs/RECONSTRUCTION.md
 sections+=(--append docs/RECONSTRUCTION.md)
+# The keypoint frame options (scripts/frames_benchmark.sh): docs/FRAMES.md, then a section of RESULTS.md.
+python3 scripts/frames_report.py $R > docs/FRAMES.md.tmp && mv docs/FRAMES.md.tmp docs/FRAMES.md
+sections+=(--append docs/FRAMES.md)
 "$bin" eval report --results $R --out docs/RESULTS.md ${runs[@]+--runs "${runs[@]}"} ${sections[@]+"${sections[@]}"}

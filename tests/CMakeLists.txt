@@ -9,7 +9,7 @@ target_link_libraries(geodesc_test_support PUBLIC geodesc_core GTest::gtest)
 
 # One test binary per pipeline stage: tests/<stage>/*_test.cc.
 set(CORE_STAGES util image features matching retrieval colmap sfm dataset evaluation)
-set(TORCH_STAGES network describe training pipeline matching/torch cli)
+set(TORCH_STAGES network frames describe training pipeline matching/torch cli)
 foreach(stage IN LISTS CORE_STAGES TORCH_STAGES)
   file(GLOB stage_sources CONFIGURE_DEPENDS ${stage}/*_test.cc)
   if(NOT stage_sources)

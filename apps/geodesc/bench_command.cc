@@ -15,6 +15,7 @@
 #include "describe/pipelined_extraction.h"
 #include "describe/sift_descriptor.h"
 #include "extraction_flags.h"
+#include "frames/frame_estimator.h"
 #include "features/feature_file.h"
 #include "image/image_io.h"
 #include "matching/block_product.h"
@@ -156,6 +157,25 @@ void RegisterSpeed(CLI::App* bench) {
     std::vector<double> t_detect, t_pyramid, t_crop, t_crop_scalar, t_match, t_sift_total, t_sift_desc, t_colmap;
     std::vector<double> ceiling, ceiling_blas, ceiling_bf16;
     std::string colmap_note;
+    // The frame stage's network methods, where their weights are present, in
+    // the precision of the extraction total.
+    struct FrameVariant {
+      FrameMethod method;
+      std::unique_ptr<FrameEstimator> estimator;
+      std::vector<double> seconds;
+    };
+    std::vector<FrameVariant> frame_variants;
+    std::string frames_skipped;
+    for (FrameMethod m : {FrameMethod::kOriNet, FrameMethod::kAffNet, FrameMethod::kAffNetOriNet}) {
+      FrameOptions fo;
+      fo.method = m;
+      try {
+        frame_variants.push_back({m, std::make_unique<FrameEstimator>(fo, base), {}});
+      } catch (const Error& e) {
+        frames_skipped = e.what();
+        break;
+      }
+    }
     size_t n = 0;
     for (int r = 0; r < std::max(1, args->repeat); ++r) {
       Timer timer;
@@ -169,6 +189,14 @@ void RegisterSpeed(CLI::App* bench) {
       double crop_scalar = 0;
       CropStandardizedPatches(gray, kps, model.window_k, nullptr, &crop_scalar, false);  // the scalar loop
       t_crop_scalar.push_back(crop_scalar);
+      for (FrameVariant& f : frame_variants) {
+        // Warm-up on the same keypoints: oneDNN makes its primitives per batch shape on first use.
+        Keypoints copy = kps, warm = kps;
+        f.estimator->Estimate(gray, &warm);
+        timer.Restart();
+        f.estimator->Estimate(gray, &copy);
+        f.seconds.push_back(timer.Seconds());
+      }
       for (Variant& v : variants) {
         v.desc.create(static_cast<int>(n), 128, CV_32F);
         v.net->Describe(patches.data(), std::min<size_t>(n, 64), v.desc.ptr<float>());  // warm-up
@@ -236,6 +264,12 @@ void RegisterSpeed(CLI::App* bench) {
     std::printf("  matching %zux%zu mutual+ratio %6.1f ms\n", n, n, match * 1e3);
     std::printf("  GeoDesc extraction total (%s) %8.1f ms  (network %.0f%%)\n", variants[chosen].name.c_str(),
                 total * 1e3, 100 * infer / total);
+    for (const FrameVariant& f : frame_variants) {
+      const double t = Median(f.seconds);
+      std::printf("  frame stage --frames %-14s %8.1f ms  (%s) -> +%.0f%% of the extraction total\n",
+                  FrameMethodName(f.method), t * 1e3, f.estimator->backend_name().c_str(), 100 * t / total);
+    }
+    if (!frames_skipped.empty()) std::printf("  frame stage not measured: %s\n", frames_skipped.c_str());
     const double sift_total = Median(t_sift_total), sift_desc = Median(t_sift_desc);
     std::printf("baseline OpenCV SIFT detectAndCompute %8.1f ms -> GeoDesc / SIFT = %.2fx\n", sift_total * 1e3,
                 total / sift_total);

@@ -120,6 +120,8 @@ void RegisterEvalRatio(CLI::App* eval) {
       if (descriptor == args->baseline) {  // the baseline stays as pipelines use it
         flags.quantize = false;
         flags.domain_pooling = 1;
+        flags.frames = "sift";  // SIFT's own frames
+        flags.upright = flags.affine_shape = false;
       }
       FeatureExtractor extractor(flags.ToOptions());
       ProgressBar bar("ratio " + descriptor);

@@ -1,6 +1,7 @@
 #include "extraction_flags.h"
 
 #include <limits>
+#include <tuple>
 
 #include "features/feature_file.h"
 #include "image/image_io.h"
@@ -25,10 +26,16 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "SIFT contrast threshold as OpenCV takes it (divided by 3 layers: 0.0067 is the reference's, "
                   "0.02 COLMAP's peak threshold)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd->add_flag("--upright", upright, "no orientation: all keypoints at angle 0");
-  cmd->add_flag("--affine-shape", affine_shape,
-                "geodesc, tfeat: cut each patch on the keypoint's affine-adapted ellipse (Baumberg iteration, as "
-                "COLMAP's estimate_affine_shape) instead of its circle");
+  cmd->add_option("--frames", frames,
+                  "each keypoint's patch frame: sift (its orientation, a circle) | upright (angle 0) | baumberg "
+                  "(Baumberg's affine shape iteration, as COLMAP's estimate_affine_shape) | orinet (OriNet's "
+                  "orientation) | affnet (AffNet's affine shape, SIFT's orientation) | affnet+orinet (both, as their "
+                  "authors apply them); the networks' weights from GEODESC_FRAME_WEIGHTS or ../shared/models; "
+                  "other than sift and upright: geodesc, tfeat (docs/FRAMES.md)")
+      ->check(CLI::IsMember({"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet"}))
+      ->capture_default_str();
+  cmd->add_flag("--upright", upright, "the same as --frames upright");
+  cmd->add_flag("--affine-shape", affine_shape, "the same as --frames baumberg");
   cmd->add_option("--domain-pooling", domain_pooling,
                   "geodesc, tfeat: each descriptor the renormalised mean over this many windows around the "
                   "detected one, their sigmas --pooling-step apart (log2) (domain-size pooling, as DSP-SIFT; N times the network's work; "
@@ -79,7 +86,6 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.kind = ParseDescriptorKind(descriptor);
   o.model_path = model;
   o.detector.max_keypoints = max_keypoints;
-  o.detector.upright = upright;
   o.detector.selection = ParseKeypointSelection(keep_by);
   o.detector.contrast_threshold = contrast_threshold;
   o.detector.tile_above_megapixels = tile_detection_mp;
@@ -87,7 +93,15 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   o.dims = dims;
   o.pca_path = pca;
   o.max_image_pixels = max_image_pixels;
-  o.affine_shape = affine_shape;
+  o.frames.method = ParseFrameMethod(frames);
+  for (auto [alias, given, method] : {std::tuple{"--upright", upright, FrameMethod::kUpright},
+                                      std::tuple{"--affine-shape", affine_shape, FrameMethod::kBaumberg}}) {
+    if (!given) continue;
+    Check(o.frames.method == FrameMethod::kSift || o.frames.method == method,
+          std::string(alias) + " is --frames " + FrameMethodName(method) + ", and --frames " + frames + " was given");
+    o.frames.method = method;
+  }
+  Check(!(upright && affine_shape), "--upright and --affine-shape are two --frames values; give one");
   o.pooling.sizes = domain_pooling;
   o.pooling.step_log2 = pooling_step;
   o.view_synthesis = view_synthesis;

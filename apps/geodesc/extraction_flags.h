@@ -23,8 +23,9 @@ struct ExtractionFlags {
   int max_keypoints = 8192;
   std::string keep_by = "scale";  // the budget's selection: scale | response
   double contrast_threshold = SiftDetectorOptions{}.contrast_threshold;
-  bool upright = false;
-  bool affine_shape = false;
+  std::string frames = "sift";  // frames/frame_method.h
+  bool upright = false;         // --upright: --frames upright
+  bool affine_shape = false;    // --affine-shape: --frames baumberg
   int domain_pooling = 1;  // windows a descriptor is pooled over (1: off)
   double pooling_step = DomainPoolingOptions{}.step_log2;
   double tile_detection_mp = SiftDetectorOptions{}.tile_above_megapixels;

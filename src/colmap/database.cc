@@ -4,11 +4,13 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 
+#include "features/patch_sampler.h"
 #include "util/error.h"
 
 namespace geodesc::colmap {
@@ -592,16 +594,28 @@ void Database::WriteKeypoints(uint32_t image_id, const Keypoints& keypoints) {
   const std::string what = "writing keypoints of image " + std::to_string(image_id);
   CheckWritable(what);
   CheckImageId(path_, image_id);
-  std::vector<float> blob(keypoints.size() * 4);
+  std::vector<float> blob(keypoints.size() * 6);
   for (size_t i = 0; i < keypoints.size(); ++i) {
+    const Keypoint& kp = keypoints[i];
+    const PatchFrame f = KeypointFrame(kp);
+    float* row = blob.data() + 6 * i;
     // OpenCV puts the first pixel's centre at 0, COLMAP at 0.5.
-    blob[4 * i + 0] = keypoints[i].x + 0.5f;
-    blob[4 * i + 1] = keypoints[i].y + 0.5f;
-    blob[4 * i + 2] = keypoints[i].scale;
-    blob[4 * i + 3] = keypoints[i].orientation;
+    row[0] = kp.x + 0.5f;
+    row[1] = kp.y + 0.5f;
+    // COLMAP's [a11 a12; a21 a22]: the full frame, scale * KeypointFrame
+    // (for a circle FeatureKeypoint(x, y, scale, orientation)'s s R(theta)).
+    row[2] = kp.scale * f.a;
+    row[3] = kp.scale * f.b;
+    row[4] = kp.scale * f.c;
+    row[5] = kp.scale * f.d;
+    // What ReadKeypoints (and COLMAP's scale) could not invert is not written.
+    const double det = double{row[2]} * row[5] - double{row[3]} * row[4];
+    Check(std::isfinite(row[0]) && std::isfinite(row[1]) && std::isfinite(det) && det > 0,
+          path_ + ": " + what + ": keypoint " + std::to_string(i) + " has no valid frame (scale " +
+              std::to_string(kp.scale) + ")");
   }
   Statement stmt(handle(), path_,
-                 "INSERT OR REPLACE INTO keypoints(image_id, rows, cols, data) VALUES(?, ?, 4, ?)",
+                 "INSERT OR REPLACE INTO keypoints(image_id, rows, cols, data) VALUES(?, ?, 6, ?)",
                  what);
   stmt.BindInt(1, image_id);
   stmt.BindInt(2, static_cast<int64_t>(keypoints.size()));
@@ -625,15 +639,17 @@ Keypoints Database::ReadKeypoints(uint32_t image_id) const {
     Keypoint& kp = keypoints[static_cast<size_t>(i)];
     kp.x = row[0] - 0.5f;
     kp.y = row[1] - 0.5f;
-    if (cols == 4) {
+    if (cols == 4) {  // older geodesc databases: x, y, scale, orientation
       kp.scale = row[2];
       kp.orientation = row[3];
     } else if (cols == 6) {
-      // COLMAP's affine shape [a11 a12; a21 a22]: mean column norm and the
-      // angle of the first column, as FeatureKeypoint computes them.
-      const float a11 = row[2], a12 = row[3], a21 = row[4], a22 = row[5];
-      kp.scale = 0.5f * (std::sqrt(a11 * a11 + a21 * a21) + std::sqrt(a12 * a12 + a22 * a22));
-      kp.orientation = std::atan2(a21, a11);
+      // [a11 a12; a21 a22] = scale * KeypointFrame: its inverse gives back
+      // scale, orientation and shape (for COLMAP's own SIFT rows, a circle).
+      const double det = double{row[2]} * row[5] - double{row[3]} * row[4];
+      Check(std::all_of(row, row + 6, [](float v) { return std::isfinite(v); }) && det > 0,
+            path_ + ": " + stmt.what() + ": keypoint " + std::to_string(i) +
+                " has no valid affine frame (determinant <= 0 or non-finite values)");
+      SetKeypointFrame(PatchFrame{row[2], row[3], row[4], row[5]}, &kp);
     }
   }
   return keypoints;

@@ -123,11 +123,18 @@ class Database {
   std::optional<DatabaseImage> FindImage(const std::string& name) const;
 
   // Keypoints use OpenCV's pixel convention (centre of the first pixel at
-  // (0, 0)); the database stores COLMAP's (+0.5), as 4 float32 columns
-  // x, y, scale, orientation. Writing replaces any previous keypoints.
+  // (0, 0)); the database stores COLMAP's (+0.5), as COLMAP's 6 float32
+  // columns x, y, a11, a12, a21, a22, where [[a11, a12], [a21, a22]] is
+  // kp.scale * KeypointFrame(kp) (features/patch_sampler.h): the affine shape
+  // survives, and a circle is COLMAP's FeatureKeypoint(x, y, scale,
+  // orientation). Writing replaces any previous keypoints; a keypoint without
+  // a frame of positive determinant (scale 0) is an Error.
   void WriteKeypoints(uint32_t image_id, const Keypoints& keypoints);
-  // Also reads COLMAP's own 2- and 6-column (affine) keypoints. An image
-  // without a keypoints row gives an empty list.
+  // Reads 6 columns back through SetKeypointFrame (scale, orientation and
+  // shape; a row of determinant <= 0 or non-finite values is an Error naming
+  // the database and image), 4 columns x, y, scale, orientation (older
+  // geodesc databases) and COLMAP's 2 (x, y). An image without a keypoints
+  // row gives an empty list.
   Keypoints ReadKeypoints(uint32_t image_id) const;
 
   void WriteDescriptors(uint32_t image_id, const uint8_t* data, int rows, int cols);

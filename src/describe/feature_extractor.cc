@@ -2,7 +2,6 @@
 
 #include "describe/dsp_sift.h"
 #include "describe/quantize.h"
-#include "features/affine_shape.h"
 #include "features/descriptor_pca.h"
 #include "describe/sift_descriptor.h"
 #include "describe/view_synthesis.h"
@@ -27,12 +26,17 @@ void ExtractionOptions::Check() const {
   pooling.Check();
   geodesc::Check(pooling.sizes == 1 || IsLearned(kind),
                  "--domain-pooling needs a patch descriptor (geodesc or tfeat); --descriptor dspsift is SIFT's");
-  if (affine_shape) {
-    affine.Check();
-    geodesc::Check(IsLearned(kind),
-                   "--affine-shape needs a patch descriptor (geodesc or tfeat): OpenCV's SIFT descriptors take no "
-                   "affine frame");
-  }
+  frames.Check();
+  const FrameMethod method = ResolvedFrameMethod(*this);
+  geodesc::Check(method == FrameMethod::kSift || method == FrameMethod::kUpright || IsLearned(kind),
+                 std::string("--frames ") + FrameMethodName(method) +
+                     " needs a patch descriptor (geodesc or tfeat): OpenCV's SIFT descriptors take only their own "
+                     "frames");
+}
+
+FrameMethod ResolvedFrameMethod(const ExtractionOptions& options) {
+  if (options.frames.method == FrameMethod::kSift && options.detector.upright) return FrameMethod::kUpright;
+  return options.frames.method;
 }
 
 DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model) {
@@ -49,6 +53,10 @@ DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model
 
 FeatureExtractor::FeatureExtractor(const ExtractionOptions& options) : options_(options) {
   options.Check();
+  options_.frames.method = ResolvedFrameMethod(options);
+  if (options_.frames.method == FrameMethod::kUpright || UsesOriNet(options_.frames.method))
+    options_.detector.upright = true;
+  frames_ = std::make_unique<FrameEstimator>(options_.frames, options.network);
   if (options.kind == DescriptorKind::kGeoDesc) {
     std::string path = options.model_path.empty() ? DefaultModelPath() : options.model_path;
     network_ = std::make_unique<DescriptorNetwork>(LoadModel(path), options.network);
@@ -76,10 +84,10 @@ std::string FeatureExtractor::model_id() const {
 
 DescriptionSettings DescriptionOf(const ExtractionOptions& options) {
   DescriptionSettings d;
+  d.frames = ResolvedFrameMethod(options);
   if (!IsLearned(options.kind)) return d;
   d.pooling_windows = options.pooling.sizes;
   d.pooling_step = options.pooling.sizes > 1 ? static_cast<float>(options.pooling.step_log2) : 0.0f;
-  d.affine_shape = options.affine_shape;
   return d;
 }
 
@@ -112,10 +120,13 @@ PreparedImage FeatureExtractor::Prepare(const cv::Mat& gray) const {
   Check(!gray.empty() && gray.type() == CV_8UC1, "feature extraction needs an 8-bit grayscale image");
   Timer timer;
   Keypoints keypoints = DetectSiftKeypoints(gray, options_.detector);
-  if (options_.affine_shape) EstimateAffineShapes(gray, options_.affine, &keypoints);
-  double detection = timer.Seconds();
+  const double detection = timer.Seconds();
+  timer.Restart();
+  frames_->Estimate(gray, &keypoints);
+  const double frames = timer.Seconds();
   PreparedImage p = PrepareKeypoints(gray, keypoints);
   p.timings.detection = detection;
+  p.timings.frames = frames;
   if (options_.view_synthesis) AddViews(&p);
   return p;
 }
@@ -157,7 +168,9 @@ void FeatureExtractor::AddViews(PreparedImage* p) const {
     for (end = begin; end < v.in_view.size() && v.view_image[end] == v.view_image[begin]; ++end) {}
     Keypoints group(v.in_view.begin() + begin, v.in_view.begin() + end);
     const cv::Mat& image = v.images[v.view_image[begin]];
-    if (options_.affine_shape) EstimateAffineShapes(image, options_.affine, &group);  // in the view that found them
+    Timer frame_timer;
+    frames_->Estimate(image, &group);  // in the view that found them
+    p->timings.frames += frame_timer.Seconds();
     if (network) {
       double pyramid = 0, cropping = 0;
       const std::vector<float> patches = Crop(image, group, &pyramid, &cropping);

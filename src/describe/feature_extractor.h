@@ -10,10 +10,10 @@
 
 #include "describe/domain_pooling.h"
 #include "describe/view_synthesis_options.h"
-#include "features/affine_shape.h"
 #include "features/feature_set.h"
 #include "features/patch_sampler.h"
 #include "features/sift_detector.h"
+#include "frames/frame_estimator.h"
 #include "image/image_io.h"
 #include "network/descriptor_network.h"
 
@@ -39,11 +39,12 @@ struct ExtractionOptions {
   // serves extreme viewpoints. Off by default: 17 more views cost time.
   bool view_synthesis = false;
   ViewSynthesisOptions views;
-  // Affine shape adaptation (features/affine_shape.h; GeoDesc and TFeat): the
-  // patches are cut on each keypoint's ellipse instead of its circle, as
-  // COLMAP's SiftExtraction.estimate_affine_shape does for SIFT. Off by default.
-  bool affine_shape = false;
-  AffineShapeOptions affine;
+  // The frame stage (frames/frame_estimator.h; other than sift and upright,
+  // GeoDesc and TFeat only): how each keypoint's patch frame is chosen. upright
+  // and the OriNet methods detect upright keypoints (SIFT's several
+  // orientations at one point would become one frame). detector.upright with
+  // frames sift means upright.
+  FrameOptions frames;
   // Domain-size pooling (describe/domain_pooling.h; GeoDesc and TFeat): each
   // descriptor the renormalised mean over pooling.sizes windows. Off (1) by
   // default: it costs that many times the network's work.
@@ -55,12 +56,15 @@ struct ExtractionOptions {
 };
 
 // The description settings of the features extracted with `options`
-// (FeatureSet::description): the defaults for the SIFT kinds.
+// (FeatureSet::description): the defaults for the SIFT kinds, apart from upright frames.
 DescriptionSettings DescriptionOf(const ExtractionOptions& options);
+
+// The frame method `options` runs (detector.upright with sift frames is upright).
+FrameMethod ResolvedFrameMethod(const ExtractionOptions& options);
 
 // Per-stage wall times of the last Extract() call, seconds.
 struct ExtractionTimings {
-  double detection = 0, pyramid = 0, cropping = 0, inference = 0;
+  double detection = 0, frames = 0, pyramid = 0, cropping = 0, inference = 0;
 };
 
 // An image up to the network: keypoints and their standardised patches (or,
@@ -110,6 +114,7 @@ class FeatureExtractor {
   // Window factor k used for cropping (the model's, or TFeat's), 0 for SIFT.
   double window_k() const;
   const DescriptorNetwork* network() const { return network_.get(); }
+  const FrameEstimator& frames() const { return *frames_; }
   // The model id its feature sets carry (FeatureSet::model_id): empty for SIFT.
   std::string model_id() const;
   // The description settings its feature sets carry (DescriptionOf(options())).
@@ -126,6 +131,7 @@ class FeatureExtractor {
   std::unique_ptr<DescriptorNetwork> network_;
   std::unique_ptr<TfeatNetwork> tfeat_;
   std::unique_ptr<DescriptorPca> pca_;
+  std::unique_ptr<FrameEstimator> frames_;
   ExtractionTimings timings_;
 };
 

@@ -33,6 +33,7 @@ PipelineTimings ExtractPipelined(FeatureExtractor& extractor, size_t count,
     FeatureSet f = extractor.Finish(std::move(current.prepared));
     const ExtractionTimings& s = extractor.timings();
     t.stages.detection += s.detection;
+    t.stages.frames += s.frames;
     t.stages.pyramid += s.pyramid;
     t.stages.cropping += s.cropping;
     t.stages.inference += s.inference;

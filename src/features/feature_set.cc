@@ -25,13 +25,14 @@ std::string DescriptionSettings::Name() const {
     std::snprintf(step, sizeof(step), "%g", pooling_step);
     name = std::to_string(pooling_windows) + " windows 2^" + step + " apart";
   }
-  return affine_shape ? name + ", affine shapes" : name;
+  return frames == FrameMethod::kSift ? name : name + ", " + FrameMethodName(frames) + " frames";
 }
 
 void AddDescriptionTo(const DescriptionSettings& d, nlohmann::json* j) {
   (*j)["domain_pooling"] = d.pooling_windows;
   if (d.pooling_windows > 1) (*j)["pooling_step"] = d.pooling_step;
-  (*j)["affine_shape"] = d.affine_shape;
+  (*j)["frames"] = FrameMethodName(d.frames);
+  (*j)["affine_shape"] = IsAffine(d.frames);
 }
 
 DescriptorKind ParseDescriptorKind(const std::string& name) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "features/keypoint.h"
+#include "frames/frame_method.h"
 
 namespace geodesc {
 
@@ -25,17 +26,18 @@ DescriptorKind ParseDescriptorKind(const std::string& name);  // throws Error
 struct DescriptionSettings {
   int pooling_windows = 1;    // domain-size pooling (describe/domain_pooling.h); 1: one window
   float pooling_step = 0;     // the windows' log2 spacing; 0 with one window
-  bool affine_shape = false;  // patches cut on affine-adapted ellipses (features/affine_shape.h)
+  FrameMethod frames = FrameMethod::kSift;  // how the patches' frames were chosen (frames/frame_method.h)
   bool operator==(const DescriptionSettings& o) const {
-    return pooling_windows == o.pooling_windows && pooling_step == o.pooling_step && affine_shape == o.affine_shape;
+    return pooling_windows == o.pooling_windows && pooling_step == o.pooling_step && frames == o.frames;
   }
   bool operator!=(const DescriptionSettings& o) const { return !(*this == o); }
-  // "one window", "5 windows 2^0.25 apart", with ", affine shapes" where adapted.
+  // "one window", "5 windows 2^0.25 apart", with ", orinet frames" etc. where not SIFT's.
   std::string Name() const;
 };
 
 // Records `d` in a result JSON as every command does: domain_pooling (windows),
-// pooling_step (only when pooled) and affine_shape.
+// pooling_step (only when pooled), frames (the method's name) and affine_shape
+// (true for the affine frame methods).
 void AddDescriptionTo(const DescriptionSettings& d, nlohmann::json* j);
 
 struct FeatureSet {

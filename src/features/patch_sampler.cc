@@ -139,6 +139,25 @@ PatchFrame KeypointFrame(const Keypoint& kp) {
   return f;
 }
 
+void SetKeypointFrame(const PatchFrame& f, Keypoint* kp) {
+  const double a = f.a, b = f.b, c = f.c, d = f.d;
+  const double det = a * d - b * c;
+  Check(std::isfinite(det) && det > 0, "keypoint frame must have a positive determinant");
+  const double scale = std::sqrt(det);
+  // P = sqrt(A A^T) / scale: for a symmetric positive 2x2 M,
+  // sqrt(M) = (M + sqrt(det M) I) / sqrt(trace M + 2 sqrt(det M)), and det(A A^T) = det^2.
+  const double mxx = a * a + b * b, mxy = a * c + b * d, myy = c * c + d * d;
+  const double norm = std::sqrt(mxx + myy + 2 * det) * scale;
+  kp->scale = static_cast<float>(scale);
+  kp->orientation = static_cast<float>(std::atan2(c, a));
+  kp->shape_xx = static_cast<float>((mxx + det) / norm);
+  kp->shape_xy = static_cast<float>(mxy / norm);
+  kp->shape_yy = static_cast<float>((myy + det) / norm);
+  // A similarity frame is stored as the paper's circle (HasAffineShape false).
+  if (std::abs(kp->shape_xx - 1) < 1e-6f && std::abs(kp->shape_xy) < 1e-6f && std::abs(kp->shape_yy - 1) < 1e-6f)
+    kp->shape_xx = kp->shape_yy = 1, kp->shape_xy = 0;
+}
+
 // Sums in 16 float lanes, which the compiler turns into vector adds: one
 // double accumulator is a chain of dependent adds (~4 cycles per pixel, which
 // made standardising cost half as much as sampling). Each lane adds at most

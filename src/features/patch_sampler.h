@@ -49,6 +49,13 @@ struct PatchFrame {
 };
 PatchFrame KeypointFrame(const Keypoint& kp);
 
+// The inverse: sets kp's scale, orientation and shape so that
+// kp.scale * KeypointFrame(kp) is `frame` (any 2x2 of positive determinant:
+// scale sqrt(det), shape the symmetric factor of its polar decomposition,
+// orientation the angle of its first column). Position and response are kept.
+// Throws Error for a determinant <= 0 or a non-finite entry.
+void SetKeypointFrame(const PatchFrame& frame, Keypoint* kp);
+
 // Crops one patch (raw values 0..255, or standardised; row-major patch_size^2 floats) per
 // keypoint into `out`, which must hold keypoints.size() * patch_size^2 floats.
 // Threads over keypoints; no per-patch allocation.

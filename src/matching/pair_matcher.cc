@@ -43,7 +43,7 @@ void CheckComparable(const FeatureSet& a, const FeatureSet& b, const std::string
                                       a.model_id + " vs " + b.model_id + ")");
   Check(a.description == b.description, name_a + " and " + name_b + " were described differently (" +
                                             a.description.Name() + " vs " + b.description.Name() +
-                                            "); extract both with the same --domain-pooling and --affine-shape");
+                                            "); extract both with the same --domain-pooling and --frames");
   Check(a.descriptors.empty() || b.descriptors.empty() || a.descriptors.cols == b.descriptors.cols,
         name_a + " and " + name_b + " have different descriptor dimensions");
 }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "network/folded_tower.h"
 #include "network/l2net.h"
 #include "util/cpu_features.h"
 #include "util/error.h"
@@ -14,20 +15,6 @@
 namespace geodesc {
 
 namespace {
-
-
-// The folded tower as TorchScript (parameters w0..w6, b0..b6), for freezing.
-constexpr const char* kFoldedTowerSource = R"(
-def forward(self, x):
-    x = torch.relu(torch.conv2d(x, self.w0, self.b0, [1, 1], [1, 1]))
-    x = torch.relu(torch.conv2d(x, self.w1, self.b1, [1, 1], [1, 1]))
-    x = torch.relu(torch.conv2d(x, self.w2, self.b2, [2, 2], [1, 1]))
-    x = torch.relu(torch.conv2d(x, self.w3, self.b3, [1, 1], [1, 1]))
-    x = torch.relu(torch.conv2d(x, self.w4, self.b4, [2, 2], [1, 1]))
-    x = torch.relu(torch.conv2d(x, self.w5, self.b5, [1, 1], [1, 1]))
-    x = torch.conv2d(x, self.w6, self.b6).flatten(1)
-    return x / x.norm(2, 1, True).clamp_min(1e-10)
-)";
 
 void SetThreads(int threads) {
   int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -95,103 +82,31 @@ double L2NetMultiplyAddsPerPatch() {
 
 struct DescriptorNetwork::Impl {
   ModelFile model;
-  NetworkOptions options;
-  torch::Device device{torch::kCPU};
-  torch::ScalarType dtype = torch::kFloat32;
-  std::vector<torch::Tensor> weights, biases;  // BatchNorm folded in, on `device` in `dtype`
-  bool optimized = false;
-  // mutable: forward() on a module is not const, but it does not change the frozen graph.
-  mutable torch::jit::Module graph;
-
-  // CPU bf16: oneDNN tensors end to end, weights reordered once into oneDNN's
-  // blocked layout (a plain bf16 conv2d reorders them on every call).
-  bool onednn_bf16 = false;
-  std::vector<torch::Tensor> packed;
-
-  torch::Tensor OneDnnBf16(torch::Tensor x) const {
-    x = x.to(torch::kBFloat16).to_mkldnn();
-    for (int i = 0; i < 7; ++i) {
-      const int64_t p = i < 6 ? 1 : 0;
-      x = at::mkldnn_convolution(x, packed[i], biases[i], {p, p}, {kL2NetStride[i], kL2NetStride[i]}, {1, 1}, 1);
-      if (i < 6) x = torch::relu_(x);
-    }
-    x = x.to_dense().to(torch::kFloat32).flatten(1);
-    return x / x.norm(2, 1, true).clamp_min(1e-10);
-  }
-
-  torch::Tensor Functional(torch::Tensor x) const {
-    x = x.to(device, dtype);
-    if (dtype != torch::kFloat32) x = x.contiguous(at::MemoryFormat::ChannelsLast);
-    for (int i = 0; i < 7; ++i) {
-      x = torch::conv2d(x, weights[i], biases[i], kL2NetStride[i], i < 6 ? 1 : 0);
-      if (i < 6) x = torch::relu_(x);
-    }
-    x = x.flatten(1).to(torch::kFloat32);
-    return x / x.norm(2, 1, true).clamp_min(1e-10);
-  }
+  std::unique_ptr<FoldedTower> tower;
 };
 
 DescriptorNetwork::DescriptorNetwork(const ModelFile& model, const NetworkOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.Check();
   ValidateL2Net(model, "model");
-  Impl& m = *impl_;
-  m.model = model;
-  m.options = options;
-  bool cuda = torch::cuda::is_available();
-  Check(!(options.device == Device::kCuda && !cuda), "--device cuda: no CUDA device available");
-  if (options.device != Device::kCpu && cuda) m.device = torch::Device(torch::kCUDA);
-  if (m.device.is_cpu()) SetThreads(options.threads);
-  m.options.precision = ResolvePrecision(options.precision, m.device.is_cuda());
-  // LibTorch's own check throws with a stack trace deep inside the first call.
-  if (m.device.is_cpu() && m.options.precision == Precision::kBf16) {
-    const std::string unavailable = Bf16Unavailable(HostCpu());
-    Check(unavailable.empty(), unavailable);
-  }
-  if (m.options.precision == Precision::kBf16) m.dtype = torch::kBFloat16;
-  auto tensor = [&](const std::string& name) {
-    const TensorData& t = model.tensors.at(name);
-    return torch::from_blob(const_cast<float*>(t.values.data()), t.shape, torch::kFloat32).clone();
-  };
-  // y = (conv(x) - mean) / sqrt(var + eps)  ==  conv'(x) + b' with
-  // w' = w / sqrt(var + eps), b' = -mean / sqrt(var + eps).
-  std::vector<torch::Tensor> w32, b32;
+  impl_->model = model;
+  std::vector<FoldedConv> layers;
   for (int i = 0; i < 7; ++i) {
-    std::string l = std::to_string(i);
-    torch::Tensor w = tensor("conv" + l + ".weight");
-    torch::Tensor b = torch::zeros({w.size(0)});
-    if (i < 6) {
-      torch::Tensor inv = 1.0 / torch::sqrt(tensor("bn" + l + ".running_var") + 1e-5);
-      w = w * inv.view({-1, 1, 1, 1});
-      b = -tensor("bn" + l + ".running_mean") * inv;
-    }
-    w32.push_back(w.contiguous());
-    b32.push_back(b.contiguous());
-    torch::Tensor wd = w.to(m.device, m.dtype);
-    if (m.dtype != torch::kFloat32) wd = wd.contiguous(at::MemoryFormat::ChannelsLast);
-    m.weights.push_back(wd);
-    m.biases.push_back(b.to(m.device, m.dtype));
+    const std::string l = std::to_string(i);
+    const TensorData& w = model.tensors.at("conv" + l + ".weight");
+    FoldedConv c;
+    c.weight_shape = w.shape;
+    c.weight = w.values;
+    c.bias.assign(static_cast<size_t>(w.shape[0]), 0.0f);
+    c.stride = kL2NetStride[i];
+    c.padding = i < 6 ? 1 : 0;
+    c.relu = i < 6;
+    if (i < 6)
+      FoldBatchNorm(model.tensors.at("bn" + l + ".running_mean").values, model.tensors.at("bn" + l + ".running_var").values,
+                    1e-5, &c);
+    layers.push_back(std::move(c));
   }
-  m.optimized = options.optimize && m.device.is_cpu() && m.dtype == torch::kFloat32;
-  m.onednn_bf16 = options.optimize && m.device.is_cpu() && m.dtype == torch::kBFloat16;
-  if (m.onednn_bf16) {
-    for (int i = 0; i < 7; ++i) {
-      const int64_t p = i < 6 ? 1 : 0;
-      m.packed.push_back(at::mkldnn_reorder_conv2d_weight(w32[i].to(torch::kBFloat16).to_mkldnn(), {p, p},
-                                                          {kL2NetStride[i], kL2NetStride[i]}, {1, 1}, 1));
-    }
-  }
-  if (m.optimized) {
-    torch::jit::Module tower("L2NetFolded");
-    for (int i = 0; i < 7; ++i) {
-      tower.register_parameter("w" + std::to_string(i), w32[i], false);
-      tower.register_parameter("b" + std::to_string(i), b32[i], false);
-    }
-    tower.define(kFoldedTowerSource);
-    tower.eval();
-    torch::jit::Module frozen = torch::jit::freeze(tower);
-    m.graph = torch::jit::optimize_for_inference(frozen);
-  }
+  impl_->tower = std::make_unique<FoldedTower>(std::move(layers), options);
 }
 
 DescriptorNetwork::~DescriptorNetwork() = default;
@@ -199,27 +114,20 @@ DescriptorNetwork::DescriptorNetwork(DescriptorNetwork&&) noexcept = default;
 DescriptorNetwork& DescriptorNetwork::operator=(DescriptorNetwork&&) noexcept = default;
 
 const ModelFile& DescriptorNetwork::model() const { return impl_->model; }
-const NetworkOptions& DescriptorNetwork::options() const { return impl_->options; }
-Precision DescriptorNetwork::precision() const { return impl_->options.precision; }
-std::string DescriptorNetwork::device_name() const { return impl_->device.str(); }
-bool DescriptorNetwork::on_gpu() const { return impl_->device.is_cuda(); }
-
-std::string DescriptorNetwork::backend_name() const {
-  const Impl& m = *impl_;
-  return std::string(m.optimized ? "optimised (frozen TorchScript) " : m.onednn_bf16 ? "oneDNN tensors " : "functional ") +
-         PrecisionName(m.options.precision);
-}
+const NetworkOptions& DescriptorNetwork::options() const { return impl_->tower->options(); }
+Precision DescriptorNetwork::precision() const { return impl_->tower->options().precision; }
+std::string DescriptorNetwork::device_name() const { return impl_->tower->device_name(); }
+bool DescriptorNetwork::on_gpu() const { return impl_->tower->on_gpu(); }
+std::string DescriptorNetwork::backend_name() const { return impl_->tower->backend_name(); }
 
 void DescriptorNetwork::Describe(const float* patches, size_t count, float* out) const {
   c10::InferenceMode guard;
-  const size_t batch = static_cast<size_t>(impl_->options.batch_size);
+  const size_t batch = static_cast<size_t>(options().batch_size);
   for (size_t start = 0; start < count; start += batch) {
     const int64_t n = static_cast<int64_t>(std::min(batch, count - start));
     torch::Tensor x = torch::from_blob(const_cast<float*>(patches + start * 1024), {n, 1, 32, 32}, torch::kFloat32);
-    torch::Tensor y = impl_->optimized      ? impl_->graph.forward({x}).toTensor()
-                      : impl_->onednn_bf16 ? impl_->OneDnnBf16(x)
-                                           : impl_->Functional(x);
-    y = y.to(torch::kCPU, torch::kFloat32).contiguous();
+    torch::Tensor y = impl_->tower->Forward(x).flatten(1);
+    y = (y / y.norm(2, 1, true).clamp_min(1e-10)).contiguous();
     std::memcpy(out + start * 128, y.data_ptr<float>(), static_cast<size_t>(n) * 128 * sizeof(float));
   }
 }

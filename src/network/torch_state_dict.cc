@@ -239,6 +239,17 @@ class PickleReader {
           if (args->kind != Value::kTuple || fn->kind != Value::kGlobal) fail("REDUCE without a callable and a tuple");
           if (fn->s == "collections.OrderedDict" && args->items.empty()) {
             push(fresh(Value::kDict));
+          } else if (fn->s == "collections.OrderedDict" && args->items.size() == 1 &&
+                     (args->items[0]->kind == Value::kList || args->items[0]->kind == Value::kTuple)) {
+            // OrderedDict([[key, value], ...]), as older PyTorch pickled one.
+            Value* d = fresh(Value::kDict);
+            for (Value* pair : args->items[0]->items) {
+              if ((pair->kind != Value::kList && pair->kind != Value::kTuple) || pair->items.size() != 2)
+                fail("OrderedDict from something other than key-value pairs");
+              d->items.push_back(pair->items[0]);
+              d->items.push_back(pair->items[1]);
+            }
+            push(d);
           } else {
             Value* o = fresh(Value::kObject);
             o->items = {fn, args};
@@ -355,6 +366,15 @@ StateDict ParseLegacyTorchStateDict(const uint8_t* data, size_t size, const std:
             name + ": saved on a big-endian machine");
   const Value* dict = r.Load();
   Check(dict->kind == Value::kDict, name + ": the saved object is not a state dict (a dictionary of tensors)");
+  // A training checkpoint wraps the state dict with its bookkeeping, e.g.
+  // {"epoch": 20, "state_dict": {...}} (the published AffNet and OriNet).
+  for (size_t k = 0; k + 1 < dict->items.size(); k += 2) {
+    if (dict->items[k]->kind == Value::kString && dict->items[k]->s == "state_dict" &&
+        dict->items[k + 1]->kind == Value::kDict) {
+      dict = dict->items[k + 1];
+      break;
+    }
+  }
   std::vector<std::pair<std::string, TensorRecord>> tensors;
   std::map<std::string, std::string> storage_types;
   for (size_t k = 0; k + 1 < dict->items.size(); k += 2) {

@@ -28,7 +28,10 @@ using StateDict = std::map<std::string, StateDictTensor>;
 // torch.save's magic number).
 bool IsLegacyTorchFile(const uint8_t* data, size_t size);
 
-// Throws Error ("<name>: ...", one line) on anything malformed or unsupported.
+// A training checkpoint, a dict whose "state_dict" entry is the state dict (as
+// {"epoch": N, "state_dict": {...}}), gives that state dict; its other entries
+// are ignored. Throws Error ("<name>: ...", one line) on anything malformed or
+// unsupported.
 StateDict ParseLegacyTorchStateDict(const uint8_t* data, size_t size, const std::string& name);
 
 // The same format, written: for tests and fuzz seeds (contiguous float32

@@ -37,8 +37,13 @@ bool IsReusable(const std::string& path, const FeatureExtractor& extractor, bool
     FeatureSet f = ReadFeatureFile(path);
     const ExtractionOptions& o = extractor.options();
     const int dims = o.dims > 0 ? o.dims : 128;
+    // Affine frames without a single shape: a version 1 file, which stored none
+    // (its patches were cut on shapes a database would never see).
+    const bool shapes_lost = IsAffine(f.description.frames) && !f.keypoints.empty() &&
+                             std::none_of(f.keypoints.begin(), f.keypoints.end(),
+                                          [](const Keypoint& k) { return k.HasAffineShape(); });
     return f.kind == o.kind && f.model_id == extractor.model_id() && f.description == extractor.description() &&
-           (f.descriptors.empty() || f.descriptors.cols == dims) && f.quantized() == o.quantize;
+           (f.descriptors.empty() || f.descriptors.cols == dims) && f.quantized() == o.quantize && !shapes_lost;
   } catch (const Error&) {
     *damaged = true;
     return false;

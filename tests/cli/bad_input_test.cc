@@ -372,7 +372,7 @@ TEST_F(BadInput, NonFiniteDescriptorInFeatureFile) {
   ASSERT_EQ(dtype, 0u);  // float32
   ASSERT_GT(n, 8u);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::memcpy(bytes.data() + 128 + n * 24 + 7 * dim * 4, &nan, 4);
+  std::memcpy(bytes.data() + 128 + n * 36 + 7 * dim * 4, &nan, 4);  // 36-byte keypoints
   const uint64_t sum = Fnv1a64(bytes.data(), bytes.size() - 8);
   std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
   fs::create_directories(P("g"));

@@ -4,13 +4,16 @@
 #include <sqlite3.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <tuple>
 
 #include "colmap/colmap_runner.h"
+#include "features/patch_sampler.h"
 #include "support/scoped_temp_dir.h"
 #include "support/error_of.h"
 #include "util/error.h"
@@ -141,16 +144,21 @@ TEST(ColmapDatabase, RoundTrip) {
     db.WriteMatches(2, 1, matches);
     transaction.Commit();
   }
-  // COLMAP's pixel convention and column order in the file itself.
+  // COLMAP's pixel convention and column order in the file itself: for a
+  // circle, FeatureKeypoint(x, y, scale, orientation)'s 6 columns.
   {
     RawConnection raw(path);
+    EXPECT_EQ(raw.Int("SELECT cols FROM keypoints WHERE image_id = 1"), 6);
     const std::vector<uint8_t> blob = raw.Blob("SELECT data FROM keypoints WHERE image_id = 1");
-    ASSERT_EQ(blob.size(), 5u * 4 * sizeof(float));
+    ASSERT_EQ(blob.size(), 5u * 6 * sizeof(float));
     const float* values = reinterpret_cast<const float*>(blob.data());
+    const float s = keypoints1[0].scale, theta = keypoints1[0].orientation;
     EXPECT_FLOAT_EQ(values[0], keypoints1[0].x + 0.5f);
     EXPECT_FLOAT_EQ(values[1], keypoints1[0].y + 0.5f);
-    EXPECT_FLOAT_EQ(values[2], keypoints1[0].scale);
-    EXPECT_FLOAT_EQ(values[3], keypoints1[0].orientation);
+    EXPECT_FLOAT_EQ(values[2], s * std::cos(theta));
+    EXPECT_FLOAT_EQ(values[3], -s * std::sin(theta));
+    EXPECT_FLOAT_EQ(values[4], s * std::sin(theta));
+    EXPECT_FLOAT_EQ(values[5], s * std::cos(theta));
     const std::vector<uint8_t> match_blob = raw.Blob("SELECT data FROM matches WHERE pair_id = " +
                                                      std::to_string(ImagePairToPairId(1, 2)));
     ASSERT_EQ(match_blob.size(), 3u * 2 * sizeof(uint32_t));
@@ -186,8 +194,9 @@ TEST(ColmapDatabase, RoundTrip) {
   for (size_t i = 0; i < read1.size(); ++i) {
     EXPECT_FLOAT_EQ(read1[i].x, keypoints1[i].x);
     EXPECT_FLOAT_EQ(read1[i].y, keypoints1[i].y);
-    EXPECT_FLOAT_EQ(read1[i].scale, keypoints1[i].scale);
-    EXPECT_FLOAT_EQ(read1[i].orientation, keypoints1[i].orientation);
+    EXPECT_NEAR(read1[i].scale, keypoints1[i].scale, 1e-5);
+    EXPECT_NEAR(read1[i].orientation, keypoints1[i].orientation, 1e-5);
+    EXPECT_FALSE(read1[i].HasAffineShape());
   }
   EXPECT_EQ(db.ReadKeypoints(2).size(), 3u);
   EXPECT_TRUE(db.ReadKeypoints(5).empty());
@@ -291,6 +300,148 @@ TEST(ColmapDatabase, ReadsColmapAffineKeypoints) {
   EXPECT_NEAR(keypoints[0].orientation, 0.5, 1e-5);
 }
 
+// Writes a keypoints row as another writer would (COLMAP, an older geodesc).
+void InsertKeypointRow(const std::string& path, uint32_t image_id, int rows, int cols,
+                       const std::vector<float>& values) {
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(raw, "INSERT OR REPLACE INTO keypoints VALUES(?, ?, ?, ?)", -1, &stmt, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_int64(stmt, 1, image_id);
+  sqlite3_bind_int(stmt, 2, rows);
+  sqlite3_bind_int(stmt, 3, cols);
+  sqlite3_bind_blob(stmt, 4, values.data(), static_cast<int>(values.size() * sizeof(float)), SQLITE_TRANSIENT);
+  EXPECT_EQ(sqlite3_step(stmt), SQLITE_DONE);
+  sqlite3_finalize(stmt);
+  sqlite3_close(raw);
+}
+
+// The difference of two angles, in [0, pi].
+double AngleBetween(double a, double b) { return std::abs(std::remainder(a - b, 2 * M_PI)); }
+
+// A similarity keypoint is COLMAP's FeatureKeypoint(x, y, scale, orientation);
+// an affine one keeps its whole frame, scale * KeypointFrame, through the 6
+// columns and back.
+TEST(ColmapDatabase, SimilarityAndAffineKeypointsRoundTripThroughSixColumns) {
+  ScopedTempDir dir;
+  const std::string path = dir / "db.db";
+  Keypoints keypoints = SomeKeypoints(12);
+  for (size_t i = 6; i < keypoints.size(); ++i) {  // ellipses of axis ratio up to 4, at any angle
+    const double e = 1.0 + 0.2 * static_cast<double>(i - 5), t = 0.9 * static_cast<double>(i);
+    const double c = std::cos(t), s = std::sin(t);
+    keypoints[i].shape_xx = static_cast<float>(c * c * e + s * s / e);
+    keypoints[i].shape_xy = static_cast<float>(c * s * (e - 1 / e));
+    keypoints[i].shape_yy = static_cast<float>(s * s * e + c * c / e);
+    keypoints[i].orientation = static_cast<float>(1.3 * static_cast<double>(i));  // beyond pi too
+  }
+  {
+    Database db = Database::Create(path);
+    db.AddCamera(DefaultSimpleRadialCamera(100, 100));
+    db.AddImage("a", 1);
+    db.WriteKeypoints(1, keypoints);
+  }
+  RawConnection raw(path);
+  EXPECT_EQ(raw.Int("SELECT cols FROM keypoints"), 6);
+  const std::vector<uint8_t> blob = raw.Blob("SELECT data FROM keypoints WHERE image_id = 1");
+  ASSERT_EQ(blob.size(), keypoints.size() * 6 * sizeof(float));
+  const float* rows = reinterpret_cast<const float*>(blob.data());
+  const Keypoints read = Database::Open(path, true).ReadKeypoints(1);
+  ASSERT_EQ(read.size(), keypoints.size());
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const Keypoint &kp = keypoints[i], &back = read[i];
+    const float* row = rows + 6 * i;
+    const PatchFrame f = KeypointFrame(kp);
+    EXPECT_EQ(row[2], kp.scale * f.a) << i;
+    EXPECT_EQ(row[5], kp.scale * f.d) << i;
+    if (!kp.HasAffineShape()) {  // COLMAP's s [cos -sin; sin cos]
+      EXPECT_FLOAT_EQ(row[2], kp.scale * std::cos(kp.orientation)) << i;
+      EXPECT_FLOAT_EQ(row[3], -kp.scale * std::sin(kp.orientation)) << i;
+      EXPECT_FLOAT_EQ(row[4], kp.scale * std::sin(kp.orientation)) << i;
+      EXPECT_FLOAT_EQ(row[5], kp.scale * std::cos(kp.orientation)) << i;
+    }
+    EXPECT_FLOAT_EQ(back.x, kp.x) << i;
+    EXPECT_FLOAT_EQ(back.y, kp.y) << i;
+    EXPECT_NEAR(back.scale, kp.scale, 1e-5 * kp.scale) << i;
+    EXPECT_LT(AngleBetween(back.orientation, kp.orientation), 1e-5) << i;
+    EXPECT_EQ(back.HasAffineShape(), kp.HasAffineShape()) << i;
+    EXPECT_NEAR(back.shape_xx, kp.shape_xx, 1e-5) << i;
+    EXPECT_NEAR(back.shape_xy, kp.shape_xy, 1e-5) << i;
+    EXPECT_NEAR(back.shape_yy, kp.shape_yy, 1e-5) << i;
+    // The frame itself, which is what COLMAP and the patch sampler see.
+    const PatchFrame g = KeypointFrame(back);
+    EXPECT_NEAR(back.scale * g.a, row[2], 1e-5 * kp.scale) << i;
+    EXPECT_NEAR(back.scale * g.b, row[3], 1e-5 * kp.scale) << i;
+    EXPECT_NEAR(back.scale * g.c, row[4], 1e-5 * kp.scale) << i;
+    EXPECT_NEAR(back.scale * g.d, row[5], 1e-5 * kp.scale) << i;
+  }
+}
+
+// Databases written before the 6 columns hold x, y, scale, orientation.
+TEST(ColmapDatabase, ReadsFourColumnKeypointsOfOlderGeodesc) {
+  ScopedTempDir dir;
+  const std::string path = dir / "db.db";
+  {
+    Database db = Database::Create(path);
+    db.AddCamera(DefaultSimpleRadialCamera(100, 100));
+    db.AddImage("a", 1);
+    db.AddImage("b", 1);
+  }
+  InsertKeypointRow(path, 1, 2, 4, {10.5f, 20.5f, 2.5f, 4.0f, 1.0f, 2.0f, 1.25f, -0.5f});
+  InsertKeypointRow(path, 2, 1, 2, {3.5f, 4.5f});  // COLMAP's bare points
+  Database db = Database::Open(path, true);
+  const Keypoints k = db.ReadKeypoints(1);
+  ASSERT_EQ(k.size(), 2u);
+  EXPECT_EQ(k[0].x, 10.0f);
+  EXPECT_EQ(k[0].y, 20.0f);
+  EXPECT_EQ(k[0].scale, 2.5f);
+  EXPECT_EQ(k[0].orientation, 4.0f);  // as stored, not wrapped
+  EXPECT_EQ(k[1].scale, 1.25f);
+  EXPECT_EQ(k[1].orientation, -0.5f);
+  EXPECT_FALSE(k[0].HasAffineShape() || k[1].HasAffineShape());
+  const Keypoints bare = db.ReadKeypoints(2);
+  ASSERT_EQ(bare.size(), 1u);
+  EXPECT_EQ(bare[0].x, 3.0f);
+  EXPECT_EQ(bare[0].scale, 1.0f);
+}
+
+// A 6-column row without a frame (determinant <= 0, NaN, infinity) is an
+// error naming the database and image, not a keypoint of scale NaN.
+TEST(ColmapDatabase, BadSixColumnRowIsAOneLineError) {
+  ScopedTempDir dir;
+  const std::string path = dir / "db.db";
+  {
+    Database db = Database::Create(path);
+    db.AddCamera(DefaultSimpleRadialCamera(100, 100));
+    db.AddImage("a", 1);
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const std::vector<std::array<float, 6>> bad = {
+      {10, 20, 0, 0, 0, 0},     // no frame at all
+      {10, 20, 1, 2, 2, 1},     // determinant -3
+      {10, 20, -1, 0, 0, 1},    // a mirror
+      {10, 20, nan, 0, 0, 1},
+      {10, 20, 1, 0, 0, inf},
+      {nan, 20, 1, 0, 0, 1},
+  };
+  for (const std::array<float, 6>& row : bad) {
+    std::vector<float> values = {10.5f, 20.5f, 2, 0, 0, 2};  // keypoint 0 is fine
+    values.insert(values.end(), row.begin(), row.end());
+    InsertKeypointRow(path, 1, 2, 6, values);
+    const std::string e = ErrorOf([&] { Database::Open(path, true).ReadKeypoints(1); });
+    EXPECT_NE(e.find(path + ": reading keypoints of image 1: keypoint 1 has no valid affine frame"),
+              std::string::npos)
+        << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  // Nor is a keypoint without a frame written.
+  Database db = Database::Open(path);
+  Keypoints zero = SomeKeypoints(3);
+  zero[2].scale = 0;
+  const std::string e = ErrorOf([&] { db.WriteKeypoints(1, zero); });
+  EXPECT_NE(e.find(path + ": writing keypoints of image 1: keypoint 2 has no valid frame"), std::string::npos) << e;
+}
+
 TEST(ColmapDatabase, BlobSizesAreValidated) {
   ScopedTempDir dir;
   const std::string path = dir / "db.db";
@@ -315,7 +466,7 @@ TEST(ColmapDatabase, BlobSizesAreValidated) {
   std::string error = ErrorOf([&] { db.ReadKeypoints(1); });
   EXPECT_NE(error.find(path), std::string::npos) << error;
   EXPECT_NE(error.find("keypoints of image 1"), std::string::npos) << error;
-  EXPECT_NE(error.find("blob has 64 bytes"), std::string::npos) << error;
+  EXPECT_NE(error.find("blob has 96 bytes"), std::string::npos) << error;  // 4 keypoints of 6 floats
   error = ErrorOf([&] { db.ReadDescriptors(1); });
   EXPECT_NE(error.find("descriptors of image 1"), std::string::npos) << error;
   error = ErrorOf([&] { db.ReadMatches(2, 1); });

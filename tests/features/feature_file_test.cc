@@ -7,9 +7,11 @@
 #include <fstream>
 #include <limits>
 
+#include "features/patch_sampler.h"
 #include "support/error_of.h"
 #include "support/test_images.h"
 #include "util/atomic_file.h"
+#include "util/binary_io.h"
 #include "util/checksum.h"
 #include "util/error.h"
 
@@ -49,12 +51,17 @@ TEST_F(FeatureFileTest, RoundTripFloatAndUint8) {
     EXPECT_EQ(g.keypoints[3].octave, 3);
     EXPECT_FLOAT_EQ(g.keypoints[4].scale, 5.5f);
     EXPECT_EQ(cv::norm(f.descriptors, g.descriptors, cv::NORM_INF), 0.0);
-    // The documented layout: keypoints at byte 128, descriptors right after.
+    // The documented layout: version 2, keypoints of 36 bytes at byte 128,
+    // descriptors right after.
     std::vector<uint8_t> bytes = ReadFileBytes(path);
+    uint32_t version;
+    std::memcpy(&version, bytes.data() + 8, 4);
+    EXPECT_EQ(version, 2u);
+    EXPECT_EQ(version, kFeatureFileVersion);
     float x;
-    std::memcpy(&x, bytes.data() + 128 + 24 * 2, 4);
+    std::memcpy(&x, bytes.data() + 128 + 36 * 2, 4);
     EXPECT_FLOAT_EQ(x, 2.0f);
-    EXPECT_EQ(bytes.size(), 128 + 5 * 24 + 5 * 128 * (q ? 1 : 4) + 8u);
+    EXPECT_EQ(bytes.size(), 128 + 5 * 36 + 5 * 128 * (q ? 1 : 4) + 8u);
   }
 }
 
@@ -72,15 +79,15 @@ TEST_F(FeatureFileTest, CarriesTheModelsRatio) {
 
 // How the patches were described travels too, so that pooled and plain
 // features of one model are told apart; files from before the field (zeros)
-// read as one window without affine shapes.
+// read as one window with SIFT's frames.
 TEST_F(FeatureFileTest, CarriesHowThePatchesWereDescribed) {
   FeatureSet f = Sample(true);
-  f.description = {5, 0.25f, true};
+  f.description = {5, 0.25f, FrameMethod::kBaumberg};
   const std::string path = dir_ + "/d.gdf";
   WriteFeatureFile(path, f);
   const DescriptionSettings read = ReadFeatureFile(path).description;
   EXPECT_EQ(read, f.description);
-  EXPECT_EQ(read.Name(), "5 windows 2^0.25 apart, affine shapes");
+  EXPECT_EQ(read.Name(), "5 windows 2^0.25 apart, baumberg frames");
 
   std::vector<uint8_t> bytes = ReadFileBytes(path);
   const auto rewrite = [&](const std::vector<uint8_t>& b) {
@@ -99,7 +106,7 @@ TEST_F(FeatureFileTest, CarriesHowThePatchesWereDescribed) {
   rewrite(odd);
   EXPECT_THROW(ReadFeatureFile(path), Error);
   odd = bytes;
-  odd[48] = 2;  // a flag this build does not know
+  odd[48] = 6;  // a frame method this build does not know
   rewrite(odd);
   EXPECT_THROW(ReadFeatureFile(path), Error);
 }
@@ -159,7 +166,7 @@ TEST_F(FeatureFileTest, NonFiniteDescriptorsAreRefused) {
   FeatureSet f = Sample(false);
   WriteFeatureFile(path, f);
   const std::vector<uint8_t> bytes = ReadFileBytes(path);
-  const size_t descriptors = 128 + f.size() * 24;
+  const size_t descriptors = 128 + f.size() * 36;
   for (float bad : {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity()}) {
     std::vector<uint8_t> b = bytes;
     std::memcpy(b.data() + descriptors + (3 * 128 + 5) * 4, &bad, 4);  // row 3
@@ -194,6 +201,191 @@ TEST_F(FeatureFileTest, EmptyOrForeignGdfIsAFeatureFileError) {
   EXPECT_NE(testing::ErrorOf([&] { ReadFeatureFile(dir_ + "/empty.gdf"); }).find("empty.gdf: empty file"),
             std::string::npos);
   EXPECT_NE(testing::ErrorOf([&] { ReadFeatureFile(dir_ + "/text.gdf"); }).find("bad magic"), std::string::npos);
+}
+
+// A symmetric shape of determinant 1: an ellipse of axis ratio e^2 at angle t.
+void SetShape(Keypoint* kp, double e, double t) {
+  const double c = std::cos(t), s = std::sin(t);
+  kp->shape_xx = static_cast<float>(c * c * e + s * s / e);
+  kp->shape_xy = static_cast<float>(c * s * (e - 1 / e));
+  kp->shape_yy = static_cast<float>(s * s * e + c * c / e);
+}
+
+constexpr FrameMethod kAllFrameMethods[] = {FrameMethod::kSift,   FrameMethod::kUpright, FrameMethod::kBaumberg,
+                                            FrameMethod::kOriNet, FrameMethod::kAffNet,  FrameMethod::kAffNetOriNet};
+
+// Version 2 keeps each keypoint's whole affine frame, and every frame
+// method, bit for bit.
+TEST_F(FeatureFileTest, VersionTwoKeepsAffineShapesAndFrameMethods) {
+  const std::string path = dir_ + "/s.gdf";
+  for (FrameMethod m : kAllFrameMethods) {
+    FeatureSet f = Sample(false);
+    f.description.frames = m;
+    if (IsAffine(m))
+      for (size_t i = 1; i < f.size(); ++i) SetShape(&f.keypoints[i], 1.0 + 0.3 * i, 0.7 * i);
+    WriteFeatureFile(path, f);
+    const FeatureSet g = ReadFeatureFile(path);
+    EXPECT_EQ(g.description.frames, m) << FrameMethodName(m);
+    ASSERT_EQ(g.size(), f.size());
+    for (size_t i = 0; i < f.size(); ++i) {
+      const Keypoint &a = f.keypoints[i], &b = g.keypoints[i];
+      EXPECT_EQ(b.x, a.x);
+      EXPECT_EQ(b.y, a.y);
+      EXPECT_EQ(b.scale, a.scale);
+      EXPECT_EQ(b.orientation, a.orientation);
+      EXPECT_EQ(b.response, a.response);
+      EXPECT_EQ(b.octave, a.octave);
+      EXPECT_EQ(b.shape_xx, a.shape_xx);
+      EXPECT_EQ(b.shape_xy, a.shape_xy);
+      EXPECT_EQ(b.shape_yy, a.shape_yy);
+      EXPECT_EQ(b.HasAffineShape(), IsAffine(m) && i > 0);
+      const PatchFrame fa = KeypointFrame(a), fb = KeypointFrame(b);
+      EXPECT_EQ(fb.a, fa.a);
+      EXPECT_EQ(fb.b, fa.b);
+      EXPECT_EQ(fb.c, fa.c);
+      EXPECT_EQ(fb.d, fa.d);
+    }
+    // The documented layout: the method at 48, each shape after its octave.
+    const std::vector<uint8_t> bytes = ReadFileBytes(path);
+    uint32_t method;
+    std::memcpy(&method, bytes.data() + 48, 4);
+    EXPECT_EQ(method, static_cast<uint32_t>(m));
+    float shape[3];
+    std::memcpy(shape, bytes.data() + 128 + 36 * 3 + 24, sizeof(shape));
+    EXPECT_EQ(shape[0], f.keypoints[3].shape_xx);
+    EXPECT_EQ(shape[1], f.keypoints[3].shape_xy);
+    EXPECT_EQ(shape[2], f.keypoints[3].shape_yy);
+  }
+}
+
+// The bytes a version 1 writer made: flags at offset 48 (bit 0: affine
+// shapes) and 24-byte keypoints without the shape.
+std::vector<uint8_t> VersionOneFile(const FeatureSet& f, uint32_t flags) {
+  const cv::Mat& d = f.descriptors;
+  const size_t n = f.keypoints.size();
+  ByteWriter w;
+  w.Append("GDFEAT\0\1", 8);
+  w.Put<uint32_t>(1);
+  w.Put<uint32_t>(static_cast<uint32_t>(n));
+  w.Put<uint32_t>(d.empty() ? 128u : static_cast<uint32_t>(d.cols));
+  w.Put<uint32_t>(d.type() == CV_8U ? 1u : 0u);
+  w.Put<uint32_t>(static_cast<uint32_t>(f.kind));
+  w.Put<uint32_t>(static_cast<uint32_t>(f.image_width));
+  w.Put<uint32_t>(static_cast<uint32_t>(f.image_height));
+  w.Put<float>(f.model_ratio);
+  w.Put<uint32_t>(static_cast<uint32_t>(f.description.pooling_windows));
+  w.Put<float>(f.description.pooling_windows > 1 ? f.description.pooling_step : 0.0f);
+  w.Put<uint32_t>(flags);
+  w.PadTo(64);
+  w.Append(f.model_id.data(), f.model_id.size());
+  w.PadTo(128);
+  for (const Keypoint& kp : f.keypoints) {
+    w.Put(kp.x); w.Put(kp.y); w.Put(kp.scale); w.Put(kp.orientation); w.Put(kp.response);
+    w.Put(kp.octave);
+  }
+  if (n > 0) w.Append(d.data, d.total() * d.elemSize());
+  const uint64_t sum = Fnv1a64(w.bytes().data(), w.size());
+  w.Put(sum);
+  return w.bytes();
+}
+
+// Files from before version 2 read as they did: the affine flag is Baumberg's
+// frames (the only affine ones then), the shapes the identity (never stored).
+TEST_F(FeatureFileTest, ReadsVersionOneFiles) {
+  for (uint32_t flags : {0u, 1u}) {
+    FeatureSet f = Sample(true);
+    f.model_ratio = 0.8f;
+    f.description.pooling_windows = 3;
+    f.description.pooling_step = 0.25f;
+    const std::vector<uint8_t> bytes = VersionOneFile(f, flags);
+    ASSERT_EQ(bytes.size(), 128 + 5 * 24 + 5 * 128 + 8u);
+    const FeatureSet g = ParseFeatureFile(bytes.data(), bytes.size(), "old.gdf");
+    EXPECT_EQ(g.description.frames, flags ? FrameMethod::kBaumberg : FrameMethod::kSift);
+    EXPECT_EQ(g.description.pooling_windows, 3);
+    EXPECT_EQ(g.description.pooling_step, 0.25f);
+    EXPECT_FLOAT_EQ(g.model_ratio, 0.8f);
+    EXPECT_EQ(g.model_id, "abc123");
+    EXPECT_EQ(g.kind, DescriptorKind::kGeoDesc);
+    EXPECT_EQ(g.image_height, 480);
+    ASSERT_EQ(g.size(), 5u);
+    for (size_t i = 0; i < g.size(); ++i) {
+      EXPECT_EQ(g.keypoints[i].x, f.keypoints[i].x);
+      EXPECT_EQ(g.keypoints[i].scale, f.keypoints[i].scale);
+      EXPECT_EQ(g.keypoints[i].orientation, f.keypoints[i].orientation);
+      EXPECT_EQ(g.keypoints[i].octave, f.keypoints[i].octave);
+      EXPECT_FALSE(g.keypoints[i].HasAffineShape());
+    }
+    EXPECT_EQ(cv::norm(f.descriptors, g.descriptors, cv::NORM_INF), 0.0);
+    // Written again, it is a version 2 file of the same features.
+    WriteFeatureFile(dir_ + "/again.gdf", g);
+    EXPECT_EQ(ReadFileBytes(dir_ + "/again.gdf")[8], 2);
+    EXPECT_EQ(ReadFeatureFile(dir_ + "/again.gdf").description, g.description);
+  }
+  std::vector<uint8_t> b = VersionOneFile(Sample(false), 2);  // a flag version 1 did not know
+  const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "old.gdf"); });
+  EXPECT_NE(e.find("old.gdf: unknown description flags 2"), std::string::npos) << e;
+}
+
+TEST_F(FeatureFileTest, UnknownFrameMethodIsAOneLineError) {
+  const std::string path = dir_ + "/a.gdf";
+  WriteFeatureFile(path, Sample(false));
+  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  for (uint32_t bad : {6u, 0xffffffffu}) {
+    std::vector<uint8_t> b = bytes;
+    std::memcpy(b.data() + 48, &bad, 4);
+    Reseal(&b);
+    const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "x.gdf"); });
+    EXPECT_NE(e.find("x.gdf: unknown frame method " + std::to_string(bad)), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
+TEST_F(FeatureFileTest, TruncatedVersionTwoFileIsAnError) {
+  const std::string path = dir_ + "/a.gdf";
+  FeatureSet f = Sample(false);
+  for (size_t i = 0; i < f.size(); ++i) SetShape(&f.keypoints[i], 1.5, 0.3 * i);
+  WriteFeatureFile(path, f);
+  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  const size_t v1_size = 128 + 5 * 24 + 5 * 128 * 4 + 8;  // the size the same file had in version 1
+  for (size_t keep : {size_t{4}, size_t{130}, size_t{128 + 36 * 2 + 10}, v1_size, bytes.size() - 12,
+                      bytes.size() - 1}) {
+    const std::vector<uint8_t> b(bytes.begin(), bytes.begin() + keep);
+    const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "x.gdf"); });
+    EXPECT_EQ(e.rfind("x.gdf: ", 0), 0u) << keep << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  const std::vector<uint8_t> cut(bytes.begin(), bytes.end() - 12);
+  EXPECT_NE(testing::ErrorOf([&] { ParseFeatureFile(cut.data(), cut.size(), "x.gdf"); })
+                .find("truncated or damaged"),
+            std::string::npos);
+  // Nor does a version 2 file relabelled version 1 (its records are 36 bytes).
+  std::vector<uint8_t> relabelled = bytes;
+  relabelled[8] = 1;
+  Reseal(&relabelled);
+  EXPECT_NE(testing::ErrorOf([&] { ParseFeatureFile(relabelled.data(), relabelled.size(), "x.gdf"); })
+                .find("x.gdf: file is"),
+            std::string::npos);
+}
+
+// A shape that is not symmetric positive definite has no ellipse (and no
+// COLMAP frame): never written, refused under a valid checksum.
+TEST_F(FeatureFileTest, ShapesThatAreNotPositiveDefiniteAreRefused) {
+  FeatureSet f = Sample(false);
+  f.keypoints[2].shape_xy = 2;  // [[1, 2], [2, 1]]: determinant -3
+  EXPECT_NE(testing::ErrorOf([&] { WriteFeatureFile(dir_ + "/bad.gdf", f); }).find("keypoint 2 has an affine shape"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/bad.gdf"));
+  const std::string path = dir_ + "/a.gdf";
+  WriteFeatureFile(path, Sample(false));
+  const std::vector<uint8_t> bytes = ReadFileBytes(path);
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), -1.0f, 0.0f}) {
+    std::vector<uint8_t> b = bytes;
+    std::memcpy(b.data() + 128 + 36 * 2 + 24, &bad, 4);  // keypoint 2's shape_xx
+    Reseal(&b);
+    const std::string e = testing::ErrorOf([&] { ParseFeatureFile(b.data(), b.size(), "x.gdf"); });
+    EXPECT_NE(e.find("x.gdf: keypoint 2 has an affine shape that is not positive definite"), std::string::npos)
+        << e;
+  }
 }
 
 }  // namespace

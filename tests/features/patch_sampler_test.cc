@@ -235,5 +235,28 @@ TEST(PatchSampler, LevelBlurPicksAFinerLevel) {
   EXPECT_THROW(bad.Check(), Error);
 }
 
+// SetKeypointFrame inverts scale * KeypointFrame for similarity and affine frames.
+TEST(KeypointFrame, SetKeypointFrameRoundTrips) {
+  const PatchFrame frames[] = {{2, 0, 0, 2}, {0, -3, 3, 0}, {1.5f, 0.2f, -0.7f, 2.5f}, {4, 1, 0, 0.5f}};
+  for (const PatchFrame& a : frames) {
+    Keypoint kp;
+    kp.x = 7;
+    SetKeypointFrame(a, &kp);
+    const PatchFrame f = KeypointFrame(kp);
+    EXPECT_NEAR(kp.scale * f.a, a.a, 1e-5);
+    EXPECT_NEAR(kp.scale * f.b, a.b, 1e-5);
+    EXPECT_NEAR(kp.scale * f.c, a.c, 1e-5);
+    EXPECT_NEAR(kp.scale * f.d, a.d, 1e-5);
+    EXPECT_NEAR(kp.shape_xx * kp.shape_yy - kp.shape_xy * kp.shape_xy, 1, 1e-5);
+    EXPECT_EQ(kp.x, 7);
+  }
+  Keypoint similarity;
+  SetKeypointFrame({0, -3, 3, 0}, &similarity);
+  EXPECT_FALSE(similarity.HasAffineShape());
+  EXPECT_NEAR(similarity.orientation, M_PI / 2, 1e-6);
+  Keypoint bad;
+  EXPECT_THROW(SetKeypointFrame({1, 0, 0, -1}, &bad), Error);
+}
+
 }  // namespace
 }  // namespace geodesc

@@ -21,7 +21,7 @@ FeatureSet Features(const std::string& model_id, DescriptionSettings description
 // one description of its patches (pooled descriptors are averages over window
 // sizes, so a pooled set matched against a plain one loses matches silently).
 TEST(CheckComparable, RefusesAnotherModelOrDescription) {
-  const DescriptionSettings plain, pooled{5, 0.25f, false}, affine{1, 0, true};
+  const DescriptionSettings plain, pooled{5, 0.25f, FrameMethod::kSift}, affine{1, 0, FrameMethod::kAffNet};
   EXPECT_NO_THROW(CheckComparable(Features("m", pooled), Features("m", pooled), "a", "b"));
   try {
     CheckComparable(Features("m", plain), Features("m", pooled), "a.gdf", "b.gdf");
@@ -29,10 +29,10 @@ TEST(CheckComparable, RefusesAnotherModelOrDescription) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(),
                  "a.gdf and b.gdf were described differently (one window vs 5 windows 2^0.25 apart); extract both "
-                 "with the same --domain-pooling and --affine-shape");
+                 "with the same --domain-pooling and --frames");
   }
   EXPECT_THROW(CheckComparable(Features("m", plain), Features("m", affine), "a", "b"), Error);
-  EXPECT_THROW(CheckComparable(Features("m", pooled), Features("m", {5, 0.125f, false}), "a", "b"), Error);
+  EXPECT_THROW(CheckComparable(Features("m", pooled), Features("m", {5, 0.125f, FrameMethod::kSift}), "a", "b"), Error);
   EXPECT_THROW(CheckComparable(Features("m", plain), Features("n", plain), "a", "b"), Error);
 }
 

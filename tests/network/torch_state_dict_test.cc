@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "frames/frame_estimator.h"
 #include "network/tfeat.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -77,6 +78,26 @@ TEST(LegacyTorchFile, PublishedTfeatWeightsMatchPythonsPickle) {
   EXPECT_FLOAT_EQ(d.at("features.4.bias").values[0], 0.04447266086935997f);
   EXPECT_FLOAT_EQ(d.at("descr.0.weight").values[2], 0.019980959594249725f);
   EXPECT_FLOAT_EQ(d.at("descr.0.bias").values.back(), 0.031170595437288284f);
+}
+
+// The published AffNet and OriNet files are training checkpoints,
+// {"epoch": N, "state_dict": {...}}: the state dict inside is what loads.
+// Values read by PyTorch's own torch.load.
+TEST(LegacyTorchFile, PublishedFrameNetworkCheckpointsGiveTheirStateDicts) {
+  const std::string affnet = DefaultFrameWeightsPath("affnet.pth"), orinet = DefaultFrameWeightsPath("orinet.pth");
+  if (!std::filesystem::exists(affnet) || !std::filesystem::exists(orinet))
+    GTEST_SKIP() << affnet << " or " << orinet << " is missing (published weights live in ../shared/models)";
+  std::vector<uint8_t> bytes = ReadFileBytes(affnet);
+  const StateDict a = ParseLegacyTorchStateDict(bytes.data(), bytes.size(), affnet);
+  EXPECT_EQ(a.size(), 20u);  // 7 convolutions (the last with a bias), 6 BatchNorms' mean and variance
+  EXPECT_EQ(a.at("features.19.weight").shape, (std::vector<int64_t>{3, 64, 8, 8}));
+  EXPECT_FLOAT_EQ(a.at("features.0.weight").values[0], -0.2337392121553421f);
+  EXPECT_FLOAT_EQ(a.at("features.16.running_var").values.back(), 0.45038121938705444f);
+  EXPECT_FLOAT_EQ(a.at("features.19.bias").values[0], -0.2514185309410095f);
+  bytes = ReadFileBytes(orinet);
+  const StateDict o = ParseLegacyTorchStateDict(bytes.data(), bytes.size(), orinet);
+  EXPECT_EQ(o.at("features.19.weight").shape, (std::vector<int64_t>{2, 64, 8, 8}));
+  EXPECT_FLOAT_EQ(o.at("features.19.bias").values.back(), 0.015805616974830627f);
 }
 
 }  // namespace

@@ -178,7 +178,7 @@ TEST_F(ShardedColmap, MatchingRefusesFeaturesOfTwoDescriptors) {
 TEST_F(ShardedColmap, MatchingRefusesFeaturesDescribedDifferently) {
   ExtractFeatureDirectory(Extraction({0, 1}));
   FeatureSet f = ReadFeatureFile(FeatureFilePath(dir_ / "features", "view_02.png"));
-  f.description = {3, 0.25f, false};
+  f.description = {3, 0.25f, FrameMethod::kSift};
   WriteFeatureFile(FeatureFilePath(dir_ / "features", "view_02.png"), f);
   PairMatchingOptions m;
   m.features_dir = dir_ / "features";

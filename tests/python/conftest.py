@@ -70,9 +70,11 @@ def features(pair, extractor):
 
 
 def read_gdf(path):
-    """A .gdf feature file read with NumPy alone (docs/FILE_FORMATS.md)."""
+    """A .gdf feature file read with NumPy alone (docs/FILE_FORMATS.md): keypoints (x, y, scale, orientation),
+    responses, descriptors."""
     raw = open(path, "rb").read()
-    n, d, dtype = np.frombuffer(raw, np.uint32, 3, 12)
-    rows = np.frombuffer(raw, np.float32, n * 6, 128).reshape(n, 6)
-    desc = np.frombuffer(raw, np.uint8 if dtype else np.float32, n * d, 128 + 24 * n).reshape(n, d)
+    version, n, d, dtype = (int(v) for v in np.frombuffer(raw, np.uint32, 4, 8))
+    width = 9 if version >= 2 else 6  # 4-byte fields per keypoint (version 1: without the affine shape)
+    rows = np.frombuffer(raw, np.float32, n * width, 128).reshape(n, width)
+    desc = np.frombuffer(raw, np.uint8 if dtype else np.float32, n * d, 128 + 4 * width * n).reshape(n, d)
     return rows[:, :4], rows[:, 4], desc

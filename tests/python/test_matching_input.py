@@ -59,7 +59,7 @@ def test_feature_file_with_a_nan_descriptor_is_refused(tmp_path, features):
     data = bytearray(path.read_bytes())
     n, dim, dtype = np.frombuffer(bytes(data[12:24]), np.uint32)
     assert dtype == 0
-    offset = 128 + int(n) * 24 + 3 * int(dim) * 4
+    offset = 128 + int(n) * 36 + 3 * int(dim) * 4  # 36-byte keypoints (version 2)
     data[offset:offset + 4] = np.float32(np.nan).tobytes()
     body = bytes(data[:-8])
     h = 0xcbf29ce484222325  # FNV-1a 64, as the file's checksum

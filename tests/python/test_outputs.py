@@ -62,7 +62,7 @@ def test_colmap_export(pair, tmp_path):
     assert summary["images"] == ["graf1.png", "graf3.png"] and summary["pairs_written"] == 1
     con = sqlite3.connect(db)
     assert [r[0] for r in con.execute("SELECT name FROM images ORDER BY image_id")] == summary["images"]
-    assert [r[0] for r in con.execute("SELECT cols FROM keypoints")] == [4, 4]
+    assert [r[0] for r in con.execute("SELECT cols FROM keypoints")] == [6, 6]  # COLMAP's affine frames
     assert [r[0] for r in con.execute("SELECT cols FROM descriptors")] == [128, 128]
     (rows,), = con.execute("SELECT rows FROM matches")
     assert rows == summary["matches"] > 15

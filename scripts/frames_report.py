@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""docs/FRAMES.md: the keypoint frame options (`--frames`) measured on the same SIFT
+keypoints and the same descriptor, from the records of scripts/frames_benchmark.sh
+(docs/results/frames/): Oxford matching score and recall, graf 1-2 .. 1-6 through
+`geodesc match`, the frame oracle's reading, the choice on the validation scenes
+(scripts/frames_validation.sh) and the frame stage's cost (`geodesc bench speed`).
+A section of docs/RESULTS.md (scripts/results_report.sh appends it).
+
+    usage: frames_report.py [RESULTS_DIR (default docs/results)]
+"""
+import json
+import os
+import re
+import sys
+
+OPTIONS = ["sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet"]
+PHOTOMETRIC = ["leuven", "ubc", "bikes", "trees"]
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def pct(x):
+    return "" if x is None else f"{100 * x:.1f}"
+
+
+def main(argv):
+    root = argv[0] if argv else "docs/results"
+    R = os.path.join(root, "frames")
+    tag = lambda f: f.replace("+", "-")
+    rows = []
+    for f in OPTIONS:
+        h = load(os.path.join(R, f"homography-{tag(f)}.json"))
+        graf = {k: load(os.path.join(R, f"graf1-{k}-{tag(f)}.json")) for k in range(2, 7)}
+        oracle = load(os.path.join(R, f"frame-oracle-frames-{tag(f)}.json"))
+        oracle_graf = load(os.path.join(R, f"frame-oracle-frames-{tag(f)}-graf-ratio.json"))
+        if h or any(graf.values()) or oracle:
+            rows.append((f, h, graf, oracle, oracle_graf))
+    out = ["# Keypoint frames", "",
+           "Each option sets the frames of the same SIFT keypoints (positions and scales kept, none dropped; "
+           "upright and the OriNet options detect upright, so SIFT's extra orientations at one point collapse "
+           "into one keypoint) and the shipped model describes them. The evaluation sets choose nothing. Made by",
+           "", "```sh", "scripts/frames_benchmark.sh          # every option; one JSON per option and measurement",
+           "scripts/frames_validation.sh         # the choice, on the validation scenes' real pairs",
+           "geodesc bench speed IMAGE --keypoints 8192   # the frame stage's cost", "```", ""]
+    if not rows:
+        out.append("No records yet in docs/results/frames/.")
+        sys.stdout.write("\n".join(out) + "\n")
+        return
+    base = next((r for r in rows if r[0] == "sift"), None)
+    out += ["## Oxford and graf", "",
+            "Oxford: matching score and recall over the 40 pairs (`geodesc eval homography --frames F`); the "
+            "worst change of one sequence's score against sift frames; graf 1-k: correct matches through "
+            "`geodesc match` at the model's ratio (3 px under the true homography).", "",
+            "| frames | Oxford MS % | recall % | worst sequence vs sift | photometric (leuven, ubc, bikes, trees) vs sift "
+            "| graf 1-2 | 1-3 | 1-4 | 1-5 | 1-6 |",
+            "| --- | ---: | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+    for f, h, graf, _, _ in rows:
+        ms = rec = worst = photo = ""
+        if h:
+            ms, rec = pct(h["overall"]["matching_score"]), pct(h["overall"]["recall"])
+            if base and base[1] and f != "sift":
+                d = {s: 100 * (v["matching_score"] - base[1]["sequences"][s]["matching_score"])
+                     for s, v in h["sequences"].items() if s in base[1]["sequences"]}
+                s = min(d, key=d.get)
+                worst = f"{s} {d[s]:+.1f}"
+                photo = ", ".join(f"{d[s]:+.1f}" for s in PHOTOMETRIC if s in d)
+        g = [str(graf[k]["correct"]) if graf[k] else "" for k in range(2, 7)]
+        out.append(f"| {f} | {ms} | {rec} | {worst} | {photo} | " + " | ".join(g) + " |")
+    out += ["", "## The frame oracle", "",
+            "`scripts/frame_oracle.py --frames F`: the Oxford matching score (mutual nearest neighbours, no ratio) "
+            "with each option's detected frames, then with the true partners' frames replaced by the frame the "
+            "homography carries from img1: its orientation only, its similarity frame (position, scale, "
+            "orientation), or the whole affine frame J F. *Gap closed*: how much of the distance from sift's "
+            "detected frames to the exact similarity frame (sift's `frame` row) the option's detected frames cover. "
+            "graf: correct matches of 1-3 .. 1-6 at the model's ratio, detected -> exact affine frame.", "",
+            "| frames | detected | orientation carried | similarity frame | affine frame | gap closed | "
+            "median orientation error (deg) | > 15 deg | graf 1-3 | 1-4 | 1-5 | 1-6 |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | --- | --- |"]
+    b = base[3]["mean"] if base and base[3] else None
+    for f, _, _, oracle, og in rows:
+        if not oracle:
+            continue
+        m, fr = oracle["mean"], oracle["frames"]
+        gap = ""
+        if b and b["frame"] > b["detected"]:
+            gap = f"{100 * (m['detected'] - b['detected']) / (b['frame'] - b['detected']):.0f} %"
+        graf = ["", "", "", ""]
+        if og:
+            by = {p["target"]: p["correct"] for p in og["pairs"]}
+            graf = [f"{by[k]['detected']} -> {by[k].get('affine', '')}" if k in by else "" for k in range(3, 7)]
+        out.append(f"| {f} | {pct(m['detected'])} | {pct(m['orientation'])} | {pct(m['frame'])} | "
+                   f"{pct(m.get('affine'))} | {gap} | {fr['orientation_error_median_deg']:.1f} | "
+                   f"{100 * fr['orientation_error_above_15deg']:.1f} % | " + " | ".join(graf) + " |")
+    choice = os.path.join(R, "validation", "CHOICE.md")
+    if os.path.exists(choice):
+        out += ["", "## The choice on the validation scenes", "", open(choice).read().rstrip()]
+    speed = os.path.join(R, "bench-speed.txt")
+    if os.path.exists(speed):
+        text = open(speed).read()
+        cpu = re.search(r"^CPU: (.*)$", text, re.M)
+        lines = [l.strip() for l in text.splitlines() if "frame stage" in l or "extraction total" in l]
+        out += ["", "## Cost", "", f"`geodesc bench speed` at 8,192 keypoints (graf img1){' on ' + cpu.group(1) if cpu else ''}:",
+                "", "```"] + lines + ["```"]
+    conclusion = os.path.join(R, "CONCLUSION.md")
+    if os.path.exists(conclusion):
+        out += ["", open(conclusion).read().rstrip()]
+    sys.stdout.write("\n".join(out) + "\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
