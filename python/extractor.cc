@@ -189,7 +189,9 @@ Describes keypoints a user brings (another detector's, a COLMAP model's).
 
 image: as for extract(). keypoints: a list of cv2.KeyPoint (size = 2 sigma,
 angle in degrees), an N x 4 float array (x, y, scale = sigma in pixels,
-orientation in radians), or a Features object.
+orientation in radians), an N x 6 one (x, y and the affine frame a11, a12, a21,
+a22, as Features.affine gives it), or a Features object. Their frames are used as
+given (the frame stage does not run).
 Returns Features with these keypoints in this order (scores 0 for arrays).
 )doc")
       .def("describe_patches", &Extractor::DescribePatches, py::arg("patches"), py::arg("input_blur") = true, R"doc(

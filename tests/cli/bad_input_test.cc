@@ -453,5 +453,17 @@ TEST_F(BadInput, UniformGreyImageGivesAnEmptyFile) {
   EXPECT_EQ(nlohmann::json::parse(ReadFileText(P("g.json")))["putative"], 0);
 }
 
+// Frame options a descriptor cannot take, two spellings of different frames,
+// and missing network weights: one line each, nothing written.
+TEST_F(BadInput, FramesOptions) {
+  ExpectError("extract --descriptor sift --frames orinet --out " + P("out") + " " + P("a.png"),
+              {"--frames orinet needs a patch descriptor"}, {P("out/a.png.gdf")});
+  ExpectError("extract --model " + P("random.gdm") + " --upright --frames affnet --out " + P("out") + " " + P("a.png"),
+              {"--upright is --frames upright, and --frames affnet was given"}, {P("out/a.png.gdf")});
+  ExpectError("extract --model " + P("random.gdm") + " --frames orinet --out " + P("out") + " " + P("a.png"),
+              {"OriNet weights not found at " + P("none/orinet.pth")}, {P("out/a.png.gdf")},
+              "GEODESC_FRAME_WEIGHTS=" + P("none"));
+}
+
 }  // namespace
 }  // namespace geodesc
