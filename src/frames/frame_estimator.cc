@@ -101,22 +101,17 @@ void FrameEstimator::Estimate(const cv::Mat& gray, Keypoints* keypoints, FrameTi
     SamplePatches(scale_space, work, sampler, patches.data());
     t.cropping += c.Seconds();
   };
-  if (affnet_) {
+  // One network on the patches of the frames so far; its frame multiplies each on the right.
+  auto apply = [&](const FrameNetwork& net, auto&& frame_of) {
     crop();
     Timer c;
-    std::vector<float> out(n * 3);
-    affnet_->Run(patches.data(), n, out.data());
+    std::vector<float> out(n * static_cast<size_t>(net.outputs()));
+    net.Run(patches.data(), n, out.data());
     t.inference += c.Seconds();
-    for (size_t i = 0; i < n; ++i) frame[i] = Multiply(frame[i], AffNetShape(&out[3 * i]));
-  }
-  if (orinet_) {
-    crop();
-    Timer c;
-    std::vector<float> out(n * 2);
-    orinet_->Run(patches.data(), n, out.data());
-    t.inference += c.Seconds();
-    for (size_t i = 0; i < n; ++i) frame[i] = Multiply(frame[i], OriNetRotation(OriNetAngle(&out[2 * i])));
-  }
+    for (size_t i = 0; i < n; ++i) frame[i] = Multiply(frame[i], frame_of(&out[i * net.outputs()]));
+  };
+  if (affnet_) apply(*affnet_, [](const float* x) { return AffNetShape(x); });
+  if (orinet_) apply(*orinet_, [](const float* y) { return OriNetRotation(OriNetAngle(y)); });
   for (size_t i = 0; i < n; ++i) {
     const float orientation = kps[i].orientation;
     kps[i] = WithFrame(kps[i], frame[i]);
