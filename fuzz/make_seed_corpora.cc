@@ -117,6 +117,15 @@ void SceneSeeds(const std::string& tmp) {
   WriteSceneDataset(tmp + "/scene", s, pixels);
   SeedFile("scene_index", "index.bin", tmp + "/scene/index.bin");
   SeedFile("patch_file", "patches.bin", tmp + "/scene/patches.bin");
+  // Version 2: patch planes and frames, and wide crops.
+  SceneDataset g = s;
+  g.geometry = {{{900, 10, -5, 880}, {2, 0, 0, 2}, 0.001f}, {{850, 40, 0, 700}, {1.99f, -0.2f, 0.2f, 1.99f}, 0.02f},
+                {{0, 0, 0, 0}, {3, 0, 0, 3}, 0}};
+  g.crop_size = 8;
+  g.crop_span = 1.4142135623730951;
+  WriteSceneDataset(tmp + "/scene2", g, pixels, std::vector<uint8_t>(3 * 8 * 8, 17));
+  SeedFile("scene_index", "index-v2.bin", tmp + "/scene2/index.bin");
+  SeedFile("patch_file", "crops.bin", tmp + "/scene2/crops.bin");
   s.pairs.clear();
   s.records.resize(1);
   pixels.resize(32 * 32);

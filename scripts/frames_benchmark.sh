@@ -31,6 +31,7 @@ run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go o
   echo "== $*"
   "$@" || echo "FAILED ($?): $*" >&2
 }
+# The direct measurements of every option first, then the oracle (four descriptions a pair).
 for f in "${frames[@]}"; do
   tag=${f//+/-}
   run $R/homography-$tag.json "$bin" eval homography --frames "$f" "${model[@]}" --json $R/homography-$tag.json
@@ -38,11 +39,13 @@ for f in "${frames[@]}"; do
     run $R/graf1-$k-$tag.json "$bin" match "$oxford/graf/img1.png" "$oxford/graf/img$k.png" --frames "$f" "${model[@]}" \
       --geometry homography --gt-homography "$oxford/graf/H1to${k}p.xml" --json $R/graf1-$k-$tag.json
   done
-  m=(); [ -n "${MODEL:-}" ] && m=(--model "$MODEL")
+done
+for f in "${frames[@]}"; do
+  tag=${f//+/-}
   [ "$f" = upright ] && continue  # carried orientations are the point of the oracle: upright has none
-  run $R/frame-oracle-frames-$tag.json /usr/bin/python3 scripts/frame_oracle.py --frames "$f" "${m[@]}" \
-    --json $R/frame-oracle-frames-$tag.json
-  run $R/frame-oracle-frames-$tag-graf-ratio.json /usr/bin/python3 scripts/frame_oracle.py --frames "$f" "${m[@]}" \
+  run $R/frame-oracle-frames-$tag-graf-ratio.json /usr/bin/python3 scripts/frame_oracle.py --frames "$f" "${model[@]}" \
     --sequences graf --ratio "$ratio" --json $R/frame-oracle-frames-$tag-graf-ratio.json
+  run $R/frame-oracle-frames-$tag.json /usr/bin/python3 scripts/frame_oracle.py --frames "$f" "${model[@]}" \
+    --json $R/frame-oracle-frames-$tag.json
 done
 [ "${REPORT:-1}" = 0 ] || GEODESC_BIN=$bin bash scripts/results_report.sh

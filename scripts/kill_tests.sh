@@ -154,14 +154,14 @@ kill_prepare() {
     rm -rf "$d"
     delay=$(random_delay "$dur")
     local what; what=$(run_killed "$delay" "$cli" "${args[@]}" --work "$d")
-    for f in index.bin patches.bin match_sets.png visibility.png; do
+    for f in index.bin patches.bin crops.bin match_sets.png visibility.png; do
       if [ -f "$d/dataset/$f" ]; then
         if cmp -s "$d/dataset/$f" "$ref/dataset/$f"; then state="$state $f"; else state="$state PARTIAL:$f"; ok=no; fi
       fi
     done
     if [ -f "$d/dataset/summary.json" ]; then
       state="$state summary.json"
-      for f in index.bin patches.bin match_sets.png visibility.png; do
+      for f in index.bin patches.bin crops.bin match_sets.png visibility.png; do
         [ -f "$d/dataset/$f" ] || { state="$state (summary.json without $f)"; ok=no; }
       done
     fi
@@ -169,7 +169,7 @@ kill_prepare() {
     [ -d "$d/sparse" ] && state="$state sparse/"
     "$cli" "${args[@]}" --work "$d" >"$d.rerun.log" 2>&1; local rc=$?
     local same=yes
-    for f in index.bin patches.bin match_sets.png visibility.png; do cmp -s "$d/dataset/$f" "$ref/dataset/$f" || same=no; done
+    for f in index.bin patches.bin crops.bin match_sets.png visibility.png; do cmp -s "$d/dataset/$f" "$ref/dataset/$f" || same=no; done
     [ "$(json_without_seconds "$d/dataset/summary.json" 2>/dev/null)" = "$(json_without_seconds "$ref/dataset/summary.json")" ] || same=no
     [ $rc = 0 ] || same=no
     [ "$same" = yes ] && [ "$ok" = yes ] || failures=$((failures + 1))

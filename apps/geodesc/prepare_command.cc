@@ -21,6 +21,12 @@ void RegisterPrepare(CLI::App& app) {
                   "sample patches from the scale-space level of blur level_blur x sigma (0.5: the reference's "
                   "half_sigma, sharper)")
       ->check(CLI::Range(0.01, 4.0))->capture_default_str();
+  cmd->add_option("--crop-size", o->crop_size,
+                  "wide crops for training keypoint frames (crops.bin), pixels a side; 0: none")
+      ->capture_default_str();
+  cmd->add_option("--crop-span", o->crop_span,
+                  "the wide crops' side in patch windows (sqrt 2: the window turned any way fits)")
+      ->capture_default_str();
   cmd->add_option("--max-reprojection", o->max_reprojection_px, "drop observations above this error, px")
       ->capture_default_str();
   cmd->add_flag("--force", o->force, "rebuild the dataset files even if present");

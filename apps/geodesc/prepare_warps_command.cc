@@ -17,7 +17,7 @@ void RegisterPrepareWarps(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "prepare-warps", "Photos -> random homography warps -> training match sets whose positives the warp gives");
   cmd->add_option("--images", *inputs, "image files or directories (training photos, never eval/)")->required();
-  cmd->add_option("--out", *out, "dataset directory (index.bin, patches.bin, match_sets.png, summary.json)")
+  cmd->add_option("--out", *out, "dataset directory (index.bin, patches.bin, crops.bin, match_sets.png, summary.json)")
       ->required();
   cmd->add_option("--name", o->name, "scene name recorded in the dataset")->capture_default_str();
   cmd->add_option("--warps", o->warps_per_image, "warps per photo")->capture_default_str();
@@ -29,6 +29,9 @@ void RegisterPrepareWarps(CLI::App& app) {
                                         "patch window factor k (default: the default model's window_k, as "
                                         "prepare's: 21.2132 for the shipped models/geodesc.gdm)");
   cmd->add_option("--level-blur", o->level_blur, "sample patches at blur level_blur x sigma")->capture_default_str();
+  cmd->add_option("--crop-size", o->crop_size, "wide crops for training keypoint frames, pixels a side; 0: none")
+      ->capture_default_str();
+  cmd->add_option("--crop-span", o->crop_span, "the wide crops' side in patch windows")->capture_default_str();
   cmd->add_option("--max-keypoints", o->detector.max_keypoints, "SIFT keypoint budget per image")
       ->capture_default_str();
   cmd->add_option("--max-pair-matches", o->max_pair_matches, "keep a random subset of this many per warp")

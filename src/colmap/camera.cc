@@ -135,6 +135,19 @@ Eigen::Matrix3d CalibrationMatrix(const Camera& camera) {
   return K;
 }
 
+Eigen::Matrix2d ProjectionJacobian(const Camera& camera, const Eigen::Vector2d& normalized) {
+  // By differences rather than per model: exact for every model ProjectToPixel knows.
+  constexpr double kStep = 1e-7;
+  Eigen::Matrix2d J;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d[k] = kStep;
+    const Eigen::Vector3d q(normalized.x(), normalized.y(), 1);
+    J.col(k) = (ProjectToPixel(camera, q + d) - ProjectToPixel(camera, q - d)) / (2 * kStep);
+  }
+  return J;
+}
+
 Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Matrix3d K = CalibrationMatrix(camera);
@@ -142,17 +155,11 @@ Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& p
   // keeps this exact for every model ProjectToPixel knows.
   Eigen::Vector2d uv((pixel.x() - K(0, 2)) / K(0, 0), (pixel.y() - K(1, 2)) / K(1, 1));
   auto project = [&](const Eigen::Vector2d& q) { return ProjectToPixel(camera, Eigen::Vector3d(q.x(), q.y(), 1)); };
-  constexpr double kStep = 1e-7;
   for (int iteration = 0; iteration < 20; ++iteration) {
     const Eigen::Vector2d residual = project(uv) - pixel;
     if (!residual.allFinite()) return {nan, nan};
     if (residual.norm() < 1e-6) return uv;
-    Eigen::Matrix2d J;
-    for (int k = 0; k < 2; ++k) {
-      Eigen::Vector2d d = Eigen::Vector2d::Zero();
-      d[k] = kStep;
-      J.col(k) = (project(uv + d) - project(uv - d)) / (2 * kStep);
-    }
+    const Eigen::Matrix2d J = ProjectionJacobian(camera, uv);
     if (!(std::abs(J.determinant()) > 1e-12)) return {nan, nan};
     uv -= J.inverse() * residual;
   }

@@ -62,6 +62,12 @@ Eigen::Vector2d ProjectToPixel(const Camera& camera, const Eigen::Vector3d& poin
 // within 1e-6 px, e.g. outside the range where the distortion is invertible.
 Eigen::Vector2d PixelToNormalized(const Camera& camera, const Eigen::Vector2d& pixel);
 
+// d pixel / d (u, v) at the normalised coordinates (u, v) (z = 1), the
+// model's distortion included: how the lens stretches a small neighbourhood.
+// Central differences on ProjectToPixel (exact to about 1e-9 of the focal
+// length for COLMAP's polynomial distortions); NaN where the projection is.
+Eigen::Matrix2d ProjectionJacobian(const Camera& camera, const Eigen::Vector2d& normalized);
+
 // The pinhole part of the model, K = [fx 0 cx; 0 fy cy; 0 0 1] in COLMAP's
 // pixel convention (fy = fx for the one-focal models); the distortion is left
 // out. Throws Error for models without projection support.

@@ -36,6 +36,9 @@ void WarpPairsOptions::Check() const {
   geodesc::Check(min_pair_matches >= 2 && max_pair_matches >= min_pair_matches,
                  "warp pairs: a pair needs at least 2 correspondences, and the cap at least the minimum");
   geodesc::Check(max_image_similarity > 0 && max_image_similarity <= 1, "warp pairs: image similarity must be in (0, 1]");
+  geodesc::Check(crop_size == 0 || (crop_size >= 32 && crop_size <= 256 && crop_size % 2 == 0),
+                 "warp pairs: the crop size must be 0 or even in [32, 256]");
+  geodesc::Check(std::isfinite(crop_span) && crop_span >= 1 && crop_span <= 4, "warp pairs: the crop span must be in [1, 4]");
   warp.Check();
   correspondence.Check();
   detector.Check();
@@ -130,13 +133,32 @@ std::vector<WarpCorrespondence> WarpCorrespondences(const Keypoints& a, cv::Size
 
 namespace {
 
-// Raw uint8 patches of `kps` in `gray`, with the extraction's sampler.
-std::vector<uint8_t> CutPatches(const cv::Mat& gray, const Keypoints& kps, const PatchSamplerOptions& sampler) {
+// Raw uint8 patches of `kps` in `gray`, with the extraction's sampler, and
+// their wide crops appended to `crops` (none when `wide` is null).
+std::vector<uint8_t> CutPatches(const cv::Mat& gray, const Keypoints& kps, const PatchSamplerOptions& sampler,
+                                const PatchSamplerOptions* wide, std::vector<uint8_t>* crops) {
   if (kps.empty()) return {};
   ScaleSpace ss(gray, SampledBlur(MinScale(kps), sampler), SampledBlur(MaxScale(kps), sampler));
   std::vector<float> raw(kps.size() * sampler.patch_size * sampler.patch_size);
   SamplePatches(ss, kps, sampler, raw.data());
+  if (wide) {
+    std::vector<float> w(kps.size() * wide->patch_size * wide->patch_size);
+    SamplePatches(ss, kps, *wide, w.data());
+    const std::vector<uint8_t> u8 = PatchesToU8(w.data(), kps.size(), wide->patch_size);
+    crops->insert(crops->end(), u8.begin(), u8.end());
+  }
   return PatchesToU8(raw.data(), kps.size(), sampler.patch_size);
+}
+
+PatchGeometry GeometryOf(const cv::Matx22d& plane, const Keypoint& kp) {
+  PatchGeometry g{};  // surface_variation 0: the photo is a plane
+  for (int e = 0; e < 4; ++e) g.plane[e] = static_cast<float>(plane(e / 2, e % 2));
+  const PatchFrame f = KeypointFrame(kp);
+  g.frame[0] = kp.scale * f.a;
+  g.frame[1] = kp.scale * f.b;
+  g.frame[2] = kp.scale * f.c;
+  g.frame[3] = kp.scale * f.d;
+  return g;
 }
 
 }  // namespace
@@ -152,6 +174,12 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
   PatchSamplerOptions sampler;
   sampler.window_k = d.window_k;
   sampler.level_blur = options.level_blur;
+  d.crop_size = options.crop_size;
+  d.crop_span = options.crop_size > 0 ? options.crop_span : 0;
+  PatchSamplerOptions wide_sampler = sampler;
+  wide_sampler.patch_size = options.crop_size > 0 ? options.crop_size : 32;
+  wide_sampler.window_k = d.window_k * options.crop_span;
+  const PatchSamplerOptions* wide = options.crop_size > 0 ? &wide_sampler : nullptr;
   size_t left_out = 0, too_similar = 0, correspondences = 0, done = 0;
   double sum_s_image = 0;
   const size_t total = options.images.size() * options.warps_per_image;
@@ -161,7 +189,7 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
     const Keypoints a = DetectSiftKeypoints(gray, options.detector);
     std::vector<std::vector<WarpCorrespondence>> per_warp;
     std::vector<Keypoints> b_keypoints;
-    std::vector<cv::Mat> b_images;
+    std::vector<cv::Mat> b_images, b_homographies;
     std::vector<int32_t> a_point(a.size(), -1);  // a keypoint -> its point, when any warp keeps it
     for (int w = 0; w < options.warps_per_image; ++w) {
       // Seeds per photo and warp, as `eval ratio --synthetic` does: the same pairs in any order.
@@ -186,6 +214,7 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
       per_warp.push_back(std::move(c));
       b_keypoints.push_back(std::move(b));
       b_images.push_back(std::move(pair.b));
+      b_homographies.push_back(pair.H);
     }
     if (per_warp.empty()) continue;
     // The photo's kept keypoints once, whatever warps share them.
@@ -199,17 +228,19 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
         a_record[k] = static_cast<uint32_t>(d.records.size() + kept.size());
         kept.push_back(a[k]);
       }
-    const std::vector<uint8_t> pa = CutPatches(gray, kept, sampler);
+    const std::vector<uint8_t> pa = CutPatches(gray, kept, sampler, wide, &out.crops);
     out.pixels.insert(out.pixels.end(), pa.begin(), pa.end());
     for (size_t k = 0; k < a.size(); ++k)
-      if (a_point[k] >= 0)
+      if (a_point[k] >= 0) {
         d.records.push_back({image_a, static_cast<uint32_t>(a_point[k]), a[k].x, a[k].y, a[k].scale, a[k].orientation});
+        d.geometry.push_back(GeometryOf(cv::Matx22d::eye(), a[k]));
+      }
     for (size_t w = 0; w < per_warp.size(); ++w) {
       const uint32_t image_b = static_cast<uint32_t>(d.images.size());
       d.images.push_back(photo + "#warp" + std::to_string(w + 1));
       Keypoints kb;
       for (const WarpCorrespondence& k : per_warp[w]) kb.push_back(b_keypoints[w][k.b]);
-      const std::vector<uint8_t> pb = CutPatches(b_images[w], kb, sampler);
+      const std::vector<uint8_t> pb = CutPatches(b_images[w], kb, sampler, wide, &out.crops);
       out.pixels.insert(out.pixels.end(), pb.begin(), pb.end());
       ImagePairSet set;
       set.image_a = image_a;
@@ -220,6 +251,7 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
         const uint32_t record_b = static_cast<uint32_t>(d.records.size());
         d.records.push_back({image_b, static_cast<uint32_t>(a_point[k.a]), kb[j].x, kb[j].y, kb[j].scale,
                              kb[j].orientation});
+        d.geometry.push_back(GeometryOf(HomographyJacobian(b_homographies[w], a[k.a].x, a[k.a].y), kb[j]));
         set.correspondences.push_back({a_record[k.a], record_b, k.s_patch});
         sum += k.s_patch;
       }
@@ -246,6 +278,8 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
   s["correspondences"] = correspondences;
   s["window_k"] = d.window_k;
   s["level_blur"] = d.level_blur;
+  s["crop_size"] = options.crop_size;
+  s["crop_span"] = d.crop_span;
   s["seconds"] = timer.Seconds();
   return out;
 }
@@ -254,7 +288,7 @@ void WriteWarpPairs(const WarpPairs& pairs, const std::string& dir) {
   Check(!pairs.dataset.pairs.empty(), dir + ": no warp kept enough correspondences; nothing to write");
   std::filesystem::create_directories(dir);
   std::filesystem::remove(std::filesystem::path(dir) / "summary.json");  // incomplete until written again
-  WriteSceneDataset(dir, pairs.dataset, pairs.pixels);
+  WriteSceneDataset(dir, pairs.dataset, pairs.pixels, pairs.crops);
   std::mt19937_64 rng(1);
   WriteImageAtomic((std::filesystem::path(dir) / "match_sets.png").string(),
                    MatchSetSheet(pairs.dataset, pairs.pixels, rng));

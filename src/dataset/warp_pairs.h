@@ -10,7 +10,9 @@
 // position, scale and orientation), whatever the SIFT descriptors say.
 //
 // The result is an ordinary SceneDataset (one image pair per photo and warp),
-// so the trainer takes it beside the SfM scenes as it is.
+// so the trainer takes it beside the SfM scenes as it is. Its plane is the
+// photo: a photo patch's plane Jacobian is the identity, a warp patch's H's
+// Jacobian at the photo keypoint.
 #pragma once
 
 #include <cstdint>
@@ -75,19 +77,22 @@ struct WarpPairsOptions {
   // thousands; the trainer draws 64 a set, and an SfM pair has a few hundred).
   size_t max_pair_matches = 256;
   double max_image_similarity = 0.85;  // pairs above it are marked too_similar, as prepare does
+  int crop_size = 64;               // wide crops, as PrepareOptions::crop_size (0: none)
+  double crop_span = 1.4142135623730951;
   void Check() const;
 };
 
 struct WarpPairs {
   SceneDataset dataset;          // images: each photo's file name, then "<name>#warpN"; no patches array
   std::vector<uint8_t> pixels;   // records.size() x 32 x 32
+  std::vector<uint8_t> crops;    // records.size() x crop_size^2
   nlohmann::json summary;
 };
 
 // Throws Error on an unreadable image or invalid options.
 WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback& progress = nullptr);
 
-// `dir`/index.bin and patches.bin, match_sets.png, and summary.json last (each
+// `dir`/index.bin, patches.bin and crops.bin, match_sets.png, and summary.json last (each
 // written atomically: with summary.json present the dataset is complete).
 // Throws Error when there is no image pair to write.
 void WriteWarpPairs(const WarpPairs& pairs, const std::string& dir);

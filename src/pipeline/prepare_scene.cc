@@ -1,6 +1,8 @@
 #include "pipeline/prepare_scene.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +22,7 @@
 #include "pipeline/colmap_export.h"
 #include "sfm/match_sets.h"
 #include "sfm/normals.h"
+#include "sfm/plane_jacobian.h"
 #include "sfm/visibility_filter.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -32,6 +35,11 @@ void PrepareOptions::Check() const {
   geodesc::Check(!images.empty() && !work.empty(), "prepare: --images and --work are required");
   geodesc::Check(window_k >= 0 && max_reprojection_px > 0, "prepare: invalid window or reprojection threshold");
   geodesc::Check(level_blur > 0 && level_blur <= 4, "prepare: --level-blur must be in (0, 4]");
+  // Even: the keypoint on a pixel centre, as in the 32x32 patch.
+  geodesc::Check(crop_size == 0 || (crop_size >= 32 && crop_size <= 256 && crop_size % 2 == 0),
+                 "prepare: --crop-size must be 0 or even in [32, 256], got " + std::to_string(crop_size));
+  geodesc::Check(std::isfinite(crop_span) && crop_span >= 1 && crop_span <= 4,
+                 "prepare: --crop-span must be in [1, 4], got " + std::to_string(crop_span));
   detector.Check();
 }
 
@@ -84,6 +92,47 @@ ModelKeypoints KeypointsByDetection(const colmap::SparseModel& model, const std:
   return out;
 }
 
+// A patch's geometry: its point's plane as this image sees it, through the
+// lens's distortion (the scene's pinhole cameras leave it out), and the
+// keypoint's frame. The plane stays zero (unknown) where it is not finite
+// (no normal, a grazing view).
+PatchGeometry PatchGeometryOf(const ViewCamera& view, const colmap::Camera& camera, const Eigen::Vector3d& X,
+                              const Eigen::Vector3d& normal, double surface_variation, const Keypoint& kp) {
+  PatchGeometry g{};
+  g.surface_variation = static_cast<float>(std::clamp(surface_variation, 0.0, 1.0));
+  const Eigen::Vector3d x = view.R * X + view.t;
+  if (normal.allFinite() && normal.squaredNorm() > 0 && x.z() > 0) {
+    // PlaneToImageJacobian is K2 x d(normalised)/d(plane), with K2 the pinhole's
+    // focal part: the lens's Jacobian at the point takes K2's place.
+    const Eigen::Matrix2d lens = colmap::ProjectionJacobian(camera, x.head<2>() / x.z()) *
+                                 view.K.topLeftCorner<2, 2>().inverse();
+    const Eigen::Matrix2d J = lens * PlaneToImageJacobian(view, X, TangentBasis(normal));
+    if (J.allFinite())
+      for (int e = 0; e < 4; ++e) g.plane[e] = static_cast<float>(J(e / 2, e % 2));
+  }
+  const PatchFrame f = KeypointFrame(kp);
+  g.frame[0] = kp.scale * f.a;
+  g.frame[1] = kp.scale * f.b;
+  g.frame[2] = kp.scale * f.c;
+  g.frame[3] = kp.scale * f.d;
+  return g;
+}
+
+// Appends the wide crops of `kps` to `out` in blocks: a 64x64 crop is 16 KB
+// as floats, and an image has thousands of keypoints.
+void AppendWideCrops(const ScaleSpace& ss, const Keypoints& kps, const PatchSamplerOptions& wide,
+                     std::vector<uint8_t>* out) {
+  constexpr size_t kBlock = 1024;
+  const size_t area = static_cast<size_t>(wide.patch_size) * wide.patch_size;
+  std::vector<float> raw(std::min(kBlock, kps.size()) * area);
+  for (size_t start = 0; start < kps.size(); start += kBlock) {
+    const Keypoints part(kps.begin() + start, kps.begin() + std::min(start + kBlock, kps.size()));
+    SamplePatches(ss, part, wide, raw.data());
+    const std::vector<uint8_t> u8 = PatchesToU8(raw.data(), part.size(), wide.patch_size);
+    out->insert(out->end(), u8.begin(), u8.end());
+  }
+}
+
 }  // namespace
 
 nlohmann::json PrepareScene(const PrepareOptions& options) {
@@ -97,14 +146,15 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
                                : options.name;
   const double window_k = options.window_k > 0 ? options.window_k : DefaultModelWindowK();
   const std::string db_path = (work / "database.db").string();
-  colmap::ColmapRunner runner((work / "logs").string());
   colmap::SparseModel model;
   ModelKeypoints keypoints;
   nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k},
-                            {"level_blur", options.level_blur}};
+                            {"level_blur", options.level_blur}, {"crop_size", options.crop_size},
+                            {"crop_span", options.crop_size > 0 ? options.crop_span : 0.0}};
   summary["images"] = ListImages(options.images).size();
 
   if (options.sparse.empty()) {
+    colmap::ColmapRunner runner((work / "logs").string());  // a given --sparse model needs no COLMAP
     // 1. Features and matches (skipped when the database exists: it is renamed into place only when complete).
     if (!fs::exists(db_path)) {
       log(name + ": extracting SIFT and matching (" + options.pairs + " pairs)");
@@ -173,6 +223,13 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
               std::to_string(done.value("window_k", 0.0)) + ", level blur " +
               std::to_string(done.value("level_blur", 1.0)) +
               ", not the ones asked for (--force re-cuts them from the same reconstruction)");
+    // Wide crops change nothing the descriptor trainer reads: say so, keep the scene.
+    if (!done.contains("crop_size"))
+      log(name + ": prepared before patch planes and wide crops (index version 1; --force adds them)");
+    else if (done.value("crop_size", 0) != options.crop_size ||
+             (options.crop_size > 0 && std::abs(done.value("crop_span", 0.0) - options.crop_span) > 1e-9))
+      log(name + ": wide crops of " + std::to_string(done.value("crop_size", 0)) + " px, span " +
+          std::to_string(done.value("crop_span", 0.0)) + ", not the ones asked for (--force re-cuts them)");
     return done;
   }
 
@@ -233,15 +290,20 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   dataset.name = name;
   dataset.window_k = window_k;
   dataset.level_blur = options.level_blur;
+  dataset.crop_size = options.crop_size;
+  dataset.crop_span = options.crop_size > 0 ? options.crop_span : 0;
   std::vector<std::vector<std::pair<int, int>>> per_image(scene.cameras.size());  // (point, track entry)
   std::map<int, uint32_t> dense_point;
   for (size_t p = 0; p < scene.points.size(); ++p)
     for (size_t t = 0; t < scene.points[p].track.size(); ++t)
       if (patch_of[p][t] == 0) per_image[scene.points[p].track[t].image].emplace_back(static_cast<int>(p), static_cast<int>(t));
-  std::vector<uint8_t> pixels;
+  std::vector<uint8_t> pixels, crops;
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
   sampler.level_blur = options.level_blur;
+  PatchSamplerOptions wide = sampler;  // same level and frame, a wider window
+  wide.patch_size = options.crop_size > 0 ? options.crop_size : 32;
+  wide.window_k = window_k * options.crop_span;
   for (size_t i = 0; i < scene.cameras.size(); ++i) {
     dataset.images.push_back(model.images.at(image_ids[i]).name);
     if (per_image[i].empty()) continue;
@@ -253,12 +315,17 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
     SamplePatches(ss, kps, sampler, raw.data());
     std::vector<uint8_t> u8 = PatchesToU8(raw.data(), kps.size(), 32);
     pixels.insert(pixels.end(), u8.begin(), u8.end());
+    if (options.crop_size > 0) AppendWideCrops(ss, kps, wide, &crops);
+    const colmap::Camera& camera = model.cameras.at(model.images.at(image_ids[i]).camera_id);
     for (size_t k = 0; k < kps.size(); ++k) {
       auto [p, t] = per_image[i][k];
       patch_of[p][t] = static_cast<int>(dataset.records.size());
       if (!dense_point.count(p)) dense_point[p] = static_cast<uint32_t>(dense_point.size());
       dataset.records.push_back({static_cast<uint32_t>(i), dense_point[p], kps[k].x, kps[k].y, kps[k].scale,
                                  kps[k].orientation});
+      dataset.geometry.push_back(
+          PatchGeometryOf(scene.cameras[i], camera, scene.points[p].xyz, normals.normals[p],
+                          normals.surface_variation[p], kps[k]));
     }
   }
   double sum_s_image = 0;
@@ -294,7 +361,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   // summary.json is written last: with index.bin it marks the dataset complete
   // (a run killed before that redoes this stage, pictures included).
   dataset.summary = nlohmann::json();
-  WriteSceneDataset(dataset_dir.string(), dataset, pixels);
+  WriteSceneDataset(dataset_dir.string(), dataset, pixels, crops);
 
   // 5. Pictures: sample match sets, and kept vs. filtered points in the best-covered image.
   std::mt19937_64 rng(1);

@@ -7,7 +7,9 @@
 //      keypoints by position);
 //   3. observations with large reprojection errors dropped; Delaunay
 //      visibility filter; normals; patch and image similarities; match sets;
-//   4. every kept observation cropped with the extraction's patch sampler;
+//   4. every kept observation cropped with the extraction's patch sampler,
+//      and again wider (crops.bin), with its point's plane as its image sees
+//      it, for training keypoint frames;
 //   5. dataset files, summary.json and PNG sheets to look at.
 #pragma once
 
@@ -31,6 +33,11 @@ struct PrepareOptions {
   double max_reprojection_px = 2.0;
   double max_image_similarity = 0.85;
   int min_pair_matches = 16;       // image pairs sharing fewer kept points are left out
+  // Wide crops (crops.bin) for training keypoint frames: crop_size^2 pixels over
+  // crop_span x the patch's window, in the detected frame. sqrt(2): the window
+  // turned by any angle stays inside. 0: none (the index still has the planes).
+  int crop_size = 64;
+  double crop_span = 1.4142135623730951;
   bool force = false;              // redo the dataset step even if it exists
   std::function<void(const std::string&)> log;
   void Check() const;

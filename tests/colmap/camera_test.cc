@@ -1,5 +1,6 @@
 // PixelToNormalized undoes ProjectToPixel for every model it supports, with
-// real distortion; CalibrationMatrix reads the right parameters.
+// real distortion; ProjectionJacobian is its derivative; CalibrationMatrix
+// reads the right parameters.
 #include "colmap/camera.h"
 
 #include <gtest/gtest.h>
@@ -36,6 +37,18 @@ TEST(Camera, PixelToNormalizedInvertsTheProjection) {
       }
     }
   }
+}
+
+// Against SIMPLE_RADIAL's derivative by hand: pixel = f (u, v) (1 + k r^2) + c.
+TEST(Camera, ProjectionJacobianIsTheLensDerivative) {
+  const double f = 700, k = -0.08, u = 0.3, v = -0.2, r2 = u * u + v * v;
+  Eigen::Matrix2d truth;
+  truth << f * (1 + k * r2 + 2 * k * u * u), f * 2 * k * u * v, f * 2 * k * u * v, f * (1 + k * r2 + 2 * k * v * v);
+  const Eigen::Matrix2d J = ProjectionJacobian(MakeCamera(kSimpleRadial, {f, 400, 300, k}), {u, v});
+  EXPECT_LT((J - truth).norm(), 1e-6 * f);
+  EXPECT_LT((ProjectionJacobian(MakeCamera(kPinhole, {700, 650, 401, 299}), {u, v}) -
+             Eigen::Vector2d(700, 650).asDiagonal().toDenseMatrix()).norm(),
+            1e-6 * f);
 }
 
 TEST(Camera, CalibrationMatrixAndUnsupportedModels) {

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
+#include <iostream>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +16,7 @@
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
 #include "support/test_images.h"
+#include "support/wide_crops.h"
 
 namespace geodesc {
 namespace {
@@ -182,6 +185,42 @@ TEST(WarpPairs, CorrespondingPatchesMatchAndTheDatasetReadsBack) {
   EXPECT_NEAR(back.window_k, o.correspondence.window_k, 1e-9);
   EXPECT_TRUE(std::filesystem::exists(dir.path() + "/dataset/match_sets.png"));
   EXPECT_EQ(back.summary["correspondences"], w.summary["correspondences"]);
+
+  // Version 2: the photo is the plane, so the relative transform of a pair is
+  // H's Jacobian at the photo keypoint; the wide crops hold the patches.
+  EXPECT_EQ(back.version, 2u);
+  RequirePatchGeometry(back);
+  std::shared_ptr<PatchArray> crops = OpenWideCrops(back);
+  ASSERT_EQ(crops->size(), d.records.size());
+  std::vector<const uint8_t*> patches, wide;
+  for (const ImagePairSet& pair : back.pairs)
+    for (const Correspondence& c : pair.correspondences) {
+      const PatchRecord& a = back.records[c.patch_a];
+      const Eigen::Matrix2d relative = RelativeImageAffine(back, c.patch_a, c.patch_b);
+      Eigen::Matrix2d frame_a;
+      frame_a << back.geometry[c.patch_a].frame[0], back.geometry[c.patch_a].frame[1],
+          back.geometry[c.patch_a].frame[2], back.geometry[c.patch_a].frame[3];
+      EXPECT_NEAR(frame_a.determinant(), a.scale * a.scale, 1e-3 * a.scale * a.scale);
+      EXPECT_NEAR(std::remainder(std::atan2(frame_a(1, 0), frame_a(0, 0)) - a.orientation, 2 * M_PI), 0, 1e-5);
+      // Carrying a's orientation by the relative transform gives b's, within the matching tolerance.
+      const Eigen::Vector2d carried = relative * Eigen::Vector2d(std::cos(a.orientation), std::sin(a.orientation));
+      const double turn = std::remainder(std::atan2(carried.y(), carried.x()) - back.records[c.patch_b].orientation,
+                                         2 * M_PI);
+      EXPECT_LE(std::abs(turn), o.correspondence.max_orientation_deg * M_PI / 180 + 1e-4);
+      for (uint32_t i : {c.patch_a, c.patch_b}) {
+        patches.push_back(back.patches->patch(i));
+        wide.push_back(crops->patch(i));
+      }
+    }
+  const testing::CropAgreement agree = testing::MeasureCropAgreement(patches, wide, o.crop_size, o.crop_span, 2, 1.1);
+  // Measured: 0.3 grey levels centred (two bilinear resamplings and uint8
+  // rounding), 3.0 shifted by 2 crop pixels (1.4 patch pixels), 2.7 at a
+  // span 10% off.
+  EXPECT_LT(agree.centred, 1.0) << "grey levels";
+  EXPECT_GT(agree.shifted, 4 * agree.centred);
+  EXPECT_GT(agree.rescaled, 4 * agree.centred);
+  std::cout << "wide crops against patches, mean |difference|: centred " << agree.centred << ", shifted "
+            << agree.shifted << ", rescaled " << agree.rescaled << "\n";
 }
 
 }  // namespace
