@@ -5,7 +5,9 @@
 # cameras), each option's correct matches at SIFT's precision (SIFT at ratio 0.8
 # with its own frames; `geodesc eval ratio --sfm`). The evaluation sets choose
 # nothing. Writes docs/results/frames/validation/ratio-F.json per option and
-# CHOICE.md (the table and the winner).
+# CHOICE.md (the table and the winner among the options that estimate orientation: upright
+# frames are reported but not eligible, as upright validation photos cannot show what they cost
+# on a turned camera).
 #   usage: scripts/frames_validation.sh [FRAMES...]   (default: every option)
 #   env:   GEODESC_BIN (default build/geodesc), WORK (prepared scenes in WORK/scenes; default work)
 set -euo pipefail
@@ -46,7 +48,11 @@ lines = [f"Correct matches at SIFT's precision (SIFT: ratio 0.8, its own frames)
          "| frames | correct at SIFT's precision | x SIFT |", "| --- | ---: | ---: |"]
 for f, ours, sift, _ in rows:
     lines.append(f"| {f} | {ours} | {ours / max(1, sift):.2f} |")
-lines += ["", f"Chosen: **{rows[0][0]}**."]
+# upright is not an estimate but the assumption that no photo is turned, which upright validation
+# scenes cannot test: it is reported, and the default is the best of the estimating options.
+eligible = [r for r in rows if r[0] != "upright"]
+lines += ["", f"Chosen (among the options that estimate orientation; `upright` assumes no photo is turned, which "
+          f"upright validation photos cannot test): **{eligible[0][0]}**."]
 open(os.path.join(out, "CHOICE.md"), "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))
 PY
