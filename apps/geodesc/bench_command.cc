@@ -162,7 +162,7 @@ void RegisterSpeed(CLI::App* bench) {
     struct FrameVariant {
       FrameMethod method;
       std::unique_ptr<FrameEstimator> estimator;
-      std::vector<double> seconds;
+      std::vector<double> seconds, inference;
     };
     std::vector<FrameVariant> frame_variants;
     std::string frames_skipped;
@@ -193,9 +193,11 @@ void RegisterSpeed(CLI::App* bench) {
         // Warm-up on the same keypoints: oneDNN makes its primitives per batch shape on first use.
         Keypoints copy = kps, warm = kps;
         f.estimator->Estimate(gray, &warm);
+        FrameTimings ft;
         timer.Restart();
-        f.estimator->Estimate(gray, &copy);
+        f.estimator->Estimate(gray, &copy, &ft);
         f.seconds.push_back(timer.Seconds());
+        f.inference.push_back(ft.inference);
       }
       for (Variant& v : variants) {
         v.desc.create(static_cast<int>(n), 128, CV_32F);
@@ -266,8 +268,9 @@ void RegisterSpeed(CLI::App* bench) {
                 total * 1e3, 100 * infer / total);
     for (const FrameVariant& f : frame_variants) {
       const double t = Median(f.seconds);
-      std::printf("  frame stage --frames %-14s %8.1f ms  (%s) -> +%.0f%% of the extraction total\n",
-                  FrameMethodName(f.method), t * 1e3, f.estimator->backend_name().c_str(), 100 * t / total);
+      std::printf("  frame stage --frames %-14s %8.1f ms  (networks %.1f ms, %s) -> +%.0f%% of the extraction total\n",
+                  FrameMethodName(f.method), t * 1e3, Median(f.inference) * 1e3, f.estimator->backend_name().c_str(),
+                  100 * t / total);
     }
     if (!frames_skipped.empty()) std::printf("  frame stage not measured: %s\n", frames_skipped.c_str());
     const double sift_total = Median(t_sift_total), sift_desc = Median(t_sift_desc);
