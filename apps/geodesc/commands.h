@@ -18,6 +18,7 @@ void RegisterInfo(CLI::App& app);
 void RegisterBench(CLI::App& app);
 void RegisterTrain(CLI::App& app);
 void RegisterTrainPca(CLI::App& app);
+void RegisterTrainFrames(CLI::App& app);
 void RegisterPrepare(CLI::App& app);
 void RegisterPrepareWarps(CLI::App& app);
 void RegisterEval(CLI::App& app);

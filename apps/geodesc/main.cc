@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   geodesc::cli::RegisterBench(app);
   geodesc::cli::RegisterTrain(app);
   geodesc::cli::RegisterTrainPca(app);
+  geodesc::cli::RegisterTrainFrames(app);
   geodesc::cli::RegisterPrepare(app);
   geodesc::cli::RegisterPrepareWarps(app);
   geodesc::cli::RegisterEval(app);

@@ -22,6 +22,7 @@
 #include "network/model_file.h"
 #include "support/run_cli.h"
 #include "support/test_images.h"
+#include "support/tiny_scene.h"
 #include "util/atomic_file.h"
 #include "util/checksum.h"
 
@@ -178,6 +179,14 @@ TEST_F(BadInput, PrepareWarpsWithoutCorrespondences) {
               {"warps", "no warp kept enough correspondences"}, {P("warps")});
   ExpectError("prepare-warps --out " + P("warps") + " --images " + P("gone.png"), {"gone.png", "no such image"},
               {P("warps")});
+}
+
+// Frame training needs each patch's plane and wide crop: an older scene says so in one line.
+TEST_F(BadInput, TrainFramesOnVersion1Scenes) {
+  testing::WriteTinyScene(P("v1a"), "v1a", 4, 2, 1);
+  testing::WriteTinyScene(P("v1b"), "v1b", 4, 2, 2);
+  ExpectError("train-frames --scenes " + P("v1a") + " --validation " + P("v1b") + " --out " + P("run") + " --steps 1",
+              {P("v1a/index.bin"), "version 1"}, {P("run")});
 }
 
 // Domain pooling pools a patch network's descriptors: SIFT's pooled kind is dspsift.
