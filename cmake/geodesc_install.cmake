@@ -13,6 +13,7 @@ set(GEODESC_PUBLIC_HEADERS
   describe/domain_pooling.h describe/feature_extractor.h describe/quantize.h describe/view_synthesis_options.h
   features/feature_file.h features/feature_set.h features/hloc_feature_file.h features/keypoint.h
   features/affine_shape.h features/patch_sampler.h features/sift_detector.h
+  frames/frame_estimator.h frames/frame_method.h
   image/image_io.h image/scale_space.h
   matching/geometric_verification.h matching/guided_matching.h matching/homography_io.h matching/pair_gate.h
   matching/match_visualization.h
