@@ -39,6 +39,11 @@ def main(argv):
         graf = {k: load(os.path.join(R, f"graf1-{k}-{tag(f)}.json")) for k in range(2, 7)}
         oracle = load(os.path.join(R, f"frame-oracle-frames-{tag(f)}.json"))
         oracle_graf = load(os.path.join(R, f"frame-oracle-frames-{tag(f)}-graf-ratio.json"))
+        if f == "sift" and h and h.get("model"):
+            # The same oracle run before the frame options, for the same model (no affine row).
+            model = str(h["model"])[:8]
+            oracle = oracle or load(os.path.join(R, f"frame-oracle-{model}.json"))
+            oracle_graf = oracle_graf or load(os.path.join(R, f"frame-oracle-{model}-graf-ratio.json"))
         if h or any(graf.values()) or oracle:
             rows.append((f, h, graf, oracle, oracle_graf))
     out = ["# Keypoint frames", "",
@@ -78,7 +83,8 @@ def main(argv):
             "homography carries from img1: its orientation only, its similarity frame (position, scale, "
             "orientation), or the whole affine frame J F. *Gap closed*: how much of the distance from sift's "
             "detected frames to the exact similarity frame (sift's `frame` row) the option's detected frames cover. "
-            "graf: correct matches of 1-3 .. 1-6 at the model's ratio, detected -> exact affine frame.", "",
+            "graf: correct matches of 1-3 .. 1-6 at the model's ratio, detected -> exact affine frame (* the exact "
+            "similarity frame, in records made before the affine row).", "",
             "| frames | detected | orientation carried | similarity frame | affine frame | gap closed | "
             "median orientation error (deg) | > 15 deg | graf 1-3 | 1-4 | 1-5 | 1-6 |",
             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | --- | --- |"]
@@ -93,7 +99,9 @@ def main(argv):
         graf = ["", "", "", ""]
         if og:
             by = {p["target"]: p["correct"] for p in og["pairs"]}
-            graf = [f"{by[k]['detected']} -> {by[k].get('affine', '')}" if k in by else "" for k in range(3, 7)]
+            # Records made before the affine row give the similarity frame's count (marked *).
+            graf = [f"{by[k]['detected']} -> " + (str(by[k]["affine"]) if "affine" in by[k] else f"{by[k]['frame']}*")
+                    if k in by else "" for k in range(3, 7)]
         out.append(f"| {f} | {pct(m['detected'])} | {pct(m['orientation'])} | {pct(m['frame'])} | "
                    f"{pct(m.get('affine'))} | {gap} | {fr['orientation_error_median_deg']:.1f} | "
                    f"{100 * fr['orientation_error_above_15deg']:.1f} % | " + " | ".join(graf) + " |")
