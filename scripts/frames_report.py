@@ -108,13 +108,18 @@ def main(argv):
     choice = os.path.join(R, "validation", "CHOICE.md")
     if os.path.exists(choice):
         out += ["", "## The choice on the validation scenes", "", open(choice).read().rstrip()]
-    speed = os.path.join(R, "bench-speed.txt")
-    if os.path.exists(speed):
+    speeds = [os.path.join(R, f) for f in ("bench-speed-8192.txt", "bench-speed.txt") if os.path.exists(os.path.join(R, f))]
+    if speeds:
+        out += ["", "## Cost", "", "`geodesc bench speed IMAGE --keypoints 8192 --no-colmap` (medians of 5; each frame "
+                "option timed on the same keypoints, beside the GeoDesc extraction total of the same run):"]
+    for speed in speeds:
         text = open(speed).read()
         cpu = re.search(r"^CPU: (.*)$", text, re.M)
+        image = re.search(r"^image (\S+), (\d+) keypoints", text, re.M)
         lines = [l.strip() for l in text.splitlines() if "frame stage" in l or "extraction total" in l]
-        out += ["", "## Cost", "", f"`geodesc bench speed` at 8,192 keypoints (graf img1){' on ' + cpu.group(1) if cpu else ''}:",
-                "", "```"] + lines + ["```"]
+        what = f"{image.group(1)} image, {image.group(2)} keypoints" if image else os.path.basename(speed)
+        out += ["", f"{what}{', ' + cpu.group(1) if cpu else ''} (`{os.path.relpath(speed, root)}`):", "", "```"] + \
+            lines + ["```"]
     conclusion = os.path.join(R, "CONCLUSION.md")
     if os.path.exists(conclusion):
         out += ["", open(conclusion).read().rstrip()]
