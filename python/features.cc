@@ -34,8 +34,8 @@ py::array AffineArray(const FeatureSet& f) {
   py::array_t<float> out({static_cast<py::ssize_t>(f.size()), py::ssize_t{2}, py::ssize_t{2}});
   float* p = out.mutable_data();
   for (const Keypoint& kp : f.keypoints) {
-    const PatchFrame a = KeypointFrame(kp);
-    *p++ = kp.scale * a.a, *p++ = kp.scale * a.b, *p++ = kp.scale * a.c, *p++ = kp.scale * a.d;
+    const PatchFrame a = ScaledKeypointFrame(kp);
+    *p++ = a.a, *p++ = a.b, *p++ = a.c, *p++ = a.d;
   }
   return out;
 }

@@ -597,17 +597,17 @@ void Database::WriteKeypoints(uint32_t image_id, const Keypoints& keypoints) {
   std::vector<float> blob(keypoints.size() * 6);
   for (size_t i = 0; i < keypoints.size(); ++i) {
     const Keypoint& kp = keypoints[i];
-    const PatchFrame f = KeypointFrame(kp);
+    const PatchFrame f = ScaledKeypointFrame(kp);
     float* row = blob.data() + 6 * i;
     // OpenCV puts the first pixel's centre at 0, COLMAP at 0.5.
     row[0] = kp.x + 0.5f;
     row[1] = kp.y + 0.5f;
     // COLMAP's [a11 a12; a21 a22]: the full frame, scale * KeypointFrame
     // (for a circle FeatureKeypoint(x, y, scale, orientation)'s s R(theta)).
-    row[2] = kp.scale * f.a;
-    row[3] = kp.scale * f.b;
-    row[4] = kp.scale * f.c;
-    row[5] = kp.scale * f.d;
+    row[2] = f.a;
+    row[3] = f.b;
+    row[4] = f.c;
+    row[5] = f.d;
     // What ReadKeypoints (and COLMAP's scale) could not invert is not written.
     const double det = double{row[2]} * row[5] - double{row[3]} * row[4];
     Check(std::isfinite(row[0]) && std::isfinite(row[1]) && std::isfinite(det) && det > 0,

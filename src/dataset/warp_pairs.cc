@@ -153,11 +153,11 @@ std::vector<uint8_t> CutPatches(const cv::Mat& gray, const Keypoints& kps, const
 PatchGeometry GeometryOf(const cv::Matx22d& plane, const Keypoint& kp) {
   PatchGeometry g{};  // surface_variation 0: the photo is a plane
   for (int e = 0; e < 4; ++e) g.plane[e] = static_cast<float>(plane(e / 2, e % 2));
-  const PatchFrame f = KeypointFrame(kp);
-  g.frame[0] = kp.scale * f.a;
-  g.frame[1] = kp.scale * f.b;
-  g.frame[2] = kp.scale * f.c;
-  g.frame[3] = kp.scale * f.d;
+  const PatchFrame f = ScaledKeypointFrame(kp);
+  g.frame[0] = f.a;
+  g.frame[1] = f.b;
+  g.frame[2] = f.c;
+  g.frame[3] = f.d;
   return g;
 }
 

@@ -139,6 +139,11 @@ PatchFrame KeypointFrame(const Keypoint& kp) {
   return f;
 }
 
+PatchFrame ScaledKeypointFrame(const Keypoint& kp) {
+  const PatchFrame f = KeypointFrame(kp);
+  return {kp.scale * f.a, kp.scale * f.b, kp.scale * f.c, kp.scale * f.d};
+}
+
 void SetKeypointFrame(const PatchFrame& f, Keypoint* kp) {
   const double a = f.a, b = f.b, c = f.c, d = f.d;
   const double det = a * d - b * c;

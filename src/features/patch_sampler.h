@@ -49,6 +49,10 @@ struct PatchFrame {
 };
 PatchFrame KeypointFrame(const Keypoint& kp);
 
+// The keypoint's full frame in image pixels, kp.scale * KeypointFrame(kp) (what
+// feature files, COLMAP databases and prepared scenes store).
+PatchFrame ScaledKeypointFrame(const Keypoint& kp);
+
 // The inverse: sets kp's scale, orientation and shape so that
 // kp.scale * KeypointFrame(kp) is `frame` (any 2x2 of positive determinant:
 // scale sqrt(det), shape the symmetric factor of its polar decomposition,

@@ -110,11 +110,11 @@ PatchGeometry PatchGeometryOf(const ViewCamera& view, const colmap::Camera& came
     if (J.allFinite())
       for (int e = 0; e < 4; ++e) g.plane[e] = static_cast<float>(J(e / 2, e % 2));
   }
-  const PatchFrame f = KeypointFrame(kp);
-  g.frame[0] = kp.scale * f.a;
-  g.frame[1] = kp.scale * f.b;
-  g.frame[2] = kp.scale * f.c;
-  g.frame[3] = kp.scale * f.d;
+  const PatchFrame f = ScaledKeypointFrame(kp);
+  g.frame[0] = f.a;
+  g.frame[1] = f.b;
+  g.frame[2] = f.c;
+  g.frame[3] = f.d;
   return g;
 }
 
