@@ -116,8 +116,9 @@ void WriteSceneDataset(const std::string& dir, const SceneDataset& scene, const 
   const bool geometry = !scene.geometry.empty() || scene.crop_size > 0;
   Check(!geometry || scene.geometry.size() == count, dir + ": patch geometry count does not match the records");
   Check(ValidCropSize(scene.crop_size), dir + ": wide crop size must be 0 or even in [4, 256]");
-  Check(scene.crop_size == 0 || (std::isfinite(scene.crop_span) && scene.crop_span > 0),
-        dir + ": wide crops need a positive span");
+  Check(scene.crop_size == 0 || (std::isfinite(scene.crop_span) && scene.crop_span > 0 &&
+                                 std::isfinite(scene.crop_blur) && scene.crop_blur > 0),
+        dir + ": wide crops need a positive span and blur");
   for (const PatchGeometry& g : scene.geometry)  // what the reader refuses is never written
     Check(Matrix(g.plane).allFinite() && Matrix(g.frame).allFinite() && Matrix(g.frame).determinant() > 0 &&
               g.surface_variation >= 0 && g.surface_variation <= 1,
@@ -139,6 +140,7 @@ void WriteSceneDataset(const std::string& dir, const SceneDataset& scene, const 
   if (geometry) {
     header["crop_size"] = scene.crop_size;
     header["crop_span"] = scene.crop_span;
+    header["crop_blur"] = scene.crop_size > 0 ? scene.crop_blur : 0.0;
     header["crop_checksum"] = crop_sum;
   }
   std::string json = header.dump();
@@ -189,6 +191,7 @@ SceneDataset ParseSceneIndex(const uint8_t* data, size_t size, const std::string
     if (version >= 2) {
       scene.crop_size = header.at("crop_size").get<int>();
       scene.crop_span = header.at("crop_span").get<double>();
+      scene.crop_blur = scene.crop_size > 0 ? header.value("crop_blur", scene.level_blur) : 0.0;
       scene.crop_checksum = JsonInteger<uint64_t>(header.at("crop_checksum"), name + ": crop_checksum");
     }
   } catch (const nlohmann::json::exception& e) {
@@ -220,7 +223,8 @@ SceneDataset ParseSceneIndex(const uint8_t* data, size_t size, const std::string
   }
   if (version >= 2) {
     Check(ValidCropSize(scene.crop_size) &&
-              (scene.crop_size == 0 || (std::isfinite(scene.crop_span) && scene.crop_span > 0)),
+              (scene.crop_size == 0 || (std::isfinite(scene.crop_span) && scene.crop_span > 0 &&
+                                        std::isfinite(scene.crop_blur) && scene.crop_blur > 0)),
           name + ": bad wide crop size or span");
     Check(r.Get<uint64_t>() == count, name + ": patch geometry count differs from the record count");
     Check(count <= r.remaining() / sizeof(PatchGeometry), name + ": patch geometry beyond end of file");

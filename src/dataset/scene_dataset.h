@@ -110,6 +110,9 @@ struct SceneDataset {
   // as the patch is (keypoint at pixel (crop_size / 2, crop_size / 2)); 0: none.
   int crop_size = 0;
   double crop_span = 0;
+  // Their level's blur in keypoint sigmas (WideCropSampler: 0.75 crop pixels);
+  // crops written before it was recorded were cut at level_blur.
+  double crop_blur = 0;
   uint64_t crop_checksum = 0;               // of crops.bin's pixels, as the index names it
   uint32_t version = kSceneDatasetVersion;  // of the index read
   std::string index_path;                   // the index read, for messages (empty: built in memory)

@@ -138,7 +138,8 @@ namespace {
 std::vector<uint8_t> CutPatches(const cv::Mat& gray, const Keypoints& kps, const PatchSamplerOptions& sampler,
                                 const PatchSamplerOptions* wide, std::vector<uint8_t>* crops) {
   if (kps.empty()) return {};
-  ScaleSpace ss(gray, SampledBlur(MinScale(kps), sampler), SampledBlur(MaxScale(kps), sampler));
+  const double finest = wide ? std::min(wide->level_blur, sampler.level_blur) : sampler.level_blur;
+  ScaleSpace ss(gray, MinScale(kps) * finest, SampledBlur(MaxScale(kps), sampler));
   std::vector<float> raw(kps.size() * sampler.patch_size * sampler.patch_size);
   SamplePatches(ss, kps, sampler, raw.data());
   if (wide) {
@@ -176,9 +177,9 @@ WarpPairs MakeWarpPairs(const WarpPairsOptions& options, const ProgressCallback&
   sampler.level_blur = options.level_blur;
   d.crop_size = options.crop_size;
   d.crop_span = options.crop_size > 0 ? options.crop_span : 0;
-  PatchSamplerOptions wide_sampler = sampler;
-  wide_sampler.patch_size = options.crop_size > 0 ? options.crop_size : 32;
-  wide_sampler.window_k = d.window_k * options.crop_span;
+  const PatchSamplerOptions wide_sampler =
+      WideCropSampler(sampler, options.crop_size > 0 ? options.crop_size : 32, options.crop_span);
+  d.crop_blur = options.crop_size > 0 ? wide_sampler.level_blur : 0;
   const PatchSamplerOptions* wide = options.crop_size > 0 ? &wide_sampler : nullptr;
   size_t left_out = 0, too_similar = 0, correspondences = 0, done = 0;
   double sum_s_image = 0;

@@ -77,7 +77,7 @@ struct WarpPairsOptions {
   // thousands; the trainer draws 64 a set, and an SfM pair has a few hundred).
   size_t max_pair_matches = 256;
   double max_image_similarity = 0.85;  // pairs above it are marked too_similar, as prepare does
-  int crop_size = 64;               // wide crops, as PrepareOptions::crop_size (0: none)
+  int crop_size = 96;               // wide crops, as PrepareOptions::crop_size (0: none)
   double crop_span = 1.4142135623730951;
   void Check() const;
 };

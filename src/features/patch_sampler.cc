@@ -220,6 +220,15 @@ void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
   }
 }
 
+PatchSamplerOptions WideCropSampler(const PatchSamplerOptions& patch, int size, double span) {
+  geodesc::Check(size > 0 && std::isfinite(span) && span > 0, "wide crops need a positive size and span");
+  PatchSamplerOptions o = patch;
+  o.patch_size = size;
+  o.window_k = patch.window_k * span;
+  o.level_blur = 0.75 * o.window_k / size;
+  return o;
+}
+
 double MaxScale(const Keypoints& keypoints) {
   double m = 0;
   for (const Keypoint& kp : keypoints) m = std::max(m, static_cast<double>(kp.scale));

@@ -66,6 +66,13 @@ void SetKeypointFrame(const PatchFrame& frame, Keypoint* kp);
 void SamplePatches(const ScaleSpace& scale_space, const Keypoints& keypoints,
                    const PatchSamplerOptions& options, float* out);
 
+// The sampler of the wide crops that keypoint-frame training reads (crops.bin):
+// `size` pixels over `span` x the patch's window, in the patch's frame, at a
+// blur of 0.75 crop pixels, as the frame stage samples its networks' input
+// (FrameNetworkSampler), not at the patch's level_blur: a frame network trained
+// on crops as soft as the descriptor's patches would see sharper input at run time.
+PatchSamplerOptions WideCropSampler(const PatchSamplerOptions& patch, int size, double span);
+
 // The scale-space blur a patch of this keypoint scale is sampled from.
 inline double SampledBlur(double scale, const PatchSamplerOptions& options) { return scale * options.level_blur; }
 

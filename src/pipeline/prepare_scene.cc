@@ -118,6 +118,13 @@ PatchGeometry PatchGeometryOf(const ViewCamera& view, const colmap::Camera& came
   return g;
 }
 
+// The wide crops' blur in keypoint sigmas (WideCropSampler).
+double CropBlur(const PrepareOptions& o) {
+  PatchSamplerOptions patch;
+  patch.window_k = o.window_k > 0 ? o.window_k : DefaultModelWindowK();
+  return WideCropSampler(patch, o.crop_size, o.crop_span).level_blur;
+}
+
 // Appends the wide crops of `kps` to `out` in blocks: a 64x64 crop is 16 KB
 // as floats, and an image has thousands of keypoints.
 void AppendWideCrops(const ScaleSpace& ss, const Keypoints& kps, const PatchSamplerOptions& wide,
@@ -150,7 +157,8 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   ModelKeypoints keypoints;
   nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k},
                             {"level_blur", options.level_blur}, {"crop_size", options.crop_size},
-                            {"crop_span", options.crop_size > 0 ? options.crop_span : 0.0}};
+                            {"crop_span", options.crop_size > 0 ? options.crop_span : 0.0},
+                            {"crop_blur", options.crop_size > 0 ? CropBlur(options) : 0.0}};
   summary["images"] = ListImages(options.images).size();
 
   if (options.sparse.empty()) {
@@ -227,9 +235,12 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
     if (!done.contains("crop_size"))
       log(name + ": prepared before patch planes and wide crops (index version 1; --force adds them)");
     else if (done.value("crop_size", 0) != options.crop_size ||
-             (options.crop_size > 0 && std::abs(done.value("crop_span", 0.0) - options.crop_span) > 1e-9))
+             (options.crop_size > 0 && (std::abs(done.value("crop_span", 0.0) - options.crop_span) > 1e-9 ||
+                                        std::abs(done.value("crop_blur", options.level_blur) - CropBlur(options)) > 1e-9)))
       log(name + ": wide crops of " + std::to_string(done.value("crop_size", 0)) + " px, span " +
-          std::to_string(done.value("crop_span", 0.0)) + ", not the ones asked for (--force re-cuts them)");
+          std::to_string(done.value("crop_span", 0.0)) + ", blur " +
+          std::to_string(done.value("crop_blur", options.level_blur)) +
+          " sigma, not the ones asked for (--force re-cuts them)");
     return done;
   }
 
@@ -301,16 +312,18 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
   PatchSamplerOptions sampler;
   sampler.window_k = window_k;
   sampler.level_blur = options.level_blur;
-  PatchSamplerOptions wide = sampler;  // same level and frame, a wider window
-  wide.patch_size = options.crop_size > 0 ? options.crop_size : 32;
-  wide.window_k = window_k * options.crop_span;
+  const PatchSamplerOptions wide = WideCropSampler(sampler, options.crop_size > 0 ? options.crop_size : 32,
+                                                   options.crop_span);
+  dataset.crop_blur = options.crop_size > 0 ? wide.level_blur : 0;
+  // The scale space reaches down to the sharper of the two levels.
+  const double finest = options.crop_size > 0 ? std::min(wide.level_blur, sampler.level_blur) : sampler.level_blur;
   for (size_t i = 0; i < scene.cameras.size(); ++i) {
     dataset.images.push_back(model.images.at(image_ids[i]).name);
     if (per_image[i].empty()) continue;
     cv::Mat gray = LoadGrayImage((fs::path(options.images) / model.images.at(image_ids[i]).name).string());
     Keypoints kps;
     for (auto [p, t] : per_image[i]) kps.push_back(keypoints.by_image.at(image_ids[i]).at(scene.points[p].track[t].keypoint));
-    ScaleSpace ss(gray, SampledBlur(MinScale(kps), sampler), SampledBlur(MaxScale(kps), sampler));
+    ScaleSpace ss(gray, MinScale(kps) * finest, SampledBlur(MaxScale(kps), sampler));
     std::vector<float> raw(kps.size() * 1024);
     SamplePatches(ss, kps, sampler, raw.data());
     std::vector<uint8_t> u8 = PatchesToU8(raw.data(), kps.size(), 32);

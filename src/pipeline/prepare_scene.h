@@ -35,8 +35,9 @@ struct PrepareOptions {
   int min_pair_matches = 16;       // image pairs sharing fewer kept points are left out
   // Wide crops (crops.bin) for training keypoint frames: crop_size^2 pixels over
   // crop_span x the patch's window, in the detected frame. sqrt(2): the window
-  // turned by any angle stays inside. 0: none (the index still has the planes).
-  int crop_size = 64;
+  // turned by any angle stays inside. 96 px over it are 0.31 sigma a pixel, the
+  // frame stage's 0.32 (FrameNetworkSampler). 0: none (the index still has the planes).
+  int crop_size = 96;
   double crop_span = 1.4142135623730951;
   bool force = false;              // redo the dataset step even if it exists
   std::function<void(const std::string&)> log;

@@ -314,6 +314,13 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
   if (o.threads > 0) torch::set_num_threads(o.threads);
 
   const std::vector<OriScene> train = OpenOriScenes(o.scenes), val = OpenOriScenes(o.validation);
+  // Crops far softer than the frame stage's input (FrameNetworkSampler: 0.75 of its pixels) teach
+  // the network on patches it will not see.
+  for (const std::vector<OriScene>* scenes : {&train, &val})
+    for (const OriScene& s : *scenes)
+      if (s.data.crop_blur > 2 * 0.75 * 2 * o.region / 32)
+        log("train-frames: " + s.data.index_path + ": crops cut at a blur of " + std::to_string(s.data.crop_blur) +
+            " sigma, softer than the frame stage's input (prepare --force re-cuts them)");
   const std::vector<OriPair> train_pairs = UsableOriPairs(train, o);
   std::vector<OriPair> val_pairs = UsableOriPairs(val, o);
   Check(!train_pairs.empty(), "train-frames: no usable pairs in the training scenes (all beyond "

@@ -136,6 +136,7 @@ TEST(SceneDatasetVersions, VersionTwoKeepsPlanesFramesAndCrops) {
   s.geometry = {geometry(plane0, frame0), geometry(plane1, frame1), geometry(Eigen::Matrix2d::Zero(), frame0)};
   s.crop_size = 8;
   s.crop_span = std::sqrt(2.0);
+  s.crop_blur = 0.25;
   const std::vector<uint8_t> pixels = Pixels(3, 32, 1), crops = Pixels(3, 8, 2);
   WriteSceneDataset(dir / "v2", s, pixels, crops);
   const SceneDataset r = ReadSceneDataset(dir / "v2");
@@ -143,6 +144,7 @@ TEST(SceneDatasetVersions, VersionTwoKeepsPlanesFramesAndCrops) {
   ASSERT_EQ(r.geometry.size(), 3u);
   EXPECT_EQ(r.crop_size, 8);
   EXPECT_DOUBLE_EQ(r.crop_span, std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(r.crop_blur, 0.25);
   RequirePatchGeometry(r);
   // float32 entries: relative error about 1e-7.
   EXPECT_LT((RelativeImageAffine(r, 0, 1) - image01).norm(), 1e-5);
@@ -183,6 +185,9 @@ TEST(SceneDatasetVersions, BadGeometryIsRefused) {
   s.crop_size = 7;
   ExpectOneLine(testing::ErrorOf([&] { WriteSceneDataset(dir.path(), s, Pixels(3, 32, 0), Pixels(3, 7, 0)); }),
                 "crop size");
+  s.crop_size = 8;  // crops without their blur
+  ExpectOneLine(testing::ErrorOf([&] { WriteSceneDataset(dir.path(), s, Pixels(3, 32, 0), Pixels(3, 8, 0)); }),
+                "blur");
   // A flipped frame in a file (its checksum made right) is refused when read.
   s.crop_size = 0;
   WriteSceneDataset(dir.path(), s, Pixels(3, 32, 0));

@@ -212,10 +212,13 @@ TEST(WarpPairs, CorrespondingPatchesMatchAndTheDatasetReadsBack) {
         wide.push_back(crops->patch(i));
       }
     }
-  const testing::CropAgreement agree = testing::MeasureCropAgreement(patches, wide, o.crop_size, o.crop_span, 2, 1.1);
-  // Measured: 0.3 grey levels centred (two bilinear resamplings and uint8
-  // rounding), 3.0 shifted by 2 crop pixels (1.4 patch pixels), 2.7 at a
-  // span 10% off.
+  const double blur_px =
+      testing::CropToPatchBlurPx(back.level_blur, back.crop_blur, back.window_k, back.crop_span, back.crop_size);
+  const testing::CropAgreement agree =
+      testing::MeasureCropAgreement(patches, wide, o.crop_size, o.crop_span, 3, 1.1, blur_px);
+  // Measured: 0.54 grey levels centred (two bilinear resamplings, uint8
+  // rounding, the crop blurred to the patch's level), 2.9 shifted by 3 crop
+  // pixels (1.4 patch pixels), 2.7 at a span 10% off.
   EXPECT_LT(agree.centred, 1.0) << "grey levels";
   EXPECT_GT(agree.shifted, 4 * agree.centred);
   EXPECT_GT(agree.rescaled, 4 * agree.centred);

@@ -139,10 +139,9 @@ TEST(PrepareScene, PlanesGiveTheTrueRelativeAffineAndCropsHoldThePatches) {
   o.window_k = kReferenceWindowK;
   o.min_pair_matches = 8;
   const nlohmann::json summary = PrepareScene(o);
-  EXPECT_EQ(summary["crop_size"], 64);
+  EXPECT_EQ(summary["crop_size"], 96);
   const SceneDataset d = ReadSceneDataset(dir / "work/dataset");
   EXPECT_EQ(d.version, 2u);
-  EXPECT_EQ(d.crop_size, 64);
   EXPECT_NEAR(d.crop_span, std::sqrt(2.0), 1e-12);
   RequirePatchGeometry(d);
   ASSERT_FALSE(d.pairs.empty());
@@ -204,12 +203,19 @@ TEST(PrepareScene, PlanesGiveTheTrueRelativeAffineAndCropsHoldThePatches) {
     patches.push_back(d.patches->patch(i));
     wide.push_back(crops->patch(i));
   }
-  const testing::CropAgreement agree = testing::MeasureCropAgreement(patches, wide, 64, d.crop_span, 2, 1.1);
+  // The crops are cut sharper than the patches (the frame stage's blur), so blurred to theirs first.
+  EXPECT_EQ(d.crop_size, 96);
+  EXPECT_NEAR(d.crop_blur, 0.75 * d.window_k * d.crop_span / d.crop_size, 1e-12);
+  EXPECT_LT(d.crop_blur, 0.5 * d.level_blur);
+  const double blur_px = testing::CropToPatchBlurPx(d.level_blur, d.crop_blur, d.window_k, d.crop_span, d.crop_size);
+  const testing::CropAgreement agree =
+      testing::MeasureCropAgreement(patches, wide, d.crop_size, d.crop_span, 3, 1.1, blur_px);
   std::printf("[ crops    ] %zu patches, mean |difference| in grey levels: centred %.2f, shifted %.2f, rescaled %.2f\n",
               patches.size(), agree.centred, agree.shifted, agree.rescaled);
-  // Measured: 0.36 grey levels (two bilinear resamplings, uint8 rounding)
-  // against 7.2 shifted by 2 crop pixels and 6.3 at a span 10% off.
-  EXPECT_LT(agree.centred, 1.0);
+  // Measured: 1.24 grey levels (two bilinear resamplings, uint8 rounding, and
+  // patch and crop from different discrete levels, the Gaussian between them
+  // approximate) against 7.2 shifted by 3 crop pixels and 6.5 at a span 10% off.
+  EXPECT_LT(agree.centred, 2.0);
   EXPECT_GT(agree.shifted, 5 * agree.centred);
   EXPECT_GT(agree.rescaled, 5 * agree.centred);
 

@@ -41,6 +41,7 @@ void WriteTurnedScene(const std::string& dir, int points, int views, uint64_t se
   scene.window_k = kReferenceWindowK;
   scene.crop_size = kSize;
   scene.crop_span = std::sqrt(2.0);
+  scene.crop_blur = 0.25;
   std::vector<uint8_t> crops;
   for (int p = 0; p < points; ++p) {
     struct Blob { double x, y, sigma, amplitude; };
