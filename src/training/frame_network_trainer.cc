@@ -1,4 +1,4 @@
-#include "training/orientation_network.h"
+#include "training/frame_network_trainer.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -31,7 +31,7 @@ Eigen::Matrix2d OriRotation(double angle) {
 
 }  // namespace
 
-OrientationNetImpl::OrientationNetImpl() {
+TrainableFrameNetImpl::TrainableFrameNetImpl(FrameNetworkKind k) : kind(k) {
   torch::nn::Sequential seq;
   for (int i = 0; i < 6; ++i) {
     seq->push_back(torch::nn::Conv2d(
@@ -40,11 +40,12 @@ OrientationNetImpl::OrientationNetImpl() {
     seq->push_back(torch::nn::ReLU());
   }
   seq->push_back(torch::nn::Dropout(0.25));
-  seq->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(64, 2, 8).padding(1).bias(true)));
+  const bool ori = kind == FrameNetworkKind::kOriNet;  // OriNet: 2 outputs, padding 1; AffNet: 3, padding 0
+  seq->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(64, ori ? 2 : 3, 8).padding(ori ? 1 : 0).bias(true)));
   features = register_module("features", seq);
 }
 
-torch::Tensor OrientationNetImpl::forward(torch::Tensor x) {
+torch::Tensor TrainableFrameNetImpl::forward(torch::Tensor x) {
   // The authors' input_norm, as FrameNetwork::Run applies it (unbiased std).
   const int64_t n = x.size(0);
   torch::Tensor flat = x.reshape({n, -1});
@@ -53,7 +54,7 @@ torch::Tensor OrientationNetImpl::forward(torch::Tensor x) {
   return torch::tanh(features->forward((x - mean) / std)).mean({2, 3});
 }
 
-StateDict OrientationNetStateDict(OrientationNet& net) {
+StateDict FrameNetStateDict(TrainableFrameNet& net) {
   StateDict d;
   auto put = [&](const std::string& key, const torch::Tensor& t) {
     torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
@@ -68,12 +69,13 @@ StateDict OrientationNetStateDict(OrientationNet& net) {
   return d;
 }
 
-void LoadOrientationNet(const StateDict& weights, OrientationNet& net, const std::string& name) {
+void LoadFrameNet(const StateDict& weights, TrainableFrameNet& net, const std::string& name) {
   torch::NoGradGuard no_grad;
   auto load = [&](const std::string& key, torch::Tensor& t) {
     auto it = weights.find(key);
-    Check(it != weights.end(), name + ": no '" + key + "' (not an OriNet state dict)");
-    Check(it->second.shape == t.sizes().vec(), name + ": '" + key + "' has the wrong shape for OriNet");
+    const std::string arch = FrameNetworkName(net->kind);
+    Check(it != weights.end(), name + ": no '" + key + "' (not an " + arch + " state dict)");
+    Check(it->second.shape == t.sizes().vec(), name + ": '" + key + "' has the wrong shape for " + arch);
     t.copy_(torch::from_blob(const_cast<float*>(it->second.values.data()), it->second.shape, torch::kFloat32));
   };
   for (auto& p : net->named_parameters()) load(p.key(), p.value());
@@ -81,8 +83,8 @@ void LoadOrientationNet(const StateDict& weights, OrientationNet& net, const std
     if (b.key().find("num_batches_tracked") == std::string::npos) load(b.key(), b.value());
 }
 
-void WriteOrientationNet(const std::string& path, OrientationNet& net) {
-  const std::vector<uint8_t> bytes = LegacyTorchStateDictBytes(OrientationNetStateDict(net));
+void WriteFrameNet(const std::string& path, TrainableFrameNet& net) {
+  const std::vector<uint8_t> bytes = LegacyTorchStateDictBytes(FrameNetStateDict(net));
   WriteFileAtomic(path, bytes.data(), bytes.size());
 }
 
@@ -151,7 +153,58 @@ std::vector<double> OrientationErrorsDegrees(const torch::Tensor& ya, const torc
   return std::vector<double>(d.data_ptr<double>(), d.data_ptr<double>() + d.numel());
 }
 
-void OrientationTrainOptions::Check() const {
+torch::Tensor AffNetShapeTensor(const torch::Tensor& x) {
+  // AffNetShape: a00 = 1 + x0, a10 = x1, a11 = 1 + x2, a01 = 0.
+  const torch::Tensor a00 = 1 + x.select(1, 0), a10 = x.select(1, 1), a11 = 1 + x.select(1, 2);
+  const torch::Tensor det = (a00 * a11).abs().sqrt() + 1e-10;
+  const torch::Tensor b = a00.abs() + 1e-10;
+  const torch::Tensor zero = torch::zeros_like(det);
+  return torch::stack({b / det, zero, a10 * a00 / (b * det), det / b}, 1);
+}
+
+torch::Tensor ShapeResidual(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t) {
+  const torch::Tensor a = AffNetShapeTensor(xa), b = AffNetShapeTensor(xb);
+  auto e = [](const torch::Tensor& m, int i) { return m.select(1, i); };
+  // T A_a
+  const torch::Tensor m00 = e(t, 0) * e(a, 0) + e(t, 1) * e(a, 2), m01 = e(t, 1) * e(a, 3);
+  const torch::Tensor m10 = e(t, 2) * e(a, 0) + e(t, 3) * e(a, 2), m11 = e(t, 3) * e(a, 3);
+  // A_b^-1 = [[1 / b00, 0], [-b10 / (b00 b11), 1 / b11]] (lower triangular).
+  const torch::Tensor i00 = 1 / e(b, 0), i10 = -e(b, 2) / (e(b, 0) * e(b, 3)), i11 = 1 / e(b, 3);
+  return torch::stack({i00 * m00, i00 * m01, i10 * m00 + i11 * m10, i10 * m01 + i11 * m11}, 1);
+}
+
+namespace {
+
+// |M|_F^2 / det M per pair (r + 1/r for axis ratio r; det M > 0 as det T > 0).
+torch::Tensor ShapeSpread(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t) {
+  const torch::Tensor m = ShapeResidual(xa, xb, t);
+  const torch::Tensor det = m.select(1, 0) * m.select(1, 3) - m.select(1, 1) * m.select(1, 2);
+  return m.pow(2).sum(1) / det.clamp_min(1e-12);
+}
+
+}  // namespace
+
+torch::Tensor ShapeLoss(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t,
+                        const torch::Tensor& w) {
+  return ((ShapeSpread(xa, xb, t) - 2) * w).sum() / w.sum().clamp_min(1e-12);
+}
+
+std::vector<double> ShapeAxisRatios(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t) {
+  torch::Tensor s = ShapeSpread(xa.detach(), xb.detach(), t).to(torch::kFloat64).clamp_min(2);
+  torch::Tensor r = ((s + (s * s - 4).sqrt()) / 2).contiguous();
+  return std::vector<double>(r.data_ptr<double>(), r.data_ptr<double>() + r.numel());
+}
+
+const char* FrameWeightsFileName(FrameNetworkKind kind) {
+  return kind == FrameNetworkKind::kOriNet ? "orinet.pth" : "affnet.pth";
+}
+
+double FrameTrainOptions::MaxAnisotropy() const {
+  if (max_anisotropy > 0) return max_anisotropy;
+  return kind == FrameNetworkKind::kOriNet ? 2.0 : 4.0;
+}
+
+void FrameTrainOptions::Check() const {
   geodesc::Check(!scenes.empty(), "train-frames: no --scenes given");
   geodesc::Check(!validation.empty(), "train-frames: no --validation scenes given (held out, for the angle error)");
   for (const std::string& v : validation)
@@ -167,14 +220,14 @@ void OrientationTrainOptions::Check() const {
   geodesc::Check(validation_pairs > 0, "train-frames: --validation-pairs must be positive");
   geodesc::Check(std::isfinite(region) && region > 0 && region <= 64, "train-frames: --region must be in (0, 64] sigmas");
   geodesc::Check(max_surface_variation >= 0, "train-frames: --max-surface-variation must be >= 0");
-  geodesc::Check(max_anisotropy >= 1, "train-frames: --max-anisotropy must be >= 1");
+  geodesc::Check(max_anisotropy == 0 || max_anisotropy >= 1, "train-frames: --max-anisotropy must be 0 or >= 1");
   geodesc::Check(threads >= 0, "train-frames: --threads must be >= 0");
 }
 
-nlohmann::json OrientationTrainOptions::ToJson() const {
-  return {{"scenes", scenes}, {"validation", validation}, {"batch_pairs", batch_pairs}, {"lr", lr},
+nlohmann::json FrameTrainOptions::ToJson() const {
+  return {{"network", FrameNetworkName(kind)}, {"scenes", scenes}, {"validation", validation}, {"batch_pairs", batch_pairs}, {"lr", lr},
           {"weight_decay", weight_decay}, {"seed", seed}, {"validation_pairs", validation_pairs}, {"region", region},
-          {"max_surface_variation", max_surface_variation}, {"max_anisotropy", max_anisotropy}, {"init", init}};
+          {"max_surface_variation", max_surface_variation}, {"max_anisotropy", MaxAnisotropy()}, {"init", init}};
 }
 
 namespace {
@@ -189,7 +242,7 @@ struct OriPair {
   Eigen::Matrix2d t;  // RelativePatchAffine
 };
 
-std::vector<OriPair> UsableOriPairs(const std::vector<OriScene>& scenes, const OrientationTrainOptions& o) {
+std::vector<OriPair> UsableOriPairs(const std::vector<OriScene>& scenes, const FrameTrainOptions& o) {
   std::vector<OriPair> pairs;
   for (uint32_t s = 0; s < scenes.size(); ++s) {
     const SceneDataset& d = scenes[s].data;
@@ -203,7 +256,7 @@ std::vector<OriPair> UsableOriPairs(const std::vector<OriScene>& scenes, const O
         if (ja[0] * ja[3] - ja[1] * ja[2] == 0 || jb[0] * jb[3] - jb[1] * jb[2] == 0) continue;  // unknown plane
         const Eigen::Matrix2d t = RelativePatchAffine(d, c.patch_a, c.patch_b);
         // A mirrored T (a plane seen from behind) has no rotation to learn.
-        if (!t.allFinite() || t.determinant() <= 0 || Anisotropy(t) > o.max_anisotropy) continue;
+        if (!t.allFinite() || t.determinant() <= 0 || Anisotropy(t) > o.MaxAnisotropy()) continue;
         pairs.push_back({s, c.patch_a, c.patch_b, t});
       }
     }
@@ -226,7 +279,7 @@ std::vector<OriScene> OpenOriScenes(const std::vector<std::string>& dirs) {
 // The two networks' inputs (a's then b's, 2n x 1 x 32 x 32) and phi for pairs
 // turned by angles (alpha_a, alpha_b).
 struct OriBatch {
-  torch::Tensor x, phi;
+  torch::Tensor x, phi, t;  // t: the turned T, N x 4 row-major (for the shape loss)
 };
 
 OriBatch MakeOriBatch(const std::vector<OriScene>& scenes, const std::vector<OriPair>& pairs, const std::vector<size_t>& which,
@@ -235,8 +288,10 @@ OriBatch MakeOriBatch(const std::vector<OriScene>& scenes, const std::vector<Ori
   OriBatch b;
   b.x = torch::empty({2 * n, 1, 32, 32}, torch::kFloat32);
   b.phi = torch::empty({n}, torch::kFloat32);
+  b.t = torch::empty({n, 4}, torch::kFloat32);
   float* x = b.x.data_ptr<float>();
   float* phi = b.phi.data_ptr<float>();
+  float* t = b.t.data_ptr<float>();
   for (int64_t i = 0; i < n; ++i) {
     const OriPair& p = pairs[which[i]];
     const OriScene& s = scenes[p.scene];
@@ -246,7 +301,9 @@ OriBatch MakeOriBatch(const std::vector<OriScene>& scenes, const std::vector<Ori
     FrameInputFromCrop(s.crops->patch(p.b), s.data.crop_size, s.data.crop_span, s.data.window_k, region, ab,
                        x + (n + i) * 1024);
     // The turned patches' relative transform: R(ab)^-1 T R(aa).
-    phi[i] = static_cast<float>(RelativeRotationAngle(OriRotation(ab).transpose() * p.t * OriRotation(aa)));
+    const Eigen::Matrix2d turned = OriRotation(ab).transpose() * p.t * OriRotation(aa);
+    phi[i] = static_cast<float>(RelativeRotationAngle(turned));
+    for (int e = 0; e < 4; ++e) t[4 * i + e] = static_cast<float>(turned(e / 2, e % 2));
   }
   return b;
 }
@@ -257,7 +314,8 @@ double OriMedian(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-double ValidateOri(OrientationNet& net, const std::vector<OriScene>& scenes, const std::vector<OriPair>& pairs,
+// The held-out median: angle error (OriNet) or residual axis ratio (AffNet).
+double ValidateOri(TrainableFrameNet& net, const std::vector<OriScene>& scenes, const std::vector<OriPair>& pairs,
                 const std::vector<std::pair<double, double>>& angles, double region) {
   torch::NoGradGuard no_grad;
   net->eval();
@@ -270,14 +328,16 @@ double ValidateOri(OrientationNet& net, const std::vector<OriScene>& scenes, con
     OriBatch b = MakeOriBatch(scenes, pairs, which, a, region);
     torch::Tensor y = net->forward(b.x);
     const int64_t n = static_cast<int64_t>(which.size());
-    std::vector<double> e = OrientationErrorsDegrees(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.phi);
+    std::vector<double> e = net->kind == FrameNetworkKind::kOriNet
+                                ? OrientationErrorsDegrees(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.phi)
+                                : ShapeAxisRatios(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.t);
     errors.insert(errors.end(), e.begin(), e.end());
   }
   net->train();
   return OriMedian(errors);
 }
 
-void WriteOriCheckpoint(const std::string& path, OrientationNet& net, torch::optim::Optimizer& optimizer, int step,
+void WriteOriCheckpoint(const std::string& path, TrainableFrameNet& net, torch::optim::Optimizer& optimizer, int step,
                      double best) {
   torch::serialize::OutputArchive archive, model_archive, optim_archive;
   net->save(model_archive);
@@ -308,7 +368,7 @@ void TrimOriLog(const std::string& path, int step) {
 
 }  // namespace
 
-OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o) {
+FrameTrainResult TrainFrameNetwork(const FrameTrainOptions& o) {
   o.Check();
   auto log = [&](const std::string& m) { if (o.log) o.log(m); };
   if (o.threads > 0) torch::set_num_threads(o.threads);
@@ -343,14 +403,22 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
   Check(!have_checkpoint || o.resume, checkpoint_path + ": a run is there already (--resume continues it)");
 
   torch::manual_seed(o.seed);
-  OrientationNet net;
+  TrainableFrameNet net(o.kind);
   if (!o.init.empty()) {
     const std::vector<uint8_t> bytes = ReadFileBytes(o.init);
-    LoadOrientationNet(ParseLegacyTorchStateDict(bytes.data(), bytes.size(), o.init), net, o.init);
+    LoadFrameNet(ParseLegacyTorchStateDict(bytes.data(), bytes.size(), o.init), net, o.init);
   }
+  const bool ori = o.kind == FrameNetworkKind::kOriNet;
+  const std::string weights_path = (out / FrameWeightsFileName(o.kind)).string();
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
 
-  OrientationTrainResult result;
+  FrameTrainResult result;
+  result.metric = ori ? "median angle error (degrees)" : "median residual axis ratio";
+  if (!ori) {  // what circles (no shape) leave: T's own axis ratio
+    std::vector<double> r;
+    for (const OriPair& p : val_pairs) r.push_back(Anisotropy(p.t));
+    result.untrained_reference = OriMedian(r);
+  }
   result.train_pairs = train_pairs.size();
   result.validation_pairs = val_pairs.size();
   result.steps = o.steps;
@@ -378,16 +446,18 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
     log("resuming " + o.out_dir + " at step " + std::to_string(result.start_step));
   } else {
     WriteFileAtomic(config_path, o.ToJson().dump(2) + "\n");
-    WriteFileAtomic(log_path, "step,loss,val_median_deg\n");
+    WriteFileAtomic(log_path, ori ? "step,loss,val_median_deg\n" : "step,loss,val_median_axis_ratio\n");
   }
   net->train();
-  result.initial_validation_deg = ValidateOri(net, val, val_pairs, val_angles, o.region);
-  result.validation_deg = result.initial_validation_deg;
-  log("train-frames: " + std::to_string(train_pairs.size()) + " training pairs, " + std::to_string(val_pairs.size()) +
-      " validation pairs; median angle error " + std::to_string(result.initial_validation_deg) + " degrees");
-  if (!have_checkpoint) {  // best.pth always holds the network of best_validation_deg
-    best = result.initial_validation_deg;
-    WriteOrientationNet((out / "best.pth").string(), net);
+  result.initial_validation = ValidateOri(net, val, val_pairs, val_angles, o.region);
+  result.validation = result.initial_validation;
+  log("train-frames: " + std::string(FrameNetworkName(o.kind)) + ", " + std::to_string(train_pairs.size()) +
+      " training pairs, " + std::to_string(val_pairs.size()) + " validation pairs; " + result.metric + " " +
+      std::to_string(result.initial_validation) +
+      (ori ? "" : " (circles: " + std::to_string(result.untrained_reference) + ")"));
+  if (!have_checkpoint) {  // best.pth always holds the network of best_validation
+    best = result.initial_validation;
+    WriteFrameNet((out / "best.pth").string(), net);
   }
 
   std::ofstream csv(log_path, std::ios::app);
@@ -409,7 +479,8 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
     OriBatch b = MakeOriBatch(train, train_pairs, which, angles, o.region);
     const int64_t n = o.batch_pairs;
     torch::Tensor y = net->forward(b.x);
-    torch::Tensor loss = OrientationLoss(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.phi, torch::ones({n}));
+    torch::Tensor loss = ori ? OrientationLoss(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.phi, torch::ones({n}))
+                             : ShapeLoss(y.slice(0, 0, n), y.slice(0, n, 2 * n), b.t, torch::ones({n}));
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
@@ -419,11 +490,11 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
     const bool last = step == o.steps;
     std::string val_field;
     if (step % o.validate_every == 0 || last) {
-      result.validation_deg = ValidateOri(net, val, val_pairs, val_angles, o.region);
-      val_field = std::to_string(result.validation_deg);
-      if (result.validation_deg < best) {
-        best = result.validation_deg;
-        WriteOrientationNet((out / "best.pth").string(), net);
+      result.validation = ValidateOri(net, val, val_pairs, val_angles, o.region);
+      val_field = std::to_string(result.validation);
+      if (result.validation < best) {
+        best = result.validation;
+        WriteFrameNet((out / "best.pth").string(), net);
       }
     }
     if (!val_field.empty() || step % 100 == 0) {
@@ -433,14 +504,14 @@ OrientationTrainResult TrainOrientationNetwork(const OrientationTrainOptions& o)
     }
     // Also at each validation, so that a resumed run knows what best.pth holds.
     if (step % o.checkpoint_every == 0 || last || !val_field.empty()) {
-      WriteOrientationNet((out / "orinet.pth").string(), net);
+      WriteFrameNet(weights_path, net);
       WriteOriCheckpoint(checkpoint_path, net, optimizer, step, best);
     }
     if (o.progress) o.progress(static_cast<size_t>(step), static_cast<size_t>(o.steps));
   }
-  if (!fs::exists(out / "orinet.pth", ec)) WriteOrientationNet((out / "orinet.pth").string(), net);
-  result.best_validation_deg = best;
-  result.weights_path = (out / "orinet.pth").string();
+  if (!fs::exists(weights_path, ec)) WriteFrameNet(weights_path, net);
+  result.best_validation = best;
+  result.weights_path = weights_path;
   return result;
 }
 
