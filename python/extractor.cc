@@ -57,12 +57,11 @@ class Extractor {
       WithFileErrors([&] { ReadModelFile(path); });
     }
     // Missing frame network weights are a missing file too.
-    for (auto [uses, file, given] : {std::tuple{UsesAffNet(o.frames.method), "affnet.pth", o.frames.affnet_path},
-                                     std::tuple{UsesOriNet(o.frames.method), "orinet.pth", o.frames.orinet_path}}) {
-      const std::string path = given.empty() ? DefaultFrameWeightsPath(file) : given;
+    for (auto [uses, kind] : {std::pair{UsesAffNet(o.frames.method), FrameNetworkKind::kAffNet},
+                              std::pair{UsesOriNet(o.frames.method), FrameNetworkKind::kOriNet}}) {
+      const std::string path = FrameWeightsPath(o.frames, kind);
       if (uses && !std::filesystem::is_regular_file(path))
-        throw FileError(path + ": frame network weights not found (" + file +
-                        " from ../shared/models; set GEODESC_FRAME_WEIGHTS to its folder)");
+        throw FileError(path + ": frame network weights not found (" + FrameWeightsHint(o.frames) + ")");
     }
     py::gil_scoped_release release;
     extractor_ = std::make_unique<FeatureExtractor>(o);
@@ -155,9 +154,11 @@ Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
   view_keypoints the keypoint budget of each synthetic view
   frames         each keypoint's patch frame (`geodesc extract --frames`): "sift" (its
                  orientation), "upright", "baumberg" (affine shape iteration), "orinet",
-                 "affnet" (AffNet's shape, SIFT's orientation) or "affnet+orinet"; other
-                 than sift and upright for geodesc and tfeat; the networks' weights from
-                 $GEODESC_FRAME_WEIGHTS or ../shared/models
+                 "affnet" (AffNet's shape, SIFT's orientation), "affnet+orinet" (the
+                 published weights, from $GEODESC_FRAME_WEIGHTS or ../shared/models), or
+                 "ours-orinet", "ours-affnet", "ours" (the project's own networks, from
+                 models/frames/ or $GEODESC_OWN_FRAME_WEIGHTS); other than sift and
+                 upright for geodesc and tfeat
   upright        the same as frames="upright"
   affine_shape   the same as frames="baumberg"
   domain_pooling geodesc, tfeat: each descriptor the renormalised mean over this

@@ -30,9 +30,12 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "each keypoint's patch frame: sift (its orientation, a circle) | upright (angle 0) | baumberg "
                   "(Baumberg's affine shape iteration, as COLMAP's estimate_affine_shape) | orinet (OriNet's "
                   "orientation) | affnet (AffNet's affine shape, SIFT's orientation) | affnet+orinet (both, as their "
-                  "authors apply them); the networks' weights from GEODESC_FRAME_WEIGHTS or ../shared/models; "
-                  "other than sift and upright: geodesc, tfeat (docs/FRAMES.md)")
-      ->check(CLI::IsMember({"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet"}))
+                  "authors apply them), the published weights from GEODESC_FRAME_WEIGHTS or ../shared/models | "
+                  "ours-orinet, ours-affnet, ours (the same with the project's own networks, trained from SfM "
+                  "geometry: models/frames/ or GEODESC_OWN_FRAME_WEIGHTS); other than sift and upright: geodesc, "
+                  "tfeat (docs/FRAMES.md)")
+      ->check(CLI::IsMember({"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
+                             "ours-affnet", "ours"}))
       ->capture_default_str();
   cmd->add_flag("--upright", upright, "the same as --frames upright");
   cmd->add_flag("--affine-shape", affine_shape, "the same as --frames baumberg");

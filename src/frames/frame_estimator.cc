@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
+#include <vector>
 
 #include "features/patch_sampler.h"
 #include "image/scale_space.h"
@@ -28,6 +30,38 @@ std::string DefaultFrameWeightsPath(const std::string& file) {
 #endif
 }
 
+std::string DefaultOwnFrameWeightsPath(const std::string& file) {
+  if (const char* env = std::getenv("GEODESC_OWN_FRAME_WEIGHTS")) return (fs::path(env) / file).string();
+  std::vector<fs::path> candidates;
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+  if (n > 0) {
+    exe[n] = 0;
+    candidates.push_back(fs::path(exe).parent_path().parent_path() / "share/geodesc/models/frames" / file);  // installed
+  }
+#ifdef GEODESC_SOURCE_DIR
+  candidates.push_back(fs::path(GEODESC_SOURCE_DIR) / "models/frames" / file);  // build tree
+#endif
+  std::error_code ec;
+  for (const fs::path& c : candidates)
+    if (fs::is_regular_file(c, ec)) return c.string();
+  return candidates.empty() ? (fs::path("models/frames") / file).string() : candidates.back().string();
+}
+
+std::string FrameWeightsPath(const FrameOptions& options, FrameNetworkKind kind) {
+  const bool affnet = kind == FrameNetworkKind::kAffNet;
+  const std::string& given = affnet ? options.affnet_path : options.orinet_path;
+  if (!given.empty()) return given;
+  const std::string file = affnet ? "affnet.pth" : "orinet.pth";
+  return UsesOwnFrameWeights(options.method) ? DefaultOwnFrameWeightsPath(file) : DefaultFrameWeightsPath(file);
+}
+
+std::string FrameWeightsHint(const FrameOptions& options) {
+  return UsesOwnFrameWeights(options.method)
+             ? "the project's own, models/frames/; set GEODESC_OWN_FRAME_WEIGHTS to another folder"
+             : "the published ones, from ../shared/models; set GEODESC_FRAME_WEIGHTS to its folder";
+}
+
 PatchSamplerOptions FrameNetworkSampler(double region) {
   PatchSamplerOptions o;
   o.window_k = 2 * region;
@@ -38,12 +72,11 @@ PatchSamplerOptions FrameNetworkSampler(double region) {
 
 namespace {
 
-std::unique_ptr<FrameNetwork> Load(FrameNetworkKind kind, const std::string& given, const std::string& file,
-                                   const NetworkOptions& network) {
-  const std::string path = given.empty() ? DefaultFrameWeightsPath(file) : given;
+std::unique_ptr<FrameNetwork> Load(FrameNetworkKind kind, const FrameOptions& options, const NetworkOptions& network) {
+  const std::string path = FrameWeightsPath(options, kind);
   std::error_code ec;
   Check(fs::is_regular_file(path, ec), std::string(FrameNetworkName(kind)) + " weights not found at " + path + " (" +
-                                           file + " from ../shared/models; set GEODESC_FRAME_WEIGHTS to its folder)");
+                                           FrameWeightsHint(options) + ")");
   return std::make_unique<FrameNetwork>(LoadFrameNetwork(kind, path, network));
 }
 
@@ -58,8 +91,8 @@ Keypoint WithFrame(const Keypoint& kp, const PatchFrame& frame) {
 
 FrameEstimator::FrameEstimator(const FrameOptions& options, const NetworkOptions& network) : options_(options) {
   options.Check();
-  if (UsesAffNet(options.method)) affnet_ = Load(FrameNetworkKind::kAffNet, options.affnet_path, "affnet.pth", network);
-  if (UsesOriNet(options.method)) orinet_ = Load(FrameNetworkKind::kOriNet, options.orinet_path, "orinet.pth", network);
+  if (UsesAffNet(options.method)) affnet_ = Load(FrameNetworkKind::kAffNet, options, network);
+  if (UsesOriNet(options.method)) orinet_ = Load(FrameNetworkKind::kOriNet, options, network);
 }
 
 FrameEstimator::~FrameEstimator() = default;

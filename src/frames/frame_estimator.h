@@ -24,6 +24,7 @@
 #include "features/patch_sampler.h"
 #include "frames/frame_method.h"
 #include "network/descriptor_network.h"
+#include "network/frame_network.h"
 
 namespace geodesc {
 
@@ -33,15 +34,25 @@ constexpr double kFrameRegion = 5.192;
 
 struct FrameOptions {
   FrameMethod method = FrameMethod::kSift;
-  // The published weights (empty: DefaultFrameWeightsPath("affnet.pth" / "orinet.pth")).
+  // The networks' weights (empty: FrameWeightsPath's default for the method).
   std::string affnet_path, orinet_path;
   double region = kFrameRegion;
   AffineShapeOptions baumberg;  // FrameMethod::kBaumberg
   void Check() const;
 };
 
-// GEODESC_FRAME_WEIGHTS (a folder), else ../shared/models beside the source tree; `file` in it.
+// The published weights: GEODESC_FRAME_WEIGHTS (a folder), else ../shared/models
+// beside the source tree; `file` in it.
 std::string DefaultFrameWeightsPath(const std::string& file);
+// The project's own (the ours-* methods): GEODESC_OWN_FRAME_WEIGHTS (a folder),
+// else models/frames/ of the installed package or the source tree; `file` in it.
+std::string DefaultOwnFrameWeightsPath(const std::string& file);
+// The weights file `options` runs for `kind` (orinet.pth / affnet.pth): the
+// given path, else the method's default folder.
+std::string FrameWeightsPath(const FrameOptions& options, FrameNetworkKind kind);
+// Where that default comes from, for messages ("../shared/models; set
+// GEODESC_FRAME_WEIGHTS to its folder").
+std::string FrameWeightsHint(const FrameOptions& options);
 
 // The sampler of the frame networks' patches for `region` (raw values, 32x32).
 PatchSamplerOptions FrameNetworkSampler(double region = kFrameRegion);
@@ -49,8 +60,6 @@ PatchSamplerOptions FrameNetworkSampler(double region = kFrameRegion);
 struct FrameTimings {
   double pyramid = 0, cropping = 0, inference = 0;  // seconds of the last Estimate()
 };
-
-class FrameNetwork;
 
 class FrameEstimator {
  public:

@@ -5,8 +5,9 @@
 namespace geodesc {
 
 namespace {
-constexpr FrameMethod kAll[] = {FrameMethod::kSift,   FrameMethod::kUpright, FrameMethod::kBaumberg,
-                                FrameMethod::kOriNet, FrameMethod::kAffNet,  FrameMethod::kAffNetOriNet};
+constexpr FrameMethod kAll[] = {FrameMethod::kSift,         FrameMethod::kUpright,     FrameMethod::kBaumberg,
+                                FrameMethod::kOriNet,       FrameMethod::kAffNet,      FrameMethod::kAffNetOriNet,
+                                FrameMethod::kOursOriNet,   FrameMethod::kOursAffNet,  FrameMethod::kOurs};
 }
 
 const char* FrameMethodName(FrameMethod method) {
@@ -17,6 +18,9 @@ const char* FrameMethodName(FrameMethod method) {
     case FrameMethod::kOriNet: return "orinet";
     case FrameMethod::kAffNet: return "affnet";
     case FrameMethod::kAffNetOriNet: return "affnet+orinet";
+    case FrameMethod::kOursOriNet: return "ours-orinet";
+    case FrameMethod::kOursAffNet: return "ours-affnet";
+    case FrameMethod::kOurs: return "ours";
   }
   return "unknown";
 }
@@ -31,7 +35,7 @@ std::string FrameMethodNames() {
   return names;
 }
 
-bool IsValidFrameMethod(uint32_t value) { return value <= static_cast<uint32_t>(FrameMethod::kAffNetOriNet); }
+bool IsValidFrameMethod(uint32_t value) { return value <= static_cast<uint32_t>(FrameMethod::kOurs); }
 
 FrameMethod ParseFrameMethod(const std::string& name) {
   for (FrameMethod m : kAll)

@@ -9,6 +9,10 @@
 //   affnet         AffNet's affine shape, the detector's orientation;
 //   affnet+orinet  AffNet's shape, then OriNet's orientation in it, as their
 //                  authors apply them.
+//   ours-orinet, ours-affnet, ours
+//                  the same three with the project's own networks, trained
+//                  from SfM geometry (`geodesc train-frames`; models/frames/):
+//                  orientation alone, shape alone, shape then orientation.
 #pragma once
 
 #include <cstdint>
@@ -24,17 +28,31 @@ enum class FrameMethod : uint32_t {
   kOriNet = 3,
   kAffNet = 4,
   kAffNetOriNet = 5,
+  kOursOriNet = 6,
+  kOursAffNet = 7,
+  kOurs = 8,
 };
 
 const char* FrameMethodName(FrameMethod method);
 // Throws Error listing the methods.
 FrameMethod ParseFrameMethod(const std::string& name);
-// "sift, upright, baumberg, orinet, affnet or affnet+orinet".
+// "sift, upright, baumberg, orinet, affnet, affnet+orinet, ours-orinet, ours-affnet or ours".
 std::string FrameMethodNames();
 bool IsValidFrameMethod(uint32_t value);
 
-inline bool UsesAffNet(FrameMethod m) { return m == FrameMethod::kAffNet || m == FrameMethod::kAffNetOriNet; }
-inline bool UsesOriNet(FrameMethod m) { return m == FrameMethod::kOriNet || m == FrameMethod::kAffNetOriNet; }
+// A shape network (AffNet's architecture) / an orientation network (OriNet's).
+inline bool UsesAffNet(FrameMethod m) {
+  return m == FrameMethod::kAffNet || m == FrameMethod::kAffNetOriNet || m == FrameMethod::kOursAffNet ||
+         m == FrameMethod::kOurs;
+}
+inline bool UsesOriNet(FrameMethod m) {
+  return m == FrameMethod::kOriNet || m == FrameMethod::kAffNetOriNet || m == FrameMethod::kOursOriNet ||
+         m == FrameMethod::kOurs;
+}
+// The project's own weights (models/frames/) rather than the published ones.
+inline bool UsesOwnFrameWeights(FrameMethod m) {
+  return m == FrameMethod::kOursOriNet || m == FrameMethod::kOursAffNet || m == FrameMethod::kOurs;
+}
 // Frames other than a circle (the patch is cut on an ellipse).
 inline bool IsAffine(FrameMethod m) { return m == FrameMethod::kBaumberg || UsesAffNet(m); }
 
