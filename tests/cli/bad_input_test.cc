@@ -472,6 +472,9 @@ TEST_F(BadInput, FramesOptions) {
   ExpectError("extract --model " + P("random.gdm") + " --frames orinet --out " + P("out") + " " + P("a.png"),
               {"OriNet weights not found at " + P("none/orinet.pth")}, {P("out/a.png.gdf")},
               "GEODESC_FRAME_WEIGHTS=" + P("none"));
+  ExpectError("extract --model " + P("random.gdm") + " --frames ours --out " + P("out") + " " + P("a.png"),
+              {"AffNet weights not found at " + P("none/affnet.pth") + " (the project's own"}, {P("out/a.png.gdf")},
+              "GEODESC_OWN_FRAME_WEIGHTS=" + P("none"));
 }
 
 }  // namespace

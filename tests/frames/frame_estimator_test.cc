@@ -30,16 +30,30 @@ bool HaveWeights() {
                                                            "OriNet weights live in ../shared/models)"
 
 TEST(FrameMethod, NamesRoundTripAndUnknownNamesListTheMethods) {
-  for (const char* name : {"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet"})
+  for (const char* name : {"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
+                           "ours-affnet", "ours"})
     EXPECT_STREQ(FrameMethodName(ParseFrameMethod(name)), name);
   try {
     ParseFrameMethod("hessian");
     FAIL() << "an unknown method was accepted";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "unknown frames 'hessian' (expected sift, upright, baumberg, orinet, affnet or affnet+orinet)");
+    EXPECT_STREQ(e.what(), "unknown frames 'hessian' (expected sift, upright, baumberg, orinet, affnet, affnet+orinet, "
+                 "ours-orinet, ours-affnet or ours)");
   }
   EXPECT_TRUE(IsAffine(FrameMethod::kAffNetOriNet));
   EXPECT_FALSE(IsAffine(FrameMethod::kOriNet));
+  // The project's own networks: the same layouts, other weights.
+  EXPECT_TRUE(IsAffine(FrameMethod::kOurs) && UsesOriNet(FrameMethod::kOurs) && UsesOwnFrameWeights(FrameMethod::kOurs));
+  EXPECT_TRUE(UsesOriNet(FrameMethod::kOursOriNet) && !UsesAffNet(FrameMethod::kOursOriNet));
+  EXPECT_TRUE(UsesAffNet(FrameMethod::kOursAffNet) && !UsesOriNet(FrameMethod::kOursAffNet));
+  EXPECT_FALSE(UsesOwnFrameWeights(FrameMethod::kAffNetOriNet));
+  FrameOptions o;
+  o.method = FrameMethod::kOurs;
+  EXPECT_NE(FrameWeightsPath(o, FrameNetworkKind::kAffNet).find("frames/affnet.pth"), std::string::npos);
+  o.method = FrameMethod::kAffNet;
+  EXPECT_EQ(FrameWeightsPath(o, FrameNetworkKind::kAffNet), DefaultFrameWeightsPath("affnet.pth"));
+  o.affnet_path = "given.pth";
+  EXPECT_EQ(FrameWeightsPath(o, FrameNetworkKind::kAffNet), "given.pth");
 }
 
 TEST(FrameEstimator, MissingWeightsAreAOneLineErrorNamingTheFile) {
