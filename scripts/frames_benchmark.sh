@@ -23,7 +23,7 @@ model=()
 R=docs/results/frames
 mkdir -p "$R"
 frames=("$@")
-[ ${#frames[@]} -gt 0 ] || frames=(sift upright baumberg orinet affnet affnet+orinet)
+[ ${#frames[@]} -gt 0 ] || frames=(sift upright baumberg orinet affnet affnet+orinet ours-orinet ours-affnet ours)
 ratio=$("$bin" info "${MODEL:-models/geodesc.gdm}" --get /matching_ratio 2>/dev/null || echo 0)
 run() {  # run OUT.json COMMAND...: skip if OUT exists, report failures and go on
   local out=$1; shift

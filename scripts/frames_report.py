@@ -13,7 +13,7 @@ import os
 import re
 import sys
 
-OPTIONS = ["sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet"]
+OPTIONS = ["sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet", "ours-affnet", "ours"]
 PHOTOMETRIC = ["leuven", "ubc", "bikes", "trees"]
 
 

@@ -18,7 +18,7 @@ work=${WORK:-$here/work}
 out=docs/results/frames/validation
 mkdir -p "$out"
 frames=("$@")
-[ ${#frames[@]} -gt 0 ] || frames=(sift upright baumberg orinet affnet affnet+orinet)
+[ ${#frames[@]} -gt 0 ] || frames=(sift upright baumberg orinet affnet affnet+orinet ours-orinet ours-affnet ours)
 scenes=$("$bin" info models/geodesc.gdm --get /config/validation_scenes)
 sfm=()
 for s in $scenes; do

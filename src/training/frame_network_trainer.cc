@@ -186,7 +186,9 @@ torch::Tensor ShapeSpread(const torch::Tensor& xa, const torch::Tensor& xb, cons
 
 torch::Tensor ShapeLoss(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t,
                         const torch::Tensor& w) {
-  return ((ShapeSpread(xa, xb, t) - 2) * w).sum() / w.sum().clamp_min(1e-12);
+  // (log r)^2 = acosh(s / 2)^2, smooth at s = 2 (its slope tends to 1); kept off 2 where acosh' is 0 / 0.
+  const torch::Tensor s = ShapeSpread(xa, xb, t).clamp_min(2 + 1e-6);
+  return (torch::acosh(s / 2).pow(2) * w).sum() / w.sum().clamp_min(1e-12);
 }
 
 std::vector<double> ShapeAxisRatios(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t) {

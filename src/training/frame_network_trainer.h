@@ -19,9 +19,10 @@
 // (lower triangular, determinant 1; AffNetShape). The shaped patches are
 // related by M = A_b^-1 T A_a, which is a similarity exactly when the two
 // shapes undo T's skew: then the ellipses A A^T the two frames draw are one
-// region of the surface. Loss: M's squared axis ratio deviation,
-// |M|_F^2 / det M - 2 = r + 1/r - 2 for singular-value ratio r (det M = det T:
-// the shapes have determinant 1). The orientation is left to OriNet or SIFT.
+// region of the surface. Loss: (log r)^2 for M's singular-value ratio r, from
+// s = |M|_F^2 / det M = r + 1/r (det M = det T: the shapes have determinant
+// 1), log r = acosh(s / 2); the log keeps pairs whose planes are off (r large)
+// from outweighing the rest. The orientation is left to OriNet or SIFT.
 #pragma once
 
 #include <torch/torch.h>
@@ -87,7 +88,7 @@ std::vector<double> OrientationErrorsDegrees(const torch::Tensor& ya, const torc
 torch::Tensor AffNetShapeTensor(const torch::Tensor& x);
 // M = A_b^-1 T A_a per pair for AffNet outputs xa, xb (N x 3) and T (N x 4, row-major).
 torch::Tensor ShapeResidual(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t);
-// Per pair |M|_F^2 / det M - 2 (the header), weighted by w and divided by w's sum.
+// Per pair (log r)^2 (the header), weighted by w and divided by w's sum.
 torch::Tensor ShapeLoss(const torch::Tensor& xa, const torch::Tensor& xb, const torch::Tensor& t,
                         const torch::Tensor& w);
 // M's singular-value ratio per pair (1: the shapes undo T's skew).

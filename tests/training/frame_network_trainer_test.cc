@@ -218,7 +218,7 @@ TEST(ShapeLoss, ZeroWhenTheShapesUndoTheSkewAndGrowsWithTheAxisRatio) {
     const Eigen::Matrix2d m = Rows(ShapeResidual(xa, xb, tt), 0);
     EXPECT_LT((m - eb.inverse() * t * ea).norm(), 1e-5);
     const double loss = ShapeLoss(xa, xb, tt, w).item<double>();
-    EXPECT_NEAR(loss, stretch * stretch + 1 / (stretch * stretch) - 2, 1e-4);
+    EXPECT_NEAR(loss, std::pow(std::log(stretch * stretch), 2), stretch == 1 ? 1e-5 : 1e-4);
     EXPECT_NEAR(ShapeAxisRatios(xa, xb, tt)[0], stretch * stretch, 1e-3);
     EXPECT_GT(loss, previous);
     previous = loss;
@@ -311,7 +311,7 @@ TEST(ShapeTraining, ReducesTheHeldOutResidualAxisRatio) {
   std::printf("[ shape    ] held-out median axis ratio: circles %.3f, untrained %.3f, trained %.3f\n",
               r.untrained_reference, r.initial_validation, r.validation);
   EXPECT_GT(r.untrained_reference, 1.3);
-  // Measured: circles 1.91, trained 1.30.
+  // Measured: circles 1.91, trained 1.17.
   EXPECT_LT(r.validation - 1, 0.5 * (r.untrained_reference - 1));
   EXPECT_TRUE(std::filesystem::exists(dir / "run/affnet.pth"));
   FrameOptions frames;
