@@ -1,5 +1,6 @@
 #include "network/torch_state_dict.h"
 
+#include <Eigen/Core>
 #include <cstring>
 #include <deque>
 #include <unordered_map>
@@ -406,7 +407,9 @@ StateDict ParseLegacyTorchStateDict(const uint8_t* data, size_t size, const std:
     Check(s->second.second == t.storage_size, name + ": '" + key + "': storage size disagrees with its data");
     // Only float tensors are returned (others, e.g. BatchNorm's
     // num_batches_tracked, are left out).
-    if (t.storage_type != "torch.FloatStorage" && t.storage_type != "torch.DoubleStorage") continue;
+    if (t.storage_type != "torch.FloatStorage" && t.storage_type != "torch.DoubleStorage" &&
+        t.storage_type != "torch.HalfStorage")
+      continue;
     // Within its storage, and no more elements than the storage holds (a
     // state dict's tensors do not overlap themselves): this bounds what a
     // small malformed file can make us allocate.
@@ -434,6 +437,10 @@ StateDict ParseLegacyTorchStateDict(const uint8_t* data, size_t size, const std:
       const uint8_t* p = s->second.first + static_cast<size_t>(at) * element;
       if (element == 4) {
         std::memcpy(&out_t.values[static_cast<size_t>(n)], p, 4);
+      } else if (element == 2) {  // HalfStorage (BFloat16Storage was left out above)
+        uint16_t bits;
+        std::memcpy(&bits, p, 2);
+        out_t.values[static_cast<size_t>(n)] = static_cast<float>(Eigen::numext::bit_cast<Eigen::half>(bits));
       } else {
         double v;
         std::memcpy(&v, p, 8);
@@ -489,7 +496,7 @@ class PickleWriter {
 
 }  // namespace
 
-std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors) {
+std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors, bool half) {
   PickleWriter w;
   w.Proto();
   w.Op(0x8a);
@@ -520,7 +527,7 @@ std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors) {
     w.Op('(');
     w.Op('(');
     w.Str("storage");
-    w.Global("torch", "FloatStorage");
+    w.Global("torch", half ? "HalfStorage" : "FloatStorage");
     w.Str(std::to_string(key++));
     w.Str("cpu");
     w.Int(static_cast<int32_t>(t.values.size()));
@@ -550,7 +557,14 @@ std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors) {
   for (const auto& [name, t] : tensors) {
     const int64_t n = static_cast<int64_t>(t.values.size());
     w.Raw(&n, 8);
-    w.Raw(t.values.data(), t.values.size() * 4);
+    if (!half) {
+      w.Raw(t.values.data(), t.values.size() * 4);
+      continue;
+    }
+    for (float v : t.values) {
+      const uint16_t bits = Eigen::numext::bit_cast<uint16_t>(Eigen::half(v));
+      w.Raw(&bits, 2);
+    }
   }
   return w.bytes;
 }

@@ -34,8 +34,9 @@ bool IsLegacyTorchFile(const uint8_t* data, size_t size);
 // unsupported.
 StateDict ParseLegacyTorchStateDict(const uint8_t* data, size_t size, const std::string& name);
 
-// The same format, written: for tests and fuzz seeds (contiguous float32
-// tensors, keys in map order).
-std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors);
+// The same format, written (contiguous tensors, keys in map order): float32,
+// or float16 with `half` (torch.HalfStorage; the reader widens it to float),
+// for weights committed at half the size.
+std::vector<uint8_t> LegacyTorchStateDictBytes(const StateDict& tensors, bool half = false);
 
 }  // namespace geodesc

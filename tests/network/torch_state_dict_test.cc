@@ -35,6 +35,23 @@ TEST(LegacyTorchFile, RoundTripsThroughOurWriter) {
   }
 }
 
+// Half-precision files (torch.HalfStorage) read back to within float16's rounding, at half the size.
+TEST(LegacyTorchFile, HalfPrecisionRoundTrips) {
+  StateDict d = Small();
+  d["a.weight"].values = {1.0f / 3, -2.71828f, 1e-3f, 65000.0f, 0.0f, -0.1f};
+  const std::vector<uint8_t> full = LegacyTorchStateDictBytes(d), half = LegacyTorchStateDictBytes(d, true);
+  // 2 bytes fewer a value, and "HalfStorage" is a letter shorter than "FloatStorage" (3 tensors).
+  EXPECT_EQ(full.size() - half.size(), 2u * (6 + 2 + 1) + 3u);
+  const StateDict back = ParseLegacyTorchStateDict(half.data(), half.size(), "half");
+  ASSERT_EQ(back.size(), 3u);
+  for (const auto& [name, t] : d) {
+    ASSERT_EQ(back.at(name).shape, t.shape) << name;
+    for (size_t i = 0; i < t.values.size(); ++i)
+      EXPECT_NEAR(back.at(name).values[i], t.values[i], std::abs(t.values[i]) * 1e-3 + 1e-7) << name << " " << i;
+  }
+  EXPECT_NE(back.at("a.weight").values[0], d.at("a.weight").values[0]);  // rounded: it really is float16
+}
+
 TEST(LegacyTorchFile, DamagedFilesAreOneLineErrors) {
   const std::vector<uint8_t> bytes = LegacyTorchStateDictBytes(Small());
   for (size_t n = 0; n < bytes.size(); ++n) {  // every truncation
