@@ -122,9 +122,10 @@ geodesc_unity(geodesc_cli)
 # tcmalloc last: libtorch re-faults freed activations with glibc malloc (reference §5).
 target_link_libraries(geodesc_cli PRIVATE geodesc CLI11::CLI11 ${TCMALLOC_LIB})
 install(TARGETS geodesc_cli RUNTIME DESTINATION bin)
-# The model files, their PCA side files (--dims) and their card; not the training state kept beside them.
-install(DIRECTORY models/ DESTINATION share/geodesc/models FILES_MATCHING PATTERN "*.gdm" PATTERN "*.gdv" PATTERN "*.pca" PATTERN "README.md"
-        PATTERN training-state EXCLUDE)
+# The model files, their PCA side files (--dims), the project's frame networks (frames/*.pth) and their cards;
+# not the training state kept beside them.
+install(DIRECTORY models/ DESTINATION share/geodesc/models FILES_MATCHING PATTERN "*.gdm" PATTERN "*.gdv" PATTERN "*.pca"
+        PATTERN "*.pth" PATTERN "README.md" PATTERN training-state EXCLUDE)
 # The libraries, public headers and CMake package config (find_package(geodesc)).
 include(cmake/geodesc_install.cmake)
 
