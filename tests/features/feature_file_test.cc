@@ -106,7 +106,7 @@ TEST_F(FeatureFileTest, CarriesHowThePatchesWereDescribed) {
   rewrite(odd);
   EXPECT_THROW(ReadFeatureFile(path), Error);
   odd = bytes;
-  odd[48] = 6;  // a frame method this build does not know
+  odd[48] = 9;  // a frame method this build does not know
   rewrite(odd);
   EXPECT_THROW(ReadFeatureFile(path), Error);
 }
@@ -211,8 +211,9 @@ void SetShape(Keypoint* kp, double e, double t) {
   kp->shape_yy = static_cast<float>(s * s * e + c * c / e);
 }
 
-constexpr FrameMethod kAllFrameMethods[] = {FrameMethod::kSift,   FrameMethod::kUpright, FrameMethod::kBaumberg,
-                                            FrameMethod::kOriNet, FrameMethod::kAffNet,  FrameMethod::kAffNetOriNet};
+constexpr FrameMethod kAllFrameMethods[] = {FrameMethod::kSift,       FrameMethod::kUpright,    FrameMethod::kBaumberg,
+                                            FrameMethod::kOriNet,     FrameMethod::kAffNet,     FrameMethod::kAffNetOriNet,
+                                            FrameMethod::kOursOriNet, FrameMethod::kOursAffNet, FrameMethod::kOurs};
 
 // Version 2 keeps each keypoint's whole affine frame, and every frame
 // method, bit for bit.
@@ -330,7 +331,7 @@ TEST_F(FeatureFileTest, UnknownFrameMethodIsAOneLineError) {
   const std::string path = dir_ + "/a.gdf";
   WriteFeatureFile(path, Sample(false));
   const std::vector<uint8_t> bytes = ReadFileBytes(path);
-  for (uint32_t bad : {6u, 0xffffffffu}) {
+  for (uint32_t bad : {9u, 0xffffffffu}) {
     std::vector<uint8_t> b = bytes;
     std::memcpy(b.data() + 48, &bad, 4);
     Reseal(&b);
