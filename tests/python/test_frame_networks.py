@@ -71,6 +71,28 @@ def test_outputs_match_the_reference_architecture(kind):
     assert np.abs(expected).max() > 0.05  # the outputs are not trivially zero
 
 
+OWN = os.path.join(os.path.dirname(__file__), "..", "..", "models", "frames")
+
+
+@pytest.mark.parametrize("kind", ["affnet", "orinet"])
+def test_the_projects_own_fp16_networks_match_the_reference_architecture(kind):
+    """models/frames/ (float16, as train-frames' state dict): torch.load reads them, and the frame stage widens
+    them to the same network."""
+    path = os.path.join(OWN, kind + ".pth")
+    state = torch.load(path, map_location="cpu")
+    assert all(v.dtype == torch.float16 for v in state.values())
+    net = FrameNetFast(3, 0) if kind == "affnet" else FrameNetFast(2, 1)
+    loaded = net.load_state_dict({k: v.float() for k, v in state.items()}, strict=False)
+    assert not loaded.unexpected_keys and all("num_batches_tracked" in k for k in loaded.missing_keys)
+    net.eval()
+    patches = fixed_patches()
+    with torch.no_grad():
+        expected = net(torch.from_numpy(patches)[:, None]).numpy()
+    ours = geodesc.FrameNetwork(kind, path, precision="fp32").run(patches)
+    np.testing.assert_allclose(ours, expected, atol=2e-5, rtol=0)
+    assert np.abs(expected).max() > 0.05
+
+
 def test_affnet_shapes_are_the_authors_up_is_up_frames():
     net = geodesc.FrameNetwork("affnet", weights("affnet"), precision="fp32")
     x = net.run(fixed_patches()).astype(np.float64)
