@@ -13,6 +13,7 @@
 #include "describe/patch_describer.h"
 #include "describe/quantize.h"
 #include "features/patch_sampler.h"
+#include "network/frame_network.h"
 #include "util/error.h"
 
 namespace geodesc::python {

@@ -24,13 +24,15 @@
 #include "features/patch_sampler.h"
 #include "frames/frame_method.h"
 #include "network/descriptor_network.h"
-#include "network/frame_network.h"
 
 namespace geodesc {
 
 // The authors' measurement region (SparseImgRepresenter's mrSize): the
 // networks' patch spans +-kFrameRegion sigma.
 constexpr double kFrameRegion = 5.192;
+
+enum class FrameNetworkKind;  // network/frame_network.h
+class FrameNetwork;
 
 struct FrameOptions {
   FrameMethod method = FrameMethod::kSift;

@@ -14,6 +14,7 @@
 #include "describe/feature_extractor.h"
 #include "features/patch_sampler.h"
 #include "features/sift_detector.h"
+#include "network/frame_network.h"
 #include "support/test_images.h"
 #include "util/error.h"
 
