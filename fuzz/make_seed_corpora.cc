@@ -123,6 +123,7 @@ void SceneSeeds(const std::string& tmp) {
                 {{0, 0, 0, 0}, {3, 0, 0, 3}, 0}};
   g.crop_size = 8;
   g.crop_span = 1.4142135623730951;
+  g.crop_blur = 0.25;
   WriteSceneDataset(tmp + "/scene2", g, pixels, std::vector<uint8_t>(3 * 8 * 8, 17));
   SeedFile("scene_index", "index-v2.bin", tmp + "/scene2/index.bin");
   SeedFile("patch_file", "crops.bin", tmp + "/scene2/crops.bin");
