@@ -97,7 +97,9 @@ TEST(HPatchesCli, MakeThenEvaluateSift) {
   const nlohmann::json d = EvaluateToJson(hp, dir / "d.json");
   EXPECT_EQ(d["name"], "geodesc-blurred");
   EXPECT_EQ(d["input_blur"], b["input_blur"]);
-  EXPECT_EQ(d["mean"], b["mean"]);
+  // The same run twice: equal to the last bits of a double (the mean's summation order may differ).
+  for (const char* task : {"matching", "retrieval", "verification"})
+    EXPECT_NEAR(d["mean"][task].get<double>(), b["mean"][task].get<double>(), 1e-12) << task;
   const nlohmann::json n = EvaluateToJson(hp + " --no-input-blur", dir / "n.json");
   EXPECT_EQ(n["name"], "geodesc");
   EXPECT_EQ(n["input_blur"].get<double>(), 0.0);
