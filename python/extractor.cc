@@ -43,7 +43,7 @@ class Extractor {
     Check(!(upright && affine_shape), "upright and affine_shape are two frames values; give one");
     if (upright || affine_shape) {
       const FrameMethod alias = upright ? FrameMethod::kUpright : FrameMethod::kBaumberg;
-      Check(o.frames.method == FrameMethod::kSift || o.frames.method == alias,
+      Check(o.frames.method == FrameMethod::kDefault || o.frames.method == alias,
             std::string(upright ? "upright" : "affine_shape") + "=True is frames=\"" + FrameMethodName(alias) +
                 "\", and frames=\"" + frames + "\" was given");
       o.frames.method = alias;
@@ -58,11 +58,13 @@ class Extractor {
       WithFileErrors([&] { ReadModelFile(path); });
     }
     // Missing frame network weights are a missing file too.
-    for (auto [uses, kind] : {std::pair{UsesAffNet(o.frames.method), FrameNetworkKind::kAffNet},
-                              std::pair{UsesOriNet(o.frames.method), FrameNetworkKind::kOriNet}}) {
-      const std::string path = FrameWeightsPath(o.frames, kind);
+    FrameOptions frames_run = o.frames;
+    frames_run.method = ResolvedFrameMethod(o);
+    for (auto [uses, kind] : {std::pair{UsesAffNet(frames_run.method), FrameNetworkKind::kAffNet},
+                              std::pair{UsesOriNet(frames_run.method), FrameNetworkKind::kOriNet}}) {
+      const std::string path = FrameWeightsPath(frames_run, kind);
       if (uses && !std::filesystem::is_regular_file(path))
-        throw FileError(path + ": frame network weights not found (" + FrameWeightsHint(o.frames) + ")");
+        throw FileError(path + ": frame network weights not found (" + FrameWeightsHint(frames_run) + ")");
     }
     py::gil_scoped_release release;
     extractor_ = std::make_unique<FeatureExtractor>(o);
@@ -137,7 +139,7 @@ patches, the GeoDesc network (the same code and defaults as `geodesc extract`).
 Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
           quantize=False, descriptor="geodesc", upright=False, batch_size=512,
           dims=0, pca=None, view_synthesis=False, view_keypoints=2048,
-          affine_shape=False, domain_pooling=1, pooling_step=0.25, frames="sift")
+          affine_shape=False, domain_pooling=1, pooling_step=0.25, frames="default")
   model          path of a .gdm model file; None: the shipped models/geodesc.gdm
                  (or $GEODESC_MODEL). With descriptor="tfeat": TFeat's weights.
   max_keypoints  keypoint budget, largest first (0: none, -1: all)
@@ -153,7 +155,9 @@ Extractor(model=None, max_keypoints=8192, device="auto", precision="auto",
                  and add their keypoints, mapped back into the image, less duplicates
                  of those already there; several times slower
   view_keypoints the keypoint budget of each synthetic view
-  frames         each keypoint's patch frame (`geodesc extract --frames`): "sift" (its
+  frames         each keypoint's patch frame (`geodesc extract --frames`): "default"
+                 ("ours-affnet" for geodesc, chosen on the validation scenes; "sift"
+                 for the other descriptors), "sift" (its
                  orientation), "upright", "baumberg" (affine shape iteration), "orinet",
                  "affnet" (AffNet's shape, SIFT's orientation), "affnet+orinet" (the
                  published weights, from $GEODESC_FRAME_WEIGHTS or ../shared/models), or
@@ -176,7 +180,7 @@ Calls release the GIL; one call at a time runs per Extractor.
            py::arg("upright") = false, py::arg("batch_size") = 512, py::arg("dims") = 0,
            py::arg("pca") = py::none(), py::arg("view_synthesis") = false, py::arg("view_keypoints") = 2048,
            py::arg("affine_shape") = false, py::arg("domain_pooling") = 1, py::arg("pooling_step") = DomainPoolingOptions{}.step_log2,
-           py::arg("frames") = "sift")
+           py::arg("frames") = "default")
       .def("extract", &Extractor::Extract, py::arg("image"), R"doc(
 Detects and describes an image.
 

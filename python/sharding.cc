@@ -27,11 +27,13 @@ Shard ShardFrom(int index, int count) {
 
 py::dict ExtractShard(const std::string& images, const std::string& out, int index, int count,
                       const std::optional<std::string>& model, int max_keypoints, const std::string& descriptor,
-                      const std::string& device, const std::string& precision, int threads) {
+                      const std::string& device, const std::string& precision, int threads,
+                      const std::string& frames) {
   LimitProcessThreads(threads);
   FeatureDirectoryOptions o;
   o.extraction.network.threads = threads;
   o.extraction.kind = ParseDescriptorKind(descriptor);
+  o.extraction.frames.method = ParseFrameMethod(frames);
   o.extraction.model_path = model.value_or("");
   o.extraction.detector.max_keypoints = max_keypoints;
   o.extraction.network.device = ParseDevice(device);
@@ -115,11 +117,13 @@ py::dict ColmapMerge(const std::string& database, const std::string& images, con
 void RegisterSharding(py::module_& m) {
   m.def("extract_shard", &ExtractShard, py::arg("images"), py::arg("out"), py::arg("index") = 0,
         py::arg("count") = 1, py::arg("model") = py::none(), py::arg("max_keypoints") = 8192,
-        py::arg("descriptor") = "geodesc", py::arg("device") = "auto", py::arg("precision") = "auto", py::arg("threads") = 0, R"doc(
+        py::arg("descriptor") = "geodesc", py::arg("device") = "auto", py::arg("precision") = "auto", py::arg("threads") = 0,
+        py::arg("frames") = "default", R"doc(
 `geodesc extract --images IMAGES --out OUT --shard INDEX/COUNT`: extracts the
 images i with i % count == index of the sorted folder into OUT/<name>.gdf,
 keeping valid files made by the same descriptor and model; threads > 0 caps
-this process's threads (one per Dask worker thread). Returns a dict
+this process's threads (one per Dask worker thread); frames as
+Extractor(frames=...) (for a reconstruction, "sift", as colmap_export's). Returns a dict
 of counts (assigned, extracted, kept, replaced, keypoints, seconds).
 )doc");
   m.def("match_pairs_shard", &MatchPairsShard, py::arg("features"), py::arg("out"), py::arg("index") = 0,

@@ -77,6 +77,29 @@ def main(argv):
                 photo = ", ".join(f"{d[s]:+.1f}" for s in PHOTOMETRIC if s in d)
         g = [str(graf[k]["correct"]) if graf[k] else "" for k in range(2, 7)]
         out.append(f"| {f} | {ms} | {rec} | {worst} | {photo} | " + " | ".join(g) + " |")
+    sfm_rows = []
+    for scene in ("fountain-P11", "herzjesu-P8"):
+        sift_descriptor = load(os.path.join(R, f"sfm-{scene}-sift-descriptor.json"))
+        for f in ["SIFT descriptor"] + OPTIONS:
+            r = sift_descriptor if f == "SIFT descriptor" else load(os.path.join(R, f"sfm-{scene}-{tag(f)}.json"))
+            if r:
+                sfm_rows.append((scene, f, r, sift_descriptor))
+    if sfm_rows:
+        out += ["", "## SfM (Fountain, Herzjesu)", "",
+                "`geodesc eval sfm --frames F` (the paper's protocol: 8,192 keypoints, mutual nearest neighbours, no "
+                "ratio test, COLMAP's verification and mapper, one mapping run); points against the SIFT descriptor "
+                "through the same path (`--descriptor sift`, its own frames); cameras against the ground truth "
+                "(centres aligned by a least-squares similarity).", "",
+                "| scene | frames | registered | points | x SIFT descriptor | observations | median rotation error deg "
+                "| median position error m |",
+                "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+        for scene, f, r, base_r in sfm_rows:
+            ratio = f"{r['sparse_points'] / base_r['sparse_points']:.2f}" if base_r else ""
+            ca = r.get("camera_accuracy") or {}
+            rot = f"{ca['median_rotation_error_deg']:.3f}" if "median_rotation_error_deg" in ca else ""
+            pos = f"{ca['median_position_error']:.4f}" if "median_position_error" in ca else ""
+            out.append(f"| {scene} | {f} | {r['registered_images']}/{r['images']} | {r['sparse_points']:,} | {ratio} | "
+                       f"{r['observations']:,} | {rot} | {pos} |")
     out += ["", "## The frame oracle", "",
             "`scripts/frame_oracle.py --frames F`: the Oxford matching score (mutual nearest neighbours, no ratio) "
             "with each option's detected frames, then with the true partners' frames replaced by the frame the "

@@ -158,7 +158,8 @@ void RegisterSpeed(CLI::App* bench) {
     std::vector<double> ceiling, ceiling_blas, ceiling_bf16;
     std::string colmap_note;
     // The frame stage's network methods, where their weights are present, in
-    // the precision of the extraction total.
+    // the precision of the extraction total: the default first (the project's
+    // own weights, always shipped), then the published networks.
     struct FrameVariant {
       FrameMethod method;
       std::unique_ptr<FrameEstimator> estimator;
@@ -166,7 +167,8 @@ void RegisterSpeed(CLI::App* bench) {
     };
     std::vector<FrameVariant> frame_variants;
     std::string frames_skipped;
-    for (FrameMethod m : {FrameMethod::kOriNet, FrameMethod::kAffNet, FrameMethod::kAffNetOriNet}) {
+    const FrameMethod default_frames = DefaultFrameMethod(DescriptorKind::kGeoDesc);
+    for (FrameMethod m : {default_frames, FrameMethod::kOriNet, FrameMethod::kAffNet, FrameMethod::kAffNetOriNet}) {
       FrameOptions fo;
       fo.method = m;
       try {
@@ -264,13 +266,13 @@ void RegisterSpeed(CLI::App* bench) {
     const double infer = Median(variants[chosen].seconds);
     const double total = detect + pyramid + crop + infer;
     std::printf("  matching %zux%zu mutual+ratio %6.1f ms\n", n, n, match * 1e3);
-    std::printf("  GeoDesc extraction total (%s) %8.1f ms  (network %.0f%%)\n", variants[chosen].name.c_str(),
-                total * 1e3, 100 * infer / total);
+    std::printf("  GeoDesc extraction total (%s) %8.1f ms  (network %.0f%%; SIFT's frames, no frame stage)\n",
+                variants[chosen].name.c_str(), total * 1e3, 100 * infer / total);
     for (const FrameVariant& f : frame_variants) {
       const double t = Median(f.seconds);
-      std::printf("  frame stage --frames %-14s %8.1f ms  (networks %.1f ms, %s) -> +%.0f%% of the extraction total\n",
+      std::printf("  frame stage --frames %-14s %8.1f ms  (networks %.1f ms, %s) -> +%.0f%% of the extraction total%s\n",
                   FrameMethodName(f.method), t * 1e3, Median(f.inference) * 1e3, f.estimator->backend_name().c_str(),
-                  100 * t / total);
+                  100 * t / total, f.method == default_frames ? " (the default)" : "");
     }
     if (!frames_skipped.empty()) std::printf("  frame stage not measured: %s\n", frames_skipped.c_str());
     const double sift_total = Median(t_sift_total), sift_desc = Median(t_sift_desc);

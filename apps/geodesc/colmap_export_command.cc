@@ -24,6 +24,7 @@ void RegisterColmapExport(CLI::App& app) {
     bool overwrite = false;
   };
   auto args = std::make_shared<Args>();
+  args->flags.frames = FrameMethodName(ColmapExportOptions{}.extraction.frames.method);
   CLI::App* cmd = app.add_subcommand(
       "colmap-export", "Extract features, match every pair and write a COLMAP 3.8 database (then optionally map)");
   args->flags.Add(cmd, false);

@@ -27,6 +27,7 @@ void RegisterEvalSfm(CLI::App* eval) {
     int mapping_runs = 1;
   };
   auto args = std::make_shared<Args>();
+  args->flags.frames = FrameMethodName(SfmBenchmarkOptions{}.export_options.extraction.frames.method);
   CLI::App* cmd = eval->add_subcommand(
       "sfm", "ETH SfM benchmark (paper §4.3): match, colmap mapper, model statistics and camera accuracy");
   args->flags.Add(cmd);  // --quantize: match the uint8 descriptors (de-quantised) that go into the database

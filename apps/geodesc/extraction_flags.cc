@@ -26,15 +26,17 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "SIFT contrast threshold as OpenCV takes it (divided by 3 layers: 0.0067 is the reference's, "
                   "0.02 COLMAP's peak threshold)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd->add_option("--frames", frames,
-                  "each keypoint's patch frame: sift (its orientation, a circle) | upright (angle 0) | baumberg "
+  frames_given = cmd->add_option("--frames", frames,
+                  "each keypoint's patch frame: default (ours-affnet for geodesc, chosen on the validation scenes; "
+                  "sift for the other descriptors; the commands that feed a reconstruction default to sift, chosen "
+                  "by camera accuracy) | sift (its orientation, a circle) | upright (angle 0) | baumberg "
                   "(Baumberg's affine shape iteration, as COLMAP's estimate_affine_shape) | orinet (OriNet's "
                   "orientation) | affnet (AffNet's affine shape, SIFT's orientation) | affnet+orinet (both, as their "
                   "authors apply them), the published weights from GEODESC_FRAME_WEIGHTS or ../shared/models | "
                   "ours-orinet, ours-affnet, ours (the same with the project's own networks, trained from SfM "
                   "geometry: models/frames/ or GEODESC_OWN_FRAME_WEIGHTS); other than sift and upright: geodesc, "
                   "tfeat (docs/FRAMES.md)")
-      ->check(CLI::IsMember({"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
+      ->check(CLI::IsMember({"default", "sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
                              "ours-affnet", "ours"}))
       ->capture_default_str();
   cmd->add_flag("--upright", upright, "the same as --frames upright");
@@ -100,7 +102,7 @@ ExtractionOptions ExtractionFlags::ToOptions() const {
   for (auto [alias, given, method] : {std::tuple{"--upright", upright, FrameMethod::kUpright},
                                       std::tuple{"--affine-shape", affine_shape, FrameMethod::kBaumberg}}) {
     if (!given) continue;
-    Check(o.frames.method == FrameMethod::kSift || o.frames.method == method,
+    Check(frames_given == nullptr || frames_given->count() == 0 || o.frames.method == method,
           std::string(alias) + " is --frames " + FrameMethodName(method) + ", and --frames " + frames + " was given");
     o.frames.method = method;
   }

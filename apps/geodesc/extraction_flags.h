@@ -23,7 +23,8 @@ struct ExtractionFlags {
   int max_keypoints = 8192;
   std::string keep_by = "scale";  // the budget's selection: scale | response
   double contrast_threshold = SiftDetectorOptions{}.contrast_threshold;
-  std::string frames = "sift";  // frames/frame_method.h
+  std::string frames = "default";  // frames/frame_method.h; a command may set its own default first
+  CLI::Option* frames_given = nullptr;  // --frames, to tell a given value from the default
   bool upright = false;         // --upright: --frames upright
   bool affine_shape = false;    // --affine-shape: --frames baumberg
   int domain_pooling = 1;  // windows a descriptor is pooled over (1: off)

@@ -24,6 +24,7 @@ void RegisterReconstruct(CLI::App& app) {
   const ReconstructionPathOptions defaults = ReconstructionPathDefaults();
   args->flags.contrast_threshold = defaults.export_options.extraction.detector.contrast_threshold;
   args->flags.max_keypoints = defaults.export_options.extraction.detector.max_keypoints;
+  args->flags.frames = FrameMethodName(defaults.export_options.extraction.frames.method);
   args->reconstruction.pair_verification.gate = defaults.export_options.verification.gate.enabled;
   args->reconstruction.pair_verification.guided = defaults.export_options.verification.guided;
   args->reconstruction.refine = defaults.reconstruction.refine;

@@ -33,8 +33,8 @@ def _match(features, out, index, count, pairs, ratio, min_matches):
 def extract(client, images, features, shards, **options):
     """Extracts every image of the folder `images` into `features` (one
     <name>.gdf per image) in `shards` tasks; `options` are extract_shard's
-    (model, max_keypoints, descriptor, device, precision, threads: default 1,
-    one core per task). Returns the
+    (model, max_keypoints, descriptor, device, precision, frames, threads:
+    default 1, one core per task). Returns the
     per-shard result dicts."""
     futures = [client.submit(_extract, images, features, k, shards, options, pure=False) for k in range(shards)]
     return client.gather(futures)
@@ -54,9 +54,12 @@ def colmap_database(client, images, work, shards=None, pairs="exhaustive", ratio
                     single_camera=False, **options):
     """The whole chain: extraction and matching over the cluster, then the
     merge into work/database.db (on the client's machine). `shards` defaults
-    to the number of worker threads. Returns a dict with each step's results."""
+    to the number of worker threads. Returns a dict with each step's results.
+    The features keep SIFT's frames unless `frames` is given, as colmap_export
+    and `geodesc reconstruct` do (chosen by camera accuracy)."""
     if shards is None:
         shards = max(1, sum(client.nthreads().values()))
+    options = {"frames": "sift", **options}
     features = os.path.join(work, "features")
     extracted = extract(client, images, features, shards, **options)
     match_files, matched = match(client, features, os.path.join(work, "matches"), shards, pairs, ratio,

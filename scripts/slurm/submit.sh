@@ -5,17 +5,24 @@
 #   usage: scripts/slurm/submit.sh IMAGES WORK [EXTRACT_SHARDS] [MATCH_SHARDS] [PAIRS]
 #     WORK gets features/, matches/, database.db and sparse/ (SPARSE=0: no mapper).
 #   env: GEODESC_BIN (default: geodesc on PATH), SBATCH_FLAGS (e.g. "--partition=cpu
-#        --time=2:00:00"), EXTRACT_FLAGS / MATCH_FLAGS (passed to extract / match-pairs)
+#        --time=2:00:00"), EXTRACT_FLAGS / MATCH_FLAGS (passed to extract / match-pairs;
+#        the chain feeds a reconstruction, so extract gets --frames sift, as colmap-export's
+#        default, unless EXTRACT_FLAGS chooses the frames)
 set -euo pipefail
 [ $# -ge 2 ] || { echo "usage: $0 IMAGES WORK [EXTRACT_SHARDS] [MATCH_SHARDS] [PAIRS]" >&2; exit 2; }
 here=$(cd "$(dirname "$0")" && pwd)
 images=$(cd "$1" && pwd) work=$2 n_extract=${3:-8} n_match=${4:-8} pairs=${5:-exhaustive}
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
+extract_flags=${EXTRACT_FLAGS:-}
+case " $extract_flags " in
+  *--frames*|*--upright*|*--affine-shape*) ;;
+  *) extract_flags="--frames sift $extract_flags" ;;
+esac
 # shellcheck disable=SC2086  # the flag lists are words by design
 {
   extract=$(sbatch --parsable ${SBATCH_FLAGS:-} --array=0-$((n_extract - 1)) --output="$work/extract-%a.log" \
-    "$here/extract.sbatch" "$images" "$work/features" ${EXTRACT_FLAGS:-})
+    "$here/extract.sbatch" "$images" "$work/features" $extract_flags)
   match=$(sbatch --parsable ${SBATCH_FLAGS:-} --dependency=afterok:"$extract" --array=0-$((n_match - 1)) \
     --output="$work/match-%a.log" "$here/match.sbatch" "$work/features" "$pairs" "$work/matches" ${MATCH_FLAGS:-})
   merge=$(sbatch --parsable ${SBATCH_FLAGS:-} --dependency=afterok:"$match" --output="$work/merge.log" \

@@ -34,9 +34,14 @@ void ExtractionOptions::Check() const {
                      "frames");
 }
 
+FrameMethod DefaultFrameMethod(DescriptorKind kind) {
+  return kind == DescriptorKind::kGeoDesc ? FrameMethod::kOursAffNet : FrameMethod::kSift;
+}
+
 FrameMethod ResolvedFrameMethod(const ExtractionOptions& options) {
-  if (options.frames.method == FrameMethod::kSift && options.detector.upright) return FrameMethod::kUpright;
-  return options.frames.method;
+  const FrameMethod m = options.frames.method;
+  if ((m == FrameMethod::kSift || m == FrameMethod::kDefault) && options.detector.upright) return FrameMethod::kUpright;
+  return m == FrameMethod::kDefault ? DefaultFrameMethod(options.kind) : m;
 }
 
 DescriptorPca LoadModelPca(const std::string& pca_path, const std::string& model_path, const ModelFile& model) {

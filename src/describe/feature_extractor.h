@@ -43,8 +43,8 @@ struct ExtractionOptions {
   // GeoDesc and TFeat only): how each keypoint's patch frame is chosen. upright
   // and the OriNet methods detect upright keypoints (SIFT's several
   // orientations at one point would become one frame). detector.upright with
-  // frames sift means upright.
-  FrameOptions frames;
+  // frames sift means upright. kDefault (the default): DefaultFrameMethod(kind).
+  FrameOptions frames{FrameMethod::kDefault};
   // Domain-size pooling (describe/domain_pooling.h; GeoDesc and TFeat): each
   // descriptor the renormalised mean over pooling.sizes windows. Off (1) by
   // default: it costs that many times the network's work.
@@ -55,12 +55,18 @@ struct ExtractionOptions {
   void Check() const;
 };
 
+// The frames `kind` gets by default, chosen on the validation scenes' real
+// pairs by correct matches at SIFT's precision (scripts/frames_validation.sh,
+// docs/FRAMES.md): ours-affnet for the GeoDesc model; sift for TFeat (not
+// measured with other frames) and for the SIFT descriptors (they take only their own).
+FrameMethod DefaultFrameMethod(DescriptorKind kind);
+// options.frames.method with kDefault resolved for options.kind, and
+// detector.upright (with sift or the default) as upright.
+FrameMethod ResolvedFrameMethod(const ExtractionOptions& options);
+
 // The description settings of the features extracted with `options`
 // (FeatureSet::description): the defaults for the SIFT kinds, apart from upright frames.
 DescriptionSettings DescriptionOf(const ExtractionOptions& options);
-
-// The frame method `options` runs (detector.upright with sift frames is upright).
-FrameMethod ResolvedFrameMethod(const ExtractionOptions& options);
 
 // Per-stage wall times of the last Extract() call, seconds.
 struct ExtractionTimings {

@@ -3,13 +3,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <unistd.h>
 #include <vector>
 
 #include "features/patch_sampler.h"
 #include "image/scale_space.h"
 #include "network/frame_network.h"
 #include "util/error.h"
+#include "util/shipped_files.h"
 #include "util/timer.h"
 
 namespace geodesc {
@@ -32,20 +32,12 @@ std::string DefaultFrameWeightsPath(const std::string& file) {
 
 std::string DefaultOwnFrameWeightsPath(const std::string& file) {
   if (const char* env = std::getenv("GEODESC_OWN_FRAME_WEIGHTS")) return (fs::path(env) / file).string();
-  std::vector<fs::path> candidates;
-  char exe[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-  if (n > 0) {
-    exe[n] = 0;
-    candidates.push_back(fs::path(exe).parent_path().parent_path() / "share/geodesc/models/frames" / file);  // installed
-  }
-#ifdef GEODESC_SOURCE_DIR
-  candidates.push_back(fs::path(GEODESC_SOURCE_DIR) / "models/frames" / file);  // build tree
-#endif
-  std::error_code ec;
-  for (const fs::path& c : candidates)
-    if (fs::is_regular_file(c, ec)) return c.string();
-  return candidates.empty() ? (fs::path("models/frames") / file).string() : candidates.back().string();
+  const std::string relative = "models/frames/" + file;
+  const std::string found = FindShippedFile(relative);
+  if (!found.empty()) return found;
+  // None there: the last place looked, for the error message.
+  const std::vector<std::string> candidates = ShippedFileCandidates(relative);
+  return candidates.empty() ? relative : candidates.back();
 }
 
 std::string FrameWeightsPath(const FrameOptions& options, FrameNetworkKind kind) {
@@ -91,6 +83,8 @@ Keypoint WithFrame(const Keypoint& kp, const PatchFrame& frame) {
 
 FrameEstimator::FrameEstimator(const FrameOptions& options, const NetworkOptions& network) : options_(options) {
   options.Check();
+  geodesc::Check(options.method != FrameMethod::kDefault,
+                 "frames 'default' names no frame method: resolve it for the descriptor first (ResolvedFrameMethod)");
   if (UsesAffNet(options.method)) affnet_ = Load(FrameNetworkKind::kAffNet, options, network);
   if (UsesOriNet(options.method)) orinet_ = Load(FrameNetworkKind::kOriNet, options, network);
 }

@@ -5,7 +5,7 @@
 namespace geodesc {
 
 namespace {
-constexpr FrameMethod kAll[] = {FrameMethod::kSift,         FrameMethod::kUpright,     FrameMethod::kBaumberg,
+constexpr FrameMethod kAll[] = {FrameMethod::kDefault,      FrameMethod::kSift,         FrameMethod::kUpright,     FrameMethod::kBaumberg,
                                 FrameMethod::kOriNet,       FrameMethod::kAffNet,      FrameMethod::kAffNetOriNet,
                                 FrameMethod::kOursOriNet,   FrameMethod::kOursAffNet,  FrameMethod::kOurs};
 }
@@ -21,6 +21,7 @@ const char* FrameMethodName(FrameMethod method) {
     case FrameMethod::kOursOriNet: return "ours-orinet";
     case FrameMethod::kOursAffNet: return "ours-affnet";
     case FrameMethod::kOurs: return "ours";
+    case FrameMethod::kDefault: return "default";
   }
   return "unknown";
 }

@@ -13,6 +13,9 @@
 //                  the same three with the project's own networks, trained
 //                  from SfM geometry (`geodesc train-frames`; models/frames/):
 //                  orientation alone, shape alone, shape then orientation.
+//   default        the extraction's default for its descriptor, chosen on the
+//                  validation scenes' real pairs (describe/feature_extractor.h's
+//                  DefaultFrameMethod); resolved before any frame is set.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +34,7 @@ enum class FrameMethod : uint32_t {
   kOursOriNet = 6,
   kOursAffNet = 7,
   kOurs = 8,
+  kDefault = 255,  // never stored: resolved to one of the above first
 };
 
 const char* FrameMethodName(FrameMethod method);

@@ -1,7 +1,5 @@
 #include "network/model_file.h"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -14,6 +12,7 @@
 #include "util/checksum.h"
 #include "util/error.h"
 #include "util/json_number.h"
+#include "util/shipped_files.h"
 
 namespace geodesc {
 namespace fs = std::filesystem;
@@ -249,22 +248,11 @@ ModelFile ReadModelFile(const std::string& path) {
 }
 
 std::string DefaultModelPath() {
-  std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("GEODESC_MODEL")) candidates.emplace_back(env);
-  char exe[4096];
-  ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-  if (n > 0) {
-    exe[n] = 0;
-    fs::path bin = fs::path(exe).parent_path();
-    candidates.push_back(bin.parent_path() / "share/geodesc/models/geodesc.gdm");  // installed
+  if (const char* env = std::getenv("GEODESC_MODEL")) {
+    std::error_code ec;
+    if (fs::exists(env, ec)) return env;
   }
-#ifdef GEODESC_SOURCE_DIR
-  candidates.push_back(fs::path(GEODESC_SOURCE_DIR) / "models/geodesc.gdm");  // build tree
-#endif
-  std::error_code ec;
-  for (const fs::path& p : candidates)
-    if (fs::exists(p, ec)) return p.string();
-  return "";
+  return FindShippedFile("models/geodesc.gdm");
 }
 
 double DefaultModelWindowK() {

@@ -17,8 +17,18 @@
 
 namespace geodesc {
 
+// The extraction of the paths that feed a reconstruction (reconstruct, eval
+// sfm, colmap-export): SIFT's frames, not extraction's own default. Chosen by
+// camera accuracy against ground truth: with ours-affnet frames, the cameras of
+// sparse subsets broke (docs/results/reconstruction-accuracy/CONCLUSION.md).
+inline ExtractionOptions ReconstructionExtractionOptions() {
+  ExtractionOptions o;
+  o.frames.method = FrameMethod::kSift;
+  return o;
+}
+
 struct ColmapExportOptions {
-  ExtractionOptions extraction;
+  ExtractionOptions extraction = ReconstructionExtractionOptions();
   MatchOptions matching;          // ratio <= 0: no ratio test
   // Each pair's putative matches through the pair gate, then (guided) guided
   // matching in its F's band (matching/pair_gate.h); the guided ratio and

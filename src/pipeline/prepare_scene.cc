@@ -118,10 +118,10 @@ PatchGeometry PatchGeometryOf(const ViewCamera& view, const colmap::Camera& came
   return g;
 }
 
-// The wide crops' blur in keypoint sigmas (WideCropSampler).
-double CropBlur(const PrepareOptions& o) {
+// The wide crops' blur in keypoint sigmas (WideCropSampler), for patches of `window_k`.
+double CropBlur(const PrepareOptions& o, double window_k) {
   PatchSamplerOptions patch;
-  patch.window_k = o.window_k > 0 ? o.window_k : DefaultModelWindowK();
+  patch.window_k = window_k;
   return WideCropSampler(patch, o.crop_size, o.crop_span).level_blur;
 }
 
@@ -152,13 +152,14 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
                                ? fs::path(options.images).lexically_normal().parent_path().filename().string()
                                : options.name;
   const double window_k = options.window_k > 0 ? options.window_k : DefaultModelWindowK();
+  const double crop_blur = options.crop_size > 0 ? CropBlur(options, window_k) : 0.0;
   const std::string db_path = (work / "database.db").string();
   colmap::SparseModel model;
   ModelKeypoints keypoints;
   nlohmann::json summary = {{"scene", name}, {"images_dir", options.images}, {"window_k", window_k},
                             {"level_blur", options.level_blur}, {"crop_size", options.crop_size},
                             {"crop_span", options.crop_size > 0 ? options.crop_span : 0.0},
-                            {"crop_blur", options.crop_size > 0 ? CropBlur(options) : 0.0}};
+                            {"crop_blur", crop_blur}};
   summary["images"] = ListImages(options.images).size();
 
   if (options.sparse.empty()) {
@@ -236,7 +237,7 @@ nlohmann::json PrepareScene(const PrepareOptions& options) {
       log(name + ": prepared before patch planes and wide crops (index version 1; --force adds them)");
     else if (done.value("crop_size", 0) != options.crop_size ||
              (options.crop_size > 0 && (std::abs(done.value("crop_span", 0.0) - options.crop_span) > 1e-9 ||
-                                        std::abs(done.value("crop_blur", options.level_blur) - CropBlur(options)) > 1e-9)))
+                                        std::abs(done.value("crop_blur", options.level_blur) - crop_blur) > 1e-9)))
       log(name + ": wide crops of " + std::to_string(done.value("crop_size", 0)) + " px, span " +
           std::to_string(done.value("crop_span", 0.0)) + ", blur " +
           std::to_string(done.value("crop_blur", options.level_blur)) +

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "dataset/scene_dataset.h"
+#include "training/checkpoint_file.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -339,20 +340,6 @@ double ValidateOri(TrainableFrameNet& net, const std::vector<OriScene>& scenes, 
   return OriMedian(errors);
 }
 
-void WriteOriCheckpoint(const std::string& path, TrainableFrameNet& net, torch::optim::Optimizer& optimizer, int step,
-                     double best) {
-  torch::serialize::OutputArchive archive, model_archive, optim_archive;
-  net->save(model_archive);
-  optimizer.save(optim_archive);
-  archive.write("model", model_archive);
-  archive.write("optimizer", optim_archive);
-  archive.write("step", c10::IValue(static_cast<int64_t>(step)));
-  archive.write("best", c10::IValue(best));
-  const std::string temp = TempPathFor(path);
-  archive.save_to(temp);
-  CommitTempFile(temp, path);
-}
-
 // Keeps log.csv's rows up to `step` (a resumed run rewrites what followed).
 void TrimOriLog(const std::string& path, int step) {
   std::istringstream in(ReadFileText(path));
@@ -507,7 +494,8 @@ FrameTrainResult TrainFrameNetwork(const FrameTrainOptions& o) {
     // Also at each validation, so that a resumed run knows what best.pth holds.
     if (step % o.checkpoint_every == 0 || last || !val_field.empty()) {
       WriteFrameNet(weights_path, net);
-      WriteOriCheckpoint(checkpoint_path, net, optimizer, step, best);
+      WriteCheckpointFile(checkpoint_path, *net, optimizer,
+                          {{"step", c10::IValue(static_cast<int64_t>(step))}, {"best", c10::IValue(best)}});
     }
     if (o.progress) o.progress(static_cast<size_t>(step), static_cast<size_t>(o.steps));
   }

@@ -13,6 +13,7 @@
 #include "network/l2net.h"
 #include "training/batch_sampler.h"
 #include "training/batch_losses.h"
+#include "training/checkpoint_file.h"
 #include "training/optimizer.h"
 #include "training/patch_gather.h"
 #include "training/training_curves.h"
@@ -57,20 +58,13 @@ std::string RngState(const std::mt19937_64& rng) {
 void WriteCheckpoint(const std::string& path, L2Net& net, torch::optim::Optimizer& optimizer, int step,
                      const std::mt19937_64& rng, double seconds, const nlohmann::json& best,
                      const nlohmann::json& precision_log, const nlohmann::json& init) {
-  torch::serialize::OutputArchive archive, model_archive, optim_archive;
-  net->save(model_archive);
-  optimizer.save(optim_archive);
-  archive.write("model", model_archive);
-  archive.write("optimizer", optim_archive);
-  archive.write("step", c10::IValue(static_cast<int64_t>(step)));
-  archive.write("rng", c10::IValue(RngState(rng)));
-  archive.write("seconds", c10::IValue(seconds));
-  archive.write("best", c10::IValue(best.dump()));
-  archive.write("precision_log", c10::IValue(precision_log.dump()));
-  archive.write("init", c10::IValue(init.dump()));
-  std::string temp = TempPathFor(path);
-  archive.save_to(temp);
-  CommitTempFile(temp, path);
+  WriteCheckpointFile(path, *net, optimizer,
+                      {{"step", c10::IValue(static_cast<int64_t>(step))},
+                       {"rng", c10::IValue(RngState(rng))},
+                       {"seconds", c10::IValue(seconds)},
+                       {"best", c10::IValue(best.dump())},
+                       {"precision_log", c10::IValue(precision_log.dump())},
+                       {"init", c10::IValue(init.dump())}});
 }
 
 void ExportModel(const std::string& path, L2Net& net, const TrainConfig& config, double window_k, double level_blur,

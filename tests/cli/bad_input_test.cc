@@ -250,7 +250,8 @@ TEST_F(BadInput, FeatureFileDescribedDifferently) {
   ASSERT_EQ(RunCli("extract --model " + P("random.gdm") + " --max-keypoints 50 --domain-pooling 3 --out " + P("p") +
                    " " + P("a.png")).code, 0);
   ExpectError("match --json " + P("m.json") + " " + P("r/a.png.gdf") + " " + P("p/a.png.gdf"),
-              {"described differently", "one window vs 3 windows 2^0.25 apart"}, {P("m.json")});
+              {"described differently", "one window, ours-affnet frames vs 3 windows 2^0.25 apart, ours-affnet frames"},
+              {P("m.json")});
   // A pooled file against an image described now on one window.
   ExpectError("match --model " + P("random.gdm") + " --json " + P("m.json") + " " + P("p/a.png.gdf") + " " + P("a.png"),
               {"described differently"}, {P("m.json")});
@@ -469,6 +470,12 @@ TEST_F(BadInput, FramesOptions) {
               {"--frames orinet needs a patch descriptor"}, {P("out/a.png.gdf")});
   ExpectError("extract --model " + P("random.gdm") + " --upright --frames affnet --out " + P("out") + " " + P("a.png"),
               {"--upright is --frames upright, and --frames affnet was given"}, {P("out/a.png.gdf")});
+  ExpectError("extract --model " + P("random.gdm") + " --upright --frames sift --out " + P("out") + " " + P("a.png"),
+              {"--upright is --frames upright, and --frames sift was given"}, {P("out/a.png.gdf")});
+  // reconstruct's own default (sift) is no given --frames: --upright alone is taken, and the
+  // run stops at the missing folder instead.
+  ExpectError("reconstruct --upright --images " + P("no-such-folder") + " --out " + P("rec"),
+              {P("no-such-folder")}, {P("rec/database.db")});
   ExpectError("extract --model " + P("random.gdm") + " --frames orinet --out " + P("out") + " " + P("a.png"),
               {"OriNet weights not found at " + P("none/orinet.pth")}, {P("out/a.png.gdf")},
               "GEODESC_FRAME_WEIGHTS=" + P("none"));

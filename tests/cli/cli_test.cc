@@ -256,7 +256,7 @@ TEST_F(CliTest, InfoDescribesAFeatureFile) {
   const FeatureSet f = ReadFeatureFile(file);
   EXPECT_NE(r.output.find("descriptor:     geodesc, 128-d float32\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("model:          " + f.model_id + "\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("described on:   3 windows 2^0.25 apart\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("described on:   3 windows 2^0.25 apart, ours-affnet frames\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("keypoints:      " + std::to_string(f.size()) + " in a "), std::string::npos) << r.output;
   r = RunCli("info " + file + " --id");
   EXPECT_EQ(r.output, f.model_id + "\n");

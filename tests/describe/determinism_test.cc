@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -75,7 +77,10 @@ TEST_F(Determinism, ThreadCountsDoNotChangeDescriptors) {
 // (summation orders) for other batch shapes. The documented tolerance: the
 // same keypoints, descriptors within 1e-5 in fp32 and 2e-3 in bf16 (its 8-bit
 // mantissa; measured up to 4.4e-4) (max abs, unit-norm 128-d), and identical
-// uint8 quantised descriptors but for rare +-1 rounding flips.
+// uint8 quantised descriptors but for rare +-1 rounding flips. The default
+// frames come from a network too (ours-affnet), whose batch shapes do the same
+// to the frames: the same positions; shapes, orientations (radians) and
+// scales (relative) within 1e-5 (fp32) and 1e-2 (bf16).
 TEST_F(Determinism, BatchSizeChangesDescriptorsOnlyWithinTolerance) {
   for (Precision precision : {Precision::kFp32, Precision::kAuto}) {
     const bool bf16 = ResolvePrecision(precision, false) == Precision::kBf16;
@@ -84,7 +89,20 @@ TEST_F(Determinism, BatchSizeChangesDescriptorsOnlyWithinTolerance) {
     for (int batch : {1, 7, 64}) {
       FeatureSet b = Run(2, 2, batch, false, precision);
       ASSERT_EQ(b.size(), whole.size());
-      EXPECT_EQ(std::memcmp(b.keypoints.data(), whole.keypoints.data(), b.size() * sizeof(Keypoint)), 0);
+      double shape_diff = 0;
+      size_t shaped = 0;
+      for (size_t i = 0; i < b.size(); ++i) {
+        const Keypoint &k = b.keypoints[i], &w = whole.keypoints[i];
+        ASSERT_TRUE(k.x == w.x && k.y == w.y) << i;
+        // The scale and orientation the shape was folded with move with it (relative to the scale).
+        shape_diff = std::max({shape_diff, std::abs(double(k.scale) - w.scale) / w.scale,
+                               std::abs(std::remainder(double(k.orientation) - w.orientation, 2 * M_PI)),
+                               std::abs(double(k.shape_xx) - w.shape_xx),
+                               std::abs(double(k.shape_xy) - w.shape_xy), std::abs(double(k.shape_yy) - w.shape_yy)});
+        shaped += w.HasAffineShape();
+      }
+      EXPECT_GT(shaped, b.size() / 2) << "the default frames are affine shapes";
+      EXPECT_LT(shape_diff, bf16 ? 1e-2 : 1e-5) << "batch " << batch;
       const double diff = cv::norm(b.descriptors, whole.descriptors, cv::NORM_INF);
       std::cout << (bf16 ? "bf16" : "fp32") << " batch " << batch << " vs 512: max |difference| " << diff << "\n";
       EXPECT_LT(diff, tolerance) << "batch " << batch;

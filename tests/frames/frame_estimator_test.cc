@@ -31,15 +31,15 @@ bool HaveWeights() {
                                                            "OriNet weights live in ../shared/models)"
 
 TEST(FrameMethod, NamesRoundTripAndUnknownNamesListTheMethods) {
-  for (const char* name : {"sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
+  for (const char* name : {"default", "sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
                            "ours-affnet", "ours"})
     EXPECT_STREQ(FrameMethodName(ParseFrameMethod(name)), name);
   try {
     ParseFrameMethod("hessian");
     FAIL() << "an unknown method was accepted";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "unknown frames 'hessian' (expected sift, upright, baumberg, orinet, affnet, affnet+orinet, "
-                 "ours-orinet, ours-affnet or ours)");
+    EXPECT_STREQ(e.what(), "unknown frames 'hessian' (expected default, sift, upright, baumberg, orinet, affnet, "
+                 "affnet+orinet, ours-orinet, ours-affnet or ours)");
   }
   EXPECT_TRUE(IsAffine(FrameMethod::kAffNetOriNet));
   EXPECT_FALSE(IsAffine(FrameMethod::kOriNet));
@@ -77,6 +77,32 @@ TEST(FrameEstimator, SiftDescriptorsRefuseNetworkFrames) {
   EXPECT_THROW(o.Check(), Error);
   o.frames.method = FrameMethod::kUpright;
   EXPECT_NO_THROW(o.Check());
+}
+
+// The default frames depend on the descriptor: the validation scenes' winner for
+// the GeoDesc model, SIFT's own for the SIFT descriptors (which refuse any
+// other), and an upright detector keeps its meaning; the default never reaches
+// the frame stage unresolved.
+TEST(FrameEstimator, DefaultFramesResolvePerDescriptor) {
+  ExtractionOptions o;
+  EXPECT_EQ(o.frames.method, FrameMethod::kDefault);
+  EXPECT_EQ(ResolvedFrameMethod(o), FrameMethod::kOursAffNet);
+  for (DescriptorKind kind : {DescriptorKind::kSift, DescriptorKind::kRootSift, DescriptorKind::kDspSift,
+                              DescriptorKind::kTfeat}) {
+    o.kind = kind;
+    EXPECT_EQ(ResolvedFrameMethod(o), FrameMethod::kSift);
+    EXPECT_NO_THROW(o.Check());
+  }
+  o.kind = DescriptorKind::kGeoDesc;
+  o.detector.upright = true;
+  EXPECT_EQ(ResolvedFrameMethod(o), FrameMethod::kUpright);
+  o.detector.upright = false;
+  o.frames.method = FrameMethod::kAffNet;
+  EXPECT_EQ(ResolvedFrameMethod(o), FrameMethod::kAffNet);
+  FrameOptions unresolved;
+  unresolved.method = FrameMethod::kDefault;
+  EXPECT_THROW(FrameEstimator(unresolved, NetworkOptions{}), Error);
+  EXPECT_FALSE(IsValidFrameMethod(static_cast<uint32_t>(FrameMethod::kDefault)));  // never in a feature file
 }
 
 // Every method keeps the detector's positions and scales, and no keypoint is dropped.

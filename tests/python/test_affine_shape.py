@@ -13,7 +13,7 @@ BUDGET = 300
 def test_affine_shapes_keep_positions_and_change_patches(pair):
     _, paths, _ = pair
     image = cv2.imread(str(paths[0]), cv2.IMREAD_GRAYSCALE)
-    plain = geodesc.Extractor(max_keypoints=BUDGET).extract(image)
+    plain = geodesc.Extractor(max_keypoints=BUDGET, frames="sift").extract(image)
     affine = geodesc.Extractor(max_keypoints=BUDGET, affine_shape=True).extract(image)
     assert len(affine) == len(plain)
     np.testing.assert_array_equal(affine.keypoints[:, :3], plain.keypoints[:, :3])  # x, y, scale

@@ -14,9 +14,10 @@ BUDGET = 300
 def test_pooling_keeps_keypoints_and_is_the_mean_over_sizes(pair):
     _, paths, _ = pair
     image = cv2.imread(str(paths[0]), cv2.IMREAD_GRAYSCALE)
-    plain_extractor = geodesc.Extractor(max_keypoints=BUDGET, precision="fp32")  # bf16 rounds by batch
+    # SIFT's frames: describe() takes the circles as (x, y, scale, orientation) rows.
+    plain_extractor = geodesc.Extractor(max_keypoints=BUDGET, precision="fp32", frames="sift")  # bf16 rounds by batch
     plain = plain_extractor.extract(image)
-    pooled = geodesc.Extractor(max_keypoints=BUDGET, precision="fp32", domain_pooling=3).extract(image)
+    pooled = geodesc.Extractor(max_keypoints=BUDGET, precision="fp32", domain_pooling=3, frames="sift").extract(image)
     np.testing.assert_array_equal(pooled.keypoints, plain.keypoints)
     total = 0
     for f in (2 ** -0.25, 1.0, 2 ** 0.25):  # the default step
@@ -51,7 +52,7 @@ def test_pooled_features_say_so_and_are_not_matched_against_plain_ones(pair, cli
     image = cv2.imread(str(paths[0]), cv2.IMREAD_GRAYSCALE)
     plain = geodesc.Extractor(max_keypoints=BUDGET).extract(image)
     pooled = geodesc.Extractor(max_keypoints=BUDGET, domain_pooling=3, pooling_step=0.5).extract(image)
-    assert (plain.pooling_windows, plain.pooling_step, plain.affine_shape) == (1, 0.0, False)
+    assert (plain.pooling_windows, plain.pooling_step, plain.frames) == (1, 0.0, "ours-affnet")
     assert (pooled.pooling_windows, pooled.pooling_step) == (3, 0.5)
     # The setting survives a feature file, written by Python or by the CLI.
     pooled.save(str(tmp_path / "pooled.gdf"))

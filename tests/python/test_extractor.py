@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 
 import geodesc
+from conftest import KEYPOINTS
 
 
 def test_features_arrays(features):
@@ -32,7 +33,20 @@ def test_gray_and_bgr_input_agree(pair, extractor):
 def test_describe_given_keypoints(pair, extractor, features):
     _, paths, _ = pair
     image = cv2.imread(str(paths[0]))
+    # The default frames are affine (ours-affnet): the features themselves, or their
+    # N x 2 x 2 frames as N x 6 rows, give back the same descriptors.
     f = features[0]
+    assert f.frames == "ours-affnet" and f.affine_shape
+    again = extractor.describe(image, f)
+    np.testing.assert_array_equal(again.keypoints, f.keypoints)
+    np.testing.assert_array_equal(again.descriptors, f.descriptors)
+    # As N x 6 rows (x, y, a11, a12, a21, a22): the frames round through float32 rows.
+    again = extractor.describe(image, np.hstack([f.keypoints[:, :2], f.affine.reshape(-1, 4)]))
+    np.testing.assert_allclose(again.affine, f.affine, atol=1e-4)
+    assert np.mean(np.sum(again.descriptors * f.descriptors, axis=1)) > 0.999
+    # Circles (x, y, scale, orientation rows), with SIFT's frames.
+    extractor = geodesc.Extractor(max_keypoints=KEYPOINTS, frames="sift")
+    f = extractor.extract(image)
     again = extractor.describe(image, f.keypoints)
     np.testing.assert_array_equal(again.keypoints, f.keypoints)
     np.testing.assert_array_equal(again.descriptors, f.descriptors)
