@@ -270,7 +270,8 @@ void RegisterSpeed(CLI::App* bench) {
                 variants[chosen].name.c_str(), total * 1e3, 100 * infer / total);
     for (const FrameVariant& f : frame_variants) {
       const double t = Median(f.seconds);
-      std::printf("  frame stage --frames %-14s %8.1f ms  (networks %.1f ms, %s) -> +%.0f%% of the extraction total%s\n",
+      std::printf("  frame stage --frames %-14s %8.1f ms  (networks %.1f ms, %s) -> +%.0f%% of the extraction "
+                  "total%s\n",
                   FrameMethodName(f.method), t * 1e3, Median(f.inference) * 1e3, f.estimator->backend_name().c_str(),
                   100 * t / total, f.method == default_frames ? " (the default)" : "");
     }

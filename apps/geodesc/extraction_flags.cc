@@ -36,8 +36,8 @@ void ExtractionFlags::Add(CLI::App* cmd, bool with_quantize) {
                   "ours-orinet, ours-affnet, ours (the same with the project's own networks, trained from SfM "
                   "geometry: models/frames/ or GEODESC_OWN_FRAME_WEIGHTS); other than sift and upright: geodesc, "
                   "tfeat (docs/FRAMES.md)")
-      ->check(CLI::IsMember({"default", "sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet", "ours-orinet",
-                             "ours-affnet", "ours"}))
+      ->check(CLI::IsMember({"default", "sift", "upright", "baumberg", "orinet", "affnet", "affnet+orinet",
+                             "ours-orinet", "ours-affnet", "ours"}))
       ->capture_default_str();
   cmd->add_flag("--upright", upright, "the same as --frames upright");
   cmd->add_flag("--affine-shape", affine_shape, "the same as --frames baumberg");
