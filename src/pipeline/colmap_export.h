@@ -19,8 +19,8 @@ namespace geodesc {
 
 // The extraction of the paths that feed a reconstruction (reconstruct, eval
 // sfm, colmap-export): SIFT's frames, not extraction's own default. Chosen by
-// camera accuracy against ground truth: with ours-affnet frames, the cameras of
-// sparse subsets broke (docs/results/reconstruction-accuracy/CONCLUSION.md).
+// camera accuracy against ground truth: with ours-affnet frames the mapper made
+// wrong models on two sparse subsets (docs/results/reconstruction-accuracy/CONCLUSION.md).
 inline ExtractionOptions ReconstructionExtractionOptions() {
   ExtractionOptions o;
   o.frames.method = FrameMethod::kSift;
