@@ -39,6 +39,7 @@ set(SANITIZE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=a
 add_library(geodesc_readers STATIC
   ${GEODESC_ROOT}/src/util/atomic_file.cc
   ${GEODESC_ROOT}/src/util/cpu_features.cc
+  ${GEODESC_ROOT}/src/util/shipped_files.cc
   ${GEODESC_ROOT}/src/image/image_io.cc
   ${GEODESC_ROOT}/src/image/scale_space.cc
   ${GEODESC_ROOT}/src/features/feature_set.cc

@@ -25,7 +25,10 @@ step "emulated Zen 2 CPU (no AVX-512)"
 bash scripts/zen2_check.sh
 done_step "zen2 check"
 step "fuzz targets: build, seed corpora, replay"
-bash scripts/fuzz.sh build >/dev/null
+# The build's output only where it fails (its errors are on stdout).
+fuzz_log=$(mktemp)
+bash scripts/fuzz.sh build >"$fuzz_log" 2>&1 || { tail -40 "$fuzz_log"; echo "fuzz targets: build failed" >&2; exit 1; }
+rm -f "$fuzz_log"
 bash scripts/fuzz.sh seeds
 bash scripts/fuzz.sh replay
 done_step "fuzz replay"
