@@ -121,7 +121,8 @@ py::dict Reconstruct(const std::string& images, const std::string& out, const st
   o.export_options.single_camera = single_camera;
   o.export_options.pairs = pairs;
   o.reconstruction.mapper = ColmapOptionsFrom(mapper_options, "Mapper");
-  o.reconstruction.verification = ColmapOptionsFrom(verification_options, "SiftMatching");
+  o.reconstruction.verification =
+      colmap::MergedColmapOptions(o.reconstruction.verification, ColmapOptionsFrom(verification_options, "SiftMatching"));
   try {
     o.Check();
   } catch (const Error& e) {

@@ -60,17 +60,22 @@ void RegisterReconstruct(CLI::App& app) {
     args->database_flags.Apply(&o.export_options, !args->paper);  // the paper's protocol has no ratio test
     o.export_options.matching.neighbour_search = flags.MatchingSearch();
     reconstruction.ApplyMatching(&o.export_options);
+    const colmap::ColmapOptionList default_verification = o.reconstruction.verification;
     o.reconstruction = reconstruction.ToOptions();
+    o.reconstruction.verification =
+        colmap::MergedColmapOptions(default_verification, o.reconstruction.verification);
     ProgressBar extract_bar("extract"), match_bar("match  ");
     o.export_options.extract_progress = extract_bar.callback();
     o.export_options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };
     const PairVerificationOptions& pv = o.export_options.verification;
     char ratio[16] = "off";
     if (o.export_options.matching.ratio > 0) std::snprintf(ratio, sizeof(ratio), "%.3f", o.export_options.matching.ratio);
-    std::fprintf(stderr, "reconstruct: %s, ratio %s, pair gate %s, %s matching, %s\n",
-                 args->paper ? "the paper's protocol" : "the reconstruction path's defaults",
-                 ratio,
-                 pv.gate.enabled ? "on" : "off", pv.guided ? "guided" : "plain",
+    std::string max_error = "4";  // COLMAP's own SiftMatching.max_error
+    for (const auto& [name, value] : o.reconstruction.verification)
+      if (name == "SiftMatching.max_error") max_error = value;
+    std::fprintf(stderr, "reconstruct: %s, ratio %s, pair gate %s, %s matching, verification at %s px, %s\n",
+                 args->paper ? "the paper's protocol" : "the reconstruction path's defaults", ratio,
+                 pv.gate.enabled ? "on" : "off", pv.guided ? "guided" : "plain", max_error.c_str(),
                  o.reconstruction.refine ? "refined" : "not refined");
     const ReconstructionPathResult r = RunReconstructionPath(args->images, args->out, o, args->overwrite);
     match_bar.Finish();

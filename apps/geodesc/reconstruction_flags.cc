@@ -38,7 +38,8 @@ void DatabaseFlags::Apply(ColmapExportOptions* options, bool default_ratio) cons
 void ReconstructionFlags::Add(CLI::App* cmd, bool with_matching) {
   cmd->add_option("--verification-option", verification,
                   "a COLMAP geometric-verification option, SiftMatching.NAME=VALUE (repeatable; e.g. "
-                  "SiftMatching.max_error=2)");
+                  "SiftMatching.max_error=4; reconstruct's defaults verify at SiftMatching.max_error=2, which a "
+                  "given option of that name replaces)");
   cmd->add_option("--mapper-option", mapper,
                   "a COLMAP mapper option, Mapper.NAME=VALUE (repeatable; e.g. Mapper.tri_min_angle=1)");
   AddOnOffFlag(cmd, "refine", &refine,

@@ -49,6 +49,18 @@ void ReconstructionOptions::Check() const {
   CheckColmapOptions(mapper, "Mapper");
 }
 
+ColmapOptionList MergedColmapOptions(const ColmapOptionList& defaults, const ColmapOptionList& given) {
+  ColmapOptionList merged = defaults;
+  for (const auto& option : given) {
+    auto same = std::find_if(merged.begin(), merged.end(), [&](const auto& o) { return o.first == option.first; });
+    if (same != merged.end())
+      same->second = option.second;
+    else
+      merged.push_back(option);
+  }
+  return merged;
+}
+
 std::vector<std::string> ColmapArgs(const ColmapOptionList& options) {
   std::vector<std::string> args;
   for (const auto& [name, value] : options) {

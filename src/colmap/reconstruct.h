@@ -21,6 +21,9 @@ using ColmapOptionList = std::vector<std::pair<std::string, std::string>>;
 std::pair<std::string, std::string> ParseColmapOption(const std::string& text);
 // Throws Error unless every option is `section`.name with a value without whitespace.
 void CheckColmapOptions(const ColmapOptionList& options, const std::string& section);
+// `defaults` with each of `given` replacing the option of its name, or added
+// after them: a user's option wins over a default without dropping the others.
+ColmapOptionList MergedColmapOptions(const ColmapOptionList& defaults, const ColmapOptionList& given);
 
 struct ReconstructionOptions {
   // Geometric verification (matches_importer, or COLMAP's own matcher in the

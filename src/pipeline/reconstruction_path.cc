@@ -42,6 +42,10 @@ ReconstructionPathOptions ReconstructionPathDefaults() {
   // Refinement (point_triangulator + bundle_adjuster) lost points on entry-P10
   // (18,826 against 18,858, reprojection 0.48 against 0.45 px): off.
   o.reconstruction.refine = false;
+  // COLMAP's verification at 2 px instead of its 4: the camera-accuracy rule's
+  // lowest score (1.451 against 1.495 at 4 px; docs/RECONSTRUCTION.md); the
+  // messy folder keeps its two complete models and no pair across scenes.
+  o.reconstruction.verification = {{"SiftMatching.max_error", "2"}};
   return o;
 }
 

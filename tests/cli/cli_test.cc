@@ -360,8 +360,8 @@ TEST_F(CliTest, ColmapExportReconstructsASyntheticScene) {
 }
 
 // geodesc reconstruct: the main job in one command, with the reconstruction
-// path's defaults (guided matching) or the paper's protocol (here with a
-// refinement asked for explicitly).
+// path's defaults (pair gate, verification at 2 px) or the paper's protocol
+// (COLMAP's 4 px; here with a refinement asked for explicitly).
 TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   if (colmap::FindColmapOrEmpty().empty()) GTEST_SKIP() << "colmap is not installed";
   testing::SyntheticSceneOptions o;
@@ -370,7 +370,7 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   RunResult r = RunCli("reconstruct --descriptor sift --images " + dir_ + "/scene --out " + dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("the reconstruction path's defaults, ratio 0.8"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("pair gate on"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pair gate on, plain matching, verification at 2 px"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sparse/0: 5/5 images"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("picture " + dir_ + "/out/model.png"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::is_regular_file(dir_ + "/out/model.png"));
@@ -381,7 +381,8 @@ TEST_F(CliTest, ReconstructRunsThePathAndThePaperProtocol) {
   r = RunCli("reconstruct --descriptor sift --paper-protocol --refine --overwrite --images " + dir_ + "/scene --out " +
              dir_ + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("the paper's protocol, ratio off, pair gate off, plain matching, refined"), std::string::npos)
+  EXPECT_NE(r.output.find("the paper's protocol, ratio off, pair gate off, plain matching, verification at 4 px, refined"),
+            std::string::npos)
       << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir_ + "/out/sparse/refined"));
   // Bad input: one line, before any work.

@@ -8,6 +8,7 @@
 #include "colmap/colmap_runner.h"
 #include "colmap/reconstruct.h"
 #include "pipeline/colmap_export.h"
+#include "pipeline/reconstruction_path.h"
 #include "support/error_of.h"
 #include "support/scoped_temp_dir.h"
 #include "support/synthetic_scene.h"
@@ -29,6 +30,20 @@ TEST(ReconstructionOptions, ParsesAndChecksColmapOptions) {
   o.verification = {{"SiftMatching.max_error", "4 2"}};
   EXPECT_THROW(o.Check(), Error);
   EXPECT_EQ(colmap::ColmapArgs({{"Mapper.a", "1"}}), (std::vector<std::string>{"--Mapper.a", "1"}));
+}
+
+// The defaults verify at 2 px (the camera-accuracy rule's choice); a user's
+// option of the same name replaces a default, others are added after it, and
+// the paper's protocol keeps COLMAP's own verification.
+TEST(ReconstructionOptions, UserOptionsOverrideTheDefaultsByName) {
+  const colmap::ColmapOptionList defaults = ReconstructionPathDefaults().reconstruction.verification;
+  EXPECT_EQ(defaults, (colmap::ColmapOptionList{{"SiftMatching.max_error", "2"}}));
+  EXPECT_TRUE(PaperProtocol().reconstruction.verification.empty());
+  EXPECT_EQ(colmap::MergedColmapOptions(defaults, {{"SiftMatching.max_error", "4"}}),
+            (colmap::ColmapOptionList{{"SiftMatching.max_error", "4"}}));
+  EXPECT_EQ(colmap::MergedColmapOptions(defaults, {{"SiftMatching.min_num_inliers", "30"}}),
+            (colmap::ColmapOptionList{{"SiftMatching.max_error", "2"}, {"SiftMatching.min_num_inliers", "30"}}));
+  EXPECT_EQ(colmap::MergedColmapOptions(defaults, {}), defaults);
 }
 
 TEST(ReconstructionPath, GuidedMatchingAndRefinementOnARenderedScene) {
