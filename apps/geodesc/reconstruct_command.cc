@@ -60,10 +60,7 @@ void RegisterReconstruct(CLI::App& app) {
     args->database_flags.Apply(&o.export_options, !args->paper);  // the paper's protocol has no ratio test
     o.export_options.matching.neighbour_search = flags.MatchingSearch();
     reconstruction.ApplyMatching(&o.export_options);
-    const colmap::ColmapOptionList default_verification = o.reconstruction.verification;
-    o.reconstruction = reconstruction.ToOptions();
-    o.reconstruction.verification =
-        colmap::MergedColmapOptions(default_verification, o.reconstruction.verification);
+    o.reconstruction = reconstruction.ToOptions(o.reconstruction);
     ProgressBar extract_bar("extract"), match_bar("match  ");
     o.export_options.extract_progress = extract_bar.callback();
     o.export_options.match_progress = [&](size_t d, size_t t) { extract_bar.Finish(); match_bar.Update(d, t); };

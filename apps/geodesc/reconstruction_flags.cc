@@ -86,10 +86,13 @@ void ReconstructionFlags::ApplyMatching(ColmapExportOptions* options) const {
   options->verification = pair_verification.ToOptions();
 }
 
-colmap::ReconstructionOptions ReconstructionFlags::ToOptions() const {
-  colmap::ReconstructionOptions o;
-  for (const std::string& v : verification) o.verification.push_back(colmap::ParseColmapOption(v));
-  for (const std::string& m : mapper) o.mapper.push_back(colmap::ParseColmapOption(m));
+colmap::ReconstructionOptions ReconstructionFlags::ToOptions(const colmap::ReconstructionOptions& defaults) const {
+  colmap::ReconstructionOptions o = defaults;
+  colmap::ColmapOptionList given_verification, given_mapper;
+  for (const std::string& v : verification) given_verification.push_back(colmap::ParseColmapOption(v));
+  for (const std::string& m : mapper) given_mapper.push_back(colmap::ParseColmapOption(m));
+  o.verification = colmap::MergedColmapOptions(defaults.verification, given_verification);
+  o.mapper = colmap::MergedColmapOptions(defaults.mapper, given_mapper);
   o.refine = refine;
   o.Check();
   return o;

@@ -50,7 +50,10 @@ struct ReconstructionFlags {
 
   // with_matching: also the guided-matching flags (commands that match).
   void Add(CLI::App* cmd, bool with_matching = true);
-  colmap::ReconstructionOptions ToOptions() const;  // throws Error on a malformed option
+  // `defaults` (a command's own COLMAP options) with these flags: a given
+  // option replaces a default of its name (colmap::MergedColmapOptions); throws
+  // Error on a malformed option.
+  colmap::ReconstructionOptions ToOptions(const colmap::ReconstructionOptions& defaults = {}) const;
   void ApplyMatching(ColmapExportOptions* options) const;  // the pair gate and --guided
 };
 

@@ -5,9 +5,10 @@
 namespace geodesc {
 
 namespace {
-constexpr FrameMethod kAll[] = {FrameMethod::kDefault,      FrameMethod::kSift,         FrameMethod::kUpright,     FrameMethod::kBaumberg,
-                                FrameMethod::kOriNet,       FrameMethod::kAffNet,      FrameMethod::kAffNetOriNet,
-                                FrameMethod::kOursOriNet,   FrameMethod::kOursAffNet,  FrameMethod::kOurs};
+constexpr FrameMethod kAll[] = {FrameMethod::kDefault,    FrameMethod::kSift,       FrameMethod::kUpright,
+                                FrameMethod::kBaumberg,   FrameMethod::kOriNet,     FrameMethod::kAffNet,
+                                FrameMethod::kAffNetOriNet, FrameMethod::kOursOriNet, FrameMethod::kOursAffNet,
+                                FrameMethod::kOurs};
 }
 
 const char* FrameMethodName(FrameMethod method) {
